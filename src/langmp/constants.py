@@ -1,0 +1,14 @@
+"""Project-wide constants: the Cartesian degrees of freedom and their units."""
+
+from __future__ import annotations
+
+from typing import Final
+
+CARTESIAN_DOFS: Final = ("x", "y", "z", "yaw", "gripper")
+"""The five DoFs the generator sets weights for, in this order everywhere."""
+
+DOF_UNITS: Final = ("m", "m", "m", "rad", "closure")
+"""Units per DoF. Gripper closure is 0 (fully open) to 1 (fully closed)."""
+
+N_CARTESIAN_DOFS: Final = len(CARTESIAN_DOFS)
+X, Y, Z, YAW, GRIPPER = range(N_CARTESIAN_DOFS)

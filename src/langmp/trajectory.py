@@ -1,0 +1,63 @@
+"""The sampled end-effector trajectory that every motion source hands to a robot.
+
+DMPs produce it, baselines produce it, and the safety envelope and the robot consume it, so it
+lives outside any one of them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from langmp.constants import CARTESIAN_DOFS, N_CARTESIAN_DOFS
+from langmp.errors import InvalidInputError
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class CartesianTrajectory:
+    """End-effector reference sampled at uniform times.
+
+    Columns follow ``CARTESIAN_DOFS``: x, y, z in meters in the robot base frame, yaw in radians
+    about base z (gripper pointing down), gripper closure in [0, 1]. ``velocities`` and
+    ``accelerations`` are the exact time derivatives of ``positions`` (per second).
+    """
+
+    times_s: FloatArray = field(repr=False)
+    positions: FloatArray = field(repr=False)
+    velocities: FloatArray = field(repr=False)
+    accelerations: FloatArray = field(repr=False)
+
+    def __post_init__(self) -> None:
+        times = np.asarray(self.times_s, dtype=np.float64)
+        n = times.shape[0] if times.ndim == 1 else -1
+        if n < 2:
+            raise InvalidInputError(f"times_s must be 1-D with >= 2 samples, got {times.shape}")
+        if not np.all(np.diff(times) > 0):
+            raise InvalidInputError("times_s must be strictly increasing")
+        for name in ("positions", "velocities", "accelerations"):
+            values = np.asarray(getattr(self, name), dtype=np.float64)
+            if values.shape != (n, N_CARTESIAN_DOFS):
+                raise InvalidInputError(
+                    f"{name} must have shape ({n}, {N_CARTESIAN_DOFS}) for DoFs "
+                    f"{CARTESIAN_DOFS}, got {values.shape}"
+                )
+            if not np.all(np.isfinite(values)):
+                raise InvalidInputError(f"{name} contains NaN or inf")
+            object.__setattr__(self, name, values)
+        object.__setattr__(self, "times_s", times)
+
+    @property
+    def n_samples(self) -> int:
+        return int(self.times_s.shape[0])
+
+    @property
+    def dt_s(self) -> float:
+        return float(self.times_s[1] - self.times_s[0])
+
+    @property
+    def duration_s(self) -> float:
+        return float(self.times_s[-1] - self.times_s[0])
