@@ -1,0 +1,190 @@
+"""Perception end to end: detect, back-project, estimate poses, name, and find the held object.
+
+``perceive`` returns the typed ``SceneState`` the policy reads; ``perceive_frame`` also returns
+what was detected but could not be placed (empty mask, no valid depth), so nothing vanishes
+silently. ``describe_scene`` renders a state as text.
+
+Held-object rule: the gripper holds an object when its closure is at least
+``GRIPPER_CLOSED_THRESHOLD`` (0.5), its fingers stopped apart by at least ``min_held_width_m``
+(closed on something, not on air), and the gripper's tool point lies inside that object's
+oriented box grown by ``held_margin_m`` on every side. If several qualify, the one whose center
+is nearest the tool point wins.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from langmp.camera import RGBDFrame
+from langmp.errors import InvalidInputError
+from langmp.perception.backproject import backproject_mask
+from langmp.perception.describe import (
+    GRIPPER_CLOSED_THRESHOLD,
+    describe_scene,
+    number_duplicates,
+    scene_order_key,
+)
+from langmp.perception.detector import Detection, Detector
+from langmp.perception.pose import ObjectPose, estimate_pose
+from langmp.perception.scene import SceneObject, SceneState
+from langmp.perception.sim_segmentation import SimSegmentationDetector
+from langmp.robot import EndEffectorState
+
+__all__ = [
+    "MissedDetection",
+    "PerceptionConfig",
+    "PerceptionResult",
+    "describe_scene",
+    "find_held_object",
+    "perceive",
+    "perceive_frame",
+]
+
+
+@dataclass(frozen=True)
+class PerceptionConfig:
+    """Thresholds of the pipeline; lengths in meters."""
+
+    min_points: int = 10
+    """Fewest back-projected points for which a pose is estimated."""
+    max_depth_m: float = 5.0
+    """Depth readings beyond this are treated as missing."""
+    held_margin_m: float = 0.02
+    min_held_width_m: float = 0.003
+
+    def __post_init__(self) -> None:
+        if self.min_points < 3:
+            raise InvalidInputError(f"min_points must be >= 3, got {self.min_points}")
+        if not self.max_depth_m > 0:
+            raise InvalidInputError(f"max_depth_m must be > 0, got {self.max_depth_m}")
+
+
+@dataclass(frozen=True)
+class MissedDetection:
+    """A detection that yielded no object, and why."""
+
+    label: str
+    reason: str
+    n_mask_pixels: int
+    n_valid_depth: int
+
+
+@dataclass(frozen=True)
+class PerceptionResult:
+    """The scene plus every detection that could not be placed."""
+
+    scene: SceneState
+    missed: tuple[MissedDetection, ...]
+
+
+def _object_box_contains(obj: SceneObject, point_m: np.ndarray, margin_m: float) -> bool:
+    """Whether ``point_m`` lies in the object's oriented box grown by ``margin_m``."""
+    offset = np.asarray(point_m[:3], dtype=np.float64) - obj.position_m
+    yaw = obj.yaw_rad or 0.0
+    along = offset[0] * np.cos(yaw) + offset[1] * np.sin(yaw)
+    across = -offset[0] * np.sin(yaw) + offset[1] * np.cos(yaw)
+    half = 0.5 * obj.extent_m + margin_m
+    if obj.yaw_rad is None:  # round: compare the radial distance with the radius
+        radial = float(np.hypot(offset[0], offset[1]))
+        return radial <= max(half[0], half[1]) and abs(offset[2]) <= half[2]
+    return abs(along) <= half[0] and abs(across) <= half[1] and abs(offset[2]) <= half[2]
+
+
+def find_held_object(
+    objects: tuple[SceneObject, ...], end_effector: EndEffectorState, config: PerceptionConfig
+) -> str | None:
+    """Name of the held object by the module's rule, or None."""
+    if end_effector.gripper_closure < GRIPPER_CLOSED_THRESHOLD:
+        return None
+    if end_effector.gripper_width_m < config.min_held_width_m:
+        return None
+    tool_point = end_effector.position_m
+    candidates = [
+        obj for obj in objects if _object_box_contains(obj, tool_point, config.held_margin_m)
+    ]
+    if not candidates:
+        return None
+    nearest = min(
+        candidates, key=lambda obj: (float(np.linalg.norm(obj.position_m - tool_point)), obj.name)
+    )
+    return nearest.name
+
+
+def _place(
+    detection: Detection, frame: RGBDFrame, config: PerceptionConfig
+) -> ObjectPose | MissedDetection:
+    if detection.mask.shape != frame.depth_m.shape:
+        raise InvalidInputError(
+            f"detection {detection.label!r} has a mask of shape {detection.mask.shape}, "
+            f"but the frame's depth is {frame.depth_m.shape}"
+        )
+    points = backproject_mask(
+        detection.mask, frame.depth_m, frame.camera, max_depth_m=config.max_depth_m
+    )
+    if points.n_mask_pixels == 0:
+        return MissedDetection(detection.label, "not visible (empty mask)", 0, 0)
+    if points.n_valid < config.min_points:
+        return MissedDetection(
+            detection.label,
+            f"only {points.n_valid} of {points.n_mask_pixels} mask pixels have valid depth "
+            f"(need {config.min_points})",
+            points.n_mask_pixels,
+            points.n_valid,
+        )
+    return estimate_pose(points.points_base_m)
+
+
+def perceive_frame(
+    frame: RGBDFrame,
+    end_effector: EndEffectorState,
+    detector: Detector | None = None,
+    config: PerceptionConfig | None = None,
+) -> PerceptionResult:
+    """Detect and place every object in ``frame``; report the ones that could not be placed."""
+    config = config or PerceptionConfig()
+    detections = (detector or SimSegmentationDetector()).detect(frame)
+    placed: list[tuple[Detection, ObjectPose]] = []
+    missed: list[MissedDetection] = []
+    for detection in detections:
+        outcome = _place(detection, frame, config)
+        if isinstance(outcome, MissedDetection):
+            missed.append(outcome)
+        else:
+            placed.append((detection, outcome))
+    names = number_duplicates(
+        [detection.label for detection, _ in placed], [pose.position_m for _, pose in placed]
+    )
+    objects = tuple(
+        sorted(
+            (
+                SceneObject(
+                    name=name,
+                    label=detection.label,
+                    position_m=pose.position_m,
+                    top_height_m=pose.top_height_m,
+                    extent_m=pose.extent_m,
+                    yaw_rad=pose.yaw_rad,
+                    n_pixels=pose.n_points,
+                    score=detection.score,
+                )
+                for name, (detection, pose) in zip(names, placed, strict=True)
+            ),
+            key=scene_order_key,
+        )
+    )
+    held = find_held_object(objects, end_effector, config)
+    scene = SceneState(objects=objects, end_effector=end_effector, held_object=held)
+    missed.sort(key=lambda m: (m.label, m.reason))
+    return PerceptionResult(scene=scene, missed=tuple(missed))
+
+
+def perceive(
+    frame: RGBDFrame,
+    end_effector: EndEffectorState,
+    detector: Detector | None = None,
+    config: PerceptionConfig | None = None,
+) -> SceneState:
+    """The scene in ``frame`` as typed objects in the robot frame, plus the robot's state."""
+    return perceive_frame(frame, end_effector, detector, config).scene
