@@ -1,0 +1,219 @@
+"""A Franka Emika Panda written from its published kinematics, with primitive collision geometry.
+
+Fidelity:
+- Kinematics are exact: the modified-DH chain of the Franka documentation (d1 = 0.333,
+  d3 = 0.316, a4 = 0.0825, a5 = -0.0825, d5 = 0.384, a7 = 0.088, flange 0.107) with the real
+  joint limits. The tool center point (``TCP_SITE``) sits 0.1034 m below the flange, as on the
+  real Franka Hand.
+- Link masses and centres of mass follow Franka's published dynamic identification (the values
+  MuJoCo Menagerie uses); inertias are diagonal approximations of the same order.
+- Collision shapes are capsules and boxes that cover the real links loosely; links never collide
+  with each other (only with the world), so self-collision is not simulated.
+- The gripper is the Franka Hand: two fingers on slide joints, 0 to 4 cm each, mechanically
+  coupled by an equality constraint and driven by one force-limited position actuator. Finger
+  length is the real 5.4 cm; pads use high friction with torsional friction (condim 4).
+- Joint armature and damping are small values typical of a torque-controlled arm; the arm is
+  driven by joint position actuators whose gains the controller sets (joint impedance), with
+  gravity compensated through the actuators (``actgravcomp``) as the Franka firmware does.
+"""
+
+from __future__ import annotations
+
+from typing import Final
+
+import mujoco  # type: ignore[import-untyped]
+import numpy as np
+
+ARM_JOINTS: Final = tuple(f"panda_joint{i}" for i in range(1, 8))
+FINGER_JOINTS: Final = ("panda_finger_joint1", "panda_finger_joint2")
+ARM_ACTUATORS: Final = tuple(f"panda_act{i}" for i in range(1, 8))
+GRIPPER_ACTUATOR: Final = "panda_gripper"
+TCP_SITE: Final = "panda_tcp"
+HAND_BODY: Final = "panda_hand"
+LINK_PREFIX: Final = "panda_"
+HOME_QPOS: Final = np.array([0.0, -0.785398, 0.0, -2.356194, 0.0, 1.570796, 0.785398])
+"""Franka's ready pose: gripper pointing down about 0.48 m above the table."""
+MAX_GRIPPER_WIDTH_M: Final = 0.08
+GRIPPER_FORCE_N: Final = 20.0
+"""Force limit of the gripper actuator (the real hand holds 70 N continuous)."""
+
+JOINT_LIMITS_RAD: Final = np.array(
+    [
+        [-2.8973, 2.8973],
+        [-1.7628, 1.7628],
+        [-2.8973, 2.8973],
+        [-3.0718, -0.0698],
+        [-2.8973, 2.8973],
+        [-0.0175, 3.7525],
+        [-2.8973, 2.8973],
+    ]
+)
+TORQUE_LIMITS_NM: Final = np.array([87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0])
+
+# Body frames of the modified-DH chain as (pos, quat) relative to the parent.
+_S = float(np.sqrt(0.5))
+_CHAIN: Final = (
+    ((0.0, 0.0, 0.333), (1.0, 0.0, 0.0, 0.0)),
+    ((0.0, 0.0, 0.0), (_S, -_S, 0.0, 0.0)),
+    ((0.0, -0.316, 0.0), (_S, _S, 0.0, 0.0)),
+    ((0.0825, 0.0, 0.0), (_S, _S, 0.0, 0.0)),
+    ((-0.0825, 0.384, 0.0), (_S, -_S, 0.0, 0.0)),
+    ((0.0, 0.0, 0.0), (_S, _S, 0.0, 0.0)),
+    ((0.088, 0.0, 0.0), (_S, _S, 0.0, 0.0)),
+)
+# mass (kg), centre of mass (m), diagonal inertia (kg m^2) per link 1..7.
+_INERTIALS: Final = (
+    (4.970684, (0.003875, 0.002081, -0.04762), (0.0703, 0.0706, 0.0091)),
+    (0.646926, (-0.003141, -0.02872, 0.003495), (0.0080, 0.0281, 0.0260)),
+    (3.228604, (0.027518, 0.039252, -0.066502), (0.0372, 0.0362, 0.0108)),
+    (3.587895, (-0.05317, 0.104419, 0.027454), (0.0259, 0.0196, 0.0283)),
+    (1.225946, (-0.011953, 0.041065, -0.038437), (0.0355, 0.0295, 0.0086)),
+    (1.666555, (0.060149, -0.014117, -0.010517), (0.0020, 0.0044, 0.0054)),
+    (0.735522, (0.010517, -0.004252, 0.061597), (0.0125, 0.0100, 0.0048)),
+)
+# Capsules (radius, from, to) covering each link 1..7 in its own frame.
+_CAPSULES: Final = (
+    ((0.06, (0, 0, -0.19), (0, 0, -0.02)),),
+    ((0.06, (0, 0, -0.06), (0, 0, 0.06)), (0.06, (0, 0, 0), (0, -0.20, 0))),
+    ((0.055, (0, 0, -0.15), (0, 0, -0.02)), (0.055, (0.0825, 0, -0.05), (0.0825, 0, 0.05))),
+    ((0.055, (0, 0, -0.05), (0, 0, 0.05)), (0.055, (-0.0825, 0.0, 0), (-0.0825, 0.25, 0))),
+    ((0.05, (0, 0, -0.26), (0, 0, -0.05)), (0.045, (0, 0.08, -0.22), (0, 0.08, -0.10))),
+    ((0.05, (0, 0, -0.04), (0, 0, 0.02)), (0.045, (0, 0, 0), (0.088, 0, 0))),
+    ((0.045, (0, 0, -0.01), (0, 0, 0.08)),),
+)
+_ARM_DAMPING: Final = (1.0, 1.0, 1.0, 1.0, 0.5, 0.5, 0.5)
+_ARM_ARMATURE: Final = (0.1, 0.1, 0.1, 0.1, 0.05, 0.05, 0.05)
+_ROBOT_RGBA: Final = (0.92, 0.92, 0.94, 1.0)
+_DARK_RGBA: Final = (0.2, 0.2, 0.22, 1.0)
+
+ROBOT_CONTYPE: Final = 2
+"""Robot geoms collide with the world and objects (contype 1) but never with each other."""
+ROBOT_CONAFFINITY: Final = 1
+
+
+def _capsule(body: mujoco.MjsBody, radius: float, a: tuple, b: tuple, rgba: tuple) -> None:
+    body.add_geom(
+        type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+        size=[radius, 0.0, 0.0],
+        fromto=[*a, *b],
+        rgba=list(rgba),
+        contype=ROBOT_CONTYPE,
+        conaffinity=ROBOT_CONAFFINITY,
+    )
+
+
+def _add_finger(hand: mujoco.MjsBody, name: str, joint: str, quat: tuple) -> None:
+    finger = hand.add_body(name=name, pos=[0.0, 0.0, 0.0584], quat=list(quat))
+    finger.explicitinertial = True
+    finger.mass = 0.05
+    finger.ipos = [0.0, 0.01, 0.027]
+    finger.inertia = [1.5e-5, 1.5e-5, 5e-6]
+    finger.add_joint(
+        name=joint,
+        type=mujoco.mjtJoint.mjJNT_SLIDE,
+        axis=[0.0, 1.0, 0.0],
+        range=[0.0, MAX_GRIPPER_WIDTH_M / 2],
+        damping=5.0,
+        armature=0.1,
+    )
+    # The finger body (no contact) and its rubber pad (contact) whose inner face is at y = 0.
+    finger.add_geom(
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[0.01, 0.008, 0.014],
+        pos=[0.0, 0.016, 0.014],
+        rgba=list(_ROBOT_RGBA),
+        contype=0,
+        conaffinity=0,
+    )
+    finger.add_geom(
+        name=f"{name}_pad",
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[0.011, 0.006, 0.0135],
+        pos=[0.0, 0.006, 0.0405],
+        rgba=list(_DARK_RGBA),
+        contype=ROBOT_CONTYPE,
+        conaffinity=ROBOT_CONAFFINITY,
+        friction=[1.5, 0.02, 0.002],
+        condim=4,
+        solref=[0.01, 1.0],
+        solimp=[0.95, 0.99, 0.001, 0.5, 2.0],
+    )
+
+
+def add_panda(spec: mujoco.MjSpec, base_pos_m: tuple[float, float, float] = (0, 0, 0)) -> None:
+    """Add the Panda with its hand to ``spec`` with its base at ``base_pos_m`` in the world."""
+    # MjSpec reads joint ranges in degrees unless told otherwise.
+    angle_scale = 180.0 / np.pi if spec.compiler.degree else 1.0
+    base = spec.worldbody.add_body(name=f"{LINK_PREFIX}link0", pos=list(base_pos_m))
+    base.explicitinertial = True
+    base.mass = 0.629769
+    base.ipos = [-0.041018, -0.00014, 0.049974]
+    base.inertia = [0.00315, 0.00388, 0.004285]
+    base.add_geom(
+        type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+        size=[0.075, 0.07, 0.0],
+        pos=[-0.02, 0.0, 0.07],
+        rgba=list(_ROBOT_RGBA),
+        contype=0,
+        conaffinity=0,
+    )
+    parent = base
+    for i, ((pos, quat), (mass, com, inertia), capsules) in enumerate(
+        zip(_CHAIN, _INERTIALS, _CAPSULES, strict=True)
+    ):
+        link = parent.add_body(name=f"{LINK_PREFIX}link{i + 1}", pos=list(pos), quat=list(quat))
+        link.explicitinertial = True
+        link.mass = mass
+        link.ipos = list(com)
+        link.inertia = list(inertia)
+        link.gravcomp = 1.0
+        link.add_joint(
+            name=ARM_JOINTS[i],
+            type=mujoco.mjtJoint.mjJNT_HINGE,
+            axis=[0.0, 0.0, 1.0],
+            range=list(JOINT_LIMITS_RAD[i] * angle_scale),
+            damping=_ARM_DAMPING[i],
+            armature=_ARM_ARMATURE[i],
+            actgravcomp=True,
+        )
+        for radius, a, b in capsules:
+            _capsule(link, radius, a, b, _DARK_RGBA if i == 6 else _ROBOT_RGBA)
+        parent = link
+    hand_quat = [0.9238795, 0.0, 0.0, -0.3826834]
+    hand = parent.add_body(name=HAND_BODY, pos=[0.0, 0.0, 0.107], quat=hand_quat)
+    hand.explicitinertial = True
+    hand.mass = 0.73
+    hand.ipos = [-0.01, 0.0, 0.03]
+    hand.inertia = [0.001, 0.0025, 0.0017]
+    hand.gravcomp = 1.0
+    hand.add_geom(
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[0.025, 0.1, 0.03],
+        pos=[0.0, 0.0, 0.028],
+        rgba=list(_ROBOT_RGBA),
+        contype=ROBOT_CONTYPE,
+        conaffinity=ROBOT_CONAFFINITY,
+    )
+    hand.add_site(name=TCP_SITE, pos=[0.0, 0.0, 0.1034], size=[0.005, 0.0, 0.0], rgba=[1, 0, 0, 0])
+    _add_finger(hand, f"{LINK_PREFIX}left_finger", FINGER_JOINTS[0], (1.0, 0.0, 0.0, 0.0))
+    _add_finger(hand, f"{LINK_PREFIX}right_finger", FINGER_JOINTS[1], (0.0, 0.0, 0.0, 1.0))
+    spec.add_equality(
+        type=mujoco.mjtEq.mjEQ_JOINT,
+        name1=FINGER_JOINTS[0],
+        name2=FINGER_JOINTS[1],
+        data=[0.0, 1.0, 0.0, 0.0, 0.0, *([0.0] * 7)],
+        solref=[0.005, 1.0],
+    )
+    for i, joint in enumerate(ARM_JOINTS):
+        act = spec.add_actuator(name=ARM_ACTUATORS[i], target=joint)
+        act.trntype = mujoco.mjtTrn.mjTRN_JOINT
+        act.set_to_position(kp=1000.0, kv=50.0)
+        act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        act.forcerange = [-TORQUE_LIMITS_NM[i], TORQUE_LIMITS_NM[i]]
+    grip = spec.add_actuator(name=GRIPPER_ACTUATOR, target=FINGER_JOINTS[0])
+    grip.trntype = mujoco.mjtTrn.mjTRN_JOINT
+    grip.set_to_position(kp=1000.0, kv=20.0)
+    grip.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+    grip.forcerange = [-GRIPPER_FORCE_N, GRIPPER_FORCE_N]
+    grip.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
+    grip.ctrlrange = [0.0, MAX_GRIPPER_WIDTH_M / 2]

@@ -1,0 +1,184 @@
+"""Cartesian control of the Panda: mink differential IK, then joint impedance.
+
+Each control tick turns an end-effector target (x, y, z, yaw, gripper) into joint commands:
+
+1. ``mink`` solves one differential-IK step on a kinematic copy of the arm for the target pose
+   (gripper pointing down, rotated by yaw about base z), starting from the *commanded* joint
+   configuration, not the measured one. The IK configuration is therefore an exact kinematic
+   reference trajectory, and its velocity ``v`` is the joint velocity feed-forward.
+2. The arm's position actuators implement joint impedance
+   ``tau = Kp (q_ik - q) + Kd (v - qdot) + M(q) a`` where the velocity feed-forward ``Kd v`` and
+   the inertial feed-forward ``M a`` (``a`` = finite difference of ``v``) enter as a set-point
+   offset, so the torque limit clamps the whole command. Gravity is compensated through the
+   actuators (``actgravcomp``), as the Franka firmware does; MuJoCo integrates damping implicitly.
+
+Without the velocity feed-forward the arm lags the reference by centimetres at 0.4 m/s.
+See https://github.com/kevinzakka/mink and MuJoCo's ``implicitfast`` integrator.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Final
+
+import mink
+import mujoco  # type: ignore[import-untyped]
+import numpy as np
+from numpy.typing import NDArray
+
+from langmp.constants import GRIPPER, YAW
+from langmp.sim.assets.panda import (
+    ARM_ACTUATORS,
+    ARM_JOINTS,
+    FINGER_JOINTS,
+    GRIPPER_ACTUATOR,
+    HOME_QPOS,
+    MAX_GRIPPER_WIDTH_M,
+    TCP_SITE,
+    add_panda,
+)
+
+FloatArray = NDArray[np.float64]
+
+DOWN: Final = np.diag([1.0, -1.0, -1.0])
+"""TCP orientation at yaw 0: tool z points down, fingers close along base y."""
+
+
+def tcp_rotation(yaw_rad: float) -> FloatArray:
+    """Rotation (3, 3) of a downward-pointing gripper turned by ``yaw_rad`` about base z."""
+    c, s = np.cos(yaw_rad), np.sin(yaw_rad)
+    rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    return rz @ DOWN
+
+
+def yaw_from_rotation(rotation: FloatArray) -> float:
+    """Yaw (rad, in (-pi, pi]) of a TCP rotation; exact when the gripper points down."""
+    return float(np.arctan2(rotation[1, 0], rotation[0, 0]))
+
+
+def unwrap_yaw(yaw_rad: float, reference_rad: float) -> float:
+    """The angle equal to ``yaw_rad`` modulo 2 pi that lies closest to ``reference_rad``."""
+    return float(reference_rad + (yaw_rad - reference_rad + np.pi) % (2 * np.pi) - np.pi)
+
+
+def gripper_width_m(closure: float) -> float:
+    """Finger opening for a closure in [0, 1] (0 = fully open)."""
+    return float(MAX_GRIPPER_WIDTH_M * (1.0 - np.clip(closure, 0.0, 1.0)))
+
+
+@dataclass(frozen=True)
+class ImpedanceGains:
+    """Joint stiffness (N m / rad) and damping (N m s / rad) for joints 1..7."""
+
+    stiffness: FloatArray = field(
+        default_factory=lambda: np.array([3000.0, 3000.0, 3000.0, 3000.0, 1200.0, 1200.0, 600.0])
+    )
+    damping: FloatArray = field(
+        default_factory=lambda: np.array([120.0, 120.0, 120.0, 120.0, 40.0, 40.0, 20.0])
+    )
+
+
+@dataclass(frozen=True)
+class ControllerState:
+    """The controller's only memory: the commanded IK configuration (arm + fingers)."""
+
+    q_ik: FloatArray
+
+
+def _ik_model() -> mujoco.MjModel:
+    spec = mujoco.MjSpec()
+    add_panda(spec)
+    return spec.compile()
+
+
+class CartesianController:
+    """Turns Cartesian targets into actuator commands for the Panda in ``model``."""
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        control_dt_s: float,
+        gains: ImpedanceGains | None = None,
+    ) -> None:
+        self.control_dt_s = control_dt_s
+        self.gains = gains or ImpedanceGains()
+        self._qadr = np.array([model.joint(j).qposadr[0] for j in ARM_JOINTS])
+        self._model = model
+        self._dadr = np.array([model.joint(j).dofadr[0] for j in ARM_JOINTS])
+        self._qacc = np.zeros(model.nv)
+        self._torque = np.zeros(model.nv)
+        self._fadr = np.array([model.joint(j).qposadr[0] for j in FINGER_JOINTS])
+        self._act = np.array([model.actuator(a).id for a in ARM_ACTUATORS])
+        self._grip = model.actuator(GRIPPER_ACTUATOR).id
+        for i, act in enumerate(self._act):
+            kp, kd = float(self.gains.stiffness[i]), float(self.gains.damping[i])
+            model.actuator_gainprm[act, 0] = kp
+            model.actuator_biasprm[act, 1] = -kp
+            model.actuator_biasprm[act, 2] = -kd
+        ik_model = _ik_model()
+        self._config = mink.Configuration(ik_model)
+        self._frame_task = mink.FrameTask(
+            frame_name=TCP_SITE, frame_type="site", position_cost=1.0, orientation_cost=1.0
+        )
+        self._posture_task = mink.PostureTask(ik_model, cost=1e-3)
+        self._posture_task.set_target(np.concatenate((HOME_QPOS, [0.0, 0.0])))
+        self._tasks = [self._frame_task, self._posture_task]
+        self._limits = [mink.ConfigurationLimit(ik_model)]
+        self._velocity = np.zeros(ik_model.nv)
+        self.reset(HOME_QPOS)
+
+    def reset(self, arm_qpos_rad: FloatArray) -> None:
+        """Make the commanded configuration equal to ``arm_qpos_rad`` (7,)."""
+        self._config.update(np.concatenate((arm_qpos_rad, [0.0, 0.0])))
+        self._velocity[:] = 0.0
+
+    @property
+    def state(self) -> ControllerState:
+        return ControllerState(q_ik=self._config.q.copy())
+
+    def set_state(self, state: ControllerState) -> None:
+        self._config.update(state.q_ik.copy())
+        self._velocity[:] = 0.0
+
+    def commanded_pose(self) -> FloatArray:
+        """The pose (x, y, z, yaw) that the commanded configuration reaches."""
+        t = self._config.get_transform_frame_to_world(TCP_SITE, "site").as_matrix()
+        return np.array([*t[:3, 3], yaw_from_rotation(t[:3, :3])])
+
+    def arm_qpos(self, data: mujoco.MjData) -> FloatArray:
+        return np.array(data.qpos[self._qadr])
+
+    def command(self, data: mujoco.MjData, target: FloatArray) -> None:
+        """Set ``data.ctrl`` and the feed-forward for the tick that ends at pose ``target`` (5,)."""
+        transform = np.eye(4)
+        transform[:3, :3] = tcp_rotation(float(target[YAW]))
+        transform[:3, 3] = target[:3]
+        self._frame_task.set_target(mink.SE3.from_matrix(transform))
+        velocity = mink.solve_ik(
+            self._config,
+            self._tasks,
+            self.control_dt_s,
+            solver="daqp",
+            damping=1e-6,
+            limits=self._limits,
+        )
+        self._config.integrate_inplace(velocity, self.control_dt_s)
+        acceleration = (velocity[:7] - self._velocity[:7]) / self.control_dt_s
+        self._velocity = velocity
+        # mj_mulM has the same signature in MuJoCo 3.x and 4.x (mj_fullM does not).
+        self._qacc[:] = 0.0
+        self._qacc[self._dadr] = acceleration
+        mujoco.mj_mulM(self._model, data, self._torque, self._qacc)
+        inertial = self._torque[self._dadr]
+        # Feed-forward folded into the set-point so the torque limit clamps the whole command:
+        # kp (q_ik + (kd v + M a) / kp - q) - kd qdot = kp (q_ik - q) + kd (v - qdot) + M a.
+        data.ctrl[self._act] = (
+            self._config.q[:7]
+            + (self.gains.damping * velocity[:7] + inertial) / self.gains.stiffness
+        )
+        data.ctrl[self._grip] = gripper_width_m(float(target[GRIPPER])) / 2.0
+
+    def hold(self, data: mujoco.MjData, gripper_closure: float) -> None:
+        """Hold the commanded configuration (no IK step), e.g. while waiting."""
+        data.ctrl[self._act] = self._config.q[:7]
+        data.ctrl[self._grip] = gripper_width_m(gripper_closure) / 2.0
