@@ -70,7 +70,8 @@ class ExecutionResult:
     """What happened while a trajectory ran.
 
     ``measured_poses`` has one row per control tick, in the column order of
-    ``CartesianTrajectory.positions``. ``aborted_reason`` is None when the trajectory ran to its end.
+    ``CartesianTrajectory.positions``. ``aborted_reason`` is None when the trajectory ran to its
+    end.
     """
 
     commanded: CartesianTrajectory
@@ -104,7 +105,7 @@ class Robot(Protocol):
     def execute(
         self, trajectory: CartesianTrajectory, *, on_step: StepCallback | None = None
     ) -> ExecutionResult:
-        """Track ``trajectory`` at ``control_rate_hz`` after checking it against the safety envelope."""
+        """Track ``trajectory`` at ``control_rate_hz`` once it passes the safety envelope."""
         ...
 
     def snapshot(self) -> Snapshot: ...

@@ -1,0 +1,102 @@
+"""What a weight does, measured from the actual dynamics, for prompts and documentation.
+
+The grounding prompt quotes these numbers instead of hand-written ones, so it stays true when
+the number of bases, alpha or gamma change.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from langmp.dmp.basis import BasisKind, basis_centers
+from langmp.dmp.config import DMPConfig
+from langmp.dmp.discretize import response_matrices
+
+FloatArray = NDArray[np.float64]
+
+_N_SAMPLES = 1501
+
+
+@dataclass(frozen=True)
+class BasisEffect:
+    """Effect of a unit weight on one basis, all times in fractions of T.
+
+    ``peak_gain`` is the largest displacement per unit weight (a weight of 0.1 m moves the path
+    by ``0.1 * peak_gain`` m at most), reached at ``peak_phase``; the displacement exceeds half
+    its peak between ``active_from_phase`` and ``active_until_phase``.
+    """
+
+    index: int
+    center_phase: float
+    peak_gain: float
+    peak_phase: float
+    active_from_phase: float
+    active_until_phase: float
+
+
+def _unit_responses(config: DMPConfig, kind: BasisKind) -> tuple[FloatArray, FloatArray]:
+    dtt = config.horizon_phase / (_N_SAMPLES - 1)
+    matrices = response_matrices(config, kind, _N_SAMPLES, dtt)
+    return matrices.tt, matrices.weight_position
+
+
+def basis_effects(config: DMPConfig = DMPConfig()) -> tuple[BasisEffect, ...]:
+    """Per-basis effect of a unit weight on a Gaussian DoF (x, y, z or yaw)."""
+    tt, responses = _unit_responses(config, BasisKind.GAUSSIAN)
+    effects = []
+    for index, center in enumerate(basis_centers(config)):
+        response = responses[:, index]
+        peak = int(np.argmax(np.abs(response)))
+        above = np.flatnonzero(np.abs(response) >= 0.5 * abs(response[peak]))
+        effects.append(
+            BasisEffect(
+                index=index,
+                center_phase=float(center),
+                peak_gain=float(response[peak]),
+                peak_phase=float(tt[peak]),
+                active_from_phase=float(tt[above[0]]),
+                active_until_phase=float(tt[above[-1]]),
+            )
+        )
+    return tuple(effects)
+
+
+@dataclass(frozen=True)
+class StepEffect:
+    """A gripper step weight on basis ``index`` switches the command at ``center_phase``; the
+    gripper is 90 % of the way there at ``settled_phase`` (fractions of T)."""
+
+    index: int
+    center_phase: float
+    settled_phase: float
+
+
+def step_effects(config: DMPConfig = DMPConfig()) -> tuple[StepEffect, ...]:
+    """Timing of each gripper step basis."""
+    tt, responses = _unit_responses(config, BasisKind.STEP)
+    effects = []
+    for index, center in enumerate(basis_centers(config)):
+        reached = np.flatnonzero(responses[:, index] >= 0.9)
+        settled = float(tt[reached[0]]) if reached.size else float("inf")
+        effects.append(StepEffect(index, float(center), settled))
+    return tuple(effects)
+
+
+def worst_case_final_error(config: DMPConfig, weight_bound: float, n_samples: int = 1001) -> float:
+    """Largest distance from the goal at the end of the horizon over all weights within bounds.
+
+    The error is linear in the weights, so the worst case is ``bound * sum_i |R_i(end)|``.
+    """
+    matrices = response_matrices(
+        config, BasisKind.GAUSSIAN, n_samples, config.horizon_phase / (n_samples - 1)
+    )
+    return float(weight_bound * np.abs(matrices.weight_position[-1]).sum())
+
+
+def constant_weight_gain(config: DMPConfig = DMPConfig()) -> float:
+    """Peak displacement per unit weight when every basis of a DoF has the same weight."""
+    _, responses = _unit_responses(config, BasisKind.GAUSSIAN)
+    return float(np.max(np.abs(responses.sum(axis=1))))
