@@ -5,9 +5,13 @@ convex hull), which is what a top-down grasp aligns with. A box looks the same t
 yaw lies in (-pi/2, pi/2]; it is measured about +z from +x to the rectangle's long side.
 
 Roundness rule: an object is round (``yaw_rad`` None) when its footprint is nearly square
-(long side / short side <= ``ROUND_MAX_ASPECT``) and its convex hull fills little of that square
-(hull area / rectangle area <= ``ROUND_MAX_FILL``). A disk fills pi/4 ~ 0.785 of its square, a
-rectangle about 1, so a square box keeps its yaw and a can does not.
+(long side / short side of the minimum rectangle <= ``ROUND_MAX_ASPECT``) and turning it
+changes its bounding box little (largest / smallest bounding-box area over all yaws
+<= ``ROUND_MAX_SPREAD``). A disk's box is the same at every yaw (spread 1; a pixelated disk
+stays under ~1.15), while any rectangle's box at 45 degrees off its sides is at least twice its
+own area (spread >= 2; ~1.7 once pixelated at 14 pixels a side), so a square box keeps its yaw
+and a can does not. The spread is used rather than the hull's fill of
+its rectangle because pixelation pushes a small disk's fill (ideally pi/4) toward a square's.
 """
 
 from __future__ import annotations
@@ -24,7 +28,7 @@ from langmp.errors import InvalidInputError
 FloatArray = NDArray[np.float64]
 
 ROUND_MAX_ASPECT: Final = 1.2
-ROUND_MAX_FILL: Final = 0.88
+ROUND_MAX_SPREAD: Final = 1.35
 TOP_PERCENTILE: Final = 95.0
 BOTTOM_PERCENTILE: Final = 2.0
 FOOTPRINT_TRIM_PERCENT: Final = 1.0
@@ -52,7 +56,8 @@ class ObjectPose:
 
     ``position_m`` is the center of the oriented bounding box of the visible points: (x, y) the
     center of the footprint rectangle, z halfway between ``bottom_height_m`` and ``top_height_m``.
-    ``extent_m`` is (length along yaw, width across it, height).
+    ``extent_m`` is (length along yaw, width across it, height). ``footprint_fill`` (hull area
+    over rectangle area) and ``footprint_spread`` (see the roundness rule) describe the shape.
     """
 
     position_m: FloatArray = field(repr=False)
@@ -61,6 +66,7 @@ class ObjectPose:
     extent_m: FloatArray = field(repr=False)
     yaw_rad: float | None
     footprint_fill: float
+    footprint_spread: float
     n_points: int
 
 
@@ -70,19 +76,43 @@ def wrap_half_turn(angle_rad: float | FloatArray) -> FloatArray:
     return np.asarray(wrapped)
 
 
+def _octagon_prefilter(points: FloatArray) -> FloatArray:
+    """Drop points strictly inside the octagon of 8 extreme points (Akl-Toussaint).
+
+    No such point can be a hull vertex, so the hull is unchanged and Qhull gets far fewer points.
+    """
+    x, y = points[:, 0], points[:, 1]
+    keys = (x, x + y, y, y - x, -x, -x - y, -y, x - y)
+    extremes = np.unique([int(np.argmax(k)) for k in keys])
+    octagon = points[extremes]
+    if octagon.shape[0] < 3:
+        return points
+    center = octagon.mean(axis=0)
+    order = np.argsort(np.arctan2(octagon[:, 1] - center[1], octagon[:, 0] - center[0]))
+    octagon = octagon[order]
+    edges = np.roll(octagon, -1, axis=0) - octagon
+    # Cross product of each edge with (point - edge start): > 0 means left of that edge (inside).
+    cross = edges[:, 0][:, None] * (y[None, :] - octagon[:, 1][:, None]) - edges[:, 1][:, None] * (
+        x[None, :] - octagon[:, 0][:, None]
+    )
+    inside = np.all(cross > 1e-12, axis=0)
+    return points[~inside]
+
+
 def convex_hull_2d(points_xy_m: FloatArray) -> FloatArray:
     """Convex hull vertices (M, 2), counterclockwise; degenerate inputs give their two extremes."""
     points = np.asarray(points_xy_m, dtype=np.float64)
     if points.ndim != 2 or points.shape[1] != 2:
         raise InvalidInputError(f"points_xy_m must be (N, 2), got {points.shape}")
-    if points.shape[0] >= 3:
-        try:
-            hull = ConvexHull(points)
-            return points[hull.vertices]
-        except QhullError:
-            pass  # collinear or repeated points: fall through to the segment below
     if points.shape[0] == 0:
         raise InvalidInputError("cannot take the convex hull of zero points")
+    if points.shape[0] >= 3:
+        candidates = _octagon_prefilter(points) if points.shape[0] > 64 else points
+        try:
+            hull = ConvexHull(candidates)
+            return candidates[hull.vertices]
+        except QhullError:
+            pass  # collinear or repeated points: fall through to the segment below
     centered = points - points.mean(axis=0)
     _, _, vt = np.linalg.svd(centered, full_matrices=False)
     along = centered @ vt[0]
@@ -97,30 +127,53 @@ def polygon_area_m2(vertices_m: FloatArray) -> float:
     return 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
 
 
-def min_area_rectangle(hull_m: FloatArray) -> Rectangle:
-    """Minimum-area enclosing rectangle of a convex polygon by rotating calipers.
-
-    The optimal rectangle has one side on a hull edge, so it is enough to try every edge
-    direction (vectorized: edges x vertices).
-    """
-    if hull_m.shape[0] == 1:
-        return Rectangle(center_m=hull_m[0].copy(), length_m=0.0, width_m=0.0, yaw_rad=0.0)
-    edges = np.roll(hull_m, -1, axis=0) - hull_m
-    angles = np.mod(np.arctan2(edges[:, 1], edges[:, 0]), np.pi / 2)
-    angles = np.unique(np.round(angles, 9))
-    cos, sin = np.cos(angles), np.sin(angles)
-    # Coordinates of each vertex along (u) and across (v) each candidate direction: (E, M).
-    u = np.outer(cos, hull_m[:, 0]) + np.outer(sin, hull_m[:, 1])
-    v = -np.outer(sin, hull_m[:, 0]) + np.outer(cos, hull_m[:, 1])
+def _box_areas(hull_m: FloatArray, angles_rad: FloatArray) -> tuple[FloatArray, ...]:
+    """Bounding-box area and ranges of the hull along and across each angle."""
+    directions = np.column_stack((np.cos(angles_rad), np.sin(angles_rad)))
+    normals = np.column_stack((-directions[:, 1], directions[:, 0]))
+    u = directions @ hull_m.T  # (E, M): coordinate of each vertex along each direction
+    v = normals @ hull_m.T
     u_min, u_max = u.min(axis=1), u.max(axis=1)
     v_min, v_max = v.min(axis=1), v.max(axis=1)
-    areas = (u_max - u_min) * (v_max - v_min)
+    return (u_max - u_min) * (v_max - v_min), u_min, u_max, v_min, v_max
+
+
+COARSE_STEP_RAD: Final = np.radians(1.0)
+
+
+def min_area_rectangle(hull_m: FloatArray) -> Rectangle:
+    """Minimum-area enclosing rectangle of a convex polygon by rotating calipers."""
+    return footprint_rectangle(hull_m)[0]
+
+
+def footprint_rectangle(hull_m: FloatArray) -> tuple[Rectangle, float]:
+    """Minimum-area rectangle of a convex polygon, and the spread of its bounding-box area.
+
+    The optimal rectangle has one side on a hull edge, so only edge directions are candidates.
+    To stay fast on hulls with hundreds of vertices, a 1-degree scan first finds the best few
+    basins, and only the edge directions near them are evaluated exactly.
+    """
+    if hull_m.shape[0] == 1:
+        return Rectangle(hull_m[0].copy(), length_m=0.0, width_m=0.0, yaw_rad=0.0), 1.0
+    edges = np.roll(hull_m, -1, axis=0) - hull_m
+    edge_angles = np.unique(np.mod(np.arctan2(edges[:, 1], edges[:, 0]), np.pi / 2))
+    coarse = np.arange(0.0, np.pi / 2, COARSE_STEP_RAD)
+    coarse_areas = _box_areas(hull_m, coarse)[0]
+    if edge_angles.size > 32:
+        best_coarse = coarse[np.argsort(coarse_areas)[:3]]
+        gap = np.abs(np.mod(edge_angles[:, None] - best_coarse[None, :] + np.pi / 4, np.pi / 2))
+        near = np.any(np.abs(gap - np.pi / 4) <= 2 * COARSE_STEP_RAD, axis=1)
+        if np.any(near):
+            edge_angles = edge_angles[near]
+    areas, u_min, u_max, v_min, v_max = _box_areas(hull_m, edge_angles)
     best = int(np.argmin(areas))
-    return _rectangle_from_ranges(
-        float(angles[best]),
+    rectangle = _rectangle_from_ranges(
+        float(edge_angles[best]),
         (float(u_min[best]), float(u_max[best])),
         (float(v_min[best]), float(v_max[best])),
     )
+    spread = float(coarse_areas.max() / areas[best]) if areas[best] > 0 else np.inf
+    return rectangle, spread
 
 
 def _rectangle_from_ranges(
@@ -154,13 +207,12 @@ def robust_footprint(points_xy_m: FloatArray, yaw_rad: float, trim_percent: floa
     return Rectangle(center, float(u_hi - u_lo), float(v_hi - v_lo), yaw_rad)
 
 
-def is_round(rectangle: Rectangle, hull_area_m2: float) -> bool:
-    """Apply the module's roundness rule to a footprint rectangle and its hull area."""
-    if rectangle.width_m <= 0.0 or rectangle.area_m2 <= 0.0:
+def is_round(rectangle: Rectangle, spread: float) -> bool:
+    """Apply the module's roundness rule to a footprint rectangle and its area spread."""
+    if rectangle.width_m <= 0.0:
         return False
     aspect = rectangle.length_m / rectangle.width_m
-    fill = hull_area_m2 / rectangle.area_m2
-    return aspect <= ROUND_MAX_ASPECT and fill <= ROUND_MAX_FILL
+    return aspect <= ROUND_MAX_ASPECT and spread <= ROUND_MAX_SPREAD
 
 
 def estimate_pose(
@@ -189,10 +241,10 @@ def estimate_pose(
         bottom = min(bottom, support_height_m) if support_height_m < top else bottom
     footprint = points[:, :2]
     hull = convex_hull_2d(footprint)
-    rectangle = min_area_rectangle(hull)
+    rectangle, spread = footprint_rectangle(hull)
     hull_area = polygon_area_m2(hull)
     fill = hull_area / rectangle.area_m2 if rectangle.area_m2 > 0 else 1.0
-    round_object = is_round(rectangle, hull_area)
+    round_object = is_round(rectangle, spread)
     robust = robust_footprint(footprint, rectangle.yaw_rad, trim_percent)
     center = np.array([robust.center_m[0], robust.center_m[1], 0.5 * (bottom + top)])
     extent = np.array([rectangle.length_m, rectangle.width_m, max(top - bottom, 0.0)])
@@ -203,5 +255,6 @@ def estimate_pose(
         extent_m=extent,
         yaw_rad=None if round_object else rectangle.yaw_rad,
         footprint_fill=float(fill),
+        footprint_spread=spread,
         n_points=int(points.shape[0]),
     )

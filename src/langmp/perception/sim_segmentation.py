@@ -35,14 +35,15 @@ class SimSegmentationDetector:
         segmentation = frame.segmentation
         labels = frame.segmentation_labels
         n_labels = len(labels)
-        present = np.unique(segmentation)
-        bad = present[(present < -1) | (present >= n_labels)]
-        if bad.size:
+        low, high = int(segmentation.min()), int(segmentation.max())
+        if low < -1 or high >= n_labels:
+            bad = np.unique(segmentation[(segmentation < -1) | (segmentation >= n_labels)])
             raise InvalidInputError(
                 f"segmentation holds ids {bad.tolist()} but segmentation_labels has only "
                 f"{n_labels} entries (valid ids: -1 for background, 0..{n_labels - 1})"
             )
-        present_ids = {int(i) for i in present if i >= 0}
+        counts = np.bincount(segmentation.reshape(-1) + 1, minlength=n_labels + 1)
+        present_ids = {i for i in range(n_labels) if counts[i + 1] > 0}
         detections: list[Detection] = []
         for object_id, label in enumerate(labels):
             if object_id in present_ids:

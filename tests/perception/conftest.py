@@ -1,0 +1,28 @@
+"""Shared cameras and states for the perception tests."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from langmp.camera import CameraModel
+from langmp.robot import EndEffectorState
+
+from .synthetic import look_at_camera
+
+
+@pytest.fixture
+def oblique_camera() -> CameraModel:
+    """Behind and above the robot base, looking forward and down at the workspace."""
+    return look_at_camera((-0.1, 0.0, 0.9), (0.5, 0.0, 0.0), width_px=320, height_px=240)
+
+
+@pytest.fixture
+def top_camera() -> CameraModel:
+    """Straight above the workspace, looking down."""
+    return look_at_camera((0.5, 0.0, 1.0), (0.5, 0.0, 0.0), width_px=320, height_px=240)
+
+
+@pytest.fixture
+def open_gripper() -> EndEffectorState:
+    return EndEffectorState(np.array([0.3, 0.0, 0.4, 0.0, 0.0]), np.zeros(5), 0.08)

@@ -1,0 +1,101 @@
+"""Pose estimation: rectangles, yaw of rotated boxes, roundness, degenerate inputs."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from langmp.camera import CameraModel
+from langmp.errors import InvalidInputError
+from langmp.perception.backproject import backproject_mask
+from langmp.perception.pose import (
+    convex_hull_2d,
+    estimate_pose,
+    min_area_rectangle,
+    wrap_half_turn,
+)
+
+from .synthetic import Box, Cylinder, Shape, render
+
+
+def _points(camera: CameraModel, shape: Shape) -> np.ndarray:
+    frame = render(camera, [shape])
+    assert frame.segmentation is not None
+    return backproject_mask(frame.segmentation == 0, frame.depth_m, camera).points_base_m
+
+
+def _yaw_error_deg(estimate: float, truth: float, period_rad: float = np.pi) -> float:
+    diff = np.mod(estimate - truth + period_rad / 2, period_rad) - period_rad / 2
+    return float(np.degrees(abs(diff)))
+
+
+@pytest.mark.parametrize("yaw_deg", [-89.0, -45.0, 0.0, 17.0, 60.0, 90.0, 135.0])
+def test_min_area_rectangle_of_rotated_rectangle_is_exact(yaw_deg: float) -> None:
+    yaw = np.radians(yaw_deg)
+    corners = np.array([[0.1, 0.03], [-0.1, 0.03], [-0.1, -0.03], [0.1, -0.03]])
+    rot = np.array([[np.cos(yaw), -np.sin(yaw)], [np.sin(yaw), np.cos(yaw)]])
+    rng = np.random.default_rng(0)
+    inside = rng.uniform([-0.1, -0.03], [0.1, 0.03], size=(500, 2))
+    points = np.vstack((corners, inside)) @ rot.T + np.array([0.4, -0.2])
+    rect = min_area_rectangle(convex_hull_2d(points))
+    np.testing.assert_allclose(rect.center_m, [0.4, -0.2], atol=1e-9)
+    assert rect.length_m == pytest.approx(0.2)
+    assert rect.width_m == pytest.approx(0.06)
+    assert -np.pi / 2 < rect.yaw_rad <= np.pi / 2
+    assert _yaw_error_deg(rect.yaw_rad, yaw) < 1e-6
+
+
+@pytest.mark.parametrize("yaw_deg", [-70.0, -30.0, 0.0, 15.0, 45.0, 80.0])
+def test_yaw_of_rotated_box_from_rendered_depth(
+    oblique_camera: CameraModel, yaw_deg: float
+) -> None:
+    box = Box("box", (0.5, 0.05), (0.12, 0.05, 0.04), yaw_rad=np.radians(yaw_deg))
+    pose = estimate_pose(_points(oblique_camera, box))
+    assert pose.yaw_rad is not None
+    assert _yaw_error_deg(pose.yaw_rad, box.yaw_rad) < 2.0
+    np.testing.assert_allclose(pose.position_m, box.center_m, atol=0.005)
+    assert pose.top_height_m == pytest.approx(0.04, abs=1e-4)
+    np.testing.assert_allclose(pose.extent_m[:2], [0.12, 0.05], atol=0.006)
+
+
+def test_cylinder_is_round_and_square_box_is_not(top_camera: CameraModel) -> None:
+    can = estimate_pose(_points(top_camera, Cylinder("can", (0.5, 0.0), 0.035, 0.12)))
+    assert can.yaw_rad is None
+    assert can.footprint_spread < 1.2
+    assert 0.7 < can.footprint_fill < 0.9
+    np.testing.assert_allclose(can.position_m[:2], [0.5, 0.0], atol=0.003)
+    assert can.top_height_m == pytest.approx(0.12, abs=1e-4)
+    cube = estimate_pose(_points(top_camera, Box("cube", (0.5, 0.0), (0.05, 0.05, 0.05), 0.3)))
+    assert cube.yaw_rad is not None
+    assert cube.footprint_spread > 1.5
+    assert _yaw_error_deg(cube.yaw_rad, 0.3, period_rad=np.pi / 2) < 2.0
+
+
+def test_top_down_view_without_sides_still_gives_the_top(top_camera: CameraModel) -> None:
+    """Seen straight from above only the top face shows: its height and footprint stay right."""
+    box = Box("box", (0.5, 0.0), (0.10, 0.04, 0.06), yaw_rad=0.5)
+    pose = estimate_pose(_points(top_camera, box))
+    assert pose.top_height_m == pytest.approx(0.06, abs=1e-4)
+    np.testing.assert_allclose(pose.position_m[:2], box.center_m[:2], atol=0.003)
+
+
+def test_wrap_half_turn_range() -> None:
+    angles = np.array([-np.pi, -np.pi / 2, 0.0, np.pi / 2, np.pi, 3.0, -3.0])
+    wrapped = wrap_half_turn(angles)
+    assert np.all(wrapped > -np.pi / 2)
+    assert np.all(wrapped <= np.pi / 2)
+    np.testing.assert_allclose(np.sin(wrapped - angles), 0.0, atol=1e-12)
+    assert float(wrap_half_turn(-np.pi / 2)) == pytest.approx(np.pi / 2)
+
+
+def test_degenerate_points_do_not_crash() -> None:
+    line = np.column_stack((np.linspace(0, 0.1, 20), np.zeros(20), np.full(20, 0.02)))
+    pose = estimate_pose(line)
+    assert pose.extent_m[0] == pytest.approx(0.1)
+    assert pose.extent_m[1] == pytest.approx(0.0)
+    same = np.tile([0.3, 0.1, 0.05], (5, 1))
+    assert np.allclose(estimate_pose(same).position_m, [0.3, 0.1, 0.05])
+    with pytest.raises(InvalidInputError, match="at least"):
+        estimate_pose(np.zeros((2, 3)))
+    with pytest.raises(InvalidInputError, match="NaN"):
+        estimate_pose(np.full((5, 3), np.nan))
