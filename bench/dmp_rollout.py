@@ -35,12 +35,15 @@ def timed(function: Callable[[], object], repeats: int) -> float:
     return statistics.median(times)
 
 
-def ours(n_basis: int, batch: int, rng: np.random.Generator) -> Callable[[], object]:
+def ours(
+    n_basis: int, batch: int, rng: np.random.Generator, *, reuse_output: bool = False
+) -> Callable[[], object]:
     config = DMPConfig(n_basis=n_basis)
     shape = (batch, N_DOFS) if batch > 1 else (N_DOFS,)
     weights = rng.uniform(-0.5, 0.5, (*shape, n_basis))
     start, goal = rng.uniform(-0.5, 0.5, (2, *shape))
-    return lambda: rollout(weights, start, goal, 1.0, config, n_samples=N_SAMPLES)
+    out = np.empty((*shape, N_SAMPLES)) if reuse_output else None
+    return lambda: rollout(weights, start, goal, 1.0, config, n_samples=N_SAMPLES, out=out)
 
 
 def theirs(n_basis: int, rng: np.random.Generator) -> Callable[[], object]:
@@ -86,10 +89,12 @@ def main() -> None:
         else:
             batch_10000_theirs, note = 10 * batch_1000_theirs, " (x10 of batch 1000)"
         batch_10000_ours = timed(ours(n_basis, 10_000, rng), repeats=5)
+        batch_10000_reused = timed(ours(n_basis, 10_000, rng, reuse_output=True), repeats=5)
         rows = (
             ("single", single_ours, single_theirs, ""),
             ("batch 1000", batch_1000_ours, batch_1000_theirs, " (loop)"),
             ("batch 10000", batch_10000_ours, batch_10000_theirs, " (loop)" + note),
+            ("batch 10000, out=", batch_10000_reused, batch_10000_theirs, " (loop)" + note),
         )
         for case, mine, ref, suffix in rows:
             table.add_row(
@@ -97,13 +102,14 @@ def main() -> None:
             )
         table.add_row(str(n_basis), "single, first call", f"{cold_s:.3e}", "", "")
         output_bytes = 10_000 * N_DOFS * N_SAMPLES * 8
-        floor_rows.append((n_basis, batch_10000_ours, output_bytes / rate))
+        floor_rows.append((n_basis, batch_10000_ours, batch_10000_reused, output_bytes / rate))
     console.print(table)
     console.print(f"np.copyto rate: {rate / 1e9:.2f} GB/s")
-    for n_basis, seconds, floor in floor_rows:
+    for n_basis, fresh, reused, floor in floor_rows:
         console.print(
-            f"K={n_basis}: batch 10000 takes {seconds:.3e} s; bandwidth floor (output bytes / "
-            f"copy rate) {floor:.3e} s; ratio {seconds / floor:.2f}"
+            f"K={n_basis}: batch 10000 takes {fresh:.3e} s ({reused:.3e} s into a reused out=); "
+            f"bandwidth floor (output bytes / copy rate) {floor:.3e} s; "
+            f"ratio {fresh / floor:.2f} ({reused / floor:.2f} with out=)"
         )
 
 

@@ -218,3 +218,15 @@ def test_bad_input_is_refused_with_clear_errors() -> None:
         DMPConfig(n_basis=1)
     with pytest.raises(InvalidInputError, match="alpha"):
         DMPConfig(alpha=float("nan"))
+
+
+def test_out_array_receives_positions_and_is_checked() -> None:
+    rng = np.random.default_rng(9)
+    weights = rng.uniform(-0.5, 0.5, (4, 3, 11))
+    start, goal = rng.uniform(-0.5, 0.5, (2, 4, 3))
+    out = np.empty((4, 3, 200))
+    result = rollout(weights, start, goal, 1.0, n_samples=200, out=out)
+    assert result.positions.base is out or result.positions is out
+    np.testing.assert_array_equal(out, rollout(weights, start, goal, 1.0, n_samples=200).positions)
+    with pytest.raises(InvalidInputError, match="C-contiguous"):
+        rollout(weights, start, goal, 1.0, n_samples=200, out=np.empty((4, 3, 100)))

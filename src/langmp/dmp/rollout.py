@@ -118,12 +118,15 @@ def rollout(
     kind: BasisKind = BasisKind.GAUSSIAN,
     weight_bound: ArrayLike | None = None,
     derivatives: bool = False,
+    out: FloatArray | None = None,
 ) -> Rollout:
     """Roll out DMPs with ``weights`` (..., D, n_basis) from ``start`` to ``goal`` (..., D).
 
     Leading axes are a batch. ``start_velocity`` is per second (default zero). Weights are checked
     against ``weight_bound`` (per DoF) when it is given. For step bases the goal should equal the
-    start: the DoF then settles at ``start + sum(weights)``.
+    start: the DoF then settles at ``start + sum(weights)``. ``out``, a C-contiguous float64
+    array of the positions' shape, receives the positions; reusing it across calls of a large
+    batch saves the page faults of a fresh allocation.
     """
     w = _as_finite("weights", weights)
     if w.ndim < 2 or w.shape[-1] != config.n_basis:
@@ -149,7 +152,13 @@ def rollout(
         (w, (x0 - g)[..., None], (v0 * duration_s)[..., None], g[..., None]), axis=-1
     )
     flat = parameters.reshape(-1, parameters.shape[-1])
-    positions = (flat @ matrices.position_map).reshape(*batch_shape, grid.n_samples)
+    shape = (*batch_shape, grid.n_samples)
+    if out is not None and (
+        out.shape != shape or out.dtype != np.float64 or not out.flags.c_contiguous
+    ):
+        raise InvalidInputError(f"out must be a C-contiguous float64 array of shape {shape}")
+    target = None if out is None else out.reshape(-1, grid.n_samples)
+    positions = np.matmul(flat, matrices.position_map, out=target).reshape(shape)
     if not derivatives:
         return Rollout(grid, positions)
     e_dot = flat[:, :-1] @ matrices.velocity_map
