@@ -99,3 +99,18 @@ def test_degenerate_points_do_not_crash() -> None:
         estimate_pose(np.zeros((2, 3)))
     with pytest.raises(InvalidInputError, match="NaN"):
         estimate_pose(np.full((5, 3), np.nan))
+
+
+def test_bottom_snaps_to_the_table_when_its_lowest_strip_is_hidden(
+    oblique_camera: CameraModel,
+) -> None:
+    box = Box("box", (0.5, 0.0), (0.08, 0.08, 0.06))
+    points = _points(oblique_camera, box)
+    upper = points[points[:, 2] > 0.012]  # the side's lowest 12 mm hidden behind a neighbor
+    snapped = estimate_pose(upper, table_height_m=0.0)
+    assert snapped.bottom_height_m == 0.0
+    assert snapped.position_m[2] == pytest.approx(0.03, abs=1e-3)
+    unsnapped = estimate_pose(upper)
+    assert unsnapped.bottom_height_m > 0.012
+    lifted = estimate_pose(points + np.array([0.0, 0.0, 0.05]), table_height_m=0.0)
+    assert lifted.bottom_height_m == pytest.approx(0.05, abs=2e-3)  # held in the air: no snap

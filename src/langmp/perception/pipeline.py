@@ -27,7 +27,7 @@ from langmp.perception.describe import (
     scene_order_key,
 )
 from langmp.perception.detector import Detection, Detector
-from langmp.perception.pose import ObjectPose, estimate_pose
+from langmp.perception.pose import TABLE_SNAP_M, ObjectPose, estimate_pose
 from langmp.perception.scene import SceneObject, SceneState
 from langmp.perception.sim_segmentation import SimSegmentationDetector
 from langmp.robot import EndEffectorState
@@ -53,6 +53,9 @@ class PerceptionConfig:
     """Depth readings beyond this are treated as missing."""
     held_margin_m: float = 0.02
     min_held_width_m: float = 0.003
+    table_height_m: float | None = 0.0
+    """Height of the table top (z = 0 in the robot frame); None to never snap bottoms to it."""
+    snap_to_table_m: float = TABLE_SNAP_M
 
     def __post_init__(self) -> None:
         if self.min_points < 3:
@@ -133,7 +136,11 @@ def _place(
             points.n_mask_pixels,
             points.n_valid,
         )
-    return estimate_pose(points.points_base_m)
+    return estimate_pose(
+        points.points_base_m,
+        table_height_m=config.table_height_m,
+        snap_to_table_m=config.snap_to_table_m,
+    )
 
 
 def perceive_frame(

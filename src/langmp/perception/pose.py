@@ -34,6 +34,8 @@ BOTTOM_PERCENTILE: Final = 2.0
 FOOTPRINT_TRIM_PERCENT: Final = 1.0
 """Share of footprint points ignored at each end when placing the center, against stray pixels."""
 MIN_POINTS: Final = 3
+TABLE_SNAP_M: Final = 0.02
+"""A visible bottom this close above the table means the object rests on it."""
 
 
 @dataclass(frozen=True)
@@ -218,13 +220,17 @@ def is_round(rectangle: Rectangle, spread: float) -> bool:
 def estimate_pose(
     points_base_m: FloatArray,
     *,
-    support_height_m: float | None = None,
+    table_height_m: float | None = None,
+    snap_to_table_m: float = TABLE_SNAP_M,
     trim_percent: float = FOOTPRINT_TRIM_PERCENT,
 ) -> ObjectPose:
     """Estimate an object's pose from its visible robot-frame points (N, 3), N >= 3.
 
-    ``support_height_m``, when known (the table at z = 0, or the surface under the object),
-    bounds the bottom from below; without it the bottom is the lowest robust visible point.
+    The bottom is the lowest robust visible point. When ``table_height_m`` is given and that
+    point lies less than ``snap_to_table_m`` above the table, the object is taken to rest on the
+    table and the bottom snaps to it: the lowest strip of a side is often hidden by a neighbor
+    or lost to depth holes. Objects seen only from the top keep bottom = top, since nothing
+    visible says how tall they are.
     """
     points = np.asarray(points_base_m, dtype=np.float64)
     if points.ndim != 2 or points.shape[1] != 3:
@@ -237,8 +243,8 @@ def estimate_pose(
         raise InvalidInputError("points_base_m holds NaN or inf; drop invalid depth first")
     z = points[:, 2]
     bottom, top = (float(h) for h in np.percentile(z, [BOTTOM_PERCENTILE, TOP_PERCENTILE]))
-    if support_height_m is not None:
-        bottom = min(bottom, support_height_m) if support_height_m < top else bottom
+    if table_height_m is not None and bottom - table_height_m < snap_to_table_m:
+        bottom = min(bottom, table_height_m) if table_height_m < top else bottom
     footprint = points[:, :2]
     hull = convex_hull_2d(footprint)
     rectangle, spread = footprint_rectangle(hull)
