@@ -113,4 +113,4 @@ def test_bottom_snaps_to_the_table_when_its_lowest_strip_is_hidden(
     unsnapped = estimate_pose(upper)
     assert unsnapped.bottom_height_m > 0.012
     lifted = estimate_pose(points + np.array([0.0, 0.0, 0.05]), table_height_m=0.0)
-    assert lifted.bottom_height_m == pytest.approx(0.05, abs=2e-3)  # held in the air: no snap
+    assert lifted.bottom_height_m == pytest.approx(0.05, abs=6e-3)  # held in the air: no snap

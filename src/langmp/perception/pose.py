@@ -30,7 +30,7 @@ FloatArray = NDArray[np.float64]
 ROUND_MAX_ASPECT: Final = 1.2
 ROUND_MAX_SPREAD: Final = 1.35
 TOP_PERCENTILE: Final = 95.0
-BOTTOM_PERCENTILE: Final = 2.0
+BOTTOM_PERCENTILE: Final = 1.0
 FOOTPRINT_TRIM_PERCENT: Final = 1.0
 """Share of footprint points ignored at each end when placing the center, against stray pixels."""
 MIN_POINTS: Final = 3
