@@ -1,0 +1,42 @@
+"""Every model call in langmp goes through here: structured VLM calls to any provider.
+
+    from langmp.models import ImagePart, ModelRequest, load_model
+
+    model = load_model("openai:gpt-5.2", transcript="runs/x/transcript.jsonl")
+    reply = model.complete(ModelRequest(system, ("Which object?", ImagePart(rgb)), MySchema))
+    reply.value  # a validated MySchema; reply.latency_s, reply.input_tokens, reply.cost_usd
+
+``await model.acomplete(...)`` is the async twin. Provider SDKs are optional extras, imported
+only when their model string is used.
+"""
+
+from langmp.models.base import (
+    ImagePart,
+    ModelReply,
+    ModelRequest,
+    TextPart,
+    VisionLanguageModel,
+)
+from langmp.models.images import ImageOptions
+from langmp.models.model import StructuredModel
+from langmp.models.registry import PROVIDERS, load_model, parse_model_string
+from langmp.models.retry import RetryPolicy
+from langmp.models.transcript import Transcript
+from langmp.models.usage import UsageSummary, UsageTracker
+
+__all__ = [
+    "PROVIDERS",
+    "ImageOptions",
+    "ImagePart",
+    "ModelReply",
+    "ModelRequest",
+    "RetryPolicy",
+    "StructuredModel",
+    "TextPart",
+    "Transcript",
+    "UsageSummary",
+    "UsageTracker",
+    "VisionLanguageModel",
+    "load_model",
+    "parse_model_string",
+]

@@ -1,0 +1,128 @@
+"""Anthropic Messages API through the ``anthropic`` SDK.
+
+Structured output is a forced tool call: one tool whose ``input_schema`` is the answer's JSON
+schema and ``tool_choice`` naming it, which every current Claude model supports; the tool input
+becomes the raw reply text. If the model answers in text instead, that text is parsed like any
+other. ``schema_mode="text"`` skips the tool and describes the schema in the system text.
+SDK retries are off (``max_retries=0``): ``langmp.models.retry`` decides.
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Any, Literal
+
+from langmp.errors import MissingExtraError, ProviderError, ProviderTimeoutError
+from langmp.models._loops import PerLoop
+from langmp.models.base import RawReply, WireRequest
+from langmp.models.retry import RETRYABLE_STATUS, TransientProviderError, parse_retry_after_s
+from langmp.models.structured import safe_name, schema_instruction
+
+try:
+    import anthropic
+except ImportError as exc:  # pragma: no cover - exercised by the registry test
+    raise MissingExtraError(
+        "the Anthropic provider needs the anthropic SDK: pip install 'langmp[anthropic]'"
+    ) from exc
+
+
+class AnthropicBackend:
+    """One Claude model."""
+
+    provider = "anthropic"
+
+    def __init__(
+        self,
+        model: str,
+        *,
+        api_key: str,
+        base_url: str | None = None,
+        schema_mode: Literal["tool", "text"] = "tool",
+    ) -> None:
+        self.model = model
+        self.base_url = base_url
+        self.schema_mode = schema_mode
+        self._api_key = api_key
+        self._clients: PerLoop[anthropic.AsyncAnthropic] = PerLoop(self._make_client)
+
+    def _make_client(self) -> anthropic.AsyncAnthropic:
+        return anthropic.AsyncAnthropic(
+            api_key=self._api_key, base_url=self.base_url, max_retries=0
+        )
+
+    def request_body(self, request: WireRequest) -> dict[str, Any]:
+        """The messages.create arguments (everything but model and timeout)."""
+        messages: list[dict[str, Any]] = []
+        for message in request.messages:
+            content = [
+                {"type": "text", "text": p}
+                if isinstance(p, str)
+                else {
+                    "type": "image",
+                    "source": {"type": "base64", "media_type": p.mime_type, "data": p.base64()},
+                }
+                for p in message.parts
+            ]
+            messages.append({"role": message.role, "content": content})
+        body: dict[str, Any] = {
+            "system": request.system,
+            "messages": messages,
+            "max_tokens": request.max_output_tokens,
+        }
+        if request.temperature is not None:
+            body["temperature"] = request.temperature
+        if self.schema_mode == "tool":
+            name = safe_name(request.schema_name)
+            body["tools"] = [
+                {
+                    "name": name,
+                    "description": f"Give the answer as a {request.schema_name} object.",
+                    "input_schema": dict(request.json_schema),
+                }
+            ]
+            body["tool_choice"] = {"type": "tool", "name": name}
+        else:
+            body["system"] += schema_instruction(request.schema_name, request.json_schema)
+        return body
+
+    async def asend(self, request: WireRequest, timeout_s: float) -> RawReply:
+        client = self._clients.get()
+        try:
+            message = await client.messages.create(
+                model=self.model, timeout=timeout_s, **self.request_body(request)
+            )
+        except anthropic.APITimeoutError as exc:
+            raise ProviderTimeoutError(
+                f"anthropic:{self.model} gave no answer within {timeout_s:.3g} s"
+            ) from exc
+        except anthropic.APIConnectionError as exc:
+            raise TransientProviderError(
+                f"anthropic:{self.model} connection failed ({self.base_url or 'default'}): {exc}"
+            ) from exc
+        except anthropic.APIStatusError as exc:
+            text = f"anthropic:{self.model} HTTP {exc.status_code}: {exc.message}"
+            if exc.status_code in RETRYABLE_STATUS:
+                raise TransientProviderError(
+                    text,
+                    status_code=exc.status_code,
+                    retry_after_s=parse_retry_after_s(exc.response.headers),
+                ) from exc
+            raise ProviderError(text) from exc
+        return RawReply(
+            text=_reply_text(message.content),
+            input_tokens=message.usage.input_tokens,
+            output_tokens=message.usage.output_tokens,
+            model=message.model or self.model,
+            finish_reason=message.stop_reason,
+        )
+
+    def close(self) -> None:
+        self._clients.clear()
+
+
+def _reply_text(blocks: Any) -> str:
+    """The forced tool's input as JSON, else the concatenated text blocks."""
+    for block in blocks:
+        if getattr(block, "type", None) == "tool_use":
+            return json.dumps(block.input)
+    return "".join(getattr(b, "text", "") for b in blocks if getattr(b, "type", None) == "text")

@@ -1,0 +1,307 @@
+"""``StructuredModel``: a ``Backend`` plus retries, validation with corrective rounds, and records.
+
+Every provider gets the same behaviour from here: images encoded once, each round trip written
+to the transcript before it is sent and after it returns, transport retries under one
+``RetryPolicy``, the reply validated against the request's schema, problems sent back to the
+model at most ``max_corrections`` times, and one ``CallRecord`` per call for usage accounting.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import random
+import time
+import uuid
+from dataclasses import dataclass
+
+from langmp.errors import InvalidInputError, ReplyValidationError
+from langmp.models._loops import run_sync
+from langmp.models.base import (
+    Backend,
+    ImagePart,
+    ModelReply,
+    ModelRequest,
+    RawReply,
+    T,
+    TextPart,
+    UserPart,
+    WireMessage,
+    WirePart,
+    WireRequest,
+)
+from langmp.models.cache import ReplyCache
+from langmp.models.images import ImageOptions, encode_image
+from langmp.models.retry import Deadline, RetryPolicy, acall_with_retries
+from langmp.models.structured import correction_message, parse_reply, quote, schema_for
+from langmp.models.transcript import Transcript
+from langmp.models.usage import CallRecord, UsageTracker
+
+
+@dataclass(frozen=True)
+class _RoundTrip:
+    raw: RawReply
+    attempts: int
+    cached: bool
+    request_hash: str
+
+
+class StructuredModel:
+    """The ``VisionLanguageModel`` every provider string resolves to (see ``registry.py``)."""
+
+    def __init__(
+        self,
+        backend: Backend,
+        *,
+        retry: RetryPolicy | None = None,
+        max_corrections: int = 2,
+        images: ImageOptions | None = None,
+        transcript: Transcript | None = None,
+        cache: ReplyCache | None = None,
+        usage: UsageTracker | None = None,
+        seed: int | None = None,
+    ) -> None:
+        if max_corrections < 0:
+            raise InvalidInputError(f"max_corrections={max_corrections}; must be >= 0")
+        self.backend = backend
+        self.retry = retry or RetryPolicy()
+        self.max_corrections = max_corrections
+        self.images = images or ImageOptions()
+        self.transcript = transcript
+        self.cache = cache
+        self.usage = usage or UsageTracker()
+        self._rng = random.Random(seed)
+
+    @property
+    def name(self) -> str:
+        return f"{self.backend.provider}:{self.backend.model}"
+
+    def complete(self, request: ModelRequest[T]) -> ModelReply[T]:
+        """Blocking call for sync code; runs on a private loop so limits are enforced hard."""
+        return run_sync(self.acomplete(request))
+
+    async def acomplete(self, request: ModelRequest[T]) -> ModelReply[T]:
+        """Ask, validate, correct; raise ``ReplyValidationError`` when corrections run out."""
+        call_id = uuid.uuid4().hex[:12]
+        started = time.monotonic()
+        deadline = Deadline(self.retry.total_timeout_s)
+        schema = schema_for(request.output_schema)
+        messages = [WireMessage("user", self._encode_parts(request.user))]
+        attempts = 0
+        tokens_in: int | None = None
+        tokens_out: int | None = None
+        billed_in: int | None = None
+        billed_out: int | None = None
+        cached = True
+        try:
+            for correction in range(self.max_corrections + 1):
+                wire = WireRequest(
+                    system=request.system,
+                    messages=tuple(messages),
+                    schema_name=request.output_schema.__name__,
+                    json_schema=schema,
+                    temperature=request.temperature,
+                    max_output_tokens=request.max_output_tokens,
+                )
+                trip = await self._round_trip(wire, call_id, request.purpose, correction, deadline)
+                attempts += trip.attempts
+                cached = cached and trip.cached
+                tokens_in = _add(tokens_in, trip.raw.input_tokens)
+                tokens_out = _add(tokens_out, trip.raw.output_tokens)
+                if not trip.cached:
+                    billed_in = _add(billed_in, trip.raw.input_tokens)
+                    billed_out = _add(billed_out, trip.raw.output_tokens)
+                outcome = parse_reply(trip.raw.text, request.output_schema)
+                if outcome.value is not None:
+                    latency_s = time.monotonic() - started
+                    cost = self._cost(cached, billed_in, billed_out)
+                    self._write(
+                        "reply",
+                        call_id=call_id,
+                        request_hash=trip.request_hash,
+                        parsed=outcome.value.model_dump(mode="json"),
+                        attempts=attempts,
+                        corrections=correction,
+                        latency_s=latency_s,
+                        input_tokens=tokens_in,
+                        output_tokens=tokens_out,
+                        cost_usd=cost,
+                    )
+                    self._record(request, True, latency_s, attempts, tokens_in, tokens_out, cost)
+                    return ModelReply(
+                        value=outcome.value,
+                        provider=self.backend.provider,
+                        model=trip.raw.model or self.backend.model,
+                        latency_s=latency_s,
+                        input_tokens=tokens_in,
+                        output_tokens=tokens_out,
+                        cost_usd=cost,
+                        attempts=attempts,
+                        corrections=correction,
+                        raw_text=trip.raw.text,
+                        request_hash=trip.request_hash,
+                        call_id=call_id,
+                        cached=cached,
+                    )
+                self._write(
+                    "invalid",
+                    call_id=call_id,
+                    request_hash=trip.request_hash,
+                    problems=list(outcome.problems),
+                )
+                messages.append(WireMessage("assistant", (trip.raw.text,)))
+                messages.append(WireMessage("user", (correction_message(outcome.problems),)))
+            raise ReplyValidationError(
+                f"{self.name} reply for {request.output_schema.__name__} stayed invalid after "
+                f"{self.max_corrections} corrective retries (max_corrections). Problems:\n"
+                + "\n".join(f"  - {p}" for p in outcome.problems)
+                + "\nLast reply:\n"
+                + quote(trip.raw.text)
+            )
+        except (Exception, asyncio.CancelledError) as exc:
+            latency_s = time.monotonic() - started
+            self._write(
+                "failure",
+                call_id=call_id,
+                error_type=type(exc).__name__,
+                message=str(exc),
+                latency_s=latency_s,
+            )
+            cost = self._cost(cached and attempts == 0, billed_in, billed_out)
+            self._record(request, False, latency_s, attempts, tokens_in, tokens_out, cost)
+            raise
+
+    async def _round_trip(
+        self, wire: WireRequest, call_id: str, purpose: str, correction: int, deadline: Deadline
+    ) -> _RoundTrip:
+        if self.transcript is not None:
+            fields = self.transcript.request_fields(wire)
+        else:
+            fields = {"request_hash": wire.content_hash()}
+        request_hash = str(fields["request_hash"])
+        self._write(
+            "request",
+            call_id=call_id,
+            provider=self.backend.provider,
+            model=self.backend.model,
+            purpose=purpose,
+            correction=correction,
+            **fields,
+        )
+        cache_key = ReplyCache.key(self.backend.provider, self.backend.model, request_hash)
+        hit = self.cache.get(cache_key) if self.cache is not None else None
+        if hit is not None:
+            self._write_response(call_id, request_hash, hit, 0.0, 0, cached=True)
+            return _RoundTrip(hit, 0, True, request_hash)
+
+        def on_failure(number: int, error: BaseException, delay_s: float | None) -> None:
+            self._write(
+                "attempt_error",
+                call_id=call_id,
+                request_hash=request_hash,
+                attempt=number,
+                error_type=type(error).__name__,
+                message=str(error),
+                status_code=getattr(error, "status_code", None),
+                retry_after_s=getattr(error, "retry_after_s", None),
+                next_delay_s=delay_s,
+            )
+
+        sent = time.monotonic()
+        raw, attempts = await acall_with_retries(
+            lambda timeout_s: self.backend.asend(wire, timeout_s),
+            self.retry,
+            deadline,
+            rng=self._rng,
+            on_failure=on_failure,
+        )
+        self._write_response(call_id, request_hash, raw, time.monotonic() - sent, attempts)
+        if self.cache is not None:
+            self.cache.put(cache_key, raw)
+        return _RoundTrip(raw, attempts, False, request_hash)
+
+    def _write_response(
+        self,
+        call_id: str,
+        request_hash: str,
+        raw: RawReply,
+        latency_s: float,
+        attempts: int,
+        *,
+        cached: bool = False,
+    ) -> None:
+        self._write(
+            "response",
+            call_id=call_id,
+            request_hash=request_hash,
+            raw_text=raw.text,
+            input_tokens=raw.input_tokens,
+            output_tokens=raw.output_tokens,
+            model=raw.model,
+            finish_reason=raw.finish_reason,
+            latency_s=latency_s,
+            attempts=attempts,
+            cached=cached,
+        )
+
+    def _encode_parts(self, parts: tuple[UserPart, ...]) -> tuple[WirePart, ...]:
+        wire: list[WirePart] = []
+        for part in parts:
+            if isinstance(part, TextPart):
+                wire.append(part.text)
+            elif isinstance(part, ImagePart):
+                if part.label:
+                    wire.append(part.label)
+                wire.append(encode_image(part.image, self.images))
+        return tuple(wire)
+
+    def _write(self, event: str, **fields: object) -> None:
+        if self.transcript is not None:
+            self.transcript.write(event, **fields)
+
+    def _record(
+        self,
+        request: ModelRequest[T],
+        ok: bool,
+        latency_s: float,
+        attempts: int,
+        tokens_in: int | None,
+        tokens_out: int | None,
+        cost: float | None,
+    ) -> None:
+        self.usage.record(
+            CallRecord(
+                provider=self.backend.provider,
+                model=self.backend.model,
+                purpose=request.purpose,
+                ok=ok,
+                latency_s=latency_s,
+                attempts=attempts,
+                input_tokens=tokens_in,
+                output_tokens=tokens_out,
+                cost_usd=cost,
+                cached=ok and attempts == 0,
+            )
+        )
+
+    def _cost(
+        self, all_cached: bool, billed_in: int | None, billed_out: int | None
+    ) -> float | None:
+        """Cost of the round trips that reached the provider; cache hits are free."""
+        if all_cached:
+            return 0.0
+        return self.usage.cost_usd(self.backend.model, billed_in, billed_out)
+
+    def close(self) -> None:
+        self.backend.close()
+
+    def __enter__(self) -> StructuredModel:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def _add(total: int | None, value: int | None) -> int | None:
+    if value is None:
+        return total
+    return value if total is None else total + value

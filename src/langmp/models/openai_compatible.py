@@ -1,0 +1,173 @@
+"""OpenAI chat completions through the ``openai`` SDK: OpenAI, vLLM, Ollama, llama.cpp, LM Studio,
+OpenRouter, anything that speaks ``POST {base_url}/chat/completions``.
+
+Structured output uses ``response_format = {"type": "json_schema", ...}`` (``strict`` only when
+the schema qualifies for OpenAI's strict mode); ``schema_mode="text"`` instead describes the
+schema in the system text, for servers that reject ``response_format``. The SDK's retries are
+off (``max_retries=0``): ``langmp.models.retry`` decides.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any, Literal
+
+from langmp.errors import MissingExtraError, ProviderError, ProviderTimeoutError
+from langmp.models._loops import PerLoop
+from langmp.models.base import RawReply, WireRequest
+from langmp.models.retry import RETRYABLE_STATUS, TransientProviderError, parse_retry_after_s
+from langmp.models.structured import safe_name, schema_instruction
+
+try:
+    import openai
+except ImportError as exc:  # pragma: no cover - exercised by the registry test
+    raise MissingExtraError(
+        "the OpenAI provider needs the openai SDK: pip install 'langmp[openai]'"
+    ) from exc
+
+SchemaMode = Literal["json_schema", "json_object", "text"]
+
+
+class OpenAICompatibleBackend:
+    """One chat-completions endpoint and model. ``provider`` is how it appears in records."""
+
+    def __init__(
+        self,
+        model: str,
+        *,
+        api_key: str,
+        base_url: str | None = None,
+        provider: str = "openai-compatible",
+        schema_mode: SchemaMode = "json_schema",
+        token_limit_field: Literal["max_completion_tokens", "max_tokens"] = "max_tokens",
+        extra_body: Mapping[str, Any] | None = None,
+    ) -> None:
+        self.provider = provider
+        self.model = model
+        self.base_url = base_url
+        self.schema_mode: SchemaMode = schema_mode
+        self.token_limit_field = token_limit_field
+        self.extra_body = dict(extra_body or {})
+        self._api_key = api_key
+        self._clients: PerLoop[openai.AsyncOpenAI] = PerLoop(self._make_client)
+
+    def _make_client(self) -> openai.AsyncOpenAI:
+        kwargs: dict[str, Any] = {"api_key": self._api_key, "max_retries": 0}
+        if self.base_url is not None:
+            kwargs["base_url"] = self.base_url
+        return openai.AsyncOpenAI(**kwargs)
+
+    def request_body(self, request: WireRequest) -> dict[str, Any]:
+        """The chat-completions arguments (everything but model and timeout)."""
+        system = request.system
+        if self.schema_mode != "json_schema":
+            system += schema_instruction(request.schema_name, request.json_schema)
+        messages: list[dict[str, Any]] = [{"role": "system", "content": system}]
+        for message in request.messages:
+            if message.role == "assistant":
+                text = "".join(p for p in message.parts if isinstance(p, str))
+                messages.append({"role": "assistant", "content": text})
+                continue
+            content = [
+                {"type": "text", "text": p}
+                if isinstance(p, str)
+                else {"type": "image_url", "image_url": {"url": p.data_url()}}
+                for p in message.parts
+            ]
+            messages.append({"role": "user", "content": content})
+        body: dict[str, Any] = {
+            "messages": messages,
+            self.token_limit_field: request.max_output_tokens,
+        }
+        if request.temperature is not None:
+            body["temperature"] = request.temperature
+        if self.schema_mode == "json_schema":
+            strict = strict_schema(request.json_schema)
+            body["response_format"] = {
+                "type": "json_schema",
+                "json_schema": {
+                    "name": safe_name(request.schema_name),
+                    "schema": strict if strict is not None else dict(request.json_schema),
+                    "strict": strict is not None,
+                },
+            }
+        elif self.schema_mode == "json_object":
+            body["response_format"] = {"type": "json_object"}
+        return body
+
+    async def asend(self, request: WireRequest, timeout_s: float) -> RawReply:
+        client = self._clients.get()
+        try:
+            completion = await client.chat.completions.create(
+                model=self.model,
+                timeout=timeout_s,
+                extra_body=self.extra_body or None,
+                **self.request_body(request),
+            )
+        except openai.APITimeoutError as exc:
+            raise ProviderTimeoutError(
+                f"{self.provider}:{self.model} gave no answer within {timeout_s:.3g} s"
+            ) from exc
+        except openai.APIConnectionError as exc:
+            raise TransientProviderError(
+                f"{self.provider}:{self.model} connection failed ({self.base_url}): {exc}"
+            ) from exc
+        except openai.APIStatusError as exc:
+            message = f"{self.provider}:{self.model} HTTP {exc.status_code}: {exc.message}"
+            if exc.status_code in RETRYABLE_STATUS:
+                raise TransientProviderError(
+                    message,
+                    status_code=exc.status_code,
+                    retry_after_s=parse_retry_after_s(exc.response.headers),
+                ) from exc
+            raise ProviderError(message) from exc
+        if not completion.choices:
+            raise ProviderError(f"{self.provider}:{self.model} returned no choices")
+        choice = completion.choices[0]
+        text = choice.message.content
+        if text is None:
+            refusal = getattr(choice.message, "refusal", None)
+            text = refusal or ""
+        usage = completion.usage
+        return RawReply(
+            text=text,
+            input_tokens=usage.prompt_tokens if usage is not None else None,
+            output_tokens=usage.completion_tokens if usage is not None else None,
+            model=completion.model or self.model,
+            finish_reason=choice.finish_reason,
+        )
+
+    def close(self) -> None:
+        self._clients.clear()
+
+
+def strict_schema(schema: Mapping[str, Any]) -> dict[str, Any] | None:
+    """A copy with ``additionalProperties: false`` on every object, if every property is
+    required (OpenAI strict mode's rule); None when the schema has optional fields."""
+    copy: dict[str, Any] = _deep_copy(schema)
+    return copy if _make_strict(copy) else None
+
+
+def _deep_copy(value: Any) -> Any:
+    if isinstance(value, Mapping):
+        return {k: _deep_copy(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_deep_copy(v) for v in value]
+    return value
+
+
+def _make_strict(node: Any) -> bool:
+    if isinstance(node, list):
+        return all(_make_strict(item) for item in node)
+    if not isinstance(node, dict):
+        return True
+    if node.get("type") == "object" and "properties" in node:
+        if set(node.get("required", [])) != set(node["properties"]):
+            return False
+        node["additionalProperties"] = False
+    for key, child in node.items():
+        if key in ("default", "examples", "const", "enum"):
+            continue
+        if not _make_strict(child):
+            return False
+    return True
