@@ -1,3 +1,54 @@
-"""The simulated Franka tabletop in MuJoCo (work in progress; public API listed in ``__all__``)."""
+"""The simulated Franka tabletop in MuJoCo.
 
-__all__: list[str] = []
+Public API (stable; other subpackages build on it):
+
+- ``SimRobot(scene, config=None, envelope=None)``: implements ``langmp.robot.Robot``
+  (``observe``, ``execute(trajectory, on_step=None, clamp=False)``, ``snapshot``, ``restore``),
+  plus ``move_to``, ``hold``, ``render``, ``commanded_pose`` and checker-only
+  ``ground_truth_object_poses``, ``ground_truth_joint_value``, ``ground_truth_traces``.
+- Scenes: ``SceneSpec``, ``ObjectSpec``, ``randomize_poses``, the object ``LIBRARY``, and the
+  registry ``builtin_scenes()`` / ``get_scene(name, seed)``.
+- Safety: ``SafetyEnvelope``, ``check_trajectory``, ``clamp_trajectory``, ``SafetyReport``,
+  ``EnvelopeViolationError`` (a ``langmp.errors.SafetyViolationError`` with a ``report``).
+- Cameras: ``CameraSpec``, ``FRONT_CAMERA``, ``WRIST_CAMERA``; frames are ``langmp.camera.RGBDFrame``.
+- ``WorldConfig`` (timestep, cameras, shadows off by default), ``min_jerk`` moves.
+"""
+
+from langmp.sim.camera import FRONT_CAMERA, WRIST_CAMERA, CameraSpec
+from langmp.sim.objects import LIBRARY, ObjectKind
+from langmp.sim.reference import min_jerk
+from langmp.sim.robot import SimRobot, SimSnapshot
+from langmp.sim.safety import (
+    EnvelopeViolationError,
+    SafetyEnvelope,
+    SafetyReport,
+    Violation,
+    check_trajectory,
+    clamp_trajectory,
+)
+from langmp.sim.scene_spec import ObjectSpec, PlacementRegion, SceneSpec, randomize_poses
+from langmp.sim.world import ObjectPose, World, WorldConfig
+
+__all__ = [
+    "FRONT_CAMERA",
+    "LIBRARY",
+    "WRIST_CAMERA",
+    "CameraSpec",
+    "EnvelopeViolationError",
+    "ObjectKind",
+    "ObjectPose",
+    "ObjectSpec",
+    "PlacementRegion",
+    "SafetyEnvelope",
+    "SafetyReport",
+    "SceneSpec",
+    "SimRobot",
+    "SimSnapshot",
+    "Violation",
+    "World",
+    "WorldConfig",
+    "check_trajectory",
+    "clamp_trajectory",
+    "min_jerk",
+    "randomize_poses",
+]

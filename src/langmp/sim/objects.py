@@ -1,0 +1,471 @@
+"""The object library: every household object of the paper's tasks, built from MuJoCo primitives.
+
+Each kind is a builder that adds geoms (and, for articulated kinds, child bodies) to a body whose
+origin is the centre of the object's footprint on the table, z up. Sizes are the axis-aligned
+bounding box (length along the object's x, width along y, height) in metres; builders scale their
+parts to it. Containers (cup, mug, bowl, pan, toaster slot, tissue box) are assembled from wall
+parts so their cavity is really open and holds what falls in.
+
+Approximations, by kind: the chip bag is a rigid box with a rounded top; the towel and shirt are
+rigid thin slabs (no cloth); the banana is an arc of capsules; fruits are slightly flattened
+ellipsoids so they rest without rolling; the bottle cap turns on a hinge with friction; the
+charger is a plug on a vertical slide joint in a fixed socket (unplugged once lifted by 2.5 cm);
+the tissue is a rigid sheet standing in the dispenser's slot; the hanger is a fixed stand with a
+bar; the marker stands on its tip, and contacts of its tip (and of the gripper pads) with the
+table are recorded as trace points by the world, which is how drawing is observed.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Final
+
+import mujoco  # type: ignore[import-untyped]
+import numpy as np
+
+from langmp.errors import UnknownNameError
+
+Size = tuple[float, float, float]
+RGBA = tuple[float, float, float, float]
+
+OBJECT_CONTYPE: Final = 1
+OBJECT_CONAFFINITY: Final = 3
+"""Objects collide with each other, the table (1) and the robot (2)."""
+TIP_SUFFIX: Final = "/tip"
+"""Geoms whose name ends with this leave a trace where they touch the table."""
+
+_G = mujoco.mjtGeom
+
+
+@dataclass
+class _Parts:
+    """Collects the geoms of one object so the object's mass can be spread by volume."""
+
+    body: mujoco.MjsBody
+    name: str
+    rgba: RGBA
+    geoms: list[tuple[mujoco.MjsGeom, float]]
+
+    def add(
+        self,
+        kind: int,
+        size: tuple[float, ...],
+        pos: tuple[float, float, float] = (0.0, 0.0, 0.0),
+        quat: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0),
+        rgba: RGBA | None = None,
+        part: str | None = None,
+        round_: bool = False,
+    ) -> mujoco.MjsGeom:
+        geom = self.body.add_geom(
+            type=kind,
+            size=[*size, *([0.0] * (3 - len(size)))],
+            pos=list(pos),
+            quat=list(quat),
+            rgba=list(rgba or self.rgba),
+            contype=OBJECT_CONTYPE,
+            conaffinity=OBJECT_CONAFFINITY,
+        )
+        if part is not None:
+            geom.name = f"{self.name}/{part}"
+        if round_:
+            geom.condim = 6
+            geom.friction = [1.0, 0.005, 0.001]
+        self.geoms.append((geom, _volume(kind, size)))
+        return geom
+
+    def ring(
+        self,
+        radius_m: float,
+        thickness_m: float,
+        z0_m: float,
+        height_m: float,
+        n: int = 14,
+        tilt_rad: float = 0.0,
+        center: tuple[float, float] = (0.0, 0.0),
+    ) -> None:
+        """A wall of ``n`` boxes around a circle; ``tilt_rad`` leans them outward (bowls)."""
+        seg_half = radius_m * np.tan(np.pi / n) + thickness_m / 2
+        for k in range(n):
+            phi = 2 * np.pi * k / n
+            r_mid = radius_m + thickness_m / 2 + np.sin(tilt_rad) * height_m / 2
+            pos = (
+                center[0] + r_mid * np.cos(phi),
+                center[1] + r_mid * np.sin(phi),
+                z0_m + np.cos(tilt_rad) * height_m / 2,
+            )
+            qz = np.array([np.cos(phi / 2), 0.0, 0.0, np.sin(phi / 2)])
+            qt = np.array([np.cos(tilt_rad / 2), 0.0, np.sin(tilt_rad / 2), 0.0])
+            quat = np.empty(4)
+            mujoco.mju_mulQuat(quat, qz, qt)
+            self.add(
+                _G.mjGEOM_BOX,
+                (thickness_m / 2, seg_half, height_m / 2),
+                pos,
+                tuple(quat),  # type: ignore[arg-type]
+            )
+
+    def distribute_mass(self, mass_kg: float) -> None:
+        total = sum(v for _, v in self.geoms) or 1.0
+        for geom, volume in self.geoms:
+            geom.mass = mass_kg * volume / total
+
+
+def _volume(kind: int, size: tuple[float, ...]) -> float:
+    if kind == _G.mjGEOM_BOX:
+        return 8 * size[0] * size[1] * size[2]
+    if kind == _G.mjGEOM_SPHERE:
+        return 4 / 3 * np.pi * size[0] ** 3
+    if kind == _G.mjGEOM_CYLINDER:
+        return 2 * np.pi * size[0] ** 2 * size[1]
+    if kind == _G.mjGEOM_CAPSULE:
+        return np.pi * size[0] ** 2 * 2 * size[1] + 4 / 3 * np.pi * size[0] ** 3
+    if kind == _G.mjGEOM_ELLIPSOID:
+        return 4 / 3 * np.pi * size[0] * size[1] * size[2]
+    return 1e-6
+
+
+Builder = Callable[[_Parts, Size], None]
+
+
+def _box(p: _Parts, s: Size) -> None:
+    p.add(_G.mjGEOM_BOX, (s[0] / 2, s[1] / 2, s[2] / 2), (0, 0, s[2] / 2))
+
+
+def _chip_bag(p: _Parts, s: Size) -> None:
+    p.add(_G.mjGEOM_BOX, (s[0] / 2, s[1] / 2, s[2] / 4), (0, 0, s[2] / 4))
+    p.add(_G.mjGEOM_ELLIPSOID, (s[0] / 2, s[1] / 2, s[2] / 2), (0, 0, s[2] / 2))
+
+
+def _cylinder(p: _Parts, s: Size) -> None:
+    p.add(_G.mjGEOM_CYLINDER, (s[0] / 2, s[2] / 2), (0, 0, s[2] / 2))
+
+
+def _bottle_body(p: _Parts, s: Size) -> float:
+    """Bottle without cap; returns the height of the neck top."""
+    body_h, neck_h = 0.72 * s[2], 0.2 * s[2]
+    p.add(_G.mjGEOM_CYLINDER, (s[0] / 2, body_h / 2), (0, 0, body_h / 2))
+    p.add(_G.mjGEOM_CYLINDER, (0.3 * s[0], neck_h / 2), (0, 0, body_h + neck_h / 2))
+    return body_h + neck_h
+
+
+def _bottle(p: _Parts, s: Size) -> None:
+    top = _bottle_body(p, s)
+    cap_h = s[2] - top
+    p.add(_G.mjGEOM_CYLINDER, (0.33 * s[0], cap_h / 2), (0, 0, top + cap_h / 2), (1, 0, 0, 0))
+
+
+def _capped_bottle(p: _Parts, s: Size) -> None:
+    top = _bottle_body(p, s)
+    cap_h = s[2] - top
+    cap = p.body.add_body(name=f"{p.name}/cap", pos=[0, 0, top])
+    cap.add_joint(
+        name=f"{p.name}/cap_hinge",
+        type=mujoco.mjtJoint.mjJNT_HINGE,
+        axis=[0, 0, 1],
+        frictionloss=0.02,
+        damping=0.002,
+    )
+    geom = cap.add_geom(
+        name=f"{p.name}/cap",
+        type=_G.mjGEOM_CYLINDER,
+        size=[0.36 * s[0], cap_h / 2, 0],
+        pos=[0, 0, cap_h / 2],
+        rgba=[0.9, 0.9, 0.9, 1.0],
+        contype=OBJECT_CONTYPE,
+        conaffinity=OBJECT_CONAFFINITY,
+        mass=0.01,
+    )
+    geom.condim = 4
+
+
+def _ellipsoid(p: _Parts, s: Size) -> None:
+    p.add(_G.mjGEOM_ELLIPSOID, (s[0] / 2, s[1] / 2, s[2] / 2), (0, 0, s[2] / 2), round_=True)
+
+
+def _sphere(p: _Parts, s: Size) -> None:
+    p.add(_G.mjGEOM_SPHERE, (s[0] / 2,), (0, 0, s[0] / 2), round_=True)
+
+
+def _apple(p: _Parts, s: Size) -> None:
+    p.add(_G.mjGEOM_ELLIPSOID, (s[0] / 2, s[1] / 2, 0.45 * s[2]), (0, 0, 0.45 * s[2]), round_=True)
+    p.add(_G.mjGEOM_CAPSULE, (0.004, 0.04 * s[2]), (0, 0, 0.93 * s[2]), rgba=(0.35, 0.2, 0.1, 1))
+
+
+def _pear(p: _Parts, s: Size) -> None:
+    r = s[0] / 2
+    p.add(_G.mjGEOM_ELLIPSOID, (r, r, 0.9 * r), (0, 0, 0.9 * r), round_=True)
+    top = 0.65 * r
+    p.add(_G.mjGEOM_SPHERE, (top,), (0, 0, s[2] - top), round_=True)
+
+
+def _banana(p: _Parts, s: Size) -> None:
+    radius = s[2] / 2
+    n = 4
+    angles = np.linspace(-0.6, 0.6, n + 1)
+    arc_r = (s[0] / 2 - radius) / np.sin(0.6)
+    pts = [
+        (arc_r * np.sin(a), arc_r * (np.cos(a) - np.cos(0.6)) - s[1] / 2 + radius) for a in angles
+    ]
+    for a, b in itertools.pairwise(pts):
+        geom = p.add(_G.mjGEOM_CAPSULE, (radius, 0.01))
+        geom.fromto = [a[0], a[1], radius, b[0], b[1], radius]
+        p.geoms[-1] = (geom, np.pi * radius**2 * float(np.hypot(b[0] - a[0], b[1] - a[1])))
+
+
+def _cup(p: _Parts, s: Size) -> None:
+    wall = 0.005
+    p.add(_G.mjGEOM_CYLINDER, (s[0] / 2, 0.005), (0, 0, 0.005))
+    p.ring(s[0] / 2 - wall, wall, 0.0, s[2], n=14)
+
+
+def _mug(p: _Parts, s: Size) -> None:
+    d = min(s[0], s[1])
+    wall = 0.005
+    cx = -(s[0] - d) / 2
+    p.add(_G.mjGEOM_CYLINDER, (d / 2, 0.005), (cx, 0, 0.005))
+    p.ring(d / 2 - wall, wall, 0.0, s[2], n=14, center=(cx, 0.0))
+    handle_len = s[0] - d
+    p.add(
+        _G.mjGEOM_BOX,
+        (handle_len / 2, 0.006, 0.3 * s[2]),
+        (cx + d / 2 + handle_len / 2, 0, 0.5 * s[2]),
+        part="handle",
+    )
+
+
+def _bowl(p: _Parts, s: Size) -> None:
+    bottom_r = 0.28 * s[0]
+    p.add(_G.mjGEOM_CYLINDER, (bottom_r + 0.01, 0.005), (0, 0, 0.005))
+    tilt = float(np.arctan2(s[0] / 2 - bottom_r - 0.006, s[2]))
+    length = float(np.hypot(s[0] / 2 - bottom_r - 0.006, s[2]))
+    p.ring(bottom_r, 0.006, 0.0, length, n=16, tilt_rad=tilt)
+
+
+def _plate(p: _Parts, s: Size) -> None:
+    p.add(_G.mjGEOM_CYLINDER, (s[0] / 2, s[2] / 2), (0, 0, s[2] / 2))
+
+
+def _pan(p: _Parts, s: Size) -> None:
+    d = s[1]
+    cx = -(s[0] - d) / 2
+    p.add(_G.mjGEOM_CYLINDER, (d / 2, 0.004), (cx, 0, 0.004))
+    p.ring(d / 2 - 0.005, 0.005, 0.0, s[2], n=16, center=(cx, 0.0))
+    handle_len = s[0] - d
+    p.add(
+        _G.mjGEOM_BOX,
+        (handle_len / 2, 0.012, 0.008),
+        (cx + d / 2 + handle_len / 2, 0, s[2] * 0.8),
+        rgba=(0.15, 0.15, 0.15, 1),
+        part="handle",
+    )
+
+
+def _spoon(p: _Parts, s: Size) -> None:
+    handle = 0.65 * s[0]
+    r = s[2] / 2
+    p.add(
+        _G.mjGEOM_CAPSULE,
+        (r, handle / 2),
+        (-s[0] / 2 + handle / 2 + r, 0, r),
+        (0.7071, 0, 0.7071, 0),
+    )
+    bowl = s[0] - handle
+    p.add(_G.mjGEOM_ELLIPSOID, (bowl / 2, s[1] / 2, r), (s[0] / 2 - bowl / 2, 0, r))
+
+
+def _toaster(p: _Parts, s: Size) -> None:
+    slot_w, slot_l = 0.04, 0.7 * s[0]
+    depth = 0.75 * s[2]
+    base_h = s[2] - depth
+    p.add(_G.mjGEOM_BOX, (s[0] / 2, s[1] / 2, base_h / 2), (0, 0, base_h / 2))
+    side_w = (s[1] - slot_w) / 2
+    for sign in (-1, 1):
+        p.add(
+            _G.mjGEOM_BOX,
+            (s[0] / 2, side_w / 2, depth / 2),
+            (0, sign * (slot_w / 2 + side_w / 2), base_h + depth / 2),
+        )
+        end_l = (s[0] - slot_l) / 2
+        p.add(
+            _G.mjGEOM_BOX,
+            (end_l / 2, slot_w / 2, depth / 2),
+            (sign * (slot_l / 2 + end_l / 2), 0, base_h + depth / 2),
+        )
+
+
+def _shirt(p: _Parts, s: Size) -> None:
+    t = s[2] / 2
+    p.add(_G.mjGEOM_BOX, (0.3 * s[0], s[1] / 2 * 0.6, t), (0.0, 0, t))
+    p.add(_G.mjGEOM_BOX, (0.2 * s[0], s[1] / 2, t), (0.3 * s[0] - 0.2 * s[0], 0, t), part="sleeves")
+
+
+def _hanger_stand(p: _Parts, s: Size) -> None:
+    p.add(_G.mjGEOM_BOX, (s[0] / 2, s[1] / 2, 0.01), (0, 0, 0.01))
+    p.add(_G.mjGEOM_CYLINDER, (0.012, s[2] / 2), (0, 0, s[2] / 2))
+    p.add(
+        _G.mjGEOM_CAPSULE,
+        (0.008, s[1] / 2 * 0.9),
+        (0, 0, s[2] - 0.01),
+        (0.7071, 0.7071, 0, 0),
+        part="bar",
+    )
+
+
+def _socket_with_charger(p: _Parts, s: Size) -> None:
+    h = 0.5 * s[2]
+    wall = 0.01
+    hole = 0.03
+    p.add(_G.mjGEOM_BOX, (s[0] / 2, s[1] / 2, 0.01), (0, 0, 0.01))
+    for sign in (-1, 1):
+        p.add(_G.mjGEOM_BOX, (s[0] / 2, wall / 2, h / 2), (0, sign * (hole / 2 + wall / 2), h / 2))
+        p.add(_G.mjGEOM_BOX, (wall / 2, hole / 2, h / 2), (sign * (hole / 2 + wall / 2), 0, h / 2))
+    plug = p.body.add_body(name=f"{p.name}/plug", pos=[0, 0, 0.02])
+    plug.add_joint(
+        name=f"{p.name}/plug_slide",
+        type=mujoco.mjtJoint.mjJNT_SLIDE,
+        axis=[0, 0, 1],
+        range=[0.0, 0.2],
+        frictionloss=1.0,
+        damping=2.0,
+    )
+    plug.add_geom(
+        name=f"{p.name}/plug",
+        type=_G.mjGEOM_BOX,
+        size=[hole / 2 - 0.001, hole / 2 - 0.001, (s[2] - 0.02) / 2],
+        pos=[0, 0, (s[2] - 0.02) / 2],
+        rgba=[0.95, 0.95, 0.95, 1],
+        contype=OBJECT_CONTYPE,
+        conaffinity=OBJECT_CONAFFINITY,
+        mass=0.05,
+    )
+
+
+def _tissue_box(p: _Parts, s: Size) -> None:
+    wall = 0.008
+    p.add(_G.mjGEOM_BOX, (s[0] / 2, s[1] / 2, wall / 2), (0, 0, wall / 2))
+    for sign in (-1, 1):
+        p.add(
+            _G.mjGEOM_BOX,
+            (s[0] / 2, wall / 2, s[2] / 2),
+            (0, sign * (s[1] / 2 - wall / 2), s[2] / 2),
+        )
+        p.add(
+            _G.mjGEOM_BOX,
+            (wall / 2, s[1] / 2, s[2] / 2),
+            (sign * (s[0] / 2 - wall / 2), 0, s[2] / 2),
+        )
+        p.add(
+            _G.mjGEOM_BOX,
+            (s[0] / 2, s[1] / 4 - 0.005, wall / 2),
+            (0, sign * (s[1] / 4 + 0.005), s[2] - wall / 2),
+        )
+
+
+def _marker(p: _Parts, s: Size) -> None:
+    r = s[0] / 2
+    tip = p.add(_G.mjGEOM_SPHERE, (0.004,), (0, 0, 0.004), rgba=(0.05, 0.05, 0.05, 1), part="tip")
+    tip.name = f"{p.name}{TIP_SUFFIX}"
+    p.add(_G.mjGEOM_CYLINDER, (r, (s[2] - 0.008) / 2), (0, 0, 0.008 + (s[2] - 0.008) / 2))
+    p.add(_G.mjGEOM_CYLINDER, (0.6 * r, 0.004), (0, 0, 0.004 + 0.0))
+
+
+@dataclass(frozen=True)
+class ObjectKind:
+    """A library entry: how to build one kind and its defaults."""
+
+    name: str
+    builder: Builder
+    size_m: Size
+    rgba: RGBA
+    mass_kg: float
+    fixed: bool = False
+    """Fixed kinds (socket, hanger stand, tissue dispenser) are welded to the table."""
+    container: bool = False
+    round: bool = False
+    """Round kinds have no defined yaw."""
+
+
+LIBRARY: Final[dict[str, ObjectKind]] = {
+    k.name: k
+    for k in (
+        ObjectKind("box", _box, (0.05, 0.05, 0.05), (0.85, 0.2, 0.2, 1), 0.1),
+        ObjectKind("cube", _box, (0.05, 0.05, 0.05), (0.2, 0.4, 0.85, 1), 0.1),
+        ObjectKind("chip bag", _chip_bag, (0.16, 0.11, 0.045), (0.95, 0.75, 0.1, 1), 0.08),
+        ObjectKind("can", _cylinder, (0.066, 0.066, 0.12), (0.8, 0.1, 0.1, 1), 0.2, round=True),
+        ObjectKind("bottle", _bottle, (0.065, 0.065, 0.2), (0.3, 0.7, 0.9, 1), 0.25, round=True),
+        ObjectKind("sponge", _box, (0.09, 0.06, 0.03), (0.95, 0.9, 0.2, 1), 0.03),
+        ObjectKind("towel", _box, (0.24, 0.15, 0.008), (0.4, 0.6, 0.9, 1), 0.1),
+        ObjectKind("ball", _sphere, (0.04, 0.04, 0.04), (0.9, 0.3, 0.6, 1), 0.03, round=True),
+        ObjectKind("cup", _cup, (0.08, 0.08, 0.1), (0.95, 0.95, 0.9, 1), 0.15, True, True, True),
+        ObjectKind("apple", _apple, (0.075, 0.075, 0.075), (0.8, 0.1, 0.1, 1), 0.15, round=True),
+        ObjectKind("banana", _banana, (0.18, 0.06, 0.035), (0.95, 0.85, 0.2, 1), 0.12),
+        ObjectKind("pear", _pear, (0.07, 0.07, 0.1), (0.6, 0.8, 0.2, 1), 0.15, round=True),
+        ObjectKind(
+            "orange", _ellipsoid, (0.075, 0.075, 0.07), (1.0, 0.55, 0.0, 1), 0.15, round=True
+        ),
+        ObjectKind(
+            "bowl",
+            _bowl,
+            (0.16, 0.16, 0.06),
+            (0.85, 0.85, 0.95, 1),
+            0.3,
+            container=True,
+            round=True,
+        ),
+        ObjectKind("plate", _plate, (0.22, 0.22, 0.015), (0.97, 0.97, 0.97, 1), 0.3, round=True),
+        ObjectKind("mug", _mug, (0.11, 0.08, 0.09), (0.2, 0.5, 0.3, 1), 0.25, container=True),
+        ObjectKind("spoon", _spoon, (0.15, 0.035, 0.012), (0.75, 0.75, 0.78, 1), 0.03),
+        ObjectKind("pan", _pan, (0.36, 0.2, 0.045), (0.25, 0.25, 0.27, 1), 0.6, container=True),
+        ObjectKind(
+            "toaster", _toaster, (0.22, 0.14, 0.16), (0.7, 0.7, 0.72, 1), 1.5, container=True
+        ),
+        ObjectKind("bread", _box, (0.09, 0.025, 0.08), (0.85, 0.65, 0.35, 1), 0.05),
+        ObjectKind("shirt", _shirt, (0.24, 0.3, 0.01), (0.2, 0.3, 0.7, 1), 0.15),
+        ObjectKind(
+            "hanger", _hanger_stand, (0.08, 0.25, 0.3), (0.5, 0.35, 0.2, 1), 1.0, fixed=True
+        ),
+        ObjectKind(
+            "charger",
+            _socket_with_charger,
+            (0.08, 0.08, 0.07),
+            (0.9, 0.9, 0.85, 1),
+            0.3,
+            fixed=True,
+        ),
+        ObjectKind(
+            "tissue dispenser", _tissue_box, (0.24, 0.12, 0.09), (0.6, 0.4, 0.7, 1), 0.5, True, True
+        ),
+        ObjectKind("tissue", _box, (0.1, 0.006, 0.1), (1.0, 1.0, 1.0, 1), 0.005),
+        ObjectKind(
+            "capped bottle",
+            _capped_bottle,
+            (0.065, 0.065, 0.2),
+            (0.3, 0.8, 0.5, 1),
+            0.25,
+            round=True,
+        ),
+        ObjectKind("marker", _marker, (0.018, 0.018, 0.13), (0.1, 0.1, 0.6, 1), 0.02, round=True),
+    )
+}
+"""Every kind by name; ``kind`` in a scene spec must be one of these keys."""
+
+
+def get_kind(name: str) -> ObjectKind:
+    """Look a kind up, or fail with the list of kinds that exist."""
+    try:
+        return LIBRARY[name]
+    except KeyError:
+        raise UnknownNameError(
+            f"unknown object kind {name!r}; known kinds: {', '.join(sorted(LIBRARY))}"
+        ) from None
+
+
+def build_object(
+    body: mujoco.MjsBody, name: str, kind: ObjectKind, size: Size, rgba: RGBA, mass_kg: float
+) -> None:
+    """Add the geoms of ``kind`` scaled to ``size`` to ``body`` and spread ``mass_kg`` over them."""
+    parts = _Parts(body=body, name=name, rgba=rgba, geoms=[])
+    kind.builder(parts, size)
+    parts.distribute_mass(mass_kg)

@@ -1,0 +1,53 @@
+"""Reference helpers: resample a trajectory to the control rate, and minimum-jerk moves."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from langmp.trajectory import CartesianTrajectory
+
+FloatArray = NDArray[np.float64]
+
+
+def sample_at(trajectory: CartesianTrajectory, times_s: FloatArray) -> FloatArray:
+    """Positions (N, 5) at ``times_s`` (clamped to the trajectory's span) by cubic Hermite
+    interpolation of its positions and velocities, exact at the samples."""
+    t = np.clip(np.asarray(times_s, float), trajectory.times_s[0], trajectory.times_s[-1])
+    knots = trajectory.times_s
+    i = np.clip(np.searchsorted(knots, t, side="right") - 1, 0, len(knots) - 2)
+    h = knots[i + 1] - knots[i]
+    s = ((t - knots[i]) / h)[:, None]
+    p0, p1 = trajectory.positions[i], trajectory.positions[i + 1]
+    m0, m1 = trajectory.velocities[i] * h[:, None], trajectory.velocities[i + 1] * h[:, None]
+    h00 = 2 * s**3 - 3 * s**2 + 1
+    h10 = s**3 - 2 * s**2 + s
+    h01 = -2 * s**3 + 3 * s**2
+    h11 = s**3 - s**2
+    return h00 * p0 + h10 * m0 + h01 * p1 + h11 * m1
+
+
+def min_jerk(
+    start: FloatArray, goal: FloatArray, duration_s: float, dt_s: float = 0.01
+) -> CartesianTrajectory:
+    """Minimum-jerk straight line from ``start`` to ``goal`` (5,) over ``duration_s``."""
+    n = max(2, int(np.ceil(duration_s / dt_s)) + 1)
+    t = np.linspace(0.0, duration_s, n)
+    s = t / duration_s
+    pos = 10 * s**3 - 15 * s**4 + 6 * s**5
+    vel = (30 * s**2 - 60 * s**3 + 30 * s**4) / duration_s
+    acc = (60 * s - 180 * s**2 + 120 * s**3) / duration_s**2
+    delta = np.asarray(goal, float) - np.asarray(start, float)
+    return CartesianTrajectory(
+        times_s=t,
+        positions=start + pos[:, None] * delta,
+        velocities=vel[:, None] * delta,
+        accelerations=acc[:, None] * delta,
+    )
+
+
+def min_jerk_duration(start: FloatArray, goal: FloatArray, speed_m_s: float = 0.25) -> float:
+    """A comfortable duration: peak min-jerk speed is 1.875x the mean speed."""
+    distance = float(np.linalg.norm(np.asarray(goal[:3]) - np.asarray(start[:3])))
+    turn = float(abs(goal[3] - start[3]))
+    return max(0.5, distance / speed_m_s, turn / 1.0)

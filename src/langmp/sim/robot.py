@@ -1,0 +1,275 @@
+"""``SimRobot``: the MuJoCo tabletop behind the ``langmp.robot.Robot`` protocol.
+
+It tracks a ``CartesianTrajectory`` at 500 Hz (resampled by cubic Hermite interpolation from
+the trajectory's own rate), after checking it against the safety envelope; it observes through
+its cameras; it snapshots and restores bit-for-bit. Ground-truth object state is available only
+through methods named ``ground_truth_*``, which are for task checkers, never for the policy.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import mujoco  # type: ignore[import-untyped]
+import numpy as np
+from numpy.typing import NDArray
+
+from langmp.camera import RGBDFrame
+from langmp.constants import GRIPPER, YAW
+from langmp.robot import EndEffectorState, ExecutionResult, Observation, StepCallback
+from langmp.sim.assets.panda import FINGER_JOINTS, HOME_QPOS, MAX_GRIPPER_WIDTH_M, TCP_SITE
+from langmp.sim.camera import CameraRenderer
+from langmp.sim.controller import CartesianController, ControllerState, yaw_from_rotation
+from langmp.sim.reference import min_jerk, min_jerk_duration, sample_at
+from langmp.sim.safety import (
+    EnvelopeViolationError,
+    SafetyEnvelope,
+    check_trajectory,
+    clamp_trajectory,
+)
+from langmp.sim.scene_spec import SceneSpec
+from langmp.sim.world import ObjectPose, World, WorldConfig, WorldSnapshot
+from langmp.trajectory import CartesianTrajectory
+
+FloatArray = NDArray[np.float64]
+FrameListener = Callable[["SimRobot"], None]
+
+
+@dataclass(frozen=True)
+class SimSnapshot:
+    """World physics plus controller and gripper state (opaque to callers)."""
+
+    world: WorldSnapshot
+    controller: ControllerState
+    gripper_closure: float
+    last_pose: FloatArray
+
+
+class SimRobot:
+    """A simulated Panda on the tabletop; implements ``langmp.robot.Robot``."""
+
+    def __init__(
+        self,
+        scene: SceneSpec,
+        *,
+        config: WorldConfig | None = None,
+        envelope: SafetyEnvelope | None = None,
+        control_rate_hz: float = 500.0,
+    ) -> None:
+        config = config or WorldConfig()
+        substeps = round(1.0 / (control_rate_hz * config.timestep_s))
+        if substeps < 1 or abs(substeps * config.timestep_s * control_rate_hz - 1) > 1e-9:
+            raise ValueError(
+                f"control period 1/{control_rate_hz} s must be a multiple of the physics "
+                f"timestep {config.timestep_s} s"
+            )
+        self.world = World(scene, config)
+        self.envelope = envelope or SafetyEnvelope()
+        self._rate_hz = control_rate_hz
+        self._substeps = substeps
+        self._dt = 1.0 / control_rate_hz
+        model, data = self.world.model, self.world.data
+        self.controller = CartesianController(model, self._dt)
+        self._tcp = model.site(TCP_SITE).id
+        self._fingers = [model.joint(j).qposadr[0] for j in FINGER_JOINTS]
+        self._renderer = CameraRenderer(
+            model, config.cameras, self.world.geom_object_ids, scene.labels
+        )
+        self._listeners: list[tuple[FrameListener, int]] = []
+        self._tick = 0
+        arm = model.joint("panda_joint1").qposadr[0]
+        data.qpos[arm : arm + 7] = HOME_QPOS
+        data.ctrl[:7] = HOME_QPOS
+        data.qpos[self._fingers] = 0.04
+        mujoco.mj_forward(model, data)
+        self.controller.reset(HOME_QPOS)
+        self._closure = 0.0
+        self._last_pose = self._measure()
+        self.hold(config.settle_s)
+
+    # --- Robot protocol -------------------------------------------------------------------
+
+    @property
+    def control_rate_hz(self) -> float:
+        return self._rate_hz
+
+    def observe(self) -> Observation:
+        frames = {name: self.render(name) for name in self._renderer.camera_names}
+        return Observation(
+            frames=frames,
+            end_effector=self.end_effector_state(),
+            joint_positions_rad=self.controller.arm_qpos(self.world.data),
+            time_s=self.world.time_s,
+        )
+
+    def execute(
+        self,
+        trajectory: CartesianTrajectory,
+        *,
+        on_step: StepCallback | None = None,
+        clamp: bool = False,
+    ) -> ExecutionResult:
+        """Track ``trajectory``; refuse (``EnvelopeViolationError``) if it leaves the envelope,
+        or, with ``clamp=True``, run the clamped version instead (the result's ``commanded``)."""
+        trajectory = self._checked(trajectory, clamp)
+        commanded = trajectory
+        reference = self._resample(trajectory)
+        measured: list[FloatArray] = []
+        self.world.contacts.begin()
+        aborted: str | None = None
+        k = 0
+        while k < len(reference):
+            self._control_tick(reference[k])
+            state = self.end_effector_state()
+            measured.append(state.pose)
+            if on_step is not None:
+                replacement = on_step(len(measured) - 1, state)
+                if replacement is not None:
+                    report = check_trajectory(replacement, self.envelope, state.pose)
+                    if not report.ok and not clamp:
+                        aborted = "replacement trajectory refused: " + report.summary()
+                        break
+                    replacement = self._checked(replacement, clamp, check_start=False)
+                    reference = self._resample(replacement)
+                    k = 0
+                    continue
+            k += 1
+        return ExecutionResult(
+            commanded=commanded,
+            measured_poses=np.array(measured).reshape(-1, 5),
+            contacts=self.world.contacts.end(),
+            aborted_reason=aborted,
+        )
+
+    def snapshot(self) -> SimSnapshot:
+        return SimSnapshot(
+            world=self.world.snapshot(),
+            controller=self.controller.state,
+            gripper_closure=self._closure,
+            last_pose=self._last_pose.copy(),
+        )
+
+    def restore(self, snapshot: SimSnapshot) -> None:
+        self.world.restore(snapshot.world)
+        self.controller.set_state(snapshot.controller)
+        self._closure = snapshot.gripper_closure
+        self._last_pose = snapshot.last_pose.copy()
+
+    # --- Convenience motions ----------------------------------------------------------------
+
+    def move_to(
+        self, pose: FloatArray, duration_s: float | None = None, *, clamp: bool = False
+    ) -> ExecutionResult:
+        """Minimum-jerk move from the commanded pose to ``pose`` (x, y, z, yaw, gripper)."""
+        start = self.commanded_pose()
+        goal = np.asarray(pose, float).copy()
+        goal[YAW] = start[YAW] + (goal[YAW] - start[YAW] + np.pi) % (2 * np.pi) - np.pi
+        duration = duration_s or min_jerk_duration(start, goal)
+        return self.execute(min_jerk(start, goal, duration), clamp=clamp)
+
+    def hold(self, duration_s: float) -> None:
+        """Keep the commanded pose and gripper for ``duration_s`` (settling, waiting)."""
+        for _ in range(round(duration_s / self._dt)):
+            for _ in range(self._substeps):
+                self.world.step(lambda d: self.controller.hold(d, self._closure))
+            self._after_tick()
+
+    def commanded_pose(self) -> FloatArray:
+        """Where the controller is currently commanding the TCP (x, y, z, yaw, gripper)."""
+        return np.array([*self.controller.commanded_pose(), self._closure])
+
+    def end_effector_state(self) -> EndEffectorState:
+        return EndEffectorState(
+            pose=self._last_pose.copy(),
+            velocity=self._last_velocity.copy(),
+            gripper_width_m=float(sum(self.world.data.qpos[self._fingers])),
+        )
+
+    def render(self, camera: str = "front") -> RGBDFrame:
+        return self._renderer.render(self.world.data, camera)
+
+    @property
+    def camera_names(self) -> tuple[str, ...]:
+        return self._renderer.camera_names
+
+    def add_frame_listener(self, listener: FrameListener, every_s: float = 1 / 30) -> None:
+        """Call ``listener(robot)`` every ``every_s`` of simulated time (video recording)."""
+        self._listeners.append((listener, max(1, round(every_s / self._dt))))
+
+    def remove_frame_listener(self, listener: FrameListener) -> None:
+        self._listeners = [(f, n) for f, n in self._listeners if f is not listener]
+
+    # --- Checker-only ground truth ----------------------------------------------------------
+
+    def ground_truth_object_poses(self) -> dict[str, ObjectPose]:
+        """True object poses by name. For task checkers only: the policy must use perception."""
+        return self.world.object_poses()
+
+    def ground_truth_joint_value(self, joint: str) -> float:
+        """True value of an articulated object's joint (``"<object>/cap_hinge"``,
+        ``"<object>/plug_slide"``). For task checkers only."""
+        return self.world.joint_value(joint)
+
+    def ground_truth_traces(self) -> dict[str, FloatArray]:
+        """Where marker tips and the gripper pads touched the table. For task checkers only."""
+        return self.world.traces()
+
+    # --- internals --------------------------------------------------------------------------
+
+    def _checked(
+        self, trajectory: CartesianTrajectory, clamp: bool, check_start: bool = True
+    ) -> CartesianTrajectory:
+        start = self._last_pose if check_start else None
+        report = check_trajectory(trajectory, self.envelope, start)
+        if report.ok:
+            return trajectory
+        if not clamp:
+            raise EnvelopeViolationError(report)
+        clamped, _ = clamp_trajectory(trajectory, self.envelope)
+        if start is not None and not check_trajectory(clamped, self.envelope, start).ok:
+            raise EnvelopeViolationError(check_trajectory(clamped, self.envelope, start))
+        return clamped
+
+    def _resample(self, trajectory: CartesianTrajectory) -> FloatArray:
+        n = max(1, round(trajectory.duration_s / self._dt))
+        times = trajectory.times_s[0] + self._dt * np.arange(1, n + 1)
+        reference = sample_at(trajectory, times)
+        offset = self.controller.commanded_pose()[3] - reference[0, YAW]
+        reference[:, YAW] += 2 * np.pi * np.round(offset / (2 * np.pi))
+        return reference
+
+    def _control_tick(self, target: FloatArray) -> None:
+        self._closure = float(np.clip(target[GRIPPER], 0.0, 1.0))
+        first = True
+
+        def control(data: mujoco.MjData) -> None:
+            nonlocal first
+            if first:
+                self.controller.command(data, target)
+                first = False
+
+        for _ in range(self._substeps):
+            self.world.step(control)
+        self._after_tick()
+
+    def _after_tick(self) -> None:
+        self._tick += 1
+        pose = self._measure()
+        self._last_velocity = (pose - self._last_pose) / self._dt
+        self._last_pose = pose
+        for listener, every in self._listeners:
+            if self._tick % every == 0:
+                listener(self)
+
+    def _measure(self) -> FloatArray:
+        model, data = self.world.model, self.world.data
+        mujoco.mj_kinematics(model, data)
+        rotation = data.site_xmat[self._tcp].reshape(3, 3)
+        yaw = yaw_from_rotation(rotation)
+        if hasattr(self, "_last_pose"):
+            yaw = self._last_pose[YAW] + (yaw - self._last_pose[YAW] + np.pi) % (2 * np.pi) - np.pi
+        self._last_velocity = getattr(self, "_last_velocity", np.zeros(5))
+        width = float(sum(data.qpos[self._fingers]))
+        closure = 1.0 - width / MAX_GRIPPER_WIDTH_M
+        return np.array([*data.site_xpos[self._tcp], yaw, closure])

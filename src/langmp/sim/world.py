@@ -1,0 +1,301 @@
+"""The MuJoCo world: compile a scene spec, step physics, snapshot/restore, record contacts.
+
+The model is assembled with ``mujoco.MjSpec``: table (top at z = 0, the robot base frame's
+origin), the Panda at the origin, the scene's objects on free joints (fixed kinds welded), and
+the cameras. Snapshots hold the full integration state (``mjSTATE_INTEGRATION``: time, qpos,
+qvel, act, warm-start, controls and applied forces) plus the contact and trace bookkeeping, so
+restoring and re-running the same commands is bit-identical.
+
+Contacts are reported per *entity*: a scene object's name for any of its bodies, ``"table"``,
+or a robot body name (all start with ``"panda_"``, e.g. ``"panda_hand"``,
+``"panda_left_finger"``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Final
+
+import mujoco  # type: ignore[import-untyped]
+import numpy as np
+from numpy.typing import NDArray
+
+from langmp.robot import ContactEvent
+from langmp.sim.assets.panda import LINK_PREFIX, add_panda
+from langmp.sim.camera import FRONT_CAMERA, CameraSpec, add_camera
+from langmp.sim.objects import TIP_SUFFIX, build_object, get_kind
+from langmp.sim.scene_spec import SceneSpec
+
+FloatArray = NDArray[np.float64]
+
+TABLE: Final = "table"
+GRIPPER_TRACE: Final = "panda_gripper"
+"""Trace key for the finger pads touching the table (drawing with the closed gripper)."""
+TABLE_HALF_SIZE_M: Final = (0.6, 0.75, 0.02)
+TABLE_CENTER_XY_M: Final = (0.4, 0.0)
+STATE_SPEC: Final = mujoco.mjtState.mjSTATE_INTEGRATION
+
+
+@dataclass(frozen=True)
+class WorldConfig:
+    """Physics and sensing options; the defaults are the tabletop every test uses."""
+
+    timestep_s: float = 0.002
+    cameras: tuple[CameraSpec, ...] = (FRONT_CAMERA,)
+    settle_s: float = 0.2
+    shadows: bool = False
+    multisample: bool = False
+
+
+@dataclass(frozen=True)
+class ObjectPose:
+    """Ground-truth pose of a scene object's root body (checker-only)."""
+
+    position_m: FloatArray = field(repr=False)
+    quat_wxyz: FloatArray = field(repr=False)
+
+    @property
+    def yaw_rad(self) -> float:
+        w, x, y, z = self.quat_wxyz
+        return float(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+
+    @property
+    def up_axis(self) -> FloatArray:
+        """The object's local z axis in the world; (0, 0, 1) when upright."""
+        rotation = np.empty(9)
+        mujoco.mju_quat2Mat(rotation, self.quat_wxyz)
+        return rotation.reshape(3, 3)[:, 2]
+
+
+@dataclass(frozen=True)
+class WorldSnapshot:
+    """Everything needed to put the world back exactly as it was."""
+
+    physics: NDArray[np.float64] = field(repr=False)
+    active_contacts: tuple[tuple[tuple[int, int], float, float], ...]
+    traces: tuple[tuple[str, NDArray[np.float64]], ...]
+    controller: object = None
+
+
+def build_spec(scene: SceneSpec, config: WorldConfig) -> mujoco.MjSpec:
+    """The whole tabletop as an MjSpec, ready to compile."""
+    spec = mujoco.MjSpec()
+    spec.modelname = f"langmp_{scene.name}".replace(" ", "_").replace("-", "_")
+    spec.compiler.degree = False
+    spec.option.timestep = config.timestep_s
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    spec.option.impratio = 10.0
+    spec.visual.quality.shadowsize = 4096 if config.shadows else 0
+    spec.visual.quality.offsamples = 4 if config.multisample else 0
+    width = max(c.width_px for c in config.cameras)
+    height = max(c.height_px for c in config.cameras)
+    spec.visual.global_.offwidth = max(640, width)
+    spec.visual.global_.offheight = max(480, height)
+    spec.visual.map.znear = 0.01
+    spec.stat.extent = 2.0
+    spec.stat.center = [0.4, 0.0, 0.2]
+    spec.worldbody.add_light(pos=[0.4, 0.0, 2.0], dir=[0, 0, -1], diffuse=[0.7, 0.7, 0.7])
+    spec.worldbody.add_light(pos=[1.5, 1.0, 1.5], dir=[-1, -0.7, -1], diffuse=[0.3, 0.3, 0.3])
+    spec.worldbody.add_geom(
+        name="floor",
+        type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[3, 3, 0.1],
+        pos=[0, 0, -0.75],
+        rgba=[0.35, 0.35, 0.38, 1],
+        contype=0,
+        conaffinity=0,
+    )
+    table = spec.worldbody.add_body(name=TABLE, pos=[*TABLE_CENTER_XY_M, -TABLE_HALF_SIZE_M[2]])
+    table.add_geom(
+        name=TABLE,
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=list(TABLE_HALF_SIZE_M),
+        rgba=[0.62, 0.5, 0.38, 1],
+        contype=1,
+        conaffinity=3,
+        friction=[0.8, 0.005, 0.0001],
+    )
+    add_panda(spec)
+    for obj in scene.objects:
+        kind = get_kind(obj.kind)
+        yaw = obj.yaw_rad
+        body = spec.worldbody.add_body(
+            name=obj.name,
+            pos=[obj.xy_m[0], obj.xy_m[1], 0.0],
+            quat=[np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)],
+        )
+        if not kind.fixed:
+            body.add_freejoint(name=f"{obj.name}/free")
+        build_object(
+            body, obj.name, kind, obj.resolved_size_m, obj.resolved_rgba, obj.resolved_mass_kg
+        )
+    for camera in config.cameras:
+        add_camera(spec, camera)
+    return spec
+
+
+class ContactRecorder:
+    """Turns per-step MuJoCo contacts into start-of-contact events between entities."""
+
+    def __init__(self, model: mujoco.MjModel, body_entity: NDArray[np.int32], names: list[str]):
+        self._model = model
+        self._geom_entity = body_entity[model.geom_bodyid]
+        self._names = names
+        self._active: dict[tuple[int, int], tuple[float, float]] = {}
+        self._events: list[ContactEvent] = []
+        self._force = np.zeros(6)
+
+    def update(self, data: mujoco.MjData) -> None:
+        ncon = data.ncon
+        now: set[tuple[int, int]] = set()
+        if ncon:
+            geoms = data.contact.geom[:ncon]
+            ents = self._geom_entity[geoms]
+            for k in np.flatnonzero(ents[:, 0] != ents[:, 1]):
+                a, b = int(ents[k, 0]), int(ents[k, 1])
+                key = (a, b) if self._names[a] < self._names[b] else (b, a)
+                now.add(key)
+                start, peak = self._active.get(key, (float(data.time), 0.0))
+                if key in self._active and peak >= 0:
+                    mujoco.mj_contactForce(self._model, data, int(k), self._force)
+                    peak = max(peak, float(abs(self._force[0])))
+                elif key not in self._active:
+                    mujoco.mj_contactForce(self._model, data, int(k), self._force)
+                    peak = float(abs(self._force[0]))
+                self._active[key] = (start, peak)
+        for key in [k for k in self._active if k not in now]:
+            start, peak = self._active.pop(key)
+            if peak >= 0:
+                self._events.append(self._event(key, start, peak))
+
+    def _event(self, key: tuple[int, int], start: float, peak: float) -> ContactEvent:
+        return ContactEvent(
+            time_s=start, body_a=self._names[key[0]], body_b=self._names[key[1]], max_force_n=peak
+        )
+
+    def begin(self) -> None:
+        """Start a recording window: contacts already active are background (not reported)."""
+        self._events.clear()
+        self._active = {k: (s, -1.0) for k, (s, _) in self._active.items()}
+
+    def end(self) -> tuple[ContactEvent, ...]:
+        """Events that started since ``begin``, including contacts still active, by start time."""
+        events = self._events + [
+            self._event(k, s, p) for k, (s, p) in self._active.items() if p >= 0
+        ]
+        self._events = []
+        return tuple(sorted(events, key=lambda e: (e.time_s, e.body_a, e.body_b)))
+
+    def state(self) -> tuple[tuple[tuple[int, int], float, float], ...]:
+        return tuple((k, s, p) for k, (s, p) in sorted(self._active.items()))
+
+    def set_state(self, state: tuple[tuple[tuple[int, int], float, float], ...]) -> None:
+        self._active = {k: (s, p) for k, s, p in state}
+        self._events = []
+
+
+class World:
+    """A compiled tabletop scene and its physics state."""
+
+    def __init__(self, scene: SceneSpec, config: WorldConfig | None = None) -> None:
+        self.scene = scene
+        self.config = config or WorldConfig()
+        self.model = build_spec(scene, self.config).compile()
+        self.data = mujoco.MjData(self.model)
+        names: list[str] = ["world", TABLE]
+        body_entity = np.zeros(self.model.nbody, dtype=np.int32)
+        object_index = {o.name: i for i, o in enumerate(scene.objects)}
+        body_object = np.full(self.model.nbody, -1, dtype=np.int32)
+        for b in range(1, self.model.nbody):
+            body_name = self.model.body(b).name
+            root = self.model.body(int(self.model.body_rootid[b])).name
+            if root in object_index:
+                entity, body_object[b] = root, object_index[root]
+            elif body_name.startswith(LINK_PREFIX):
+                entity = body_name
+            else:
+                entity = TABLE if body_name == TABLE else body_name
+            if entity not in names:
+                names.append(entity)
+            body_entity[b] = names.index(entity)
+        self.entity_names = tuple(names)
+        self.geom_object_ids = body_object[self.model.geom_bodyid].astype(np.int32)
+        self.contacts = ContactRecorder(self.model, body_entity, names)
+        self._root_bodies = {o.name: self.model.body(o.name).id for o in scene.objects}
+        self._table_geom = self.model.geom(TABLE).id
+        self._trace_geoms: dict[int, str] = {}
+        for g in range(self.model.ngeom):
+            name = self.model.geom(g).name
+            if name.endswith(TIP_SUFFIX):
+                self._trace_geoms[g] = name[: -len(TIP_SUFFIX)]
+            elif name.startswith(LINK_PREFIX) and name.endswith("_pad"):
+                self._trace_geoms[g] = GRIPPER_TRACE
+        self._traces: dict[str, list[FloatArray]] = {}
+        self._state = np.zeros(mujoco.mj_stateSize(self.model, STATE_SPEC))
+        mujoco.mj_forward(self.model, self.data)
+
+    @property
+    def time_s(self) -> float:
+        return float(self.data.time)
+
+    def step(self, control: Callable[[mujoco.MjData], None] | None = None) -> None:
+        """One physics step; ``control`` writes the actuators from fresh position-dependent data."""
+        mujoco.mj_step1(self.model, self.data)
+        if control is not None:
+            control(self.data)
+        mujoco.mj_step2(self.model, self.data)
+        self.contacts.update(self.data)
+        if self._trace_geoms:
+            self._record_traces()
+
+    def _record_traces(self) -> None:
+        ncon = self.data.ncon
+        if not ncon:
+            return
+        geoms = self.data.contact.geom[:ncon]
+        for k in range(ncon):
+            g1, g2 = int(geoms[k, 0]), int(geoms[k, 1])
+            other = g2 if g1 == self._table_geom else g1 if g2 == self._table_geom else -1
+            key = self._trace_geoms.get(other)
+            if key is None:
+                continue
+            point = np.array(self.data.contact.pos[k])
+            trace = self._traces.setdefault(key, [])
+            if not trace or np.linalg.norm(trace[-1][:2] - point[:2]) > 1e-3:
+                trace.append(point)
+
+    def traces(self) -> dict[str, FloatArray]:
+        """Points (N, 3) where each marker tip (or the gripper pads) touched the table."""
+        return {k: np.array(v).reshape(-1, 3) for k, v in self._traces.items()}
+
+    def clear_traces(self) -> None:
+        self._traces.clear()
+
+    def object_poses(self) -> dict[str, ObjectPose]:
+        """Ground-truth object poses; for task checkers only, never for the policy."""
+        return {
+            name: ObjectPose(self.data.xpos[b].copy(), self.data.xquat[b].copy())
+            for name, b in self._root_bodies.items()
+        }
+
+    def joint_value(self, joint: str) -> float:
+        """Position of a named 1-DoF joint (cap hinge, plug slide), for checkers."""
+        return float(self.data.qpos[self.model.joint(joint).qposadr[0]])
+
+    def snapshot(self, controller: object = None) -> WorldSnapshot:
+        mujoco.mj_getState(self.model, self.data, self._state, STATE_SPEC)
+        return WorldSnapshot(
+            physics=self._state.copy(),
+            active_contacts=self.contacts.state(),
+            traces=tuple((k, np.array(v)) for k, v in self._traces.items()),
+            controller=controller,
+        )
+
+    def restore(self, snapshot: WorldSnapshot) -> None:
+        mujoco.mj_resetData(self.model, self.data)
+        mujoco.mj_setState(self.model, self.data, snapshot.physics, STATE_SPEC)
+        mujoco.mj_forward(self.model, self.data)
+        self.contacts.set_state(snapshot.active_contacts)
+        self._traces = {k: list(v) for k, v in snapshot.traces}
