@@ -125,8 +125,12 @@ def load_model(
     if isinstance(transcript, str | os.PathLike):
         transcript = Transcript(transcript)
     if retry is None and spec.provider == "manual":
-        wait_s = float(provider_options.get("timeout_s", 3600.0))
-        retry = RetryPolicy(max_attempts=1, request_timeout_s=wait_s, total_timeout_s=wait_s * 4)
+        # The person's own wait limit governs; the outer bound only backs it up.
+        wait_s = float(provider_options.get("timeout_s", 3600.0)) + 1.0
+        rounds = max_corrections + 1
+        retry = RetryPolicy(
+            max_attempts=1, request_timeout_s=wait_s, total_timeout_s=wait_s * rounds
+        )
     return StructuredModel(
         backend,
         retry=retry,
