@@ -10,10 +10,12 @@ Public API (stable; other subpackages build on it):
   registry ``builtin_scenes()`` / ``get_scene(name, seed)``.
 - Safety: ``SafetyEnvelope``, ``check_trajectory``, ``clamp_trajectory``, ``SafetyReport``,
   ``EnvelopeViolationError`` (a ``langmp.errors.SafetyViolationError`` with a ``report``).
-- Cameras: ``CameraSpec``, ``FRONT_CAMERA``, ``WRIST_CAMERA``; frames are ``langmp.camera.RGBDFrame``.
+- Cameras: ``CameraSpec``, ``FRONT_CAMERA``, ``WRIST_CAMERA``; frames are
+  ``langmp.camera.RGBDFrame``.
 - ``WorldConfig`` (timestep, cameras, shadows off by default), ``min_jerk`` moves.
 """
 
+from langmp.sim.builtin_scenes import BuiltinScene, builtin_scenes, get_scene
 from langmp.sim.camera import FRONT_CAMERA, WRIST_CAMERA, CameraSpec
 from langmp.sim.objects import LIBRARY, ObjectKind
 from langmp.sim.reference import min_jerk
@@ -33,6 +35,7 @@ __all__ = [
     "FRONT_CAMERA",
     "LIBRARY",
     "WRIST_CAMERA",
+    "BuiltinScene",
     "CameraSpec",
     "EnvelopeViolationError",
     "ObjectKind",
@@ -47,8 +50,10 @@ __all__ = [
     "Violation",
     "World",
     "WorldConfig",
+    "builtin_scenes",
     "check_trajectory",
     "clamp_trajectory",
+    "get_scene",
     "min_jerk",
     "randomize_poses",
 ]

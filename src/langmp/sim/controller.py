@@ -80,9 +80,10 @@ class ImpedanceGains:
 
 @dataclass(frozen=True)
 class ControllerState:
-    """The controller's only memory: the commanded IK configuration (arm + fingers)."""
+    """The controller's memory: commanded IK configuration and velocity (arm + fingers)."""
 
     q_ik: FloatArray
+    velocity: FloatArray
 
 
 def _ik_model() -> mujoco.MjModel:
@@ -134,11 +135,11 @@ class CartesianController:
 
     @property
     def state(self) -> ControllerState:
-        return ControllerState(q_ik=self._config.q.copy())
+        return ControllerState(q_ik=self._config.q.copy(), velocity=self._velocity.copy())
 
     def set_state(self, state: ControllerState) -> None:
         self._config.update(state.q_ik.copy())
-        self._velocity[:] = 0.0
+        self._velocity = state.velocity.copy()
 
     def commanded_pose(self) -> FloatArray:
         """The pose (x, y, z, yaw) that the commanded configuration reaches."""

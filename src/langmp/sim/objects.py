@@ -8,8 +8,8 @@ parts so their cavity is really open and holds what falls in.
 
 Approximations, by kind: the chip bag is a rigid box with a rounded top; the towel and shirt are
 rigid thin slabs (no cloth); the banana is an arc of capsules; fruits are slightly flattened
-ellipsoids so they rest without rolling; the bottle cap turns on a hinge with friction; the
-charger is a plug on a vertical slide joint in a fixed socket (unplugged once lifted by 2.5 cm);
+ellipsoids on a small flat disc so they rest without rolling; the bottle cap turns on a hinge
+with friction; the charger is a plug on a vertical slide joint in a fixed socket (unplugged once lifted by 2.5 cm);
 the tissue is a rigid sheet standing in the dispenser's slot; the hanger is a fixed stand with a
 bar; the marker stands on its tip, and contacts of its tip (and of the gripper pads) with the
 table are recorded as trace points by the world, which is how drawing is observed.
@@ -180,7 +180,13 @@ def _capped_bottle(p: _Parts, s: Size) -> None:
     geom.condim = 4
 
 
+def _flat_base(p: _Parts, radius_m: float) -> None:
+    """A small flat disc under a round fruit so it rests without rolling (as a real one does)."""
+    p.add(_G.mjGEOM_CYLINDER, (radius_m, 0.002), (0, 0, 0.002))
+
+
 def _ellipsoid(p: _Parts, s: Size) -> None:
+    _flat_base(p, 0.3 * s[0])
     p.add(_G.mjGEOM_ELLIPSOID, (s[0] / 2, s[1] / 2, s[2] / 2), (0, 0, s[2] / 2), round_=True)
 
 
@@ -189,12 +195,14 @@ def _sphere(p: _Parts, s: Size) -> None:
 
 
 def _apple(p: _Parts, s: Size) -> None:
+    _flat_base(p, 0.3 * s[0])
     p.add(_G.mjGEOM_ELLIPSOID, (s[0] / 2, s[1] / 2, 0.45 * s[2]), (0, 0, 0.45 * s[2]), round_=True)
     p.add(_G.mjGEOM_CAPSULE, (0.004, 0.04 * s[2]), (0, 0, 0.93 * s[2]), rgba=(0.35, 0.2, 0.1, 1))
 
 
 def _pear(p: _Parts, s: Size) -> None:
     r = s[0] / 2
+    _flat_base(p, 0.6 * r)
     p.add(_G.mjGEOM_ELLIPSOID, (r, r, 0.9 * r), (0, 0, 0.9 * r), round_=True)
     top = 0.65 * r
     p.add(_G.mjGEOM_SPHERE, (top,), (0, 0, s[2] - top), round_=True)

@@ -1,4 +1,5 @@
-"""Reference helpers: resample a trajectory to the control rate, and minimum-jerk moves."""
+"""Reference helpers: resample a trajectory to the control rate, minimum-jerk moves, and the
+circle used to measure tracking."""
 
 from __future__ import annotations
 
@@ -51,3 +52,36 @@ def min_jerk_duration(start: FloatArray, goal: FloatArray, speed_m_s: float = 0.
     distance = float(np.linalg.norm(np.asarray(goal[:3]) - np.asarray(start[:3])))
     turn = float(abs(goal[3] - start[3]))
     return max(0.5, distance / speed_m_s, turn / 1.0)
+
+
+def circle_trajectory(
+    center_m: tuple[float, float, float],
+    radius_m: float,
+    speed_m_s: float,
+    laps: float,
+    ramp_s: float = 0.5,
+    dt_s: float = 0.01,
+) -> tuple[CartesianTrajectory, float]:
+    """Horizontal circle starting at center + (radius, 0, 0), speed ramped up smoothly over
+    ``ramp_s``; returns the trajectory and the time at which full speed is reached."""
+    omega = speed_m_s / radius_m
+    duration = ramp_s + laps * 2 * np.pi / omega
+    t = np.arange(0.0, duration + dt_s / 2, dt_s)
+    s = np.clip(t / ramp_s, 0.0, 1.0)
+    phid = omega * (3 * s**2 - 2 * s**3)
+    phidd = np.where(t < ramp_s, omega * (6 * s - 6 * s**2) / ramp_s, 0.0)
+    # Exact integral of the smoothstep ramp, then constant rate.
+    ramp_phase = omega * ramp_s * (s**3 - s**4 / 2)
+    phi = np.where(t < ramp_s, ramp_phase, omega * ramp_s / 2 + omega * (t - ramp_s))
+    cx, cy, cz = center_m
+    p = np.zeros((t.size, 5))
+    v = np.zeros_like(p)
+    a = np.zeros_like(p)
+    p[:, 0] = cx + radius_m * np.cos(phi)
+    p[:, 1] = cy + radius_m * np.sin(phi)
+    p[:, 2] = cz
+    v[:, 0] = -radius_m * np.sin(phi) * phid
+    v[:, 1] = radius_m * np.cos(phi) * phid
+    a[:, 0] = -radius_m * (np.cos(phi) * phid**2 + np.sin(phi) * phidd)
+    a[:, 1] = radius_m * (-np.sin(phi) * phid**2 + np.cos(phi) * phidd)
+    return CartesianTrajectory(t, p, v, a), ramp_s

@@ -44,6 +44,7 @@ class SimSnapshot:
     controller: ControllerState
     gripper_closure: float
     last_pose: FloatArray
+    last_velocity: FloatArray
 
 
 class SimRobot:
@@ -148,6 +149,7 @@ class SimRobot:
             controller=self.controller.state,
             gripper_closure=self._closure,
             last_pose=self._last_pose.copy(),
+            last_velocity=self._last_velocity.copy(),
         )
 
     def restore(self, snapshot: SimSnapshot) -> None:
@@ -155,6 +157,7 @@ class SimRobot:
         self.controller.set_state(snapshot.controller)
         self._closure = snapshot.gripper_closure
         self._last_pose = snapshot.last_pose.copy()
+        self._last_velocity = snapshot.last_velocity.copy()
 
     # --- Convenience motions ----------------------------------------------------------------
 
