@@ -36,6 +36,7 @@ import numpy as np
 from rich.console import Console
 from rich.table import Table
 
+from langmp.errors import InvalidInputError
 from langmp.perception import DepthNoiseModel, describe_scene, noisy_frame, perceive_frame
 from langmp.sim.camera import FRONT_CAMERA
 from langmp.sim.objects import get_kind
@@ -53,9 +54,15 @@ FLOORS = {"median_m": 0.01, "p95_m": 0.025, "yaw_median_deg": 5.0, "ms_per_frame
 
 
 def random_scene(rng: np.random.Generator, n_objects: int, seed: int) -> SceneSpec:
-    kinds = rng.choice(KINDS, size=n_objects, replace=True)
-    objects = tuple(ObjectSpec(f"{kind} {i}", str(kind)) for i, kind in enumerate(kinds))
-    return randomize_poses(SceneSpec(objects), seed=seed)
+    """Random kinds (repeats allowed) at random poses; redraws kinds that do not fit."""
+    for attempt in range(20):
+        kinds = rng.choice(KINDS, size=n_objects, replace=True)
+        objects = tuple(ObjectSpec(f"{kind} {i}", str(kind)) for i, kind in enumerate(kinds))
+        try:
+            return randomize_poses(SceneSpec(objects), seed=seed + attempt)
+        except InvalidInputError:
+            continue
+    raise InvalidInputError(f"no {n_objects}-object scene fit the table in 20 draws")
 
 
 def true_center_and_top(position_m: np.ndarray, up: np.ndarray, height_m: float) -> tuple:
