@@ -9,7 +9,8 @@ parts so their cavity is really open and holds what falls in.
 Approximations, by kind: the chip bag is a rigid box with a rounded top; the towel and shirt are
 rigid thin slabs (no cloth); the banana is an arc of capsules; fruits are slightly flattened
 ellipsoids on a small flat disc so they rest without rolling; the bottle cap turns on a hinge
-with friction; the charger is a plug on a vertical slide joint in a fixed socket (unplugged once lifted by 2.5 cm);
+with friction; the charger is a plug on a vertical slide joint in a fixed socket (unplugged once
+lifted by 2.5 cm);
 the tissue is a rigid sheet standing in the dispenser's slot; the hanger is a fixed stand with a
 bar; the marker stands on its tip, and contacts of its tip (and of the gripper pads) with the
 table are recorded as trace points by the world, which is how drawing is observed.
