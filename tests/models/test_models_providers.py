@@ -197,7 +197,7 @@ def test_async_calls_run_concurrently(
     server.script(*[Step(text=GOOD, delay_s=0.3) for _ in range(4)])
 
     async def main() -> list[float]:
-        with make_model(kind, server, retry=fast_retry) as model:
+        async with make_model(kind, server, retry=fast_retry) as model:
             replies = await asyncio.gather(*(model.acomplete(grasp_request()) for _ in range(4)))
             return [r.latency_s for r in replies]
 
@@ -214,14 +214,14 @@ def test_cancellation_stops_the_call(
 
     async def main() -> float:
         with Transcript(transcript_path) as transcript:
-            model = make_model(kind, server, retry=fast_retry, transcript=transcript)
-            task = asyncio.create_task(model.acomplete(grasp_request()))
-            await asyncio.sleep(0.2)
-            cancelled_at = time.monotonic()
-            task.cancel()
-            with pytest.raises(asyncio.CancelledError):
-                await task
-            return time.monotonic() - cancelled_at
+            async with make_model(kind, server, retry=fast_retry, transcript=transcript) as model:
+                task = asyncio.create_task(model.acomplete(grasp_request()))
+                await asyncio.sleep(0.2)
+                cancelled_at = time.monotonic()
+                task.cancel()
+                with pytest.raises(asyncio.CancelledError):
+                    await task
+                return time.monotonic() - cancelled_at
 
     assert asyncio.run(main()) < 0.5
     events = [json.loads(line) for line in transcript_path.read_text().splitlines()]

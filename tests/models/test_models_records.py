@@ -127,7 +127,8 @@ def test_usage_accounting_with_known_price(server: VLMServer, fast_retry: RetryP
     model = load_model(f"openai-compatible:{server.url}/v1#gpt-4o-mini", retry=fast_retry)
 
     async def run() -> None:
-        await asyncio.gather(*(model.acomplete(request(seed=i)) for i in range(5)))
+        async with model:
+            await asyncio.gather(*(model.acomplete(request(seed=i)) for i in range(5)))
 
     asyncio.run(run())
     summary = model.usage.summary()
@@ -142,7 +143,8 @@ def test_usage_accounting_with_known_price(server: VLMServer, fast_retry: RetryP
 
 def test_unknown_price_is_none(server: VLMServer, fast_retry: RetryPolicy) -> None:
     server.script(Step(text=GOOD))
-    reply = make_model("openai", server, retry=fast_retry).complete(request())
+    with make_model("openai", server, retry=fast_retry) as model:
+        reply = model.complete(request())
     assert reply.cost_usd is None
 
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 import asyncio
 import threading
 import weakref
-from collections.abc import Callable, Coroutine
+from collections.abc import Awaitable, Callable, Coroutine
 from concurrent.futures import Future
 from typing import Any, Generic, TypeVar
 
@@ -75,3 +75,32 @@ class PerLoop(Generic[C]):
             items = list(self._clients.items())
             self._clients.clear()
             return items
+
+    def close_all(self, closer: Callable[[C], Awaitable[None]], wait_s: float = 2.0) -> None:
+        """Close every client on its own loop. Waits (up to ``wait_s``) only for the background
+        loop; clients of other loops are closed if that loop still runs, else left to the GC."""
+        try:
+            current: asyncio.AbstractEventLoop | None = asyncio.get_running_loop()
+        except RuntimeError:
+            current = None
+        for loop, client in self.clear():
+            if loop.is_closed() or not loop.is_running() or loop is current:
+                continue  # a client of the caller's own loop is closed by ``aclose_current``
+
+            async def close_one(client: C = client) -> None:
+                await closer(client)
+
+            future = asyncio.run_coroutine_threadsafe(close_one(), loop)
+            if loop is _loop and threading.current_thread() is not _thread:
+                try:
+                    future.result(timeout=wait_s)
+                except Exception:  # closing is best effort; the call results are already in
+                    future.cancel()
+
+    async def aclose_current(self, closer: Callable[[C], Awaitable[None]]) -> None:
+        """Close (and forget) the client of the running loop, if one was made."""
+        loop = asyncio.get_running_loop()
+        with self._lock:
+            client = self._clients.pop(loop, None)
+        if client is not None:
+            await closer(client)

@@ -117,7 +117,11 @@ class AnthropicBackend:
         )
 
     def close(self) -> None:
-        self._clients.clear()
+        self._clients.close_all(lambda c: c.close())
+
+    async def aclose(self) -> None:
+        await self._clients.aclose_current(lambda c: c.close())
+        self.close()
 
 
 def _reply_text(blocks: Any) -> str:

@@ -51,12 +51,14 @@ UserPart = TextPart | ImagePart
 class ModelRequest(Generic[T]):
     """One question to a model: system text, user content, and the schema the answer must fit.
 
+    ``user`` parts may be plain strings; they become ``TextPart`` on construction.
+
     ``purpose`` tags the call in the transcript and usage report (for example ``"decomposer"``).
     ``temperature`` of None leaves the provider's default (some reasoning models accept no other).
     """
 
     system: str
-    user: tuple[UserPart, ...]
+    user: tuple[UserPart | str, ...]
     output_schema: type[T]
     purpose: str = ""
     temperature: float | None = None
@@ -116,6 +118,8 @@ class VisionLanguageModel(Protocol):
     async def acomplete(self, request: ModelRequest[T]) -> ModelReply[T]: ...
 
     def close(self) -> None: ...
+
+    async def aclose(self) -> None: ...
 
 
 @dataclass(frozen=True)
@@ -220,4 +224,10 @@ class Backend(Protocol):
 
     async def asend(self, request: WireRequest, timeout_s: float) -> RawReply: ...
 
-    def close(self) -> None: ...
+    def close(self) -> None:
+        """Release connections (those of the running loop are left to ``aclose``)."""
+        ...
+
+    async def aclose(self) -> None:
+        """Release connections, including those of the running loop."""
+        ...

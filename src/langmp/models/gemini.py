@@ -130,7 +130,11 @@ class GeminiBackend:
         )
 
     def close(self) -> None:
-        self._clients.clear()
+        self._clients.close_all(lambda c: c.aio.aclose())
+
+    async def aclose(self) -> None:
+        await self._clients.aclose_current(lambda c: c.aio.aclose())
+        self.close()
 
 
 def _text_of(response: types.GenerateContentResponse) -> str:

@@ -110,6 +110,9 @@ class ManualBackend:
     def close(self) -> None:
         return None
 
+    async def aclose(self) -> None:
+        return None
+
 
 def _reply_file(folder: Path) -> Path | None:
     for name in REPLY_NAMES:
@@ -156,4 +159,7 @@ class ConsoleBackend:
         return "".join(lines)
 
     def close(self) -> None:
+        return None
+
+    async def aclose(self) -> None:
         return None

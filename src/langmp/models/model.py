@@ -243,10 +243,12 @@ class StructuredModel:
             cached=cached,
         )
 
-    def _encode_parts(self, parts: tuple[UserPart, ...]) -> tuple[WirePart, ...]:
+    def _encode_parts(self, parts: tuple[UserPart | str, ...]) -> tuple[WirePart, ...]:
         wire: list[WirePart] = []
         for part in parts:
-            if isinstance(part, TextPart):
+            if isinstance(part, str):
+                wire.append(part)
+            elif isinstance(part, TextPart):
                 wire.append(part.text)
             elif isinstance(part, ImagePart):
                 if part.label:
@@ -294,11 +296,21 @@ class StructuredModel:
     def close(self) -> None:
         self.backend.close()
 
+    async def aclose(self) -> None:
+        """Close from async code (also closes the running loop's connections)."""
+        await self.backend.aclose()
+
     def __enter__(self) -> StructuredModel:
         return self
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+    async def __aenter__(self) -> StructuredModel:
+        return self
+
+    async def __aexit__(self, *exc: object) -> None:
+        await self.aclose()
 
 
 def _add(total: int | None, value: int | None) -> int | None:

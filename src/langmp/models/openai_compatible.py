@@ -138,7 +138,11 @@ class OpenAICompatibleBackend:
         )
 
     def close(self) -> None:
-        self._clients.clear()
+        self._clients.close_all(lambda c: c.close())
+
+    async def aclose(self) -> None:
+        await self._clients.aclose_current(lambda c: c.close())
+        self.close()
 
 
 def strict_schema(schema: Mapping[str, Any]) -> dict[str, Any] | None:

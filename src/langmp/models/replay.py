@@ -118,6 +118,9 @@ class ReplayBackend:
     def close(self) -> None:
         return None
 
+    async def aclose(self) -> None:
+        return None
+
 
 def _without_files(request: dict[str, Any]) -> dict[str, Any]:
     """The canonical request as hashed: image parts lose the transcript's file reference."""
