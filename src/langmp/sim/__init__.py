@@ -13,10 +13,13 @@ Public API (stable; other subpackages build on it):
 - Cameras: ``CameraSpec``, ``FRONT_CAMERA``, ``WRIST_CAMERA``; frames are
   ``langmp.camera.RGBDFrame``.
 - ``WorldConfig`` (timestep, cameras, shadows off by default), ``min_jerk`` moves.
+- Gymnasium: importing ``langmp.sim`` registers ``langmp/Tabletop-v0`` (``TabletopEnv``).
+- Video: ``VideoRecorder(robot)`` as a context manager, ``write_mp4``/``write_gif``/``write_png``.
 """
 
 from langmp.sim.builtin_scenes import BuiltinScene, builtin_scenes, get_scene
 from langmp.sim.camera import FRONT_CAMERA, WRIST_CAMERA, CameraSpec
+from langmp.sim.gym_env import ENV_ID, TabletopEnv, register
 from langmp.sim.objects import LIBRARY, ObjectKind
 from langmp.sim.reference import min_jerk
 from langmp.sim.robot import SimRobot, SimSnapshot
@@ -29,9 +32,13 @@ from langmp.sim.safety import (
     clamp_trajectory,
 )
 from langmp.sim.scene_spec import ObjectSpec, PlacementRegion, SceneSpec, randomize_poses
+from langmp.sim.video import VideoRecorder, write_gif, write_mp4, write_png
 from langmp.sim.world import ObjectPose, World, WorldConfig
 
+register()
+
 __all__ = [
+    "ENV_ID",
     "FRONT_CAMERA",
     "LIBRARY",
     "WRIST_CAMERA",
@@ -47,6 +54,8 @@ __all__ = [
     "SceneSpec",
     "SimRobot",
     "SimSnapshot",
+    "TabletopEnv",
+    "VideoRecorder",
     "Violation",
     "World",
     "WorldConfig",
@@ -56,4 +65,7 @@ __all__ = [
     "get_scene",
     "min_jerk",
     "randomize_poses",
+    "write_gif",
+    "write_mp4",
+    "write_png",
 ]
