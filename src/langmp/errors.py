@@ -49,6 +49,10 @@ class MissingExtraError(ModelError, ImportError):
     """An optional dependency is not installed; the message names the extra to install."""
 
 
+class MissingWeightsError(ModelError, FileNotFoundError):
+    """Model weights are not in the given folder or the local cache; nothing is downloaded."""
+
+
 class ProviderTimeoutError(ModelError, TimeoutError):
     """A provider did not answer within the allowed time."""
 

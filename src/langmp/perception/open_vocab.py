@@ -17,16 +17,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from langmp.camera import RGBDFrame
-from langmp.errors import InvalidInputError, MissingExtraError, ModelError
+from langmp.errors import InvalidInputError, MissingExtraError, MissingWeightsError
 from langmp.perception.detector import Detection
 
 DEFAULT_DETECTOR: Final = "google/owlv2-base-patch16-ensemble"
 DEFAULT_SEGMENTER: Final = "facebook/sam-vit-base"
-EXTRA_HINT: Final = "pip install 'torch==2.13.0' 'transformers>=4.45'"
-
-
-class MissingWeightsError(ModelError, FileNotFoundError):
-    """Model weights are neither at the given path nor in the local Hugging Face cache."""
+EXTRA_HINT: Final = "pip install 'langmp[vision]'"
 
 
 def _backend() -> tuple[ModuleType, ModuleType]:

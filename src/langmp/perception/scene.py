@@ -22,8 +22,9 @@ class SceneObject:
     """One detected object.
 
     ``name`` is unique in the scene ("can 1", "can 2" when labels repeat); ``label`` is the
-    detector's category ("can"). ``position_m`` is the center of the visible points; ``top_height_m``
-    is the highest robust point, which a top-down grasp needs. ``extent_m`` is the oriented
+    detector's category ("can"). ``position_m`` is the center of the box around the visible
+    points, its bottom snapped to the table when near it; ``top_height_m`` is the highest robust
+    point, which a top-down grasp needs. ``extent_m`` is the oriented
     bounding box (length along ``yaw_rad``, width across it, height). ``yaw_rad`` lies in
     (-pi/2, pi/2] because a box looks the same turned by pi; None means the object is round and
     has no defined yaw.
