@@ -12,10 +12,9 @@ from typing import Any
 import numpy as np
 import pytest
 
-from langmp.errors import MissingExtraError
+from langmp.errors import MissingExtraError, MissingWeightsError
 from langmp.perception import perceive_frame
 from langmp.perception.open_vocab import (
-    MissingWeightsError,
     OpenVocabularyDetector,
     box_mask,
     non_max_suppression,
