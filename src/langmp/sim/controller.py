@@ -80,7 +80,7 @@ class ImpedanceGains:
 
 @dataclass(frozen=True)
 class ControllerState:
-    """The controller's memory: commanded IK configuration and velocity (arm + fingers)."""
+    """The controller's memory: commanded IK joint configuration and velocity (7 arm joints)."""
 
     q_ik: FloatArray
     velocity: FloatArray
@@ -88,7 +88,7 @@ class ControllerState:
 
 def _ik_model() -> mujoco.MjModel:
     spec = mujoco.MjSpec()
-    add_panda(spec)
+    add_panda(spec, kinematic_only=True)
     return spec.compile()
 
 
@@ -122,7 +122,7 @@ class CartesianController:
             frame_name=TCP_SITE, frame_type="site", position_cost=1.0, orientation_cost=1.0
         )
         self._posture_task = mink.PostureTask(ik_model, cost=1e-3)
-        self._posture_task.set_target(np.concatenate((HOME_QPOS, [0.0, 0.0])))
+        self._posture_task.set_target(HOME_QPOS)
         self._tasks = [self._frame_task, self._posture_task]
         self._limits = [mink.ConfigurationLimit(ik_model)]
         self._velocity = np.zeros(ik_model.nv)
@@ -130,7 +130,7 @@ class CartesianController:
 
     def reset(self, arm_qpos_rad: FloatArray) -> None:
         """Make the commanded configuration equal to ``arm_qpos_rad`` (7,)."""
-        self._config.update(np.concatenate((arm_qpos_rad, [0.0, 0.0])))
+        self._config.update(np.array(arm_qpos_rad, dtype=np.float64))
         self._velocity[:] = 0.0
 
     @property

@@ -244,16 +244,13 @@ class SimRobot:
 
     def _control_tick(self, target: FloatArray) -> None:
         self._closure = float(np.clip(target[GRIPPER], 0.0, 1.0))
-        first = True
-
-        def control(data: mujoco.MjData) -> None:
-            nonlocal first
-            if first:
-                self.controller.command(data, target)
-                first = False
-
-        for _ in range(self._substeps):
-            self.world.step(control)
+        model, data = self.world.model, self.world.data
+        mujoco.mj_step1(model, data)
+        self.controller.command(data, target)
+        mujoco.mj_step2(model, data)
+        self.world.after_step()
+        for _ in range(self._substeps - 1):
+            self.world.step()
         self._after_tick()
 
     def _after_tick(self) -> None:

@@ -143,32 +143,48 @@ class ContactRecorder:
         self._model = model
         self._geom_entity = body_entity[model.geom_bodyid]
         self._names = names
+        order = sorted(range(len(names)), key=lambda i: names[i])
+        self._rank = np.empty(len(names), dtype=np.int64)
+        self._rank[order] = np.arange(len(names))
         self._active: dict[tuple[int, int], tuple[float, float]] = {}
         self._events: list[ContactEvent] = []
         self._force = np.zeros(6)
+        self._last_geoms = np.zeros((0, 2), dtype=np.int32)
+        self._quiet = False
+        """True when every active contact is background, so an unchanged contact list is a no-op."""
 
     def update(self, data: mujoco.MjData) -> None:
         ncon = data.ncon
+        geoms = data.contact.geom[:ncon]
+        if self._quiet and np.array_equal(geoms, self._last_geoms):
+            return  # same background contacts as last step: nothing to record
+        self._last_geoms = geoms.copy()
         now: set[tuple[int, int]] = set()
         if ncon:
-            geoms = data.contact.geom[:ncon]
             ents = self._geom_entity[geoms]
-            for k in np.flatnonzero(ents[:, 0] != ents[:, 1]):
-                a, b = int(ents[k, 0]), int(ents[k, 1])
-                key = (a, b) if self._names[a] < self._names[b] else (b, a)
+            ranks = self._rank[ents]
+            swap = ranks[:, 0] > ranks[:, 1]
+            lo = np.where(swap, ents[:, 1], ents[:, 0])
+            hi = np.where(swap, ents[:, 0], ents[:, 1])
+            codes = lo * len(self._names) + hi
+            codes[lo == hi] = -1
+            for code in np.unique(codes):
+                if code < 0:
+                    continue
+                key = (int(code) // len(self._names), int(code) % len(self._names))
                 now.add(key)
                 start, peak = self._active.get(key, (float(data.time), 0.0))
-                if key in self._active and peak >= 0:
-                    mujoco.mj_contactForce(self._model, data, int(k), self._force)
-                    peak = max(peak, float(abs(self._force[0])))
-                elif key not in self._active:
-                    mujoco.mj_contactForce(self._model, data, int(k), self._force)
-                    peak = float(abs(self._force[0]))
+                if peak >= 0:  # background contacts (peak -1) are not measured
+                    for k in np.flatnonzero(codes == code):
+                        mujoco.mj_contactForce(self._model, data, int(k), self._force)
+                        peak = max(peak, float(abs(self._force[0])))
                 self._active[key] = (start, peak)
-        for key in [k for k in self._active if k not in now]:
-            start, peak = self._active.pop(key)
-            if peak >= 0:
-                self._events.append(self._event(key, start, peak))
+        if len(now) != len(self._active):
+            for key in [k for k in self._active if k not in now]:
+                start, peak = self._active.pop(key)
+                if peak >= 0:
+                    self._events.append(self._event(key, start, peak))
+        self._quiet = all(p < 0 for _, p in self._active.values())
 
     def _event(self, key: tuple[int, int], start: float, peak: float) -> ContactEvent:
         return ContactEvent(
@@ -179,6 +195,7 @@ class ContactRecorder:
         """Start a recording window: contacts already active are background (not reported)."""
         self._events.clear()
         self._active = {k: (s, -1.0) for k, (s, _) in self._active.items()}
+        self._quiet = True
 
     def end(self) -> tuple[ContactEvent, ...]:
         """Events that started since ``begin``, including contacts still active, by start time."""
@@ -194,6 +211,7 @@ class ContactRecorder:
     def set_state(self, state: tuple[tuple[tuple[int, int], float, float], ...]) -> None:
         self._active = {k: (s, p) for k, s, p in state}
         self._events = []
+        self._quiet = False
 
 
 class World:
@@ -232,6 +250,8 @@ class World:
                 self._trace_geoms[g] = name[: -len(TIP_SUFFIX)]
             elif name.startswith(LINK_PREFIX) and name.endswith("_pad"):
                 self._trace_geoms[g] = GRIPPER_TRACE
+        self._is_trace_geom = np.zeros(self.model.ngeom, dtype=bool)
+        self._is_trace_geom[list(self._trace_geoms)] = True
         self._traces: dict[str, list[FloatArray]] = {}
         self._state = np.zeros(mujoco.mj_stateSize(self.model, STATE_SPEC))
         mujoco.mj_forward(self.model, self.data)
@@ -246,6 +266,10 @@ class World:
         if control is not None:
             control(self.data)
         mujoco.mj_step2(self.model, self.data)
+        self.after_step()
+
+    def after_step(self) -> None:
+        """Bookkeeping after a physics step (for callers that run mj_step1/2 themselves)."""
         self.contacts.update(self.data)
         if self._trace_geoms:
             self._record_traces()
@@ -255,12 +279,11 @@ class World:
         if not ncon:
             return
         geoms = self.data.contact.geom[:ncon]
-        for k in range(ncon):
-            g1, g2 = int(geoms[k, 0]), int(geoms[k, 1])
-            other = g2 if g1 == self._table_geom else g1 if g2 == self._table_geom else -1
-            key = self._trace_geoms.get(other)
-            if key is None:
-                continue
+        on_table = geoms == self._table_geom
+        other = np.where(on_table[:, 0], geoms[:, 1], np.where(on_table[:, 1], geoms[:, 0], -1))
+        hits = np.flatnonzero((other >= 0) & self._is_trace_geom[np.maximum(other, 0)])
+        for k in hits:
+            key = self._trace_geoms[int(other[k])]
             point = np.array(self.data.contact.pos[k])
             trace = self._traces.setdefault(key, [])
             if not trace or np.linalg.norm(trace[-1][:2] - point[:2]) > 1e-3:

@@ -102,20 +102,23 @@ def _capsule(body: mujoco.MjsBody, radius: float, a: tuple, b: tuple, rgba: tupl
     )
 
 
-def _add_finger(hand: mujoco.MjsBody, name: str, joint: str, quat: tuple) -> None:
+def _add_finger(
+    hand: mujoco.MjsBody, name: str, joint: str, quat: tuple, with_joint: bool = True
+) -> None:
     finger = hand.add_body(name=name, pos=[0.0, 0.0, 0.0584], quat=list(quat))
     finger.explicitinertial = True
     finger.mass = 0.05
     finger.ipos = [0.0, 0.01, 0.027]
     finger.inertia = [1.5e-5, 1.5e-5, 5e-6]
-    finger.add_joint(
-        name=joint,
-        type=mujoco.mjtJoint.mjJNT_SLIDE,
-        axis=[0.0, 1.0, 0.0],
-        range=[0.0, MAX_GRIPPER_WIDTH_M / 2],
-        damping=5.0,
-        armature=0.1,
-    )
+    if with_joint:
+        finger.add_joint(
+            name=joint,
+            type=mujoco.mjtJoint.mjJNT_SLIDE,
+            axis=[0.0, 1.0, 0.0],
+            range=[0.0, MAX_GRIPPER_WIDTH_M / 2],
+            damping=5.0,
+            armature=0.1,
+        )
     # The finger body (no contact) and its rubber pad (contact) whose inner face is at y = 0.
     finger.add_geom(
         type=mujoco.mjtGeom.mjGEOM_BOX,
@@ -140,8 +143,16 @@ def _add_finger(hand: mujoco.MjsBody, name: str, joint: str, quat: tuple) -> Non
     )
 
 
-def add_panda(spec: mujoco.MjSpec, base_pos_m: tuple[float, float, float] = (0, 0, 0)) -> None:
-    """Add the Panda with its hand to ``spec`` with its base at ``base_pos_m`` in the world."""
+def add_panda(
+    spec: mujoco.MjSpec,
+    base_pos_m: tuple[float, float, float] = (0, 0, 0),
+    kinematic_only: bool = False,
+) -> None:
+    """Add the Panda with its hand to ``spec`` with its base at ``base_pos_m`` in the world.
+
+    ``kinematic_only`` leaves out finger joints, the coupling constraint and the actuators: the
+    7-DoF arm that differential IK works on.
+    """
     # MjSpec reads joint ranges in degrees unless told otherwise.
     angle_scale = 180.0 / np.pi if spec.compiler.degree else 1.0
     base = spec.worldbody.add_body(name=f"{LINK_PREFIX}link0", pos=list(base_pos_m))
@@ -195,8 +206,11 @@ def add_panda(spec: mujoco.MjSpec, base_pos_m: tuple[float, float, float] = (0, 
         conaffinity=ROBOT_CONAFFINITY,
     )
     hand.add_site(name=TCP_SITE, pos=[0.0, 0.0, 0.1034], size=[0.005, 0.0, 0.0], rgba=[1, 0, 0, 0])
-    _add_finger(hand, f"{LINK_PREFIX}left_finger", FINGER_JOINTS[0], (1.0, 0.0, 0.0, 0.0))
-    _add_finger(hand, f"{LINK_PREFIX}right_finger", FINGER_JOINTS[1], (0.0, 0.0, 0.0, 1.0))
+    joints = not kinematic_only
+    _add_finger(hand, f"{LINK_PREFIX}left_finger", FINGER_JOINTS[0], (1, 0, 0, 0), joints)
+    _add_finger(hand, f"{LINK_PREFIX}right_finger", FINGER_JOINTS[1], (0, 0, 0, 1), joints)
+    if kinematic_only:
+        return
     spec.add_equality(
         type=mujoco.mjtEq.mjEQ_JOINT,
         name1=FINGER_JOINTS[0],
