@@ -85,7 +85,12 @@ class StructuredModel:
         started = time.monotonic()
         deadline = Deadline(self.retry.total_timeout_s)
         schema = schema_for(request.output_schema)
-        messages = [WireMessage("user", self._encode_parts(request.user))]
+        if any(isinstance(p, ImagePart) for p in request.user):
+            # PNG encoding of a camera frame takes tens of ms: keep it off the event loop.
+            first = await asyncio.to_thread(self._encode_parts, request.user)
+        else:
+            first = self._encode_parts(request.user)
+        messages = [WireMessage("user", first)]
         attempts = 0
         tokens_in: int | None = None
         tokens_out: int | None = None
