@@ -156,3 +156,25 @@ def test_transcript_lines_are_durable_json(transcript_path: Path) -> None:
     with transcript_path.open("a") as handle:
         handle.write('{"event": "torn')
     assert [e["event"] for e in read_events(transcript_path)] == ["note"]
+
+
+def test_openai_native_mode_and_text_mode_bodies(
+    server: VLMServer, fast_retry: RetryPolicy
+) -> None:
+    server.script(Step(text=GOOD), Step(text=f"The answer: {GOOD}"))
+    with load_model(
+        "openai:gpt-5.2", base_url=f"{server.url}/v1", api_key="k", retry=fast_retry
+    ) as native:
+        native.complete(request())
+    with load_model(
+        f"openai-compatible:{server.url}/v1#llava", retry=fast_retry, schema_mode="text"
+    ) as text_mode:
+        reply = text_mode.complete(request())
+    native_body, text_body = (r.body for r in server.received)
+    assert native_body["response_format"]["json_schema"]["strict"] is True
+    assert native_body["response_format"]["json_schema"]["schema"]["additionalProperties"] is False
+    assert native_body["max_completion_tokens"] == 4096
+    assert "response_format" not in text_body
+    assert text_body["max_tokens"] == 4096
+    assert '"maximum": 0.5' in text_body["messages"][0]["content"], "schema in the system text"
+    assert reply.value.object_name == "red_cube"

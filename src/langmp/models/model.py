@@ -59,7 +59,9 @@ class StructuredModel:
         cache: ReplyCache | None = None,
         usage: UsageTracker | None = None,
         seed: int | None = None,
+        owns_transcript: bool = False,
     ) -> None:
+        """``owns_transcript``: close the transcript with the model (set when built from a path)."""
         if max_corrections < 0:
             raise InvalidInputError(f"max_corrections={max_corrections}; must be >= 0")
         self.backend = backend
@@ -70,6 +72,7 @@ class StructuredModel:
         self.cache = cache
         self.usage = usage or UsageTracker()
         self._rng = random.Random(seed)
+        self._owns_transcript = owns_transcript
 
     @property
     def name(self) -> str:
@@ -300,10 +303,14 @@ class StructuredModel:
 
     def close(self) -> None:
         self.backend.close()
+        if self._owns_transcript and self.transcript is not None:
+            self.transcript.close()
 
     async def aclose(self) -> None:
         """Close from async code (also closes the running loop's connections)."""
         await self.backend.aclose()
+        if self._owns_transcript and self.transcript is not None:
+            self.transcript.close()
 
     def __enter__(self) -> StructuredModel:
         return self

@@ -111,9 +111,13 @@ def load_model(
     seed: int | None = None,
     **provider_options: Any,
 ) -> StructuredModel:
-    """Build the model a string names. ``base_url`` overrides the provider's endpoint (tests,
-    proxies); ``provider_options`` go to the backend (for example ``schema_mode="text"``,
-    ``timeout_s`` and ``poll_interval_s`` for ``manual``)."""
+    """Build the model a string names.
+
+    A ``transcript`` given as a path is opened here and closed with the model; pass a
+    ``Transcript`` to share one between models. ``base_url`` overrides the provider's endpoint
+    (tests, proxies); ``provider_options`` go to the backend (for example
+    ``schema_mode="text"``, or ``timeout_s`` and ``poll_interval_s`` for ``manual``).
+    """
     spec = parse_model_string(model)
     backend = make_backend(
         spec,
@@ -122,6 +126,7 @@ def load_model(
         env=os.environ if env is None else env,
         options=provider_options,
     )
+    owns_transcript = isinstance(transcript, str | os.PathLike)
     if isinstance(transcript, str | os.PathLike):
         transcript = Transcript(transcript)
     if retry is None and spec.provider == "manual":
@@ -140,6 +145,7 @@ def load_model(
         cache=ReplyCache(cache_dir) if cache_dir is not None else None,
         usage=usage,
         seed=seed,
+        owns_transcript=owns_transcript,
     )
 
 
