@@ -126,6 +126,15 @@ def test_client_error_is_not_retried(kind: str, server: VLMServer, fast_retry: R
     assert len(server.received) == 1
 
 
+def test_garbage_body_is_a_provider_error(
+    kind: str, server: VLMServer, fast_retry: RetryPolicy
+) -> None:
+    server.script(Step(raw_body="<html>proxy error</html>"))
+    model = make_model(kind, server, retry=fast_retry)
+    with model, pytest.raises(ProviderError):
+        model.complete(grasp_request())
+
+
 def test_dropped_connection_is_retried(
     kind: str, server: VLMServer, fast_retry: RetryPolicy
 ) -> None:

@@ -28,7 +28,7 @@ class Step:
 
     ``text`` is the model's answer; ``status`` other than 200 sends an error body instead.
     ``delay_s`` waits before the headers; ``trickle_s`` waits between body bytes after them.
-    ``drop`` closes the connection without answering.
+    ``drop`` closes the connection without answering; ``raw_body`` replaces the JSON body.
     """
 
     text: str = ""
@@ -37,6 +37,7 @@ class Step:
     delay_s: float = 0.0
     trickle_s: float = 0.0
     drop: bool = False
+    raw_body: str | None = None
     input_tokens: int = 11
     output_tokens: int = 7
 
@@ -117,7 +118,9 @@ class VLMServer:
             handler.close_connection = True
             handler.connection.shutdown(2)
             return
-        if step.status != 200:
+        if step.raw_body is not None:
+            payload = step.raw_body
+        elif step.status != 200:
             payload = json.dumps(
                 {
                     "error": {

@@ -87,10 +87,9 @@ class AnthropicBackend:
 
     async def asend(self, request: WireRequest, timeout_s: float) -> RawReply:
         client = self._clients.get()
+        body = self.request_body(request)
         try:
-            message = await client.messages.create(
-                model=self.model, timeout=timeout_s, **self.request_body(request)
-            )
+            message = await client.messages.create(model=self.model, timeout=timeout_s, **body)
         except anthropic.APITimeoutError as exc:
             raise ProviderTimeoutError(
                 f"anthropic:{self.model} gave no answer within {timeout_s:.3g} s"
@@ -108,6 +107,8 @@ class AnthropicBackend:
                     retry_after_s=parse_retry_after_s(exc.response.headers),
                 ) from exc
             raise ProviderError(text) from exc
+        except (anthropic.AnthropicError, ValueError) as exc:  # e.g. a 200 whose body is not JSON
+            raise ProviderError(f"anthropic:{self.model} failed: {exc!r}") from exc
         return RawReply(
             text=_reply_text(message.content),
             input_tokens=message.usage.input_tokens,

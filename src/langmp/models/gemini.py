@@ -92,11 +92,10 @@ class GeminiBackend:
 
     async def asend(self, request: WireRequest, timeout_s: float) -> RawReply:
         client = self._clients.get()
+        contents, config = self.contents(request), self.config(request, timeout_s)
         try:
             response = await client.aio.models.generate_content(
-                model=self.model,
-                contents=self.contents(request),
-                config=self.config(request, timeout_s),
+                model=self.model, contents=contents, config=config
             )
         except genai_errors.APIError as exc:
             message = f"gemini:{self.model} HTTP {exc.code}: {exc.message or exc.details}"
@@ -116,6 +115,8 @@ class GeminiBackend:
             raise TransientProviderError(
                 f"gemini:{self.model} connection failed ({self.base_url or 'default'}): {exc!r}"
             ) from exc
+        except ValueError as exc:  # e.g. a 200 whose body is not JSON
+            raise ProviderError(f"gemini:{self.model} failed: {exc!r}") from exc
         usage = response.usage_metadata
         finish = None
         if response.candidates:

@@ -97,12 +97,10 @@ class OpenAICompatibleBackend:
 
     async def asend(self, request: WireRequest, timeout_s: float) -> RawReply:
         client = self._clients.get()
+        body = self.request_body(request)
         try:
             completion = await client.chat.completions.create(
-                model=self.model,
-                timeout=timeout_s,
-                extra_body=self.extra_body or None,
-                **self.request_body(request),
+                model=self.model, timeout=timeout_s, extra_body=self.extra_body or None, **body
             )
         except openai.APITimeoutError as exc:
             raise ProviderTimeoutError(
@@ -121,6 +119,8 @@ class OpenAICompatibleBackend:
                     retry_after_s=parse_retry_after_s(exc.response.headers),
                 ) from exc
             raise ProviderError(message) from exc
+        except (openai.OpenAIError, ValueError) as exc:  # e.g. a 200 whose body is not JSON
+            raise ProviderError(f"{self.provider}:{self.model} failed: {exc!r}") from exc
         if not completion.choices:
             raise ProviderError(f"{self.provider}:{self.model} returned no choices")
         choice = completion.choices[0]
