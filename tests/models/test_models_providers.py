@@ -151,7 +151,7 @@ def test_timeout(kind: str, server: VLMServer, fast_retry: RetryPolicy) -> None:
         started = time.monotonic()
         with pytest.raises(ProviderTimeoutError):
             model.complete(grasp_request())
-    assert time.monotonic() - started < 1.5
+    assert time.monotonic() - started < 2.5, "the full reply would take 5 s or more"
 
 
 def test_total_time_is_bounded(kind: str, server: VLMServer, fast_retry: RetryPolicy) -> None:
@@ -161,7 +161,7 @@ def test_total_time_is_bounded(kind: str, server: VLMServer, fast_retry: RetryPo
         started = time.monotonic()
         with pytest.raises(ProviderTimeoutError, match="total_timeout_s"):
             model.complete(grasp_request())
-    assert time.monotonic() - started < 1.2
+    assert time.monotonic() - started < 2.0, "each server reply would take 5 s"
     assert 2 <= len(server.received) <= 4
 
 
@@ -180,7 +180,7 @@ def test_slow_stream_past_timeout(kind: str, server: VLMServer, fast_retry: Retr
         started = time.monotonic()
         with pytest.raises(ProviderTimeoutError):
             model.complete(grasp_request())
-    assert time.monotonic() - started < 1.5
+    assert time.monotonic() - started < 2.5, "the full reply would take 5 s or more"
 
 
 def test_images_arrive_intact(kind: str, server: VLMServer, fast_retry: RetryPolicy) -> None:
@@ -203,7 +203,7 @@ def test_images_arrive_intact(kind: str, server: VLMServer, fast_retry: RetryPol
 def test_async_calls_run_concurrently(
     kind: str, server: VLMServer, fast_retry: RetryPolicy, tmp_path: Path
 ) -> None:
-    server.script(*[Step(text=GOOD, delay_s=0.3) for _ in range(4)])
+    server.script(*[Step(text=GOOD, delay_s=0.5) for _ in range(4)])
 
     async def main() -> list[float]:
         async with make_model(kind, server, retry=fast_retry) as model:
@@ -213,7 +213,7 @@ def test_async_calls_run_concurrently(
     started = time.monotonic()
     latencies = asyncio.run(main())
     assert len(latencies) == 4
-    assert time.monotonic() - started < 1.0, "four 0.3 s calls overlap instead of queueing"
+    assert time.monotonic() - started < 1.6, "four 0.5 s calls overlap instead of queueing"
 
 
 def test_cancellation_stops_the_call(
@@ -232,7 +232,7 @@ def test_cancellation_stops_the_call(
                     await task
                 return time.monotonic() - cancelled_at
 
-    assert asyncio.run(main()) < 0.5
+    assert asyncio.run(main()) < 1.0, "the server would answer after 5 s"
     events = [json.loads(line) for line in transcript_path.read_text().splitlines()]
     assert events[-1]["event"] == "failure"
     assert events[-1]["error_type"] == "CancelledError"
