@@ -1,0 +1,233 @@
+"""The rule-based planner's decomposer: instruction grammar to a list of template subtasks.
+
+``compile_task`` parses the instruction (``grammar.parse_instruction``), resolves every
+reference against the perceived scene, and expands each clause into subtasks: a pick becomes
+GRASP then LIFT, a put becomes GRASP then PLACE(a) TO (b), a wipe becomes GRASP(tool),
+CARRY(tool) TO (surface), WIPE(surface), and so on. ``RuleBasedDecomposer`` hands them out one
+per call, like a model would, and says ``done`` after the last.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from langmp.errors import PlanningError
+from langmp.perception.scene import SceneObject, SceneState
+from langmp.policy.calls import CallListener, PolicyCall, notify
+from langmp.policy.decomposer import DecompositionRequest
+from langmp.policy.rule_based.grammar import (
+    DRAWING_TOOLS,
+    STIRRING_TOOLS,
+    WIPING_TOOLS,
+    Intent,
+    Reference,
+    UnresolvedReferenceError,
+    find_tool,
+    parse_instruction,
+    resolve,
+)
+from langmp.policy.subtask import Subtask, done_subtask
+
+_PLACE_ACTIONS = {
+    "place": "PLACE",
+    "move": "PLACE",
+    "drop": "DROP",
+    "insert": "INSERT",
+    "hang": "HANG",
+}
+_RELATION_ACTIONS = {
+    "near": "PLACE_NEAR",
+    "left_of": "PLACE_LEFT_OF",
+    "right_of": "PLACE_RIGHT_OF",
+    "front_of": "PLACE_FRONT_OF",
+    "behind": "PLACE_BEHIND",
+}
+_SURFACES = frozenset({"table", "surface", "counter", "desk", "tabletop", "paper"})
+_DIRECTION_NAMES = {
+    (0.0, 1.0): "LEFT",
+    (0.0, -1.0): "RIGHT",
+    (1.0, 0.0): "FORWARD",
+    (-1.0, 0.0): "BACK",
+}
+
+
+@dataclass
+class _Compiler:
+    scene: SceneState
+    plan: list[Subtask]
+    held: str | None
+    previous: SceneObject | None = None
+
+    def resolve(
+        self, reference: Reference | None, what: str, exclude: tuple[str, ...] = ()
+    ) -> SceneObject:
+        if reference is None:
+            if self.previous is not None:
+                return self.previous
+            raise PlanningError(f"the instruction does not say which {what}")
+        found = resolve(reference, self.scene, previous=self.previous, exclude=exclude)
+        return found
+
+    def add(self, action: str, obj: str, target: str | None = None, reason: str = "") -> None:
+        self.plan.append(Subtask(action, obj, target, False, reason))
+
+    def ensure_held(self, obj: SceneObject) -> None:
+        if self.held == obj.name:
+            if self.plan and self.plan[-1].action == "LIFT" and self.plan[-1].object == obj.name:
+                self.plan.pop()  # a later move replaces the lift
+            return
+        self.add("GRASP", obj.name, reason=f"grasp the {obj.name} from above")
+        self.held = obj.name
+
+    def tool(
+        self, reference: Reference | None, names: tuple[str, ...], exclude: str
+    ) -> SceneObject | None:
+        if reference is not None:
+            return self.resolve(reference, "tool", exclude=(exclude,))
+        if self.held is not None:
+            return self.scene.get(self.held)
+        found = find_tool(self.scene, names)
+        return None if found is None or found.name == exclude else found
+
+    def clause(self, intent: Intent) -> None:
+        verb = intent.verb
+        if verb == "draw":
+            self.draw(intent)
+            return
+        if verb == "wipe" and intent.obj is not None and set(intent.obj.words) & _SURFACES:
+            tool = self.tool(intent.tool, WIPING_TOOLS, "")
+            if tool is None:
+                raise PlanningError(
+                    "there is nothing to wipe with (no sponge or towel) in the scene"
+                )
+            self.ensure_held(tool)
+            self.add("WIPE", tool.name, reason=f"wipe the table with the {tool.name}")
+            self.previous = tool
+            return
+        obj = self.resolve(intent.obj, "object")
+        self.previous = obj
+        if verb == "pick" or (verb in _PLACE_ACTIONS and intent.destination is None):
+            self.ensure_held(obj)
+            self.add("LIFT", obj.name, reason=f"lift the {obj.name} off the table")
+        elif verb in _PLACE_ACTIONS:
+            assert intent.destination is not None
+            target = self.resolve(intent.destination, "destination", exclude=(obj.name,))
+            self.ensure_held(obj)
+            action = _RELATION_ACTIONS.get(intent.relation or "", _PLACE_ACTIONS[verb])
+            self.add(
+                action, obj.name, target.name, f"carry the {obj.name} over to the {target.name}"
+            )
+            self.held = None
+        elif verb in ("push", "slide"):
+            base = verb.upper()
+            if intent.destination is not None:
+                target = self.resolve(intent.destination, "destination", exclude=(obj.name,))
+                self.add(
+                    base, obj.name, target.name, f"{verb} the {obj.name} toward the {target.name}"
+                )
+            else:
+                name = _DIRECTION_NAMES.get(intent.direction or (1.0, 0.0), "FORWARD")
+                self.add(f"{base}_{name}", obj.name, reason=f"{verb} the {obj.name} {name.lower()}")
+        elif verb in ("wipe", "stir"):
+            names = WIPING_TOOLS if verb == "wipe" else STIRRING_TOOLS
+            tool = self.tool(intent.tool, names, obj.name)
+            if tool is None:
+                self.add(verb.upper(), obj.name, reason=f"{verb} the {obj.name} with the gripper")
+                return
+            self.ensure_held(tool)
+            self.add("CARRY", tool.name, obj.name, f"bring the {tool.name} to the {obj.name}")
+            self.add(verb.upper(), obj.name, reason=f"{verb} the {obj.name} in circles")
+        elif verb == "knock_over":
+            self.add("KNOCK_OVER", obj.name, reason=f"push the {obj.name} over near its top")
+        elif verb == "open":
+            self.ensure_held(obj)
+            self.add("OPEN", obj.name, reason=f"pull the {obj.name} open")
+            self.held = None
+        elif verb == "close":
+            self.add("CLOSE", obj.name, reason=f"push the {obj.name} closed")
+        elif verb == "press":
+            self.add("PRESS", obj.name, reason=f"press down on the {obj.name}")
+        else:  # pragma: no cover - every verb of the grammar is handled above
+            raise PlanningError(f"the rule-based planner cannot {verb} yet")
+
+    def draw(self, intent: Intent) -> None:
+        tool = self.tool(intent.tool, DRAWING_TOOLS, "")
+        if tool is None:
+            raise PlanningError("there is nothing to draw with (no marker or pen) in the scene")
+        self.ensure_held(tool)
+        shape = (intent.shape or "circle").upper()
+        surface: SceneObject | None = None
+        if intent.destination is not None and not set(intent.destination.words) & _SURFACES:
+            surface = self.resolve(intent.destination, "surface", exclude=(tool.name,))
+        if surface is not None:
+            self.add(
+                "CARRY", tool.name, surface.name, f"bring the {tool.name} over the {surface.name}"
+            )
+            self.add(f"DRAW_{shape}", surface.name, reason=f"draw a {shape.lower()}")
+        else:
+            self.add(f"DRAW_{shape}", tool.name, reason=f"draw a {shape.lower()} on the table")
+        self.previous = tool
+
+
+def compile_task(task: str, scene: SceneState) -> tuple[Subtask, ...]:
+    """Every subtask of ``task`` in this scene, in order; ``PlanningError`` if it cannot."""
+    intents = parse_instruction(task)
+    compiler = _Compiler(scene, [], scene.held_object)
+    for intent in intents:
+        try:
+            compiler.clause(intent)
+        except UnresolvedReferenceError as error:
+            raise PlanningError(f"cannot plan {task!r}: {error}") from None
+    if not compiler.plan:
+        raise PlanningError(f"nothing to do for {task!r}")
+    return tuple(compiler.plan)
+
+
+class RuleBasedDecomposer:
+    """The rule-based planner's pi_D: compiles the task once, then hands out one subtask per call.
+
+    The plan is compiled on the first call of a task (no subtasks done) from that scene, and
+    again whenever the completed subtasks stop matching it.
+    """
+
+    def __init__(self, *, on_call: CallListener | None = None) -> None:
+        self.on_call = on_call
+        self._task: str | None = None
+        self._plan: tuple[Subtask, ...] = ()
+
+    @property
+    def name(self) -> str:
+        return "rule-based planner"
+
+    def next_subtask(self, request: DecompositionRequest) -> Subtask:
+        done = request.completed
+        stale = (
+            self._task != request.task
+            or not done
+            or len(done) > len(self._plan)
+            or any(a.text != b.text for a, b in zip(done, self._plan, strict=False))
+        )
+        if stale:
+            self._task = request.task
+            self._plan = (
+                compile_task(request.task, request.scene)
+                if not done
+                else (
+                    *done,
+                    *compile_task(request.task, request.scene)[len(done) :],
+                )
+            )
+        if len(done) >= len(self._plan):
+            subtask = done_subtask("every subtask of the plan is done")
+        else:
+            subtask = self._plan[len(done)]
+            missing = [
+                n for n in (subtask.object, subtask.target) if n and n not in request.scene.names
+            ]
+            if missing:
+                raise PlanningError(
+                    f"the plan's next subtask {subtask.text} names {', '.join(missing)}, which "
+                    f"perception no longer sees; objects are: {', '.join(request.scene.names)}"
+                )
+        notify(self.on_call, PolicyCall("decomposer", self.name, subtask.text))
+        return subtask

@@ -1,0 +1,590 @@
+"""A small grammar for tabletop instructions: verbs, object references and spatial qualifiers.
+
+``parse_instruction`` turns free text into ``Intent`` clauses (verb, object reference,
+destination reference and relation, shape, direction); ``resolve`` picks the scene object a
+reference means, using only the perceived ``SceneState`` (labels and positions). Paraphrases are
+handled by synonym tables and word-level matching, not by a list of known sentences.
+
+Conventions: "left" is +y and "right" is -y (the robot's left and right, which is how the scene
+description numbers duplicates), "near"/"nearest" alone means nearest to the robot's base.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from typing import Final
+
+import numpy as np
+
+from langmp.errors import PlanningError
+from langmp.perception.scene import SceneObject, SceneState
+
+
+class InstructionParseError(PlanningError):
+    """The instruction has no verb or object the rule-based planner understands."""
+
+
+class UnresolvedReferenceError(PlanningError):
+    """A reference matches no object (or nothing fits its qualifiers) in the scene."""
+
+
+# Canonical verbs and the phrases that mean them (longest phrases are tried first).
+VERB_PHRASES: Final[dict[str, tuple[str, ...]]] = {
+    "knock_over": ("knock over", "knock down", "tip over", "topple", "push over", "knock"),
+    "pick": ("pick up", "pick", "grab", "grasp", "take", "lift", "raise", "get", "hold", "seize"),
+    "place": ("place", "put", "set", "lay", "position", "stack", "return"),
+    "move": ("move", "bring", "carry", "transfer", "transport", "relocate", "deliver", "fetch"),
+    "drop": ("drop", "throw", "toss", "release", "let go of", "dump"),
+    "insert": ("insert", "plug", "slot", "stick", "fit"),
+    "push": ("push", "shove", "nudge", "poke"),
+    "wipe": ("wipe", "clean", "scrub", "polish", "dust", "rub", "mop", "sweep"),
+    "stir": ("stir", "mix", "whisk", "swirl"),
+    "hang": ("hang", "hook", "suspend"),
+    "open": ("open", "pull open", "pull out", "unplug", "uncap"),
+    "close": ("close", "shut", "push in", "cap"),
+    "slide": ("slide", "drag", "scoot"),
+    "press": ("press", "push down", "tap", "click", "hit", "poke down"),
+    "draw": ("draw", "sketch", "trace", "write", "doodle", "paint"),
+}
+
+PLACE_VERBS: Final = frozenset({"place", "move", "drop", "insert", "hang"})
+
+STOP_WORDS: Final = frozenset(
+    [
+        "the",
+        "a",
+        "an",
+        "some",
+        "any",
+        "this",
+        "that",
+        "these",
+        "those",
+        "please",
+        "robot",
+        "you",
+        "could",
+        "would",
+        "will",
+        "kindly",
+        "now",
+        "then",
+        "up",
+        "down",
+        "object",
+        "thing",
+        "item",
+        "one",
+        "it",
+        "its",
+        "of",
+        "with",
+        "using",
+        "from",
+        "for",
+        "and",
+        "by",
+        "to",
+        "me",
+        "my",
+        "your",
+        "which",
+        "is",
+        "are",
+        "be",
+        "there",
+        "here",
+    ]
+)
+
+CATEGORIES: Final[dict[str, frozenset[str]]] = {
+    "fruit": frozenset(
+        [
+            "apple",
+            "banana",
+            "pear",
+            "orange",
+            "lemon",
+            "lime",
+            "peach",
+            "plum",
+            "strawberry",
+            "grape",
+            "mango",
+            "kiwi",
+            "cherry",
+            "melon",
+            "pineapple",
+            "apricot",
+        ]
+    ),
+    "vegetable": frozenset(
+        ["carrot", "tomato", "potato", "cucumber", "pepper", "onion", "eggplant"]
+    ),
+    "food": frozenset(
+        [
+            "apple",
+            "banana",
+            "pear",
+            "orange",
+            "lemon",
+            "bread",
+            "toast",
+            "chip",
+            "bag",
+            "chips",
+            "cookie",
+            "sandwich",
+        ]
+    ),
+    "container": frozenset(
+        ["bowl", "cup", "mug", "pan", "pot", "box", "basket", "bin", "jar", "plate", "tray"]
+    ),
+    "dish": frozenset(["plate", "bowl", "dish", "tray"]),
+    "drink": frozenset(["can", "bottle", "cup", "mug", "soda"]),
+    "utensil": frozenset(["spoon", "fork", "knife", "ladle", "spatula", "whisk"]),
+    "cutlery": frozenset(["spoon", "fork", "knife"]),
+    "toy": frozenset(["ball", "cube", "block", "box"]),
+    "tool": frozenset(["sponge", "towel", "cloth", "rag", "brush", "marker", "pen", "spoon"]),
+}
+
+SYNONYMS: Final[dict[str, frozenset[str]]] = {
+    "cube": frozenset({"box", "block"}),
+    "block": frozenset({"box", "cube"}),
+    "box": frozenset({"cube", "block"}),
+    "dish": frozenset({"plate"}),
+    "cloth": frozenset({"towel", "rag", "sponge"}),
+    "rag": frozenset({"towel", "cloth", "sponge"}),
+    "towel": frozenset({"cloth", "rag"}),
+    "pen": frozenset({"marker"}),
+    "marker": frozenset({"pen"}),
+    "soda": frozenset({"can"}),
+    "tin": frozenset({"can"}),
+    "chips": frozenset({"chip bag"}),
+    "bag": frozenset({"chip bag"}),
+    "glass": frozenset({"cup"}),
+    "toast": frozenset({"bread"}),
+    "drawer": frozenset({"drawer"}),
+    "stand": frozenset({"hanger"}),
+    "rack": frozenset({"hanger"}),
+}
+
+WIPING_TOOLS: Final = ("sponge", "towel", "cloth", "rag", "brush", "tissue")
+STIRRING_TOOLS: Final = ("spoon", "ladle", "whisk", "stick", "spatula", "fork")
+DRAWING_TOOLS: Final = ("marker", "pen", "pencil", "crayon", "chalk")
+SHAPES: Final = ("circle", "square", "triangle", "line", "zigzag", "star", "rectangle", "wave")
+
+# Destination phrases, longest first: phrase -> relation.
+DESTINATIONS: Final[tuple[tuple[str, str], ...]] = (
+    ("to the center of", "on"),
+    ("to the centre of", "on"),
+    ("in the center of", "on"),
+    ("in the middle of", "on"),
+    ("on top of", "on"),
+    ("to the left of", "left_of"),
+    ("to the right of", "right_of"),
+    ("in front of", "front_of"),
+    ("next to", "near"),
+    ("close to", "near"),
+    ("beside", "near"),
+    ("near", "near"),
+    ("onto", "on"),
+    ("into", "in"),
+    ("inside", "in"),
+    ("on", "on"),
+    ("in", "in"),
+    ("over", "on"),
+    ("towards", "towards"),
+    ("toward", "towards"),
+    ("to", "to"),
+    ("behind", "behind"),
+    ("at", "on"),
+)
+
+DIRECTIONS: Final[dict[str, tuple[float, float]]] = {
+    "left": (0.0, 1.0),
+    "right": (0.0, -1.0),
+    "forward": (1.0, 0.0),
+    "forwards": (1.0, 0.0),
+    "away": (1.0, 0.0),
+    "back": (-1.0, 0.0),
+    "backward": (-1.0, 0.0),
+    "backwards": (-1.0, 0.0),
+}
+"""Unit (x, y) directions in the robot base frame."""
+
+
+@dataclass(frozen=True)
+class Qualifier:
+    """A spatial qualifier: ``kind`` in leftmost, rightmost, middle, nearest, farthest, lonely,
+    left_of, right_of, near, front_of, behind; ``anchor`` for the relative ones."""
+
+    kind: str
+    anchor: Reference | None = None
+
+
+@dataclass(frozen=True)
+class Reference:
+    """Words naming an object ("red can"), its qualifiers, and whether it is a pronoun ("it")."""
+
+    words: tuple[str, ...]
+    qualifiers: tuple[Qualifier, ...] = ()
+    pronoun: bool = False
+
+    @property
+    def text(self) -> str:
+        return " ".join(self.words) if self.words else ("it" if self.pronoun else "object")
+
+
+@dataclass(frozen=True)
+class Intent:
+    """One clause: a canonical verb with its references."""
+
+    verb: str
+    obj: Reference | None
+    destination: Reference | None = None
+    relation: str | None = None
+    tool: Reference | None = None
+    shape: str | None = None
+    direction: tuple[float, float] | None = field(default=None)
+
+
+def normalize(text: str) -> str:
+    text = text.lower().replace("’", "'")
+    text = re.sub(r"[^a-z0-9' ]+", " ", text)
+    text = re.sub(
+        r"\b(pick|lift|take|get)\s+(the\s+|a\s+|an\s+)?(\w+(?:\s\w+)?)\s+up\b", r"\1 \3", text
+    )
+    text = re.sub(r"^(?:please |robot |can you |could you |would you |will you )+", "", text)
+    # "the bag on the left" / "the fruit in the middle": a qualifier, not a destination
+    text = re.sub(r"\b(?:on|at|in) the (far )?(left|right)\b(?! of)", r"\2most", text)
+    text = re.sub(r"\b(?:in|at) the (middle|center|centre)\b(?! of)", "middle", text)
+    return re.sub(r"\s+", " ", text).strip()
+
+
+def _find_verb(clause: str) -> tuple[str, str] | None:
+    """(canonical verb, rest of the clause) for the earliest verb phrase in the clause."""
+    best: tuple[int, int, str] | None = None
+    for verb, phrases in VERB_PHRASES.items():
+        for phrase in phrases:
+            match = re.search(rf"\b{re.escape(phrase)}\b", clause)
+            if match is None:
+                continue
+            key = (match.start(), -len(phrase), verb)
+            if best is None or key < best:
+                best = key
+    if best is None:
+        return None
+    start, negative_length, verb = best
+    return verb, clause[start - negative_length :].strip()
+
+
+_CLAUSE_SPLIT = re.compile(r"\b(?:and then|then|after that|afterwards|and finally|finally)\b|,")
+
+
+def _split_clauses(text: str) -> list[str]:
+    parts: list[str] = []
+    for piece in _CLAUSE_SPLIT.split(text):
+        # "pick up the apple and put it in the bowl": split on "and" before a verb.
+        sub = re.split(r"\band\b(?=\s+(?:" + "|".join(_all_verb_words()) + r")\b)", piece)
+        parts.extend(s.strip() for s in sub if s.strip())
+    return parts
+
+
+def _all_verb_words() -> list[str]:
+    words = {phrase.split()[0] for phrases in VERB_PHRASES.values() for phrase in phrases}
+    return sorted(words, key=len, reverse=True)
+
+
+def _qualifiers(words: list[str]) -> tuple[list[str], list[Qualifier]]:
+    """Pull ordinal and superlative qualifiers out of a word list."""
+    keep: list[str] = []
+    found: list[Qualifier] = []
+    table = {
+        "leftmost": "leftmost",
+        "left": "leftmost",
+        "rightmost": "rightmost",
+        "right": "rightmost",
+        "middle": "middle",
+        "center": "middle",
+        "central": "middle",
+        "centre": "middle",
+        "nearest": "nearest",
+        "closest": "nearest",
+        "near": "nearest",
+        "farthest": "farthest",
+        "furthest": "farthest",
+        "far": "farthest",
+        "lonely": "lonely",
+        "isolated": "lonely",
+        "alone": "lonely",
+        "single": "lonely",
+    }
+    for word in words:
+        if word in table:
+            found.append(Qualifier(table[word]))
+        else:
+            keep.append(word)
+    return keep, found
+
+
+_RELATIVE = re.compile(
+    r"\b(?:which|that|who)?\s*(?:is|are|sits|stands|lies)?\s*"
+    r"(?P<rel>(?:to the )?(?:left|right) of|next to|near|nearest to|closest to|close to|"
+    r"in front of|behind)\s+(?P<anchor>.+)$"
+)
+
+
+def parse_reference(text: str) -> Reference:
+    """Words and qualifiers of one noun phrase ("the can which is to the right of the bowl")."""
+    text = text.strip()
+    qualifiers: list[Qualifier] = []
+    relative = _RELATIVE.search(text)
+    if relative is not None and relative.start() > 0:
+        relation = relative.group("rel").replace("to the ", "")
+        kind = {
+            "left of": "left_of",
+            "right of": "right_of",
+            "in front of": "front_of",
+            "behind": "behind",
+        }.get(relation, "near")
+        qualifiers.append(Qualifier(kind, parse_reference(relative.group("anchor"))))
+        text = text[: relative.start()].strip()
+    words = [w for w in text.split() if w]
+    pronoun = (
+        any(w in ("it", "them", "that", "this") for w in words)
+        and len([w for w in words if w not in STOP_WORDS]) == 0
+    )
+    words, ordinal = _qualifiers(words)
+    qualifiers = ordinal + qualifiers
+    content = tuple(w.rstrip("'s") if w.endswith("'s") else w for w in words if w not in STOP_WORDS)
+    return Reference(content, tuple(qualifiers), pronoun)
+
+
+def _split_destination(rest: str) -> tuple[str, str | None, str | None]:
+    """(object text, relation, destination text), splitting at the first destination phrase."""
+    best: tuple[int, int, str, str] | None = None
+    for phrase, relation in DESTINATIONS:
+        for match in re.finditer(rf"\b{re.escape(phrase)}\b", rest):
+            start = match.start()
+            before = rest[:start]
+            # a relative clause qualifies the object instead: "the can which is to the right of"
+            if re.search(r"\b(which|that|who)\s+(is|are)?\s*$", before) or re.search(
+                r"\b(is|are)\s*$", before
+            ):
+                continue
+            if start == 0:
+                continue
+            key = (start, -len(phrase), phrase, relation)
+            if best is None or key < best:
+                best = key
+            break
+    if best is None:
+        return rest, None, None
+    start, negative_length, _, relation = best
+    return rest[:start].strip(), relation, rest[start - negative_length :].strip()
+
+
+def _strip_tool(text: str) -> tuple[str, str | None]:
+    match = re.search(r"\b(?:with|using)\s+(?P<tool>.+)$", text)
+    if match is None:
+        return text, None
+    return text[: match.start()].strip(), match.group("tool").strip()
+
+
+def parse_clause(clause: str) -> Intent:
+    found = _find_verb(clause)
+    if found is None:
+        raise InstructionParseError(
+            f"no action I know in {clause!r}; known verbs: " + ", ".join(sorted(VERB_PHRASES))
+        )
+    verb, rest = found
+    rest, tool_text = _strip_tool(rest)
+    tool = parse_reference(tool_text) if tool_text else None
+    shape = next((s for s in SHAPES if re.search(rf"\b{s}s?\b", rest)), None)
+    direction = None
+    direction_word = re.search(
+        r"\b(?:to the |towards the |toward the )?(left|right|forward|forwards|away|back|backward|"
+        r"backwards)\s*$",
+        rest,
+    )
+    if verb in ("push", "slide", "move") and direction_word is not None:
+        direction = DIRECTIONS[direction_word.group(1)]
+        rest = rest[: direction_word.start()].strip()
+    if verb == "draw":
+        if shape is not None:
+            rest = re.sub(rf"\b(?:a |an )?{shape}s?\b", " ", rest).strip()
+        obj_text, relation, dest_text = _split_destination(" " + rest if rest else "")
+        destination = parse_reference(dest_text) if dest_text else None
+        return Intent("draw", None, destination, relation, tool, shape or "circle", None)
+    obj_text, relation, dest_text = _split_destination(rest)
+    obj = parse_reference(obj_text) if obj_text else None
+    destination = parse_reference(dest_text) if dest_text else None
+    if destination is not None and not destination.words and not destination.pronoun:
+        # "pick the can to the left": the qualifiers belong to the object
+        if obj is not None:
+            obj = Reference(obj.words, obj.qualifiers + destination.qualifiers, obj.pronoun)
+        destination, relation = None, None
+    if verb == "pick" and destination is not None and relation in ("on", "in", "to", "near"):
+        verb = "place"
+    if verb == "press" and obj is None:
+        raise InstructionParseError(f"what should I press in {clause!r}?")
+    return Intent(verb, obj, destination, relation, tool, shape, direction)
+
+
+def parse_instruction(text: str) -> tuple[Intent, ...]:
+    """Every clause of ``text`` as an ``Intent``; raises ``InstructionParseError`` if none."""
+    normalized = normalize(text)
+    if not normalized:
+        raise InstructionParseError("the instruction is empty; say what the robot should do")
+    intents = []
+    errors = []
+    for clause in _split_clauses(normalized):
+        try:
+            intents.append(parse_clause(clause))
+        except InstructionParseError as error:
+            errors.append(str(error))
+    if not intents:
+        raise InstructionParseError(
+            f"cannot understand {text!r}: {'; '.join(errors)}. Try for example "
+            "'put the banana on the plate' or 'wipe the plate with the sponge'"
+        )
+    return tuple(intents)
+
+
+# --- resolution against the scene -------------------------------------------------------------
+
+
+def _singular(word: str) -> str:
+    if word.endswith("ies") and len(word) > 4:
+        return word[:-3] + "y"
+    if word.endswith(("ches", "shes", "xes", "sses")):
+        return word[:-2]
+    if word.endswith("s") and not word.endswith("ss") and len(word) > 3:
+        return word[:-1]
+    return word
+
+
+def _match_score(words: tuple[str, ...], obj: SceneObject) -> float:
+    """How well the words name ``obj``: 3 exact name, 2 label words, 1 category/synonym, 0 none."""
+    if not words:
+        return 0.5
+    phrase = " ".join(words)
+    if phrase == obj.name.lower():
+        return 3.0
+    label = obj.label.lower()
+    label_words = set(label.split())
+    singular = [_singular(w) for w in words]
+    if " ".join(singular) == label or label in " ".join(singular):
+        return 2.5
+    nouns = [w for w in singular if not w.isdigit()]
+    numbers = [w for w in words if w.isdigit()]
+    if numbers and obj.name.lower() != f"{label} {numbers[0]}":
+        return 0.0
+    best = 0.0
+    for word in nouns:
+        if word in label_words:
+            best = max(best, 2.0)
+        elif any(label == syn or syn in label_words for syn in SYNONYMS.get(word, ())):
+            best = max(best, 1.5)
+        elif word in CATEGORIES and (label in CATEGORIES[word] or label_words & CATEGORIES[word]):
+            best = max(best, 1.0)
+    return best
+
+
+def candidates(
+    reference: Reference, scene: SceneState, exclude: tuple[str, ...] = ()
+) -> list[SceneObject]:
+    objects = [o for o in scene.objects if o.name not in exclude]
+    if not reference.words:
+        return objects
+    scores = [(_match_score(reference.words, o), o) for o in objects]
+    top = max((s for s, _ in scores), default=0.0)
+    if top <= 0.0:
+        return []
+    return [o for s, o in scores if s == top]
+
+
+def _nearest_neighbor_gap(obj: SceneObject, scene: SceneState) -> float:
+    others = [o for o in scene.objects if o.name != obj.name]
+    if not others:
+        return float("inf")
+    return min(float(np.linalg.norm(obj.position_m[:2] - o.position_m[:2])) for o in others)
+
+
+def _apply(qualifier: Qualifier, pool: list[SceneObject], scene: SceneState) -> list[SceneObject]:
+    if not pool:
+        return pool
+    y = lambda o: float(o.position_m[1])  # noqa: E731
+    base = lambda o: float(np.linalg.norm(o.position_m[:2]))  # noqa: E731
+    if qualifier.kind == "leftmost":
+        return [max(pool, key=y)]
+    if qualifier.kind == "rightmost":
+        return [min(pool, key=y)]
+    if qualifier.kind == "middle":
+        ordered = sorted(pool, key=y)
+        return [ordered[len(ordered) // 2]]
+    if qualifier.kind == "nearest":
+        return [min(pool, key=base)]
+    if qualifier.kind == "farthest":
+        return [max(pool, key=base)]
+    if qualifier.kind == "lonely":
+        return [max(pool, key=lambda o: _nearest_neighbor_gap(o, scene))]
+    assert qualifier.anchor is not None
+    anchor = resolve(qualifier.anchor, scene)
+    rest = [o for o in pool if o.name != anchor.name]
+    offset = lambda o: o.position_m[:2] - anchor.position_m[:2]  # noqa: E731
+    filters = {
+        "left_of": lambda o: offset(o)[1] > 0,
+        "right_of": lambda o: offset(o)[1] < 0,
+        "front_of": lambda o: offset(o)[0] < 0,
+        "behind": lambda o: offset(o)[0] > 0,
+        "near": lambda o: True,
+    }
+    chosen = [o for o in rest if filters[qualifier.kind](o)]
+    if not chosen:
+        return []
+    return [min(chosen, key=lambda o: float(np.linalg.norm(offset(o))))]
+
+
+def resolve(
+    reference: Reference,
+    scene: SceneState,
+    *,
+    previous: SceneObject | None = None,
+    exclude: tuple[str, ...] = (),
+) -> SceneObject:
+    """The one scene object ``reference`` means; ``UnresolvedReferenceError`` lists what exists."""
+    if reference.pronoun and not reference.words:
+        if previous is None:
+            raise UnresolvedReferenceError(f"{reference.text!r} refers to nothing mentioned before")
+        return previous
+    pool = candidates(reference, scene, exclude)
+    if not pool:
+        raise UnresolvedReferenceError(
+            f"no object matching {reference.text!r} in the scene; objects are: "
+            + (", ".join(scene.names) or "none")
+        )
+    for qualifier in reference.qualifiers:
+        pool = _apply(qualifier, pool, scene)
+        if not pool:
+            raise UnresolvedReferenceError(
+                f"no {reference.text!r} is {qualifier.kind.replace('_', ' ')}"
+                + (f" {qualifier.anchor.text!r}" if qualifier.anchor else "")
+                + f"; objects are: {', '.join(scene.names)}"
+            )
+    if len(pool) > 1:
+        # Several equal matches and no qualifier: prefer the nearest to the gripper.
+        tool = scene.end_effector.position_m[:2]
+        pool = [min(pool, key=lambda o: float(np.linalg.norm(o.position_m[:2] - tool)))]
+    return pool[0]
+
+
+def find_tool(scene: SceneState, names: tuple[str, ...]) -> SceneObject | None:
+    """The first scene object whose label is one of ``names`` (a sponge for wiping...)."""
+    for name in names:
+        for obj in scene.objects:
+            if name in obj.label.lower().split() or obj.label.lower() == name:
+                return obj
+    return None
