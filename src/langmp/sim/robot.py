@@ -127,7 +127,7 @@ class SimRobot:
             if on_step is not None:
                 replacement = on_step(len(measured) - 1, state)
                 if replacement is not None:
-                    report = check_trajectory(replacement, self.envelope, state.pose)
+                    report = check_trajectory(replacement, self.envelope, self.commanded_pose())
                     if not report.ok and not clamp:
                         aborted = "replacement trajectory refused: " + report.summary()
                         break
@@ -223,7 +223,9 @@ class SimRobot:
     def _checked(
         self, trajectory: CartesianTrajectory, clamp: bool, check_start: bool = True
     ) -> CartesianTrajectory:
-        start = self._last_pose if check_start else None
+        # Continuity is checked against the commanded pose: a jump in the reference would mean
+        # unbounded speed, while measured and commanded differ when the arm is pressed on something.
+        start = self.commanded_pose() if check_start else None
         report = check_trajectory(trajectory, self.envelope, start)
         if report.ok:
             return trajectory

@@ -117,7 +117,7 @@ def check_trajectory(
     start_pose: FloatArray | None = None,
 ) -> SafetyReport:
     """Every sample that leaves ``envelope``; ``start_pose`` (5,) also checks the first sample is
-    where the robot is (a jump would mean unbounded speed)."""
+    where the robot's reference is now (a jump would mean unbounded speed)."""
     t, p = trajectory.times_s, trajectory.positions
     v, a = trajectory.velocities, trajectory.accelerations
     out: list[Violation] = []

@@ -107,15 +107,25 @@ def build_spec(scene: SceneSpec, config: WorldConfig) -> mujoco.MjSpec:
         contype=0,
         conaffinity=0,
     )
-    table = spec.worldbody.add_body(name=TABLE, pos=[*TABLE_CENTER_XY_M, -TABLE_HALF_SIZE_M[2]])
+    # The table top is a plane for contact (robust for flat objects in every MuJoCo version)
+    # on a box that gives it thickness in the images.
+    table = spec.worldbody.add_body(name=TABLE, pos=[*TABLE_CENTER_XY_M, 0.0])
     table.add_geom(
         name=TABLE,
-        type=mujoco.mjtGeom.mjGEOM_BOX,
-        size=list(TABLE_HALF_SIZE_M),
+        type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[TABLE_HALF_SIZE_M[0], TABLE_HALF_SIZE_M[1], 0.01],
         rgba=[0.62, 0.5, 0.38, 1],
         contype=1,
         conaffinity=3,
         friction=[0.8, 0.005, 0.0001],
+    )
+    table.add_geom(
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=list(TABLE_HALF_SIZE_M),
+        pos=[0.0, 0.0, -TABLE_HALF_SIZE_M[2] - 0.0005],
+        rgba=[0.55, 0.44, 0.33, 1],
+        contype=0,
+        conaffinity=0,
     )
     add_panda(spec)
     for obj in scene.objects:
@@ -319,6 +329,8 @@ class World:
     def restore(self, snapshot: WorldSnapshot) -> None:
         mujoco.mj_resetData(self.model, self.data)
         mujoco.mj_setState(self.model, self.data, snapshot.physics, STATE_SPEC)
-        mujoco.mj_forward(self.model, self.data)
+        mujoco.mj_forward(self.model, self.data)  # derived quantities for poses and rendering
+        # mj_forward overwrote the solver warm-start (part of the state) in some MuJoCo versions.
+        mujoco.mj_setState(self.model, self.data, snapshot.physics, STATE_SPEC)
         self.contacts.set_state(snapshot.active_contacts)
         self._traces = {k: list(v) for k, v in snapshot.traces}

@@ -143,6 +143,18 @@ def _add_finger(
     )
 
 
+def _make_position(act: mujoco.MjsActuator, kp: float, kv: float) -> None:
+    """A position servo ``kp (ctrl - q) - kv qdot`` (``set_to_position`` is not in MuJoCo 3.3)."""
+    act.gaintype = mujoco.mjtGain.mjGAIN_FIXED
+    act.biastype = mujoco.mjtBias.mjBIAS_AFFINE
+    gain = np.zeros(len(act.gainprm))
+    gain[0] = kp
+    bias = np.zeros(len(act.biasprm))
+    bias[1], bias[2] = -kp, -kv
+    act.gainprm = gain
+    act.biasprm = bias
+
+
 def add_panda(
     spec: mujoco.MjSpec,
     base_pos_m: tuple[float, float, float] = (0, 0, 0),
@@ -211,22 +223,25 @@ def add_panda(
     _add_finger(hand, f"{LINK_PREFIX}right_finger", FINGER_JOINTS[1], (0, 0, 0, 1), joints)
     if kinematic_only:
         return
-    spec.add_equality(
+    coupling = spec.add_equality(
         type=mujoco.mjtEq.mjEQ_JOINT,
         name1=FINGER_JOINTS[0],
         name2=FINGER_JOINTS[1],
-        data=[0.0, 1.0, 0.0, 0.0, 0.0, *([0.0] * 7)],
         solref=[0.005, 1.0],
     )
+    # q2 = 0 + 1 * q1; the length of ``data`` differs between MuJoCo 3.3 and 4.x.
+    coefficients = np.zeros(len(coupling.data))
+    coefficients[1] = 1.0
+    coupling.data = coefficients
     for i, joint in enumerate(ARM_JOINTS):
         act = spec.add_actuator(name=ARM_ACTUATORS[i], target=joint)
         act.trntype = mujoco.mjtTrn.mjTRN_JOINT
-        act.set_to_position(kp=1000.0, kv=50.0)
+        _make_position(act, kp=1000.0, kv=50.0)
         act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
         act.forcerange = [-TORQUE_LIMITS_NM[i], TORQUE_LIMITS_NM[i]]
     grip = spec.add_actuator(name=GRIPPER_ACTUATOR, target=FINGER_JOINTS[0])
     grip.trntype = mujoco.mjtTrn.mjTRN_JOINT
-    grip.set_to_position(kp=1000.0, kv=20.0)
+    _make_position(grip, kp=1000.0, kv=20.0)
     grip.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
     grip.forcerange = [-GRIPPER_FORCE_N, GRIPPER_FORCE_N]
     grip.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
