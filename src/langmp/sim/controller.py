@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 from typing import Final
 
 import mink
-import mujoco  # type: ignore[import-untyped]
+import mujoco
 import numpy as np
 from numpy.typing import NDArray
 

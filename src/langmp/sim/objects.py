@@ -23,7 +23,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Final
 
-import mujoco  # type: ignore[import-untyped]
+import mujoco
 import numpy as np
 
 from langmp.errors import UnknownNameError

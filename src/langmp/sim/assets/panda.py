@@ -21,7 +21,7 @@ from __future__ import annotations
 
 from typing import Final
 
-import mujoco  # type: ignore[import-untyped]
+import mujoco
 import numpy as np
 
 ARM_JOINTS: Final = tuple(f"panda_joint{i}" for i in range(1, 8))
