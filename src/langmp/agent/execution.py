@@ -1,0 +1,96 @@
+"""One DMP from plan to robot: anchor the goal, roll out at a fixed rate, check, execute.
+
+``anchor_plan`` turns a generator's ``MotionPlan`` into ``DMPParameters`` using the goal
+object's perceived pose; ``rollout_plan`` samples it from the measured start at the configured
+rate; ``SafetyCheck`` is any function that returns a description of what is wrong with a
+trajectory (or None), so the agent can hand it back to the generator as feedback.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from langmp.constants import YAW
+from langmp.dmp import CartesianDMP, DMPParameters, cartesian_rollout
+from langmp.errors import InvalidInputError, PlanningError, UnknownObjectError
+from langmp.perception.scene import SceneState
+from langmp.policy.generator import MotionPlan
+from langmp.policy.goal import anchor_goal
+from langmp.robot import ExecutionResult
+from langmp.trajectory import CartesianTrajectory
+
+FloatArray = NDArray[np.float64]
+
+SafetyCheck = Callable[[CartesianTrajectory, FloatArray], str | None]
+"""(trajectory, start pose) -> None when safe, else a description of the violation."""
+
+
+def envelope_check() -> SafetyCheck:
+    """The simulator's safety envelope as a ``SafetyCheck`` (its functions are robot-agnostic)."""
+    from langmp.sim.safety import SafetyEnvelope, check_trajectory
+
+    envelope = SafetyEnvelope()
+
+    def check(trajectory: CartesianTrajectory, start: FloatArray) -> str | None:
+        report = check_trajectory(trajectory, envelope, start)
+        return None if report.ok else report.summary()
+
+    return check
+
+
+@dataclass(frozen=True)
+class AnchoredPlan:
+    """A plan with its absolute goal and the sampled reference trajectory."""
+
+    plan: MotionPlan
+    parameters: DMPParameters
+    trajectory: CartesianTrajectory = field(repr=False)
+
+
+def anchor_plan(plan: MotionPlan, scene: SceneState, start_yaw_rad: float) -> DMPParameters:
+    """g = (p_x, p_y, p_z + dz, p_yaw + dyaw) of the plan's goal object in ``scene``."""
+    try:
+        obj = scene.get(plan.goal_object)
+    except UnknownObjectError as error:
+        raise PlanningError(f"{plan.label or 'plan'}: goal object: {error}") from None
+    goal = anchor_goal(obj, plan.dz_m, plan.dyaw_rad, start_yaw_rad)
+    return DMPParameters(plan.weights, goal, plan.duration_s)
+
+
+def rollout_plan(
+    plan: MotionPlan,
+    scene: SceneState,
+    start_pose: FloatArray,
+    dmp: CartesianDMP,
+    rate_hz: float,
+) -> AnchoredPlan:
+    """Anchor and sample the DMP from ``start_pose`` at ``rate_hz``."""
+    if plan.weights.shape[1] != dmp.n_basis:
+        raise PlanningError(
+            f"plan has {plan.weights.shape[1]} bases per DoF, the DMP has {dmp.n_basis}"
+        )
+    parameters = anchor_plan(plan, scene, float(start_pose[YAW]))
+    try:
+        trajectory = cartesian_rollout(parameters, start_pose, dmp, dt_s=1.0 / rate_hz)
+    except InvalidInputError as error:
+        raise PlanningError(f"{plan.label or 'plan'}: {error}") from None
+    return AnchoredPlan(plan, parameters, trajectory)
+
+
+def describe_execution(result: ExecutionResult) -> str:
+    """One line about what happened while a trajectory ran, for judges and logs."""
+    pose = result.measured_poses[-1] if len(result.measured_poses) else None
+    parts = ["ran to its end" if result.completed else f"aborted: {result.aborted_reason}"]
+    if pose is not None:
+        parts.append(
+            f"ended at (x {pose[0]:.3f}, y {pose[1]:.3f}, z {pose[2]:.3f}) m, "
+            f"finger closure {pose[4]:.2f}"
+        )
+    touched = sorted({f"{c.body_a}-{c.body_b}" for c in result.contacts})
+    if touched:
+        parts.append("contacts: " + ", ".join(touched[:8]))
+    return "; ".join(parts)

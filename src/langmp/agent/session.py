@@ -1,0 +1,236 @@
+"""One ``langmp run``: build the simulated robot, the policies and the run folder, then run.
+
+``PolicySpec`` names the decomposer, generator and judge the way the command line does
+("rule-based", a model string such as "openai:gpt-5.2", "none", "human", "vlm:MODEL");
+``build_policies`` turns them into objects, failing early (missing key, unknown provider)
+before anything moves. ``run_scene`` does the whole run and returns its summary.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, cast
+
+from langmp.agent.config import AgentConfig
+from langmp.agent.execution import envelope_check
+from langmp.agent.loop import LMPAgent, RunResult
+from langmp.agent.run_folder import RunFolder, RunSummary
+from langmp.dmp import CartesianDMP
+from langmp.errors import InvalidInputError, UnknownNameError
+from langmp.policy.calls import PolicyCall
+from langmp.policy.decomposer import Decomposer, VLMDecomposer
+from langmp.policy.generator import Generator, VLMGenerator
+from langmp.policy.human_judge import HumanJudge
+from langmp.policy.judge import Judge
+from langmp.policy.rule_based.decomposer import RuleBasedDecomposer
+from langmp.policy.rule_based.generator import RuleBasedGenerator
+from langmp.policy.vlm_judge import VLMJudge
+from langmp.robot import Robot
+
+RULE_BASED = "rule-based"
+"""What the command line calls the rule-based planner (aliases: rule-based-planner, rules)."""
+_RULE_ALIASES = frozenset({"rule-based", "rule-based-planner", "rules", "rule_based", "builtin"})
+
+
+@dataclass(frozen=True)
+class PolicySpec:
+    decomposer: str = RULE_BASED
+    generator: str = RULE_BASED
+    judge: str = "none"
+
+
+@dataclass(frozen=True)
+class Policies:
+    decomposer: Decomposer
+    generator: Generator
+    judge: Judge | None
+    models: tuple[Any, ...] = ()
+
+    def close(self) -> None:
+        for model in self.models:
+            model.close()
+
+
+def is_rule_based(name: str) -> bool:
+    return name.strip().lower() in _RULE_ALIASES
+
+
+def build_policies(
+    spec: PolicySpec,
+    transcript: Path,
+    on_call: Callable[[PolicyCall], None] | None = None,
+    dmp: CartesianDMP = CartesianDMP(),
+    model_options: dict[str, Any] | None = None,
+) -> Policies:
+    """Decomposer, generator and judge for ``spec``; model strings load through langmp.models."""
+    from langmp.models import Transcript, load_model
+
+    options = dict(model_options or {})
+    shared = Transcript(transcript)
+    models: dict[str, Any] = {}
+
+    def model(name: str) -> Any:
+        if name not in models:
+            models[name] = load_model(name, transcript=shared, **options)
+        return models[name]
+
+    decomposer: Decomposer
+    if is_rule_based(spec.decomposer):
+        decomposer = RuleBasedDecomposer(on_call=on_call)
+    else:
+        decomposer = VLMDecomposer(model(spec.decomposer), on_call=on_call)
+    generator: Generator
+    if is_rule_based(spec.generator):
+        generator = RuleBasedGenerator(dmp, on_call=on_call)
+    else:
+        generator = VLMGenerator(model(spec.generator), dmp, on_call=on_call)
+    judge: Judge | None
+    text = spec.judge.strip()
+    if text.lower() in ("none", "", "off"):
+        judge = None
+    elif text.lower() == "human":
+        judge = HumanJudge(on_call=on_call)
+    elif text.lower().startswith("human:"):
+        judge = VLMJudge(model("manual:" + text.split(":", 1)[1]), on_call=on_call)
+    elif text.lower().startswith("vlm:"):
+        judge = VLMJudge(model(text.split(":", 1)[1]), on_call=on_call)
+    else:
+        raise InvalidInputError(
+            f"--judge {spec.judge!r} is not valid; use none, human, human:DIR (manual provider) "
+            "or vlm:MODEL (for example vlm:openai:gpt-5.2)"
+        )
+    return Policies(decomposer, generator, judge, tuple(models.values()))
+
+
+def describe_policy(name: str) -> str:
+    return "rule-based planner" if is_rule_based(name) else name
+
+
+def load_scene(scene: str, seed: int | None) -> Any:
+    """A built-in scene by name, or a scene file (JSON of a SceneSpec), as a ``SceneSpec``."""
+    from langmp.sim.builtin_scenes import get_scene
+    from langmp.sim.scene_spec import ObjectSpec, SceneSpec, randomize_poses
+
+    path = Path(scene)
+    if path.suffix == ".json" or path.exists():
+        if not path.is_file():
+            raise UnknownNameError(f"scene file {scene!r} does not exist")
+        try:
+            data = json.loads(path.read_text("utf-8"))
+            items: list[dict[str, Any]] = [
+                {k: tuple(v) if isinstance(v, list) else v for k, v in item.items()}
+                for item in data["objects"]
+            ]
+            objects = tuple(ObjectSpec(**item) for item in items)
+        except (OSError, ValueError, KeyError, TypeError) as error:
+            raise InvalidInputError(
+                f"scene file {scene!r} is not a valid scene: {error}. Expected JSON like "
+                '{"name": "mine", "objects": [{"name": "cube", "kind": "box", "xy_m": [0.5, 0.1]}]}'
+            ) from None
+        spec = SceneSpec(objects=objects, name=str(data.get("name", path.stem)))
+        return randomize_poses(spec, seed) if seed is not None else spec
+    return get_scene(scene, 0 if seed is None else seed)
+
+
+@dataclass(frozen=True)
+class RunOutcome:
+    result: RunResult
+    summary: RunSummary
+    folder: RunFolder
+
+
+def run_scene(
+    task: str,
+    scene_name: str,
+    *,
+    seed: int | None = 0,
+    spec: PolicySpec = PolicySpec(),
+    out: Path,
+    config: AgentConfig | None = None,
+    progress: Callable[[str], None] | None = None,
+    on_call: Callable[[PolicyCall], None] | None = None,
+    video: bool = True,
+    video_fps: float = 12.0,
+    plots: bool = True,
+    model_options: dict[str, Any] | None = None,
+) -> RunOutcome:
+    """Run ``task`` in a simulated scene and write the run folder under ``out``."""
+    from langmp.sim import SimRobot
+    from langmp.sim.video import VideoRecorder
+    from langmp.tasks import checker_for_scene
+
+    config = config or AgentConfig()
+    scene = load_scene(scene_name, seed)
+    dmp = CartesianDMP()
+    summary = RunSummary(
+        task=task,
+        scene=scene_name,
+        seed=seed,
+        decomposer=describe_policy(spec.decomposer) if config.use_decomposer else "none (D/F)",
+        generator=describe_policy(spec.generator),
+        judge=spec.judge if config.use_judge else "none (J/F)",
+        ablation=config.ablation,
+    )
+    folder = RunFolder(out, summary)
+
+    def record_call(call: PolicyCall) -> None:
+        folder.add_call(call.line())
+        if on_call is not None:
+            on_call(call)
+
+    policies = build_policies(spec, folder.transcript_path, record_call, dmp, model_options)
+    started = time.monotonic()
+    try:
+        robot = SimRobot(scene)
+        checker = checker_for_scene(scene.name) if scene.name == scene_name else None
+        if checker is not None:
+            checker.attach(robot)
+        restart = getattr(checker, "restart", None)
+        agent = LMPAgent(
+            # SimRobot.restore takes its own SimSnapshot, which the structural check cannot see
+            cast(Robot, robot),
+            policies.decomposer if config.use_decomposer else None,
+            policies.generator,
+            policies.judge if config.use_judge else None,
+            config=config,
+            dmp=dmp,
+            safety=envelope_check(),
+            folder=folder,
+            progress=progress,
+            plots=plots,
+            on_restore=restart,
+        )
+        recorder = VideoRecorder(robot, config.camera, video_fps) if video else None
+        if recorder is not None:
+            with recorder:
+                result = agent.run(task)
+            recorder.save(folder.video_path)
+        else:
+            result = agent.run(task)
+        summary.sim_s = float(robot.world.time_s)
+        if checker is not None:
+            check = checker.check(robot)
+            summary.success = bool(result.finished and check.success)
+            summary.check = check.details
+        else:
+            summary.success = None
+            summary.check = "no checker for this scene; success is unknown"
+        summary.timings_s = _timings(summary, time.monotonic() - started)
+        folder.write_summary()
+    finally:
+        policies.close()
+    return RunOutcome(result, summary, folder)
+
+
+def _timings(summary: RunSummary, total_s: float) -> dict[str, float]:
+    attempts = [a for s in summary.subtasks for a in s.attempts]
+    return {
+        "total": total_s,
+        "planning": sum(a.planning_s for a in attempts),
+        "execution": sum(a.execution_s for a in attempts),
+        "judging": sum(a.judge_s for a in attempts),
+    }

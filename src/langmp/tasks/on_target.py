@@ -1,0 +1,69 @@
+"""Pick and place checks: an object rests on a target, released, and obstacles stayed put."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from langmp.tasks.base import CheckResult
+
+if TYPE_CHECKING:
+    from langmp.sim import SimRobot
+
+
+@dataclass(frozen=True)
+class ObjectOnTargetChecker:
+    """``obj`` rests on ``target``: its center within ``target_radius_m`` of the target's center
+    horizontally, no higher than ``max_height_m`` above the table (resting, not held), and every
+    object in ``must_stay`` upright and moved less than ``max_obstacle_shift_m``."""
+
+    obj: str
+    target: str
+    target_radius_m: float
+    max_height_m: float = 0.06
+    must_stay: tuple[str, ...] = ()
+    max_obstacle_shift_m: float = 0.03
+
+    @property
+    def name(self) -> str:
+        return f"{self.obj} on {self.target}"
+
+    def attach(self, robot: SimRobot) -> None:
+        poses = robot.ground_truth_object_poses()
+        object.__setattr__(
+            self, "_initial", {n: poses[n].position_m.copy() for n in self.must_stay}
+        )
+
+    def check(self, robot: SimRobot) -> CheckResult:
+        poses = robot.ground_truth_object_poses()
+        moved, target = poses[self.obj], poses[self.target]
+        offset = float(np.linalg.norm(moved.position_m[:2] - target.position_m[:2]))
+        height = float(moved.position_m[2])
+        metrics = {"offset_m": offset, "height_m": height}
+        problems = []
+        if offset > self.target_radius_m:
+            problems.append(
+                f"{self.obj} is {offset:.3f} m from the {self.target}'s center "
+                f"(needs <= {self.target_radius_m:.3f})"
+            )
+        if height > self.max_height_m:
+            problems.append(
+                f"{self.obj} is at z {height:.3f} m, not resting (<= {self.max_height_m})"
+            )
+        initial = getattr(self, "_initial", {})
+        for name in self.must_stay:
+            pose = poses[name]
+            if float(pose.up_axis[2]) < 0.9:
+                problems.append(f"{name} was knocked over")
+            if name in initial:
+                shift = float(np.linalg.norm(pose.position_m[:2] - initial[name][:2]))
+                metrics[f"{name}_shift_m"] = shift
+                if shift > self.max_obstacle_shift_m:
+                    problems.append(f"{name} was pushed {shift:.3f} m")
+        if problems:
+            return CheckResult(False, "; ".join(problems), metrics)
+        return CheckResult(
+            True, f"{self.obj} rests on the {self.target} ({offset:.3f} m from its center)", metrics
+        )
