@@ -1,6 +1,13 @@
-"""Shared cameras and states for the perception tests."""
+"""Shared cameras and states for the perception tests.
+
+The VLM labeler's tests reuse the model layer's real HTTP test server (``tests/models``), which
+pytest would put on ``sys.path`` only when it collects that folder; it is added here too.
+"""
 
 from __future__ import annotations
+
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -9,6 +16,10 @@ from langmp.camera import CameraModel
 from langmp.robot import EndEffectorState
 
 from .synthetic import look_at_camera
+
+MODELS_TESTS = str(Path(__file__).resolve().parents[1] / "models")
+if MODELS_TESTS not in sys.path:
+    sys.path.insert(0, MODELS_TESTS)
 
 
 @pytest.fixture

@@ -16,9 +16,11 @@ from langmp.errors import MissingExtraError, MissingWeightsError
 from langmp.perception import perceive_frame
 from langmp.perception.open_vocab import (
     OpenVocabularyDetector,
+    SamPointSegmenter,
     box_mask,
     non_max_suppression,
 )
+from langmp.perception.point_segment import PointSegmenter
 from langmp.robot import EndEffectorState
 
 from .synthetic import Box, look_at_camera, render
@@ -138,6 +140,22 @@ def test_detects_and_feeds_the_pipeline(tiny_models: tuple[Path, Path], with_sam
     assert len(result.scene.objects) + len(result.missed) == len(detections)
     for obj in result.scene.objects:
         assert np.all(np.isfinite(obj.position_m))
+
+
+def test_sam_point_segmenter_gives_one_mask_per_point(tiny_models: tuple[Path, Path]) -> None:
+    _, sam = tiny_models
+    segmenter = SamPointSegmenter.from_pretrained(str(sam))
+    assert isinstance(segmenter, PointSegmenter)
+    camera = look_at_camera((-0.1, 0.0, 0.9), (0.5, 0.0, 0.0), width_px=64, height_px=48)
+    frame = render(camera, [Box("block", (0.5, 0.0), (0.1, 0.1, 0.05))])
+    masks = segmenter.segment(frame, np.array([[32.0, 24.0], [10.5, 40.5], [60.0, 5.0]]))
+    assert len(masks) == 3
+    for mask in masks:
+        assert mask.shape == (48, 64)
+        assert mask.dtype == np.bool_
+    assert segmenter.segment(frame, np.empty((0, 2))) == []
+    with pytest.raises(MissingWeightsError, match="huggingface-cli download"):
+        SamPointSegmenter.from_pretrained(str(sam.parent / "none"))
 
 
 def test_missing_weights_say_what_to_do(tmp_path: Path) -> None:

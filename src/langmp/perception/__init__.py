@@ -3,6 +3,8 @@
 ``perceive(frame, end_effector)`` runs the default simulator-segmentation detector, back-projects
 each mask through depth into the robot frame, estimates positions, top heights, oriented boxes
 and yaws, and returns a ``SceneState``; ``describe_scene(state)`` renders it as text.
+Other detectors: ``VLMLabelerDetector`` (a VLM names and points, masks grow from the points) and
+``open_vocab.OpenVocabularyDetector`` (OWLv2 + SAM, an optional extra).
 """
 
 from langmp.perception.depth_noise import DepthNoiseModel, apply_depth_noise, noisy_frame
@@ -16,19 +18,35 @@ from langmp.perception.pipeline import (
     perceive,
     perceive_frame,
 )
+from langmp.perception.point_segment import DepthRegionSegmenter, PointSegmenter, SurfaceLimits
 from langmp.perception.scene import SceneObject, SceneState
 from langmp.perception.sim_segmentation import SimSegmentationDetector
+from langmp.perception.vlm_labeler import (
+    LabelingResult,
+    PointedObject,
+    PointingReply,
+    SkippedPoint,
+    VLMLabelerDetector,
+)
 
 __all__ = [
     "DepthNoiseModel",
+    "DepthRegionSegmenter",
     "Detection",
     "Detector",
+    "LabelingResult",
     "MissedDetection",
     "PerceptionConfig",
     "PerceptionResult",
+    "PointSegmenter",
+    "PointedObject",
+    "PointingReply",
     "SceneObject",
     "SceneState",
     "SimSegmentationDetector",
+    "SkippedPoint",
+    "SurfaceLimits",
+    "VLMLabelerDetector",
     "apply_depth_noise",
     "describe_scene",
     "find_held_object",

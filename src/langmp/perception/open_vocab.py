@@ -3,6 +3,7 @@
 Optional extra (``torch`` and ``transformers``). Weights load from a local folder or the user's
 Hugging Face cache only, never from the network at run time: when they are missing the error says
 how to fetch them once. Without a segmenter, each mask is the detection's filled box.
+``SamPointSegmenter`` prompts SAM with points instead (for the VLM labeler).
 """
 
 from __future__ import annotations
@@ -193,3 +194,46 @@ class OpenVocabularyDetector:
             Detection(self.labels[int(label_ids[i])], mask, float(np.clip(scores[i], 0.0, 1.0)))
             for i, mask in zip(kept, masks, strict=True)
         ]
+
+
+@dataclass
+class SamPointSegmenter:
+    """A ``PointSegmenter`` (see ``point_segment``) that prompts SAM with one point per object.
+
+    ``segmenter``/``segmenter_processor`` are a transformers ``SamModel`` and ``SamProcessor``;
+    points are continuous pixel coordinates (u, v) of the full-resolution frame.
+    """
+
+    segmenter: Any
+    segmenter_processor: Any
+
+    @classmethod
+    def from_pretrained(cls, segmenter_path: str = DEFAULT_SEGMENTER) -> SamPointSegmenter:
+        """Load SAM from a folder or the local Hugging Face cache (never the network)."""
+        _, transformers = _backend()
+        segmenter = _load(transformers.SamModel, segmenter_path, "SAM")
+        processor = _load(transformers.SamProcessor, segmenter_path, "SAM processor")
+        return cls(segmenter.eval(), processor)
+
+    def segment(
+        self, frame: RGBDFrame, points_uv_px: NDArray[np.float64]
+    ) -> list[NDArray[np.bool_]]:
+        uv = np.asarray(points_uv_px, dtype=np.float64).reshape(-1, 2)
+        if uv.shape[0] == 0:
+            return []
+        torch, _ = _backend()
+        # One point batch per object, one positive point each: shape (1 image, K, 1, 2).
+        prompts = [[[[float(u), float(v)]] for u, v in uv]]
+        inputs = self.segmenter_processor(
+            images=frame.rgb, input_points=prompts, return_tensors="pt"
+        )
+        with torch.no_grad():
+            outputs = self.segmenter(
+                pixel_values=inputs["pixel_values"],
+                input_points=inputs["input_points"],
+                multimask_output=False,
+            )
+        masks = self.segmenter_processor.post_process_masks(
+            outputs.pred_masks, inputs["original_sizes"], inputs["reshaped_input_sizes"]
+        )[0]
+        return [np.asarray(m[0].cpu().numpy(), dtype=bool) for m in masks]
