@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
 
 from rich.console import Console
+from rich.markup import escape
 
 from langmp.errors import LangmpError
 
@@ -33,16 +35,23 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--out", default="runs/dmp-demo", help="output folder")
     demo.add_argument("--duration", type=float, default=4.0, help="DMP duration T in seconds")
     demo.set_defaults(handler=_dmp_demo)
+    from langmp.agent.commands import add_run_parser, add_scenes_parser
+
+    add_run_parser(commands)
+    add_scenes_parser(commands)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    # Headless software rendering unless the user chose otherwise (read when MuJoCo loads).
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    os.environ.setdefault("PYOPENGL_PLATFORM", os.environ["MUJOCO_GL"])
     console = Console(stderr=False)
     args = build_parser().parse_args(argv)
     try:
         code: int = args.handler(args, console)
     except LangmpError as error:
-        Console(stderr=True).print(f"[red]error:[/red] {error}")
+        Console(stderr=True).print(f"[red]error:[/red] {escape(str(error))}")
         return 2
     return code
 
