@@ -20,7 +20,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from langmp.constants import GRIPPER, N_CARTESIAN_DOFS, YAW, Z
-from langmp.dmp import CartesianDMP, FitResult, basis_centers, fit_weights
+from langmp.dmp import (
+    CartesianDMP,
+    DMPParameters,
+    FitResult,
+    basis_centers,
+    cartesian_rollout,
+    fit_weights,
+)
 from langmp.errors import PlanningError
 from langmp.perception.scene import SceneObject, SceneState
 from langmp.policy.calls import CallListener, PolicyCall, notify
@@ -54,6 +61,8 @@ RETRY_DEEPER_M = 0.006
 RETRY_HIGHER_M = 0.03
 FIT_REGULARIZATION = 1e-3
 GOOD_FIT_M = 0.004
+MIN_SAFE_HEIGHT_M = 0.012
+"""Lowest tool-point height a fitted DMP may reach (the envelope allows 0.010)."""
 TAIL_FRACTIONS = (0.0, 0.25, 0.5, 0.8, 1.2)
 """Extra time at the goal, in fractions of the path's duration, tried in turn until the fit is
 within ``GOOD_FIT_M``."""
@@ -229,7 +238,7 @@ def _place(ctx: _Context) -> _Built:
     if side is not False:
         direction = np.asarray(side if side is not None else _away_from(ctx, target), float)
         release_xy = release_xy + direction * (_radius(target) + _radius(held) + 0.03)
-        bottom = 0.01
+        bottom = 0.012
     elif action == "DROP":
         bottom = float(target.top_height_m) + 0.06
     elif action == "INSERT":
@@ -522,22 +531,35 @@ def _fit(path: PathPlan, dmp: CartesianDMP) -> FitResult:
     )
 
 
-def _fit_with_tail(raw: PathPlan, dmp: CartesianDMP) -> tuple[PathPlan, FitResult]:
-    """Fit, holding still at the end for longer until the fit is good.
+def _fit_with_tail(
+    raw: PathPlan, dmp: CartesianDMP, start: FloatArray
+) -> tuple[PathPlan, FitResult]:
+    """Fit, holding still at the end for longer until the fit is good and stays off the table.
 
     Late bases barely move the DMP (its forcing fades out so it reaches the goal), so a path
     whose shape lasts until T cannot be matched within the weight bounds; waiting at the goal
-    for a while moves the shape to earlier bases.
+    for a while moves the shape to earlier bases. Candidates are scored by whether the rolled
+    out DMP stays above ``MIN_SAFE_HEIGHT_M``, then by the worst fit error.
     """
-    best: tuple[float, PathPlan, FitResult] | None = None
+    best: tuple[tuple[bool, float], PathPlan, FitResult] | None = None
     for tail in TAIL_FRACTIONS:
         candidate = raw if tail == 0 else _with_tail(raw, tail * raw.duration_s)
         path = settle_gripper_events(candidate, dmp.n_basis)
         fit = _fit(path, dmp)
         error = float(fit.residual_max[:3].max())
-        if best is None or error < best[0] - 1e-4:
-            best = (error, path, fit)
-        if error <= GOOD_FIT_M:
+        weights = np.zeros((N_CARTESIAN_DOFS, dmp.n_basis))
+        weights[:GRIPPER] = fit.weights
+        rolled = cartesian_rollout(
+            DMPParameters(weights, fit.goal, max(1.0, path.duration_s)),
+            np.array([*fit.start, float(start[GRIPPER])]),
+            dmp,
+            n_samples=301,
+        )
+        low = float(rolled.positions[:, Z].min()) < MIN_SAFE_HEIGHT_M
+        score = (low, error)
+        if best is None or score < best[0]:
+            best = (score, path, fit)
+        if not low and error <= GOOD_FIT_M:
             break
     assert best is not None
     return best[1], best[2]
@@ -559,7 +581,7 @@ def fit_motion(
     """Build the subtask's path from ``arm`` and fit DMP weights to it."""
     ctx = _Context(subtask, scene, arm, attempt)
     built = builder_for(subtask.action)(ctx)
-    path, fit = _fit_with_tail(built.path, dmp)
+    path, fit = _fit_with_tail(built.path, dmp, arm.pose)
     duration = max(1.0, path.duration_s)
     weights = np.zeros((N_CARTESIAN_DOFS, dmp.n_basis))
     weights[:GRIPPER] = fit.weights

@@ -321,8 +321,11 @@ def _qualifiers(words: list[str]) -> tuple[list[str], list[Qualifier]]:
         "alone": "lonely",
         "single": "lonely",
     }
+    ordinals = {"first": 1, "second": 2, "third": 3, "fourth": 4, "fifth": 5, "last": -1}
     for word in words:
-        if word in table:
+        if word in ordinals:
+            found.append(Qualifier(f"ordinal:{ordinals[word]}"))
+        elif word in table:
             found.append(Qualifier(table[word]))
         else:
             keep.append(word)
@@ -437,7 +440,10 @@ def parse_instruction(text: str) -> tuple[Intent, ...]:
     """Every clause of ``text`` as an ``Intent``; raises ``InstructionParseError`` if none."""
     normalized = normalize(text)
     if not normalized:
-        raise InstructionParseError("the instruction is empty; say what the robot should do")
+        raise InstructionParseError(
+            "the instruction is empty; say what the robot should do, for example "
+            "'put the banana on the plate'"
+        )
     intents = []
     errors = []
     for clause in _split_clauses(normalized):
@@ -529,6 +535,12 @@ def _apply(qualifier: Qualifier, pool: list[SceneObject], scene: SceneState) -> 
         return [min(pool, key=base)]
     if qualifier.kind == "farthest":
         return [max(pool, key=base)]
+    if qualifier.kind.startswith("ordinal:"):
+        # numbered like the scene description: left to right (decreasing y)
+        ordered = sorted(pool, key=lambda o: -y(o))
+        n = int(qualifier.kind.split(":")[1])
+        index = n - 1 if n > 0 else len(ordered) + n
+        return [ordered[index]] if 0 <= index < len(ordered) else []
     if qualifier.kind == "lonely":
         return [max(pool, key=lambda o: _nearest_neighbor_gap(o, scene))]
     assert qualifier.anchor is not None

@@ -1,0 +1,108 @@
+"""The grounding prompt's numbers are the DMP module's own, for any configuration."""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pytest
+
+from langmp.dmp import (
+    CartesianDMP,
+    DMPConfig,
+    basis_centers,
+    basis_effects,
+    cartesian_rollout,
+    constant_weight_gain,
+    step_effects,
+    worst_case_final_error,
+)
+from langmp.errors import InvalidInputError, UnknownNameError
+from langmp.policy.grounding import EXAMPLE_PHASES, grounding_facts, render_grounding
+from langmp.policy.templates import PromptTemplate, available_prompts, load_prompt
+
+CONFIGS = [
+    CartesianDMP(),
+    CartesianDMP(
+        config=DMPConfig(n_basis=7, alpha=16.0), gripper_config=DMPConfig(n_basis=7, alpha=64.0)
+    ),
+]
+
+
+def _table_rows(text: str, header: str) -> list[list[str]]:
+    start = text.index(header)
+    rows = []
+    for line in text[start:].splitlines()[2:]:
+        if not line.startswith("|"):
+            break
+        rows.append([cell.strip() for cell in line.strip("|").split("|")])
+    return rows
+
+
+@pytest.mark.parametrize("dmp", CONFIGS, ids=["default", "7-bases-alpha16"])
+def test_basis_table_matches_basis_effects(dmp: CartesianDMP) -> None:
+    text = render_grounding(dmp)
+    rows = _table_rows(text, "| basis | center (of T) | peak displacement")
+    effects = basis_effects(dmp.config)
+    assert len(rows) == dmp.n_basis == len(effects)
+    for row, effect in zip(rows, effects, strict=True):
+        assert int(row[0]) == effect.index
+        assert float(row[1]) == pytest.approx(effect.center_phase, abs=0.0051)
+        assert float(row[2]) == pytest.approx(effect.peak_gain, abs=0.0005)
+        assert float(row[3]) == pytest.approx(effect.peak_phase, abs=0.0051)
+        start, end = (float(v) for v in row[4].split("-"))
+        assert start == pytest.approx(effect.active_from_phase, abs=0.0051)
+        assert end == pytest.approx(effect.active_until_phase, abs=0.0051)
+
+
+@pytest.mark.parametrize("dmp", CONFIGS, ids=["default", "7-bases-alpha16"])
+def test_scalar_facts_match(dmp: CartesianDMP) -> None:
+    text = render_grounding(dmp)
+    assert f"{constant_weight_gain(dmp.config):.3f} w" in text
+    worst = max(worst_case_final_error(dmp.config, b) for b in dmp.weight_bounds[:3])
+    assert f"within\n  {worst:.4f} m" in text or f"within {worst:.4f} m" in text.replace(
+        "\n  ", " "
+    )
+    centers = ", ".join(f"{c:.2f}" for c in basis_centers(dmp.config))
+    assert centers in text.replace("\n", " ")
+    assert f"{dmp.n_basis} bases per DoF" in text.replace("\n", " ")
+    steps = _table_rows(text, "| basis | switches at (of T)")
+    for row, effect in zip(steps, step_effects(dmp.gripper_config), strict=True):
+        assert float(row[2]) == pytest.approx(effect.settled_phase, abs=0.0051)
+
+
+def test_changing_the_dmp_changes_the_prompt() -> None:
+    assert render_grounding(CONFIGS[0]) != render_grounding(CONFIGS[1])
+
+
+def test_worked_examples_are_real_rollouts() -> None:
+    dmp = CartesianDMP()
+    for example in grounding_facts(dmp).examples:
+        trajectory = cartesian_rollout(example.parameters, example.start_pose, dmp, n_samples=1501)
+        for phase, pose in zip(EXAMPLE_PHASES, example.poses, strict=True):
+            t = phase * example.parameters.duration_s
+            expected = [
+                np.interp(t, trajectory.times_s, trajectory.positions[:, d]) for d in range(5)
+            ]
+            np.testing.assert_allclose(pose, expected, atol=1e-9)
+    text = render_grounding(dmp)
+    approach = grounding_facts(dmp).examples[-1]
+    z_row = re.search(r"- z_weights = \[([^\]]+)\]", text[text.index("fitted top-down") :])
+    assert z_row is not None
+    shown = np.array([float(v) for v in z_row.group(1).split(",")])
+    np.testing.assert_allclose(shown, approach.parameters.weights[2], atol=0.0005)
+    # the fitted approach stays high while travelling, then reaches its goal
+    assert approach.poses[2, 2] > 0.25 and abs(approach.poses[-1, 2] - 0.05) < 0.005
+
+
+def test_templates_ship_and_refuse_holes() -> None:
+    names = available_prompts()
+    for name in ("grounding.v1", "decomposer.v1", "generator.v1", "judge.v1"):
+        assert name in names
+    template = load_prompt("decomposer_user")
+    with pytest.raises(InvalidInputError, match="missing fields"):
+        template.render(task="x")
+    with pytest.raises(InvalidInputError, match="unknown fields"):
+        PromptTemplate("t", "v1", "hello $name").render(name="a", other="b")
+    with pytest.raises(UnknownNameError, match="available"):
+        load_prompt("nope")
