@@ -153,9 +153,9 @@ class LMPAgent:
     def _judge(
         self, task: str, label: str, before: Perceived, execution: str
     ) -> tuple[Verdict, Perceived]:
-        after = self.perceive(f"after {label}")
         if self.judge is None or not self.config.use_judge:
-            return Verdict(True), after
+            return Verdict(True), before  # judge-free: nothing looks at the result
+        after = self.perceive(f"after {label}")
         verdict = self.judge.judge(
             JudgeRequest(
                 task=task,

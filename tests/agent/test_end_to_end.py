@@ -1,0 +1,65 @@
+"""The whole system in the simulator with the rule-based planner: the run succeeds by the
+scene's own checker and leaves a complete run folder."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from langmp.agent.session import run_scene
+from langmp.tasks import SCENE_TASKS
+
+SCENES = ("pick-and-place", "banana-plate-obstacle", "wipe-plate")
+
+
+def _assert_complete(root: Path, n_subtasks: int, video: bool) -> dict:
+    summary = json.loads((root / "summary.json").read_text())
+    assert summary["finished"] and summary["success"] is True, summary["check"]
+    assert summary["decomposer"] == summary["generator"] == "rule-based planner"
+    assert len(summary["subtasks"]) == n_subtasks
+    assert all(s["accepted"] for s in summary["subtasks"])
+    attempts = [a for s in summary["subtasks"] for a in s["attempts"]]
+    for attempt in attempts:
+        assert attempt["executed"] and attempt["safety"] is None
+        assert (root / attempt["plot"]).stat().st_size > 10_000
+    scenes = (root / "scenes.md").read_text()
+    assert scenes.count("## ") == n_subtasks + 1  # before each subtask and before "done"
+    assert (root / "transcript.jsonl").exists()
+    if video:
+        assert (root / "video.mp4").stat().st_size > 20_000
+    assert summary["timings_s"]["total"] > 0 and summary["sim_s"] > 5
+    return summary
+
+
+@pytest.mark.parametrize("scene", SCENES)
+def test_builtin_scene_succeeds_with_the_rule_based_planner(scene: str, tmp_path: Path) -> None:
+    task = SCENE_TASKS[scene].instruction
+    outcome = run_scene(task, scene, seed=0, out=tmp_path / scene, video=scene == "wipe-plate")
+    expected = 3 if scene == "wipe-plate" else 2
+    _assert_complete(outcome.folder.root, expected, video=scene == "wipe-plate")
+    assert scene in outcome.summary.scene
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [1, 2, 3, 4, 5])
+@pytest.mark.parametrize("scene", SCENES)
+def test_builtin_scene_succeeds_on_many_seeds(scene: str, seed: int, tmp_path: Path) -> None:
+    task = SCENE_TASKS[scene].instruction
+    outcome = run_scene(task, scene, seed=seed, out=tmp_path / f"{scene}-{seed}", plots=False)
+    assert outcome.summary.success is True, outcome.summary.check
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("scene", "task"),
+    [
+        ("pick-and-place", "pick up the red cube and place it onto the plate"),
+        ("banana-plate-obstacle", "could you move the fruit to the dish"),
+        ("wipe-plate", "clean the plate"),
+    ],
+)
+def test_paraphrases_succeed(scene: str, task: str, tmp_path: Path) -> None:
+    outcome = run_scene(task, scene, seed=7, out=tmp_path / scene, video=False, plots=False)
+    assert outcome.summary.success is True, outcome.summary.check

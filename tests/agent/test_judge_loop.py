@@ -1,0 +1,102 @@
+"""Algorithm 1's refinement loop: feedback restores the pre-subtask snapshot, at most 3 times."""
+
+from __future__ import annotations
+
+import io
+import json
+from pathlib import Path
+
+import numpy as np
+from rich.console import Console
+
+from langmp.agent import AgentConfig, LMPAgent, RunFolder, RunSummary, envelope_check
+from langmp.policy import HumanJudge, PolicyCall, RuleBasedDecomposer, RuleBasedGenerator
+from langmp.sim import SimRobot
+from langmp.sim.builtin_scenes import get_scene
+
+
+def _agent(
+    robot: SimRobot,
+    judge: HumanJudge | None,
+    folder: RunFolder,
+    config: AgentConfig,
+    calls: list[PolicyCall],
+    **kw: object,
+) -> LMPAgent:
+    return LMPAgent(
+        robot,  # type: ignore[arg-type]
+        RuleBasedDecomposer(on_call=calls.append),
+        RuleBasedGenerator(on_call=calls.append),
+        judge,
+        config=config,
+        safety=envelope_check(),
+        folder=folder,
+        plots=False,
+        **kw,  # type: ignore[arg-type]
+    )
+
+
+def test_feedback_restores_the_snapshot_and_stops_after_three_refinements(tmp_path: Path) -> None:
+    robot = SimRobot(get_scene("pick-and-place", 0))
+    # GRASP accepted at once; PLACE gets feedback four times: three refinements, then accepted
+    answers = io.StringIO("\n" + "the cube missed the plate\n" * 4)
+    calls: list[PolicyCall] = []
+    judge = HumanJudge(answers, Console(file=io.StringIO()), on_call=calls.append)
+    folder = RunFolder(
+        tmp_path,
+        RunSummary(
+            "put the cube on the plate",
+            "pick-and-place",
+            0,
+            "rule-based planner",
+            "rule-based planner",
+            "human",
+            "full",
+        ),
+    )
+    at_subtask_start: dict[str, np.ndarray] = {}
+    restored: list[np.ndarray] = []
+
+    def progress(line: str) -> None:
+        if line.startswith("[subtask 2]") and "retry" not in line:
+            at_subtask_start["cube"] = robot.ground_truth_object_poses()["cube"].position_m.copy()
+
+    def on_restore() -> None:
+        restored.append(robot.ground_truth_object_poses()["cube"].position_m.copy())
+
+    agent = _agent(
+        robot, judge, folder, AgentConfig(), calls, progress=progress, on_restore=on_restore
+    )
+    result = agent.run("put the cube on the plate")
+
+    assert result.finished and result.feedback_rounds == 3
+    assert [s.text for s in result.completed] == ["GRASP(box)", "PLACE(box) TO (plate)"]
+    assert len(restored) == 3
+    for position in restored:  # back in the gripper where PLACE started, not on the plate
+        np.testing.assert_allclose(position, at_subtask_start["cube"], atol=1e-9)
+    summary = json.loads(folder.summary_path.read_text())
+    place = summary["subtasks"][1]
+    assert [a["attempt"] for a in place["attempts"]] == [0, 1, 2, 3]
+    assert [a["verdict"] for a in place["attempts"]] == ["refine"] * 4
+    assert place["accepted"] and summary["feedback_rounds"] == 3
+    generator_calls = [c for c in calls if c.role == "generator"]
+    assert len(generator_calls) == 5
+    assert sum(c.role == "judge" for c in calls) == 5
+    assert answers.read() == ""  # every scripted answer was used
+
+
+def test_refinements_reach_both_prompts(tmp_path: Path) -> None:
+    """The rule-based generator reacts to feedback: its retry grasps lower."""
+    robot = SimRobot(get_scene("pick-and-place", 1))
+    answers = io.StringIO("too high, you missed it\n\n\n")
+    calls: list[PolicyCall] = []
+    folder = RunFolder(
+        tmp_path, RunSummary("pick up the cube", "pick-and-place", 1, "r", "r", "human", "full")
+    )
+    agent = _agent(
+        robot, HumanJudge(answers, Console(file=io.StringIO())), folder, AgentConfig(), calls
+    )
+    result = agent.run("pick up the cube")
+    assert result.finished and result.feedback_rounds == 1
+    grasp = json.loads(folder.summary_path.read_text())["subtasks"][0]["attempts"]
+    assert grasp[1]["goal"][2] < grasp[0]["goal"][2] - 0.003
