@@ -49,10 +49,13 @@ class Policies:
     generator: Generator
     judge: Judge | None
     models: tuple[Any, ...] = ()
+    transcript: Any = None
 
     def close(self) -> None:
         for model in self.models:
             model.close()
+        if self.transcript is not None:
+            self.transcript.close()
 
 
 def is_rule_based(name: str) -> bool:
@@ -103,7 +106,7 @@ def build_policies(
             f"--judge {spec.judge!r} is not valid; use none, human, human:DIR (manual provider) "
             "or vlm:MODEL (for example vlm:openai:gpt-5.2)"
         )
-    return Policies(decomposer, generator, judge, tuple(models.values()))
+    return Policies(decomposer, generator, judge, tuple(models.values()), shared)
 
 
 def describe_policy(name: str) -> str:
