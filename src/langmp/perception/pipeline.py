@@ -140,6 +140,7 @@ def _place(
         points.points_base_m,
         table_height_m=config.table_height_m,
         snap_to_table_m=config.snap_to_table_m,
+        camera_position_m=frame.camera.extrinsics.base_from_camera[:3, 3],
     )
 
 

@@ -1,17 +1,30 @@
 """Per-object pose from its robot-frame points: center, top height, oriented box and yaw.
 
-The yaw comes from the minimum-area rectangle of the top-down footprint (rotating calipers on its
-convex hull), which is what a top-down grasp aligns with. A box looks the same turned by pi, so
-yaw lies in (-pi/2, pi/2]; it is measured about +z from +x to the rectangle's long side.
+The yaw comes from the top-down footprint's convex hull, which is what a top-down grasp aligns
+with. A box looks the same turned by pi, so yaw lies in (-pi/2, pi/2]; it is measured about +z
+from +x to the footprint's long side.
+
+Yaw rule: the minimum-area rectangle (rotating calipers) fixes the yaw of rectangular
+footprints, whose bounding box grows at least twofold when turned 45 degrees (``spread`` >= 2;
+~1.7 once pixelated). When the spread is below ``RECTANGLE_MIN_SPREAD`` the footprint is
+nearly round (a mug: a disk with a handle), every rectangle fits about as well, and the smallest
+one sits on an arbitrary hull edge ~30-45 degrees off; then the yaw is the major principal axis
+of the hull polygon's area (its second moments), which the handle decides.
 
 Roundness rule: an object is round (``yaw_rad`` None) when its footprint is nearly square
-(long side / short side of the minimum rectangle <= ``ROUND_MAX_ASPECT``) and turning it
+(long side / short side of the minimum rectangle <= ``ROUND_MAX_ASPECT``), turning it
 changes its bounding box little (largest / smallest bounding-box area over all yaws
-<= ``ROUND_MAX_SPREAD``). A disk's box is the same at every yaw (spread 1; a pixelated disk
-stays under ~1.15), while any rectangle's box at 45 degrees off its sides is at least twice its
-own area (spread >= 2; ~1.7 once pixelated at 14 pixels a side), so a square box keeps its yaw
-and a can does not. The spread is used rather than the hull's fill of
-its rectangle because pixelation pushes a small disk's fill (ideally pi/4) toward a square's.
+<= ``ROUND_MAX_SPREAD``), and its hull's area is spread about evenly (major / minor second
+moment <= ``ROUND_MAX_INERTIA_RATIO``, which a mug's handle exceeds). A disk's box is the same at
+every yaw (spread 1; a pixelated disk stays under ~1.15), while any rectangle's box at 45
+degrees off its sides is at least twice its own area, so a square box keeps its yaw and a can
+does not. The spread is used rather than the hull's fill of its rectangle because pixelation
+pushes a small disk's fill (ideally pi/4) toward a square's.
+
+Round objects seen from the side show only their near half: the middle of the visible points
+lies toward the camera. With the camera position given, their center is placed one radius
+(half the footprint's width across the horizontal viewing ray, where the outline is whole)
+beyond the nearest visible point along that ray.
 """
 
 from __future__ import annotations
@@ -29,6 +42,21 @@ FloatArray = NDArray[np.float64]
 
 ROUND_MAX_ASPECT: Final = 1.2
 ROUND_MAX_SPREAD: Final = 1.35
+ROUND_MAX_INERTIA_RATIO: Final = ROUND_MAX_ASPECT**2
+"""An ellipse of aspect a has second-moment ratio a^2: the same bound as the aspect's."""
+RECTANGLE_MIN_SPREAD: Final = 1.5
+DISK_MIN_ARC_VERTICES: Final = 8
+DISK_MIN_ARC_RAD: Final = np.radians(120.0)
+DISK_MAX_RESIDUAL: Final = 0.05
+"""RMS distance of the arc from its circle, as a share of the radius."""
+DISK_OUTSIDE_MARGIN: Final = 0.1
+DISK_OUTSIDE_MARGIN_M: Final = 0.004
+DISK_MAX_OUTSIDE_SHARE: Final = 0.005
+ARC_SAMPLES: Final = 64
+DISK_MAX_FILL: Final = 0.9
+"""A disk, whole or cut by a chord, fills at most pi/4 of its minimum rectangle (~0.85 once
+pixelated); footprints that fill more are not tried as disks, which saves the fit for boxes."""
+DISK_MAX_WIDTH_MISMATCH: Final = 0.15
 TOP_PERCENTILE: Final = 95.0
 BOTTOM_PERCENTILE: Final = 1.0
 FOOTPRINT_TRIM_PERCENT: Final = 1.0
@@ -58,8 +86,10 @@ class ObjectPose:
 
     ``position_m`` is the center of the oriented bounding box of the visible points: (x, y) the
     center of the footprint rectangle, z halfway between ``bottom_height_m`` and ``top_height_m``.
-    ``extent_m`` is (length along yaw, width across it, height). ``footprint_fill`` (hull area
-    over rectangle area) and ``footprint_spread`` (see the roundness rule) describe the shape.
+    For round objects seen from the side it is the disk's center (see the module docstring).
+    ``extent_m`` is (length along yaw, width across it, height); (diameter, diameter, height)
+    for round objects. ``footprint_fill`` (hull area over rectangle area), ``footprint_spread``
+    and ``footprint_inertia_ratio`` (see the rules) describe the shape.
     """
 
     position_m: FloatArray = field(repr=False)
@@ -70,6 +100,12 @@ class ObjectPose:
     footprint_fill: float
     footprint_spread: float
     n_points: int
+    footprint_inertia_ratio: float = 1.0
+
+
+def _next(values: FloatArray) -> FloatArray:
+    """``values`` shifted so row i holds row i + 1 (cyclic): ``np.roll(values, -1, 0)``, faster."""
+    return np.concatenate((values[1:], values[:1]))
 
 
 def wrap_half_turn(angle_rad: float | FloatArray) -> FloatArray:
@@ -92,7 +128,7 @@ def _octagon_prefilter(points: FloatArray) -> FloatArray:
     center = octagon.mean(axis=0)
     order = np.argsort(np.arctan2(octagon[:, 1] - center[1], octagon[:, 0] - center[0]))
     octagon = octagon[order]
-    edges = np.roll(octagon, -1, axis=0) - octagon
+    edges = _next(octagon) - octagon
     # Cross product of each edge with (point - edge start): > 0 means left of that edge (inside).
     cross = edges[:, 0][:, None] * (y[None, :] - octagon[:, 1][:, None]) - edges[:, 1][:, None] * (
         x[None, :] - octagon[:, 0][:, None]
@@ -126,7 +162,7 @@ def polygon_area_m2(vertices_m: FloatArray) -> float:
     if vertices_m.shape[0] < 3:
         return 0.0
     x, y = vertices_m[:, 0], vertices_m[:, 1]
-    return 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+    return 0.5 * abs(float(np.dot(x, _next(y)) - np.dot(y, _next(x))))
 
 
 def _box_areas(hull_m: FloatArray, angles_rad: FloatArray) -> tuple[FloatArray, ...]:
@@ -157,7 +193,7 @@ def footprint_rectangle(hull_m: FloatArray) -> tuple[Rectangle, float]:
     """
     if hull_m.shape[0] == 1:
         return Rectangle(hull_m[0].copy(), length_m=0.0, width_m=0.0, yaw_rad=0.0), 1.0
-    edges = np.roll(hull_m, -1, axis=0) - hull_m
+    edges = _next(hull_m) - hull_m
     edge_angles = np.unique(np.mod(np.arctan2(edges[:, 1], edges[:, 0]), np.pi / 2))
     coarse = np.arange(0.0, np.pi / 2, COARSE_STEP_RAD)
     coarse_areas = _box_areas(hull_m, coarse)[0]
@@ -198,8 +234,9 @@ def robust_footprint(points_xy_m: FloatArray, yaw_rad: float, trim_percent: floa
     cos, sin = np.cos(yaw_rad), np.sin(yaw_rad)
     u = points_xy_m[:, 0] * cos + points_xy_m[:, 1] * sin
     v = -points_xy_m[:, 0] * sin + points_xy_m[:, 1] * cos
-    u_lo, u_hi = np.percentile(u, [trim_percent, 100.0 - trim_percent])
-    v_lo, v_hi = np.percentile(v, [trim_percent, 100.0 - trim_percent])
+    (u_lo, v_lo), (u_hi, v_hi) = np.percentile(
+        np.column_stack((u, v)), [trim_percent, 100.0 - trim_percent], axis=0
+    )
     center = np.array(
         [
             0.5 * (u_lo + u_hi) * cos - 0.5 * (v_lo + v_hi) * sin,
@@ -209,12 +246,227 @@ def robust_footprint(points_xy_m: FloatArray, yaw_rad: float, trim_percent: floa
     return Rectangle(center, float(u_hi - u_lo), float(v_hi - v_lo), yaw_rad)
 
 
-def is_round(rectangle: Rectangle, spread: float) -> bool:
-    """Apply the module's roundness rule to a footprint rectangle and its area spread."""
+def principal_axis(hull_m: FloatArray) -> tuple[float, float]:
+    """Yaw of the major principal axis of a convex polygon's area, and major / minor moment.
+
+    Exact second moments of the polygon (Green's theorem over its edges), so the density of the
+    visible points does not matter, only the outline. Degenerate polygons (no area) give the
+    direction of their longest extent and an infinite ratio.
+    """
+    area = polygon_area_m2(hull_m)
+    if hull_m.shape[0] < 3 or area <= 1e-12:
+        centered = hull_m - hull_m.mean(axis=0)
+        if not np.any(centered):
+            return 0.0, np.inf
+        _, _, vt = np.linalg.svd(centered, full_matrices=False)
+        return float(wrap_half_turn(np.arctan2(vt[0, 1], vt[0, 0]))), np.inf
+    x0, y0 = hull_m[:, 0], hull_m[:, 1]
+    x1, y1 = _next(x0), _next(y0)
+    cross = x0 * y1 - x1 * y0
+    signed = 0.5 * float(cross.sum())
+    cx = float(((x0 + x1) * cross).sum()) / (6 * signed)
+    cy = float(((y0 + y1) * cross).sum()) / (6 * signed)
+    x0, x1, y0, y1 = x0 - cx, x1 - cx, y0 - cy, y1 - cy
+    sxx = float(((x0 * x0 + x0 * x1 + x1 * x1) * cross).sum()) / 12
+    syy = float(((y0 * y0 + y0 * y1 + y1 * y1) * cross).sum()) / 12
+    sxy = float(((x0 * y1 + 2 * x0 * y0 + 2 * x1 * y1 + x1 * y0) * cross).sum()) / 24
+    eigenvalues, eigenvectors = np.linalg.eigh(np.array([[sxx, sxy], [sxy, syy]]) / signed)
+    major = eigenvectors[:, 1]
+    ratio = float(eigenvalues[1] / eigenvalues[0]) if eigenvalues[0] > 0 else np.inf
+    return float(wrap_half_turn(np.arctan2(major[1], major[0]))), ratio
+
+
+def is_round(rectangle: Rectangle, spread: float, inertia_ratio: float = 1.0) -> bool:
+    """Apply the module's roundness rule to a footprint rectangle, area spread, moment ratio."""
     if rectangle.width_m <= 0.0:
         return False
     aspect = rectangle.length_m / rectangle.width_m
-    return aspect <= ROUND_MAX_ASPECT and spread <= ROUND_MAX_SPREAD
+    return (
+        aspect <= ROUND_MAX_ASPECT
+        and spread <= ROUND_MAX_SPREAD
+        and inertia_ratio <= ROUND_MAX_INERTIA_RATIO
+    )
+
+
+def footprint_yaw(rectangle: Rectangle, spread: float, hull_m: FloatArray) -> tuple[float, float]:
+    """The yaw rule of the module docstring, and the hull's second-moment ratio."""
+    axis_rad, ratio = principal_axis(hull_m)
+    return (rectangle.yaw_rad if spread >= RECTANGLE_MIN_SPREAD else axis_rad), ratio
+
+
+@dataclass(frozen=True)
+class DiskFit:
+    """A circle fitted to the camera-facing arc of a footprint's hull, and how well it fits.
+
+    ``residual_rms_m`` is the RMS distance of points spread along the arc from the circle;
+    ``arc_rad`` the angle the arc spans about the center; ``outside_share`` the share of
+    footprint points beyond the circle by more than ``DISK_OUTSIDE_MARGIN`` of the radius (at
+    least ``DISK_OUTSIDE_MARGIN_M``); ``width_ratio`` the radius over half the
+    footprint's width across the horizontal viewing ray.
+    """
+
+    center_m: FloatArray = field(repr=False)
+    radius_m: float
+    residual_rms_m: float
+    arc_rad: float
+    outside_share: float
+    width_ratio: float
+    n_arc: int
+
+    @property
+    def is_disk(self) -> bool:
+        """Whether the footprint is a disk seen partly: the partial-view roundness rule."""
+        return (
+            self.n_arc >= DISK_MIN_ARC_VERTICES
+            and self.arc_rad >= DISK_MIN_ARC_RAD
+            and self.residual_rms_m <= DISK_MAX_RESIDUAL * self.radius_m
+            and self.outside_share <= DISK_MAX_OUTSIDE_SHARE
+            and abs(self.width_ratio - 1.0) <= DISK_MAX_WIDTH_MISMATCH
+        )
+
+
+def fit_circle(points_m: FloatArray, iterations: int = 4) -> tuple[FloatArray, float]:
+    """Least-squares circle through 2D points (M, 2), M >= 3: algebraic (Kasa) start, then
+    Gauss-Newton on the geometric distances, which removes the algebraic fit's short-arc bias.
+    Collinear points give a NaN center and an infinite radius."""
+    x, y = points_m[:, 0], points_m[:, 1]
+    design = np.column_stack((2 * x, 2 * y, np.ones_like(x)))
+    try:
+        solution = np.linalg.solve(design.T @ design, design.T @ (x * x + y * y))
+        center: FloatArray = np.array(solution[:2], dtype=np.float64)
+        radius = float(np.sqrt(max(float(solution[2] + center @ center), 0.0)))
+        jacobian = np.empty((points_m.shape[0], 3))
+        jacobian[:, 2] = -1.0
+        for _ in range(iterations):
+            offset = points_m - center
+            distance = np.maximum(np.hypot(offset[:, 0], offset[:, 1]), 1e-12)
+            jacobian[:, :2] = -offset / distance[:, None]
+            step = np.linalg.solve(jacobian.T @ jacobian, jacobian.T @ (radius - distance))
+            center = center + step[:2]
+            radius += float(step[2])
+    except np.linalg.LinAlgError:  # collinear points: no circle, or one of infinite radius
+        return np.full(2, np.nan), np.inf
+    return center, abs(radius)
+
+
+def fit_disk(
+    points_xy_m: FloatArray,
+    hull_m: FloatArray,
+    camera_position_m: FloatArray,
+    trim_percent: float,
+) -> DiskFit | None:
+    """Fit a circle to the hull edges that face the camera (the outline the camera sees whole).
+
+    None when fewer than 3 vertices face the camera or the camera is straight above the object.
+    """
+    camera_xy = np.asarray(camera_position_m, dtype=np.float64)[:2]
+    ray = points_xy_m.mean(axis=0) - camera_xy
+    ray_length = float(np.hypot(ray[0], ray[1]))
+    if hull_m.shape[0] < 3 or ray_length < 1e-6:
+        return None
+    edges = _next(hull_m) - hull_m
+    outward = np.column_stack((edges[:, 1], -edges[:, 0]))  # hull is counterclockwise
+    facing = np.einsum("ij,ij->i", outward, camera_xy - (hull_m + 0.5 * edges)) > 0
+    both_ends = facing | np.concatenate((facing[-1:], facing[:-1]))  # of every facing edge
+    n_arc = int(np.count_nonzero(both_ends))
+    if n_arc < 3:
+        return None
+    arc = _sample_edges(hull_m[facing], edges[facing])
+    center, radius = fit_circle(arc)
+    if not (np.all(np.isfinite(center)) and np.isfinite(radius) and radius > 0):
+        return None
+    offset = arc - center
+    residual = float(np.sqrt(np.mean((np.hypot(offset[:, 0], offset[:, 1]) - radius) ** 2)))
+    angles = np.sort(np.arctan2(offset[:, 1], offset[:, 0]))
+    gaps = np.diff(np.concatenate((angles, angles[:1] + 2 * np.pi)))
+    arc_rad = float(2 * np.pi - gaps.max())
+    spread = points_xy_m - center
+    margin = max(DISK_OUTSIDE_MARGIN * radius, DISK_OUTSIDE_MARGIN_M)
+    outside = np.hypot(spread[:, 0], spread[:, 1]) > radius + margin
+    across_dir = np.array([-ray[1], ray[0]]) / ray_length
+    across = points_xy_m @ across_dir
+    c_lo, c_hi = np.percentile(across, [trim_percent, 100.0 - trim_percent])
+    half_width = 0.5 * float(c_hi - c_lo)
+    return DiskFit(
+        center_m=center,
+        radius_m=radius,
+        residual_rms_m=residual,
+        arc_rad=arc_rad,
+        outside_share=float(np.mean(outside)),
+        width_ratio=radius / half_width if half_width > 0 else np.inf,
+        n_arc=n_arc,
+    )
+
+
+def _sample_edges(starts_m: FloatArray, edges_m: FloatArray) -> FloatArray:
+    """``ARC_SAMPLES`` points spread evenly by length along the given edges.
+
+    Fitting these rather than the hull's vertices matters: the corners of any rectangle lie on
+    one circle, but the middles of its sides do not.
+    """
+    lengths = np.hypot(edges_m[:, 0], edges_m[:, 1])
+    cumulative = np.concatenate(([0.0], np.cumsum(lengths)))
+    if cumulative[-1] <= 0:
+        return np.asarray(starts_m, dtype=np.float64)
+    at = (np.arange(ARC_SAMPLES) + 0.5) / ARC_SAMPLES * cumulative[-1]
+    edge = np.clip(np.searchsorted(cumulative, at, side="right") - 1, 0, len(lengths) - 1)
+    t = (at - cumulative[edge]) / np.maximum(lengths[edge], 1e-12)
+    return np.asarray(starts_m[edge] + t[:, None] * edges_m[edge], dtype=np.float64)
+
+
+@dataclass(frozen=True)
+class Footprint:
+    """The top-down shape of an object: center (x, y), sides, yaw (None: round), and the
+    measures the yaw and roundness rules use; ``disk_radius_m`` is set for partly seen disks."""
+
+    center_m: FloatArray = field(repr=False)
+    length_m: float
+    width_m: float
+    yaw_rad: float | None
+    fill: float
+    spread: float
+    inertia_ratio: float
+    disk_radius_m: float | None = None
+
+
+def analyze_footprint(
+    points_xy_m: FloatArray, camera_position_m: FloatArray | None, trim_percent: float
+) -> Footprint:
+    """Apply the module's yaw and roundness rules to the footprint points (N, 2)."""
+    hull = convex_hull_2d(points_xy_m)
+    rectangle, spread = footprint_rectangle(hull)
+    fill = polygon_area_m2(hull) / rectangle.area_m2 if rectangle.area_m2 > 0 else 1.0
+    yaw, inertia_ratio = footprint_yaw(rectangle, spread, hull)
+    robust = robust_footprint(points_xy_m, yaw, trim_percent)
+    length, width = rectangle.length_m, rectangle.width_m
+    if yaw != rectangle.yaw_rad:  # sides along the principal axis, not the unused rectangle's
+        length, width = max(robust.length_m, robust.width_m), min(robust.length_m, robust.width_m)
+        if robust.width_m > robust.length_m:
+            yaw = float(wrap_half_turn(yaw + np.pi / 2))
+    measures = (float(fill), spread, inertia_ratio)
+    disk = (
+        fit_disk(points_xy_m, hull, camera_position_m, trim_percent)
+        if (camera_position_m is not None)
+        else None
+    )
+    if disk is not None and disk.is_disk:
+        diameter = 2 * disk.radius_m
+        return Footprint(disk.center_m, diameter, diameter, None, *measures, disk.radius_m)
+    round_object = is_round(rectangle, spread, inertia_ratio)
+    return Footprint(robust.center_m, length, width, None if round_object else yaw, *measures)
+
+
+def hidden_underside_m(
+    radius_m: float, center_m: FloatArray, camera_position_m: FloatArray
+) -> float:
+    """How high above its resting point a ball of ``radius_m`` shows its lowest visible point.
+
+    Seen from elevation e the visible half of a sphere ends at the great circle facing away
+    from the camera, whose lowest point lies radius * (1 - cos e) above the sphere's bottom.
+    """
+    offset = np.asarray(camera_position_m, dtype=np.float64) - center_m
+    elevation = float(np.arctan2(offset[2], np.hypot(offset[0], offset[1])))
+    return radius_m * (1.0 - np.cos(elevation))
 
 
 def estimate_pose(
@@ -223,14 +475,17 @@ def estimate_pose(
     table_height_m: float | None = None,
     snap_to_table_m: float = TABLE_SNAP_M,
     trim_percent: float = FOOTPRINT_TRIM_PERCENT,
+    camera_position_m: FloatArray | None = None,
 ) -> ObjectPose:
     """Estimate an object's pose from its visible robot-frame points (N, 3), N >= 3.
 
     The bottom is the lowest robust visible point. When ``table_height_m`` is given and that
     point lies less than ``snap_to_table_m`` above the table, the object is taken to rest on the
     table and the bottom snaps to it: the lowest strip of a side is often hidden by a neighbor
-    or lost to depth holes. Objects seen only from the top keep bottom = top, since nothing
-    visible says how tall they are.
+    or lost to depth holes. For a partly seen disk (a ball, a fruit) the margin grows by the
+    underside a ball of its radius hides from the camera. Objects seen only from the top keep
+    bottom = top, since nothing visible says how tall they are. ``camera_position_m`` (robot
+    frame) lets round objects be centered on their hidden far half (module docstring).
     """
     points = np.asarray(points_base_m, dtype=np.float64)
     if points.ndim != 2 or points.shape[1] != 3:
@@ -241,26 +496,27 @@ def estimate_pose(
         )
     if not np.all(np.isfinite(points)):
         raise InvalidInputError("points_base_m holds NaN or inf; drop invalid depth first")
-    z = points[:, 2]
-    bottom, top = (float(h) for h in np.percentile(z, [BOTTOM_PERCENTILE, TOP_PERCENTILE]))
-    if table_height_m is not None and bottom - table_height_m < snap_to_table_m:
-        bottom = min(bottom, table_height_m) if table_height_m < top else bottom
-    footprint = points[:, :2]
-    hull = convex_hull_2d(footprint)
-    rectangle, spread = footprint_rectangle(hull)
-    hull_area = polygon_area_m2(hull)
-    fill = hull_area / rectangle.area_m2 if rectangle.area_m2 > 0 else 1.0
-    round_object = is_round(rectangle, spread)
-    robust = robust_footprint(footprint, rectangle.yaw_rad, trim_percent)
-    center = np.array([robust.center_m[0], robust.center_m[1], 0.5 * (bottom + top)])
-    extent = np.array([rectangle.length_m, rectangle.width_m, max(top - bottom, 0.0)])
+    footprint = analyze_footprint(points[:, :2], camera_position_m, trim_percent)
+    bottom, top = (
+        float(h) for h in np.percentile(points[:, 2], [BOTTOM_PERCENTILE, TOP_PERCENTILE])
+    )
+    if table_height_m is not None:
+        margin = snap_to_table_m
+        if footprint.disk_radius_m is not None and camera_position_m is not None:
+            middle = np.array([*footprint.center_m, 0.5 * (bottom + top)])
+            margin += hidden_underside_m(footprint.disk_radius_m, middle, camera_position_m)
+        if bottom - table_height_m < margin and table_height_m < top:
+            bottom = min(bottom, table_height_m)
+    center = np.array([footprint.center_m[0], footprint.center_m[1], 0.5 * (bottom + top)])
+    extent = np.array([footprint.length_m, footprint.width_m, max(top - bottom, 0.0)])
     return ObjectPose(
         position_m=center,
         top_height_m=top,
         bottom_height_m=bottom,
         extent_m=extent,
-        yaw_rad=None if round_object else rectangle.yaw_rad,
-        footprint_fill=float(fill),
-        footprint_spread=spread,
+        yaw_rad=footprint.yaw_rad,
+        footprint_fill=footprint.fill,
+        footprint_spread=footprint.spread,
         n_points=int(points.shape[0]),
+        footprint_inertia_ratio=footprint.inertia_ratio,
     )
