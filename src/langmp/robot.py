@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import Protocol, runtime_checkable
+from typing import Protocol, TypeVar, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -89,13 +89,16 @@ StepCallback = Callable[[int, EndEffectorState], CartesianTrajectory | None]
 of the reference, its first sample applying at tick k + 1 (moving goals, LMP-Adapt)."""
 
 
-class Snapshot(Protocol):
-    """Opaque saved state; only the robot that made it can restore it."""
+SnapshotT = TypeVar("SnapshotT")
+"""A robot's own saved-state type: opaque to callers, only the robot that made it restores it."""
 
 
 @runtime_checkable
-class Robot(Protocol):
-    """An arm with a gripper and cameras that tracks Cartesian trajectories."""
+class Robot(Protocol[SnapshotT]):
+    """An arm with a gripper and cameras that tracks Cartesian trajectories.
+
+    Generic in its snapshot type, so ``SimRobot`` is a ``Robot[SimSnapshot]``.
+    """
 
     @property
     def control_rate_hz(self) -> float: ...
@@ -108,6 +111,6 @@ class Robot(Protocol):
         """Track ``trajectory`` at ``control_rate_hz`` once it passes the safety envelope."""
         ...
 
-    def snapshot(self) -> Snapshot: ...
+    def snapshot(self) -> SnapshotT: ...
 
-    def restore(self, snapshot: Snapshot) -> None: ...
+    def restore(self, snapshot: SnapshotT) -> None: ...

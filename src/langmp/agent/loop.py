@@ -15,6 +15,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -33,7 +34,7 @@ from langmp.policy.generator import GenerationRequest, Generator, MotionPlan, Se
 from langmp.policy.grounding import render_grounding
 from langmp.policy.judge import Judge, JudgeRequest, Verdict
 from langmp.policy.subtask import Subtask
-from langmp.robot import EndEffectorState, ExecutionResult, Observation, Robot, Snapshot
+from langmp.robot import EndEffectorState, ExecutionResult, Observation, Robot
 
 Progress = Callable[[str], None]
 
@@ -63,7 +64,7 @@ class LMPAgent:
 
     def __init__(
         self,
-        robot: Robot,
+        robot: Robot[Any],
         decomposer: Decomposer | None,
         generator: Generator,
         judge: Judge | None = None,
@@ -397,7 +398,7 @@ class LMPAgent:
             self._update(rounds)
         raise AssertionError("unreachable")
 
-    def _restore(self, snapshot: Snapshot, gripper_command: float | None) -> None:
+    def _restore(self, snapshot: Any, gripper_command: float | None) -> None:
         """Back to the start of the subtask, as in Algorithm 1's reset(phi_i)."""
         self.robot.restore(snapshot)
         self._gripper_command = gripper_command

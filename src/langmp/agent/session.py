@@ -13,7 +13,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, cast
+from typing import Any
 
 from langmp.agent.config import AgentConfig
 from langmp.agent.execution import envelope_check
@@ -29,7 +29,6 @@ from langmp.policy.judge import Judge
 from langmp.policy.rule_based.decomposer import RuleBasedDecomposer
 from langmp.policy.rule_based.generator import RuleBasedGenerator
 from langmp.policy.vlm_judge import VLMJudge
-from langmp.robot import Robot
 
 RULE_BASED = "rule-based"
 """What the command line calls the rule-based planner (aliases: rule-based-planner, rules)."""
@@ -194,8 +193,7 @@ def run_scene(
             checker.attach(robot)
         restart = getattr(checker, "restart", None)
         agent = LMPAgent(
-            # SimRobot.restore takes its own SimSnapshot, which the structural check cannot see
-            cast(Robot, robot),
+            robot,
             policies.decomposer if config.use_decomposer else None,
             policies.generator,
             policies.judge if config.use_judge else None,
