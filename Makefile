@@ -5,7 +5,7 @@ PYTHON ?= python3
 export MUJOCO_GL ?= egl
 export PYOPENGL_PLATFORM ?= egl
 
-.PHONY: demo test test-slow lint bench clean
+.PHONY: demo dmp-demo test test-slow lint bench clean
 
 $(BIN)/.installed: pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
@@ -13,7 +13,11 @@ $(BIN)/.installed: pyproject.toml constraints.txt
 	$(BIN)/pip install --quiet -c constraints.txt -e '.[dev]'
 	touch $@
 
+# The main job: one run of a built-in scene with the rule-based planner (no model, no key).
 demo: $(BIN)/.installed
+	$(BIN)/langmp run "put the banana on the plate" --scene banana-plate-obstacle --out runs/demo
+
+dmp-demo: $(BIN)/.installed
 	$(BIN)/langmp dmp-demo --out runs/dmp-demo
 
 lint: $(BIN)/.installed
