@@ -1,4 +1,5 @@
-"""A tiny exact ray caster for perception tests: a table plane, yawed boxes and upright cylinders.
+"""A tiny exact ray caster for perception tests: a table plane, yawed boxes, upright cylinders
+and spheres.
 
 Every pixel's ray is intersected analytically with each shape, so depth and segmentation are
 exact and the right answers (centers, tops, yaws) are known.
@@ -42,7 +43,19 @@ class Cylinder:
         return np.array([*self.center_xy_m, self.base_z_m + self.height_m / 2])
 
 
-Shape = Box | Cylinder
+@dataclass(frozen=True)
+class Sphere:
+    label: str
+    center_xy_m: tuple[float, float]
+    radius_m: float
+    base_z_m: float = 0.0
+
+    @property
+    def center_m(self) -> FloatArray:
+        return np.array([*self.center_xy_m, self.base_z_m + self.radius_m])
+
+
+Shape = Box | Cylinder | Sphere
 
 
 def look_at_camera(
@@ -103,6 +116,17 @@ def _hit_cylinder(origin: FloatArray, dirs: FloatArray, cyl: Cylinder) -> FloatA
     return np.where(top_ok & (t_top < t), t_top, t)
 
 
+def _hit_sphere(origin: FloatArray, dirs: FloatArray, sphere: Sphere) -> FloatArray:
+    o = origin - sphere.center_m
+    a = np.sum(dirs**2, axis=1)
+    b = 2 * dirs @ o
+    c = o @ o - sphere.radius_m**2
+    disc = b * b - 4 * a * c
+    with np.errstate(invalid="ignore"):
+        t = (-b - np.sqrt(disc)) / (2 * a)
+    return np.where((disc >= 0) & (t > 0), t, np.inf)
+
+
 def render(
     camera: CameraModel, shapes: tuple[Shape, ...] | list[Shape], *, table: bool = True
 ) -> RGBDFrame:
@@ -122,11 +146,12 @@ def render(
             t_table = -origin[2] / dirs[:, 2]
         best_t = np.where(t_table > 0, t_table, np.inf)
     for index, shape in enumerate(shapes):
-        t = (
-            _hit_box(origin, dirs, shape)
-            if isinstance(shape, Box)
-            else _hit_cylinder(origin, dirs, shape)
-        )
+        if isinstance(shape, Box):
+            t = _hit_box(origin, dirs, shape)
+        elif isinstance(shape, Cylinder):
+            t = _hit_cylinder(origin, dirs, shape)
+        else:
+            t = _hit_sphere(origin, dirs, shape)
         closer = t < best_t
         best_t = np.where(closer, t, best_t)
         best_id = np.where(closer, index, best_id)

@@ -11,17 +11,24 @@ from langmp.perception.backproject import backproject_mask
 from langmp.perception.pose import (
     convex_hull_2d,
     estimate_pose,
+    fit_circle,
     min_area_rectangle,
+    principal_axis,
     wrap_half_turn,
 )
 
-from .synthetic import Box, Cylinder, Shape, render
+from .synthetic import Box, Cylinder, Shape, Sphere, render
 
 
-def _points(camera: CameraModel, shape: Shape) -> np.ndarray:
-    frame = render(camera, [shape])
+def _points(camera: CameraModel, *shapes: Shape) -> np.ndarray:
+    """Visible points of all ``shapes`` together, as one object."""
+    frame = render(camera, list(shapes))
     assert frame.segmentation is not None
-    return backproject_mask(frame.segmentation == 0, frame.depth_m, camera).points_base_m
+    return backproject_mask(frame.segmentation >= 0, frame.depth_m, camera).points_base_m
+
+
+def _camera_position(camera: CameraModel) -> np.ndarray:
+    return camera.extrinsics.base_from_camera[:3, 3]
 
 
 def _yaw_error_deg(estimate: float, truth: float, period_rad: float = np.pi) -> float:
@@ -50,8 +57,11 @@ def test_yaw_of_rotated_box_from_rendered_depth(
     oblique_camera: CameraModel, yaw_deg: float
 ) -> None:
     box = Box("box", (0.5, 0.05), (0.12, 0.05, 0.04), yaw_rad=np.radians(yaw_deg))
-    pose = estimate_pose(_points(oblique_camera, box))
+    points = _points(oblique_camera, box)
+    pose = estimate_pose(points)
     assert pose.yaw_rad is not None
+    seen = estimate_pose(points, camera_position_m=_camera_position(oblique_camera))
+    assert seen.yaw_rad == pose.yaw_rad, "a box seen from the side is not taken for a disk"
     assert _yaw_error_deg(pose.yaw_rad, box.yaw_rad) < 2.0
     np.testing.assert_allclose(pose.position_m, box.center_m, atol=0.005)
     assert pose.top_height_m == pytest.approx(0.04, abs=1e-4)
@@ -114,3 +124,78 @@ def test_bottom_snaps_to_the_table_when_its_lowest_strip_is_hidden(
     assert unsnapped.bottom_height_m > 0.012
     lifted = estimate_pose(points + np.array([0.0, 0.0, 0.05]), table_height_m=0.0)
     assert lifted.bottom_height_m == pytest.approx(0.05, abs=6e-3)  # held in the air: no snap
+
+
+def test_principal_axis_of_a_rotated_rectangle_is_exact() -> None:
+    yaw = np.radians(25.0)
+    corners = np.array([[0.1, 0.03], [-0.1, 0.03], [-0.1, -0.03], [0.1, -0.03]])[::-1]
+    rot = np.array([[np.cos(yaw), -np.sin(yaw)], [np.sin(yaw), np.cos(yaw)]])
+    hull = convex_hull_2d(corners @ rot.T + np.array([0.5, 0.2]))
+    axis, ratio = principal_axis(hull)
+    assert axis == pytest.approx(yaw, abs=1e-9)
+    assert ratio == pytest.approx((0.2 / 0.06) ** 2)
+    assert principal_axis(hull[:2])[1] == np.inf
+
+
+@pytest.mark.parametrize("yaw_deg", [60.0, 90.0, 130.0, 180.0, -60.0, -120.0])
+def test_mug_yaw_follows_its_handle(oblique_camera: CameraModel, yaw_deg: float) -> None:
+    """A round body with a handle: the smallest rectangle sits ~30-45 deg off, the rule does not.
+
+    The camera looks along +x, so yaws near 0 would hide the handle behind the body.
+    """
+    yaw = np.radians(yaw_deg)
+    direction = np.array([np.cos(yaw), np.sin(yaw)])
+    body_xy = np.array([0.5, 0.0])
+    handle_xy = body_xy + 0.055 * direction
+    body = Cylinder("mug", (0.5, 0.0), 0.04, 0.09)
+    handle = Box("mug", (float(handle_xy[0]), float(handle_xy[1])), (0.03, 0.012, 0.055), yaw,
+                 base_z_m=0.02)  # fmt: skip
+    points = _points(oblique_camera, body, handle)
+    rectangle = min_area_rectangle(convex_hull_2d(points[:, :2]))
+    assert _yaw_error_deg(rectangle.yaw_rad, yaw) > 15.0  # the case the rule is for
+    pose = estimate_pose(points, camera_position_m=_camera_position(oblique_camera))
+    assert pose.yaw_rad is not None
+    assert _yaw_error_deg(pose.yaw_rad, yaw) < 3.0
+    assert pose.extent_m[0] == pytest.approx(0.11, abs=0.008)
+    assert pose.extent_m[1] == pytest.approx(0.08, abs=0.006)
+
+
+@pytest.mark.parametrize("xy", [(0.5, 0.1), (0.35, -0.15), (0.7, 0.0)])
+def test_a_ball_seen_from_the_side_is_round_and_centered(
+    oblique_camera: CameraModel, xy: tuple[float, float]
+) -> None:
+    ball = Sphere("ball", xy, 0.04)
+    points = _points(oblique_camera, ball)
+    camera_m = _camera_position(oblique_camera)
+    pose = estimate_pose(points, table_height_m=0.0, camera_position_m=camera_m)
+    assert pose.yaw_rad is None
+    np.testing.assert_allclose(pose.position_m, ball.center_m, atol=0.002)
+    np.testing.assert_allclose(pose.extent_m, [0.08, 0.08, 0.08], atol=0.004)
+    # Without knowing where the camera is, the middle of the visible half lies toward it.
+    blind = estimate_pose(points, table_height_m=0.0)
+    toward_camera = camera_m[:2] - ball.center_m[:2]
+    toward_camera /= np.linalg.norm(toward_camera)
+    assert (blind.position_m[:2] - ball.center_m[:2]) @ toward_camera > 0.005
+
+
+def test_a_ball_lifted_off_the_table_keeps_its_height(oblique_camera: CameraModel) -> None:
+    ball = Sphere("ball", (0.5, 0.0), 0.04, base_z_m=0.1)
+    pose = estimate_pose(
+        _points(oblique_camera, ball),
+        table_height_m=0.0,
+        camera_position_m=_camera_position(oblique_camera),
+    )
+    assert pose.bottom_height_m > 0.1
+    np.testing.assert_allclose(pose.position_m[:2], ball.center_m[:2], atol=0.002)
+
+
+def test_fit_circle_on_a_third_of_a_circle() -> None:
+    rng = np.random.default_rng(0)
+    angles = rng.uniform(0.0, 2 * np.pi / 3, 200)
+    points = np.column_stack((np.cos(angles), np.sin(angles))) * 0.05 + np.array([0.4, -0.1])
+    center, radius = fit_circle(points + rng.normal(0.0, 2e-4, points.shape))
+    np.testing.assert_allclose(center, [0.4, -0.1], atol=1e-3)
+    assert radius == pytest.approx(0.05, abs=1e-3)
+    line = np.column_stack((np.linspace(0, 0.1, 10), np.zeros(10)))
+    center, radius = fit_circle(line)
+    assert not np.all(np.isfinite(center)) or radius > 1.0

@@ -44,3 +44,31 @@ def test_sim_frame_gives_ground_truth_poses() -> None:
         assert abs(np.degrees(sponge_yaw) - np.degrees(truth["sponge"].yaw_rad)) < 3.0
         assert state.held_object is None
         assert describe_scene(state) == describe_scene(perceive_frame(shown, ee).scene)
+
+
+def test_sim_frame_mug_yaw_and_fruit_centers() -> None:
+    """A mug's yaw follows its handle; fruit seen from the side are centered on the whole fruit."""
+    scene = SceneSpec(
+        (
+            ObjectSpec("mug", "mug", xy_m=(0.5, 0.25), yaw_rad=0.6),
+            ObjectSpec("orange", "orange", xy_m=(0.4, 0.05)),
+            ObjectSpec("pear", "pear", xy_m=(0.65, -0.2)),
+            ObjectSpec("ball", "ball", xy_m=(0.55, -0.05)),
+        )
+    )
+    robot = SimRobot(scene)
+    frame = robot.render("front")
+    truth = robot.ground_truth_object_poses()
+    ee = robot.end_effector_state()
+    for shown in (frame, noisy_frame(frame, DepthNoiseModel(), seed=1)):
+        state = perceive_frame(shown, ee).scene
+        mug_yaw = state.get("mug").yaw_rad
+        assert mug_yaw is not None
+        error = np.mod(mug_yaw - truth["mug"].yaw_rad + np.pi / 2, np.pi) - np.pi / 2
+        assert abs(np.degrees(error)) < 6.0
+        for name in ("orange", "pear", "ball"):
+            spec = next(o for o in scene.objects if o.name == name)
+            center = truth[name].position_m + np.array([0, 0, spec.resolved_size_m[2] / 2])
+            found = state.get(name)
+            assert found.yaw_rad is None, name
+            assert np.linalg.norm(found.position_m - center) < 0.01, name

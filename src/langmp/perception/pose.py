@@ -45,7 +45,7 @@ ROUND_MAX_SPREAD: Final = 1.35
 ROUND_MAX_INERTIA_RATIO: Final = ROUND_MAX_ASPECT**2
 """An ellipse of aspect a has second-moment ratio a^2: the same bound as the aspect's."""
 RECTANGLE_MIN_SPREAD: Final = 1.5
-DISK_MIN_ARC_VERTICES: Final = 8
+DISK_MIN_ARC_VERTICES: Final = 6
 DISK_MIN_ARC_RAD: Final = np.radians(120.0)
 DISK_MAX_RESIDUAL: Final = 0.05
 """RMS distance of the arc from its circle, as a share of the radius."""
@@ -301,8 +301,8 @@ class DiskFit:
     ``residual_rms_m`` is the RMS distance of points spread along the arc from the circle;
     ``arc_rad`` the angle the arc spans about the center; ``outside_share`` the share of
     footprint points beyond the circle by more than ``DISK_OUTSIDE_MARGIN`` of the radius (at
-    least ``DISK_OUTSIDE_MARGIN_M``); ``width_ratio`` the radius over half the
-    footprint's width across the horizontal viewing ray.
+    least ``DISK_OUTSIDE_MARGIN_M``); ``width_ratio`` the radius over half the hull's width
+    across the horizontal viewing ray (a disk's outline is whole across the ray).
     """
 
     center_m: FloatArray = field(repr=False)
@@ -353,7 +353,6 @@ def fit_disk(
     points_xy_m: FloatArray,
     hull_m: FloatArray,
     camera_position_m: FloatArray,
-    trim_percent: float,
 ) -> DiskFit | None:
     """Fit a circle to the hull edges that face the camera (the outline the camera sees whole).
 
@@ -383,10 +382,8 @@ def fit_disk(
     spread = points_xy_m - center
     margin = max(DISK_OUTSIDE_MARGIN * radius, DISK_OUTSIDE_MARGIN_M)
     outside = np.hypot(spread[:, 0], spread[:, 1]) > radius + margin
-    across_dir = np.array([-ray[1], ray[0]]) / ray_length
-    across = points_xy_m @ across_dir
-    c_lo, c_hi = np.percentile(across, [trim_percent, 100.0 - trim_percent])
-    half_width = 0.5 * float(c_hi - c_lo)
+    across = hull_m @ (np.array([-ray[1], ray[0]]) / ray_length)
+    half_width = 0.5 * float(across.max() - across.min())
     return DiskFit(
         center_m=center,
         radius_m=radius,
@@ -445,9 +442,7 @@ def analyze_footprint(
             yaw = float(wrap_half_turn(yaw + np.pi / 2))
     measures = (float(fill), spread, inertia_ratio)
     disk = (
-        fit_disk(points_xy_m, hull, camera_position_m, trim_percent)
-        if (camera_position_m is not None)
-        else None
+        fit_disk(points_xy_m, hull, camera_position_m) if (camera_position_m is not None) else None
     )
     if disk is not None and disk.is_disk:
         diameter = 2 * disk.radius_m
