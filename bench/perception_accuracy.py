@@ -8,9 +8,10 @@ them settle, and renders the front camera at 640x480. Perception runs on that fr
 with depth noise off and on (``DepthNoiseModel()`` defaults, seeded per scene).
 
 What is compared with what:
-- position: the estimated ``position_m`` (center of the visible points' oriented box, bottom
-  snapped to the table when near it) against the object's true geometric center, i.e. its body
-  origin (footprint center on the table) plus half its height along its up axis;
+- position: the estimated ``position_m`` (center of the visible points' oriented box, or of the
+  circle fitted to a round object's camera-facing outline; bottom snapped to the table when
+  near it) against the object's true geometric center, i.e. its body origin (footprint center
+  on the table) plus half its height along its up axis;
 - top height: estimated ``top_height_m`` against the true top (origin z + height), reported
   separately, upright objects only;
 - yaw: only for kinds that are not round, upright, and whose footprint is not square; the true

@@ -199,3 +199,17 @@ def test_fit_circle_on_a_third_of_a_circle() -> None:
     line = np.column_stack((np.linspace(0, 0.1, 10), np.zeros(10)))
     center, radius = fit_circle(line)
     assert not np.all(np.isfinite(center)) or radius > 1.0
+
+
+@pytest.mark.parametrize("yaw_deg", [30.0, -50.0, 75.0])
+def test_spoon_yaw_follows_its_length(top_camera: CameraModel, yaw_deg: float) -> None:
+    """A thin handle with a wide bowl at one end: the smallest rectangle tilts, the axis not."""
+    yaw = np.radians(yaw_deg)
+    bowl_xy = np.array([0.5, 0.0]) + 0.06 * np.array([np.cos(yaw), np.sin(yaw)])
+    handle = Box("spoon", (0.5, 0.0), (0.1, 0.01, 0.012), yaw)
+    bowl = Cylinder("spoon", (float(bowl_xy[0]), float(bowl_xy[1])), 0.02, 0.012)
+    points = _points(top_camera, handle, bowl)
+    assert _yaw_error_deg(min_area_rectangle(convex_hull_2d(points[:, :2])).yaw_rad, yaw) > 3.0
+    pose = estimate_pose(points)
+    assert pose.yaw_rad is not None
+    assert _yaw_error_deg(pose.yaw_rad, yaw) < 1.0

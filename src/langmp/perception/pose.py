@@ -9,7 +9,10 @@ footprints, whose bounding box grows at least twofold when turned 45 degrees (``
 ~1.7 once pixelated). When the spread is below ``RECTANGLE_MIN_SPREAD`` the footprint is
 nearly round (a mug: a disk with a handle), every rectangle fits about as well, and the smallest
 one sits on an arbitrary hull edge ~30-45 degrees off; then the yaw is the major principal axis
-of the hull polygon's area (its second moments), which the handle decides.
+of the hull polygon's area (its second moments), which the handle decides. The principal axis
+also serves elongated footprints (major / minor moment >= ``ELONGATED_MIN_INERTIA_RATIO``, a
+length at least twice the width), whose whole outline decides it: the smallest rectangle of a
+spoon (a thin handle with a wide bowl at one end) tilts a few degrees toward the bowl.
 
 Roundness rule: an object is round (``yaw_rad`` None) when its footprint is nearly square
 (long side / short side of the minimum rectangle <= ``ROUND_MAX_ASPECT``), turning it
@@ -45,6 +48,8 @@ ROUND_MAX_SPREAD: Final = 1.35
 ROUND_MAX_INERTIA_RATIO: Final = ROUND_MAX_ASPECT**2
 """An ellipse of aspect a has second-moment ratio a^2: the same bound as the aspect's."""
 RECTANGLE_MIN_SPREAD: Final = 1.5
+ELONGATED_MIN_INERTIA_RATIO: Final = 4.0
+"""A rectangle's major / minor second moment is (length / width)^2: 4 means twice as long."""
 DISK_MIN_ARC_VERTICES: Final = 6
 DISK_MIN_ARC_RAD: Final = np.radians(120.0)
 DISK_MAX_RESIDUAL: Final = 0.05
@@ -291,7 +296,9 @@ def is_round(rectangle: Rectangle, spread: float, inertia_ratio: float = 1.0) ->
 def footprint_yaw(rectangle: Rectangle, spread: float, hull_m: FloatArray) -> tuple[float, float]:
     """The yaw rule of the module docstring, and the hull's second-moment ratio."""
     axis_rad, ratio = principal_axis(hull_m)
-    return (rectangle.yaw_rad if spread >= RECTANGLE_MIN_SPREAD else axis_rad), ratio
+    if ratio >= ELONGATED_MIN_INERTIA_RATIO or spread < RECTANGLE_MIN_SPREAD:
+        return axis_rad, ratio
+    return rectangle.yaw_rad, ratio
 
 
 @dataclass(frozen=True)
