@@ -22,6 +22,7 @@ from numpy.typing import NDArray
 
 from langmp.agent.config import AgentConfig
 from langmp.agent.execution import AnchoredPlan, SafetyCheck, describe_execution, rollout_plan
+from langmp.agent.recorder import RunRecorder
 from langmp.agent.run_folder import AttemptRecord, RunFolder, SubtaskRecord
 from langmp.constants import GRIPPER
 from langmp.dmp import CartesianDMP
@@ -89,6 +90,9 @@ class LMPAgent:
         self.plots = plots
         self.on_restore = on_restore
         self.grounding = render_grounding(self.dmp)
+        self.recorder = RunRecorder(
+            folder, self.dmp, self.config.rollout_rate_hz, robot.control_rate_hz, plots
+        )
         self._gripper_command: float | None = None
         self._looks = 0
         if self.config.use_decomposer and decomposer is None:
@@ -170,28 +174,6 @@ class LMPAgent:
         )
         return verdict, after
 
-    def _record_plot(
-        self,
-        index: int,
-        attempt: int,
-        label: str,
-        anchored: AnchoredPlan,
-        result: ExecutionResult | None,
-    ) -> str | None:
-        if self.folder is None or not self.plots:
-            return None
-        path = self.folder.plot_attempt(
-            index,
-            attempt,
-            label,
-            anchored.trajectory,
-            result,
-            self.dmp,
-            anchored.parameters.duration_s,
-            self.robot.control_rate_hz,
-        )
-        return str(path.relative_to(self.folder.root))
-
     # --- Algorithm 1 --------------------------------------------------------------------------
 
     def run(self, task: str) -> RunResult:
@@ -206,6 +188,9 @@ class LMPAgent:
                 self.folder.summary.error = str(error)
                 self.folder.write_summary()
             return RunResult((), False, 0, str(error))
+        except BaseException as error:  # a bug or an interrupt: say so in the record, re-raise
+            self.recorder.crashed(error)
+            raise
 
     def _run_decomposed(self, task: str) -> RunResult:
         assert self.decomposer is not None
@@ -220,16 +205,16 @@ class LMPAgent:
                 f"before subtask {len(completed) + 1}" + (f", retry {retries}" if retries else "")
             )
             started = time.monotonic()
-            subtask = self.decomposer.next_subtask(
-                DecompositionRequest(
-                    task,
-                    before.scene,
-                    before.description,
-                    tuple(completed),
-                    before.image,
-                    tuple(feedback),
-                )
+            request = DecompositionRequest(
+                task,
+                before.scene,
+                before.description,
+                tuple(completed),
+                before.image,
+                tuple(feedback),
             )
+            subtask = self.decomposer.next_subtask(request)
+            self.recorder.decomposer(self.decomposer.name, request, subtask)
             if subtask.done:
                 self._say("[done] the decomposer says the task is done")
                 self._finish(True, rounds)
@@ -241,6 +226,7 @@ class LMPAgent:
             if record is None or retries == 0:
                 record = SubtaskRecord(subtask.text, subtask.reason)
                 records.append(record)
+                self._update(rounds)
             self._say(
                 f"[subtask {len(completed) + 1}] {subtask.text}"
                 + (f"  (retry {retries}/{self.config.max_refinements})" if retries else "")
@@ -259,6 +245,9 @@ class LMPAgent:
                     tuple(completed),
                 )
             )
+            self.recorder.generator(
+                self.generator.name, subtask.text, retries, (plan,), len(feedback)
+            )
             attempt = AttemptRecord(
                 attempt=retries,
                 subtask=subtask.text,
@@ -273,14 +262,21 @@ class LMPAgent:
             anchored, problem = self._prepare(plan, before.scene, start)
             attempt.goal = [float(v) for v in anchored.parameters.goal]
             attempt.planning_s = time.monotonic() - started
+            stem = self.recorder.planned(len(records), attempt, subtask.text, anchored, start)
             refinement: str | None
             result: ExecutionResult | None = None
             if problem is None:
                 t0 = time.monotonic()
                 result, problem = self._execute(anchored)
                 attempt.execution_s = time.monotonic() - t0
+            attempt.safety = problem
+            if result is not None:
+                attempt.executed = True
+                attempt.execution = describe_execution(result)
+            self.recorder.outcome(
+                stem, len(records), attempt, subtask.text, anchored, result, problem
+            )
             if problem is not None:
-                attempt.safety = problem
                 refinement = (
                     "The last motion was refused before it ran because it leaves the safety "
                     f"envelope: {problem}. Change the weights or offsets to stay inside."
@@ -288,17 +284,15 @@ class LMPAgent:
                 self._say(f"  [safety] {problem.splitlines()[0]}")
                 after_ok = False
             else:
-                assert result is not None
-                attempt.executed = True
-                attempt.execution = describe_execution(result)
                 t0 = time.monotonic()
                 verdict, _ = self._judge(task, subtask.text, before, attempt.execution)
                 attempt.judge_s = time.monotonic() - t0
+                if self.judge is not None and self.config.use_judge:
+                    self.recorder.judge(self.judge.name, subtask.text, retries, verdict)
                 refinement = verdict.refinement
                 attempt.verdict = "accepted" if refinement is None else "refine"
                 attempt.feedback = refinement
                 after_ok = True
-            attempt.plot = self._record_plot(len(records), retries, subtask.text, anchored, result)
             if refinement is not None and retries < self.config.max_refinements:
                 feedback.append(refinement)
                 retries += 1
@@ -342,6 +336,10 @@ class LMPAgent:
             )
             record = SubtaskRecord(f"{task} (decomposer-free, {len(plans)} DMPs)")
             records.append(record)
+            self.recorder.generator(
+                self.generator.name, record.subtask, retries, plans, len(feedback)
+            )
+            self._update(rounds)
             problem: str | None = None
             executions = []
             for index, plan in enumerate(plans):
@@ -358,19 +356,19 @@ class LMPAgent:
                     reason=plan.reason,
                 )
                 record.attempts.append(attempt)
+                label = f"{index + 1}-{plan.label}"
+                stem = self.recorder.planned(len(records), attempt, label, anchored, start)
                 self._say(f"  [DMP {index + 1}/{len(plans)}] {plan.label}")
                 result = None
                 if problem is None:
                     result, problem = self._execute(anchored)
-                attempt.plot = self._record_plot(
-                    len(records), retries, f"{index + 1}-{plan.label}", anchored, result
-                )
+                attempt.safety = problem
+                if result is not None:
+                    attempt.executed = True
+                    attempt.execution = describe_execution(result)
+                self.recorder.outcome(stem, len(records), attempt, label, anchored, result, problem)
                 if problem is not None:
-                    attempt.safety = problem
                     break
-                assert result is not None
-                attempt.executed = True
-                attempt.execution = describe_execution(result)
                 executions.append(attempt.execution)
             if problem is not None:
                 refinement: str | None = (
@@ -381,6 +379,8 @@ class LMPAgent:
                 verdict, _ = self._judge(
                     task, f"the whole task: {task}", before, " | ".join(executions)
                 )
+                if self.judge is not None and self.config.use_judge:
+                    self.recorder.judge(self.judge.name, record.subtask, retries, verdict)
                 refinement = verdict.refinement
             if refinement is None:
                 record.accepted = True

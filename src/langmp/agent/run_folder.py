@@ -4,12 +4,18 @@ Layout::
 
     RUN/summary.json         task, policies, subtasks with every attempt, success, timings
     RUN/scenes.md            every scene description the policy read, in order
-    RUN/transcript.jsonl     every model call (written by the model layer)
-    RUN/plots/NN-ATTEMPT-SUBTASK.png   per attempt: each DoF and its basis activations
+    RUN/transcript.jsonl     every model call (written by the model layer) and every decision
+                             of the decomposer, generator, safety check and judge, model-backed
+                             or not (``decision``, ``safety``, ``execution`` events)
+    RUN/plots/NN-ATTEMPT-SUBTASK.png    per attempt: each DoF and its basis activations
+    RUN/attempts/NN-ATTEMPT-SUBTASK.json  the DMP: weights per DoF with units, goal, offsets,
+                                          duration, start pose, DMP configuration
+    RUN/attempts/NN-ATTEMPT-SUBTASK.npz   commanded trajectory, measured poses, times, contacts
     RUN/video.mp4            the whole run from the front camera
 
-``summary.json`` is rewritten after every event, so a run stopped halfway still explains
-itself.
+``summary.json`` is replaced atomically (temporary file, fsync, ``os.replace``) after every
+event and the transcript is appended and fsynced line by line, so a run stopped halfway still
+explains itself and a crash never loses a finished subtask.
 """
 
 from __future__ import annotations
@@ -23,8 +29,16 @@ from typing import Any
 
 import numpy as np
 
+from langmp.agent.records import (
+    AttemptParameters,
+    measured_times,
+    save_parameters,
+    save_trajectories,
+    write_json_atomically,
+)
 from langmp.dmp import CartesianDMP
 from langmp.dmp.plot import plot_trajectories
+from langmp.models.transcript import Transcript
 from langmp.robot import ExecutionResult
 from langmp.trajectory import CartesianTrajectory
 
@@ -47,6 +61,10 @@ class AttemptRecord:
     verdict: str = ""
     feedback: str | None = None
     plot: str | None = None
+    parameters: str | None = None
+    """Path (relative to the run folder) of the DMP's parameters JSON."""
+    trajectory: str | None = None
+    """Path of the commanded and measured trajectories (.npz)."""
     planning_s: float = 0.0
     execution_s: float = 0.0
     judge_s: float = 0.0
@@ -87,17 +105,36 @@ def _slug(text: str) -> str:
 
 
 class RunFolder:
-    """Writes one run's artefacts under ``root``."""
+    """Writes one run's artefacts under ``root``; ``close()`` (or ``with``) closes the transcript.
+
+    The transcript is the models layer's ``Transcript``, shared with every model of the run, so
+    model round trips and the agent's decisions interleave in one file in the order they happened.
+    """
 
     def __init__(self, root: Path, summary: RunSummary) -> None:
         self.root = Path(root)
         self.root.mkdir(parents=True, exist_ok=True)
         (self.root / "plots").mkdir(exist_ok=True)
+        (self.root / "attempts").mkdir(exist_ok=True)
         self.summary = summary
         self.summary.started_at = time.strftime("%Y-%m-%dT%H:%M:%S")
         self._started = time.monotonic()
         self.scenes_path.write_text(f"# Scene descriptions for: {summary.task}\n", "utf-8")
+        self.transcript = Transcript(self.transcript_path)
         self.write_summary()
+
+    def close(self) -> None:
+        self.transcript.close()
+
+    def __enter__(self) -> RunFolder:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def record(self, event: str, **fields: Any) -> None:
+        """Append one event to the transcript (durable before this returns)."""
+        self.transcript.write(event, **fields)
 
     @property
     def summary_path(self) -> Path:
@@ -123,6 +160,39 @@ class RunFolder:
         self.summary.calls.append(line)
         self.write_summary()
 
+    def attempt_stem(self, index: int, attempt: int, subtask: str) -> str:
+        """File name stem shared by an attempt's plot, parameters and trajectories."""
+        return f"{index:02d}-{attempt}-{_slug(subtask)}"
+
+    def save_parameters(self, stem: str, record: AttemptParameters) -> str:
+        """Write the DMP's parameters; return the path relative to the run folder."""
+        path = self.root / "attempts" / f"{stem}.json"
+        save_parameters(path, record)
+        return str(path.relative_to(self.root))
+
+    def save_trajectories(
+        self,
+        stem: str,
+        commanded: CartesianTrajectory,
+        result: ExecutionResult | None,
+        control_rate_hz: float,
+    ) -> str:
+        """Write the commanded trajectory and what the robot measured (nothing if refused)."""
+        measured = (
+            result.measured_poses
+            if result is not None
+            else np.zeros((0, commanded.positions.shape[1]))
+        )
+        path = self.root / "attempts" / f"{stem}.npz"
+        save_trajectories(
+            path,
+            result.commanded if result is not None else commanded,
+            measured_times(commanded, len(measured), control_rate_hz),
+            measured,
+            result.contacts if result is not None else (),
+        )
+        return str(path.relative_to(self.root))
+
     def plot_attempt(
         self,
         index: int,
@@ -139,11 +209,11 @@ class RunFolder:
         labels = ["DMP reference"]
         if result is not None and len(result.measured_poses) >= 2:
             measured = result.measured_poses
-            times = planned.times_s[0] + np.arange(1, len(measured) + 1) / control_rate_hz
+            times = measured_times(planned, len(measured), control_rate_hz)
             zeros = np.zeros_like(measured)
             trajectories.append(CartesianTrajectory(times, measured, zeros, zeros))
             labels.append("measured")
-        path = self.root / "plots" / f"{index:02d}-{attempt}-{_slug(subtask)}.png"
+        path = self.root / "plots" / f"{self.attempt_stem(index, attempt, subtask)}.png"
         plot_trajectories(
             trajectories, labels, dmp, duration_s, path, title=f"{subtask} (attempt {attempt})"
         )
@@ -152,9 +222,7 @@ class RunFolder:
     def write_summary(self) -> None:
         self.summary.wall_s = time.monotonic() - self._started
         data: dict[str, Any] = asdict(self.summary)
-        temporary = self.summary_path.with_suffix(".json.tmp")
-        temporary.write_text(json.dumps(data, indent=2, default=_jsonable), "utf-8")
-        temporary.replace(self.summary_path)
+        write_json_atomically(self.summary_path, json.dumps(data, indent=2, default=_jsonable))
 
 
 def _jsonable(value: object) -> object:

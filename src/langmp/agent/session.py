@@ -21,6 +21,7 @@ from langmp.agent.loop import LMPAgent, RunResult
 from langmp.agent.run_folder import RunFolder, RunSummary
 from langmp.dmp import CartesianDMP
 from langmp.errors import InvalidInputError, UnknownNameError
+from langmp.models.transcript import Transcript
 from langmp.policy.calls import PolicyCall
 from langmp.policy.decomposer import Decomposer, VLMDecomposer
 from langmp.policy.generator import Generator, VLMGenerator
@@ -63,16 +64,21 @@ def is_rule_based(name: str) -> bool:
 
 def build_policies(
     spec: PolicySpec,
-    transcript: Path,
+    transcript: Path | Transcript,
     on_call: Callable[[PolicyCall], None] | None = None,
     dmp: CartesianDMP = CartesianDMP(),
     model_options: dict[str, Any] | None = None,
 ) -> Policies:
-    """Decomposer, generator and judge for ``spec``; model strings load through langmp.models."""
-    from langmp.models import Transcript, load_model
+    """Decomposer, generator and judge for ``spec``; model strings load through langmp.models.
+
+    ``transcript`` is the run's shared ``Transcript`` (left open; its owner closes it) or a path
+    to open one at (closed with the policies).
+    """
+    from langmp.models import load_model
 
     options = dict(model_options or {})
-    shared = Transcript(transcript)
+    shared = transcript if isinstance(transcript, Transcript) else Transcript(transcript)
+    owned = shared if shared is not transcript else None
     models: dict[str, Any] = {}
 
     def model(name: str) -> Any:
@@ -105,7 +111,7 @@ def build_policies(
             f"--judge {spec.judge!r} is not valid; use none, human, human:DIR (manual provider) "
             "or vlm:MODEL (for example vlm:openai:gpt-5.2)"
         )
-    return Policies(decomposer, generator, judge, tuple(models.values()), shared)
+    return Policies(decomposer, generator, judge, tuple(models.values()), owned)
 
 
 def describe_policy(name: str) -> str:
@@ -184,7 +190,11 @@ def run_scene(
         if on_call is not None:
             on_call(call)
 
-    policies = build_policies(spec, folder.transcript_path, record_call, dmp, model_options)
+    try:
+        policies = build_policies(spec, folder.transcript, record_call, dmp, model_options)
+    except BaseException:
+        folder.close()
+        raise
     started = time.monotonic()
     try:
         robot = SimRobot(scene)
@@ -224,6 +234,7 @@ def run_scene(
         folder.write_summary()
     finally:
         policies.close()
+        folder.close()
     return RunOutcome(result, summary, folder)
 
 
