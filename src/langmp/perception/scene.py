@@ -23,11 +23,12 @@ class SceneObject:
 
     ``name`` is unique in the scene ("can 1", "can 2" when labels repeat); ``label`` is the
     detector's category ("can"). ``position_m`` is the center of the box around the visible
-    points, its bottom snapped to the table when near it; ``top_height_m`` is the highest robust
-    point, which a top-down grasp needs. ``extent_m`` is the oriented
-    bounding box (length along ``yaw_rad``, width across it, height). ``yaw_rad`` lies in
-    (-pi/2, pi/2] because a box looks the same turned by pi; None means the object is round and
-    has no defined yaw.
+    points (its bottom snapped to the table when near it), or for a round object the center of
+    the circle fitted to its camera-facing outline; ``top_height_m`` is the highest robust point,
+    which a top-down grasp needs. ``extent_m`` is the oriented bounding box (length along
+    ``yaw_rad``, width across it, height); a round object's is (diameter, diameter, height).
+    ``yaw_rad`` lies in (-pi/2, pi/2] because a box looks the same turned by pi; None means the
+    object is round and has no defined yaw.
     """
 
     name: str
