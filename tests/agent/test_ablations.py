@@ -45,7 +45,8 @@ def test_switches_change_the_calls(
         folder=folder,
         plots=False,
     )
-    result = agent.run("put the cube on the plate")
+    with folder:
+        result = agent.run("put the cube on the plate")
     assert result.finished, result.error
     assert checker.check(robot).success
     roles = [c.role for c in calls]

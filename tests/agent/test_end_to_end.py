@@ -7,8 +7,10 @@ import json
 from pathlib import Path
 
 import pytest
+from records_check import assert_attempt_records, decisions
 
 from langmp.agent.session import run_scene
+from langmp.models.transcript import read_events
 from langmp.tasks import SCENE_TASKS
 
 SCENES = ("pick-and-place", "banana-plate-obstacle", "wipe-plate")
@@ -24,9 +26,22 @@ def _assert_complete(root: Path, n_subtasks: int, video: bool) -> dict:
     for attempt in attempts:
         assert attempt["executed"] and attempt["safety"] is None
         assert (root / attempt["plot"]).stat().st_size > 10_000
+        assert_attempt_records(root, attempt, control_rate_hz=500.0)
     scenes = (root / "scenes.md").read_text()
     assert scenes.count("## ") == n_subtasks + 1  # before each subtask and before "done"
-    assert (root / "transcript.jsonl").exists()
+    # one transcript line per decision (subtasks + "done", one DMP each) and per execution
+    made = decisions(root)
+    assert [(d["role"], d["source"]) for d in made] == [
+        ("decomposer", "rule-based planner"),
+        ("generator", "rule-based planner"),
+    ] * n_subtasks + [("decomposer", "rule-based planner")]
+    assert [d["subtask"] for d in made[::2]] == [s["subtask"] for s in summary["subtasks"]] + [
+        "done"
+    ]
+    assert made[-1]["done"] is True
+    events = [e["event"] for e in read_events(root / "transcript.jsonl")]
+    assert events.count("execution") == len(attempts) and len(events) == len(made) + len(attempts)
+    assert not list(root.rglob("*.tmp"))
     if video:
         assert (root / "video.mp4").stat().st_size > 20_000
     assert summary["timings_s"]["total"] > 0 and summary["sim_s"] > 5

@@ -7,6 +7,7 @@ import json
 from pathlib import Path
 
 import numpy as np
+from records_check import assert_attempt_records, decisions
 from rich.console import Console
 
 from langmp.agent import AgentConfig, LMPAgent, RunFolder, RunSummary, envelope_check
@@ -67,7 +68,8 @@ def test_feedback_restores_the_snapshot_and_stops_after_three_refinements(tmp_pa
     agent = _agent(
         robot, judge, folder, AgentConfig(), calls, progress=progress, on_restore=on_restore
     )
-    result = agent.run("put the cube on the plate")
+    with folder:
+        result = agent.run("put the cube on the plate")
 
     assert result.finished and result.feedback_rounds == 3
     assert [s.text for s in result.completed] == ["GRASP(box)", "PLACE(box) TO (plate)"]
@@ -83,6 +85,22 @@ def test_feedback_restores_the_snapshot_and_stops_after_three_refinements(tmp_pa
     assert len(generator_calls) == 5
     assert sum(c.role == "judge" for c in calls) == 5
     assert answers.read() == ""  # every scripted answer was used
+    # the person's verdicts are decisions in the transcript, like a model's
+    judged = [d for d in decisions(tmp_path) if d["role"] == "judge"]
+    assert [(d["source"], d["subtask"], d["attempt"], d["success"]) for d in judged] == [
+        ("human", "GRASP(box)", 0, True)
+    ] + [("human", "PLACE(box) TO (plate)", k, False) for k in range(4)]
+    assert {d["feedback"] for d in judged[1:]} == {"the cube missed the plate"}
+    generated = [d for d in decisions(tmp_path) if d["role"] == "generator"]
+    assert [(d["attempt"], d["feedback_rounds"]) for d in generated] == [
+        (0, 0),
+        *((k, k) for k in range(4)),
+    ]
+    assert [a["parameters"] for a in place["attempts"]] == [
+        f"attempts/02-{k}-PLACE-box-TO-plate.json" for k in range(4)
+    ]
+    for attempt in place["attempts"]:
+        assert_attempt_records(tmp_path, attempt, robot.control_rate_hz)
 
 
 def test_refinements_reach_both_prompts(tmp_path: Path) -> None:
@@ -96,7 +114,8 @@ def test_refinements_reach_both_prompts(tmp_path: Path) -> None:
     agent = _agent(
         robot, HumanJudge(answers, Console(file=io.StringIO())), folder, AgentConfig(), calls
     )
-    result = agent.run("pick up the cube")
+    with folder:
+        result = agent.run("pick up the cube")
     assert result.finished and result.feedback_rounds == 1
     grasp = json.loads(folder.summary_path.read_text())["subtasks"][0]["attempts"]
     assert grasp[1]["goal"][2] < grasp[0]["goal"][2] - 0.003

@@ -79,6 +79,19 @@ def test_model_backed_run_with_corrective_retries(tmp_path: Path) -> None:
         for line in outcome.folder.transcript_path.read_text().splitlines()
     ]
     assert events.count("invalid") == 1 and events.count("reply") == 6
+    made = [
+        json.loads(line)
+        for line in outcome.folder.transcript_path.read_text().splitlines()
+        if json.loads(line)["event"] == "decision"
+    ]
+    assert [(d["role"], d["subtask"]) for d in made] == [
+        ("decomposer", "GRASP(box)"),
+        ("generator", "GRASP(box)"),
+        ("decomposer", "PLACE(box) TO (plate)"),
+        ("generator", "PLACE(box) TO (plate)"),
+        ("decomposer", "done"),
+    ]
+    assert {d["source"] for d in made} == {"openai-compatible:test-vlm"}
     generator_request = json.dumps(received[2].body)
     assert "peak displacement per unit weight" in generator_request  # the grounding prompt
     assert "GRASP(box)" in generator_request
