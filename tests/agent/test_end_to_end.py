@@ -6,11 +6,15 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 from records_check import assert_attempt_records, decisions
 
+from langmp.agent.records import load_trajectories
 from langmp.agent.session import run_scene
 from langmp.models.transcript import read_events
+from langmp.sim import SceneSpec
+from langmp.sim.builtin_scenes import get_scene
 from langmp.tasks import SCENE_TASKS
 
 SCENES = ("pick-and-place", "banana-plate-obstacle", "wipe-plate")
@@ -55,6 +59,25 @@ def test_builtin_scene_succeeds_with_the_rule_based_planner(scene: str, tmp_path
     expected = 3 if scene == "wipe-plate" else 2
     _assert_complete(outcome.folder.root, expected, video=scene == "wipe-plate")
     assert scene in outcome.summary.scene
+    if scene == "banana-plate-obstacle":
+        _assert_lifted_over_the_bottle(outcome.folder.root, get_scene(scene, 0))
+
+
+def _assert_lifted_over_the_bottle(root: Path, spec: SceneSpec) -> None:
+    """The carry passes right over the bottle with the hanging banana well above its top."""
+    summary = json.loads((root / "summary.json").read_text())
+    assert "touched" not in summary["check"]
+    grasp, place = (
+        load_trajectories(root / s["attempts"][0]["trajectory"]) for s in summary["subtasks"]
+    )
+    hang_m = float(grasp.commanded.positions[-1, 2])  # TCP height when the banana sat on the table
+    bottle = next(o for o in spec.objects if o.name == "bottle")
+    top_m = bottle.resolved_size_m[2]
+    for positions in (place.commanded.positions, place.measured_poses):
+        near = np.linalg.norm(positions[:, :2] - np.array(bottle.xy_m), axis=1)
+        assert near.min() < 0.03  # over it, not around it
+        over = positions[near < bottle.resolved_size_m[0] / 2 + 0.09, 2]  # banana half-length
+        assert over.min() - hang_m > top_m + 0.04, (over.min(), hang_m, top_m)
 
 
 @pytest.mark.slow
@@ -64,6 +87,8 @@ def test_builtin_scene_succeeds_on_many_seeds(scene: str, seed: int, tmp_path: P
     task = SCENE_TASKS[scene].instruction
     outcome = run_scene(task, scene, seed=seed, out=tmp_path / f"{scene}-{seed}", plots=False)
     assert outcome.summary.success is True, outcome.summary.check
+    if scene == "banana-plate-obstacle":
+        _assert_lifted_over_the_bottle(outcome.folder.root, get_scene(scene, seed))
 
 
 @pytest.mark.slow

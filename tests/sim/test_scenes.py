@@ -55,3 +55,18 @@ def test_unknown_scene_lists_known_names() -> None:
         get_scene("no-such-scene")
     with pytest.raises(UnknownNameError, match="banana"):
         ObjectSpec("x", "no-such-kind")
+
+
+def test_the_bottle_stands_between_the_banana_and_the_plate() -> None:
+    placements = set()
+    for seed in range(10):
+        spec = get_scene("banana-plate-obstacle", seed)
+        xy = {o.name: np.array(o.xy_m) for o in spec.objects}
+        segment = xy["plate"] - xy["banana"]
+        along = float(np.dot(xy["bottle"] - xy["banana"], segment) / np.dot(segment, segment))
+        off = xy["bottle"] - (xy["banana"] + along * segment)
+        assert 0.3 < along < 0.7, (seed, along)  # between them, not beside either end
+        assert float(np.linalg.norm(off)) <= 0.021, (seed, off)  # on the way, a little off it
+        assert overlapping_pairs(spec, margin_m=0.04) == []
+        placements.add(tuple(np.round(xy["bottle"], 3)))
+    assert len(placements) == 10  # still drawn from the seed

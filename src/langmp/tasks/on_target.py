@@ -1,23 +1,30 @@
-"""Pick and place checks: an object rests on a target, released, and obstacles stayed put."""
+"""Pick and place checks: an object rests on a target, released, and obstacles stayed put.
+
+Obstacles in ``must_not_touch`` must also never be touched, by the arm or by anything it
+carries: the paper's "no collisions occur". A bump too light to move the obstacle still fails.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import NDArray
 
 from langmp.tasks.base import CheckResult
+from langmp.tasks.touch import TouchWatch
 
 if TYPE_CHECKING:
     from langmp.sim import SimRobot
 
 
-@dataclass(frozen=True)
+@dataclass
 class ObjectOnTargetChecker:
     """``obj`` rests on ``target``: its center within ``target_radius_m`` of the target's center
-    horizontally, no higher than ``max_height_m`` above the table (resting, not held), and every
-    object in ``must_stay`` upright and moved less than ``max_obstacle_shift_m``."""
+    horizontally, no higher than ``max_height_m`` above the table (resting, not held), every
+    object in ``must_stay`` upright and moved less than ``max_obstacle_shift_m``, and nothing but
+    the table ever touched an object in ``must_not_touch``."""
 
     obj: str
     target: str
@@ -25,6 +32,9 @@ class ObjectOnTargetChecker:
     max_height_m: float = 0.06
     must_stay: tuple[str, ...] = ()
     max_obstacle_shift_m: float = 0.03
+    must_not_touch: tuple[str, ...] = ()
+    _initial: dict[str, NDArray[np.float64]] = field(default_factory=dict, repr=False)
+    _touches: TouchWatch | None = field(default=None, repr=False)
 
     @property
     def name(self) -> str:
@@ -32,9 +42,14 @@ class ObjectOnTargetChecker:
 
     def attach(self, robot: SimRobot) -> None:
         poses = robot.ground_truth_object_poses()
-        object.__setattr__(
-            self, "_initial", {n: poses[n].position_m.copy() for n in self.must_stay}
-        )
+        self._initial = {n: poses[n].position_m.copy() for n in self.must_stay}
+        self._touches = TouchWatch(self.must_not_touch)
+        self._touches.attach(robot)
+
+    def restart(self) -> None:
+        """The scene was restored to an earlier snapshot: forget touches it undid."""
+        if self._touches is not None:
+            self._touches.forget_after_now()
 
     def check(self, robot: SimRobot) -> CheckResult:
         poses = robot.ground_truth_object_poses()
@@ -52,7 +67,14 @@ class ObjectOnTargetChecker:
             problems.append(
                 f"{self.obj} is at z {height:.3f} m, not resting (<= {self.max_height_m})"
             )
-        initial = getattr(self, "_initial", {})
+        initial = self._initial
+        for name in self.must_not_touch:
+            touched = self._touches.summary(name) if self._touches is not None else None
+            metrics[f"{name}_touches"] = float(
+                sum(t.watched == name for t in self._touches.touches) if self._touches else 0
+            )
+            if touched:
+                problems.append(touched)
         for name in self.must_stay:
             pose = poses[name]
             if float(pose.up_axis[2]) < 0.9:

@@ -27,7 +27,11 @@ SCENE_TASKS: dict[str, SceneTask] = {
         "banana-plate-obstacle",
         "put the banana on the plate",
         lambda: ObjectOnTargetChecker(
-            "banana", "plate", target_radius_m=0.09, must_stay=("bottle",)
+            "banana",
+            "plate",
+            target_radius_m=0.09,
+            must_stay=("bottle",),
+            must_not_touch=("bottle",),
         ),
     ),
     "wipe-plate": SceneTask(
