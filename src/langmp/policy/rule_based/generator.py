@@ -6,8 +6,10 @@ on the way, descend; circles for wiping and stirring; strokes for drawing; pushe
 The path ends exactly at the DMP goal anchored at the subtask's goal object, and
 ``langmp.dmp.fit_weights`` turns it into the weights W. Nothing here reads simulator state.
 
-On a retry (feedback present) it grasps a little lower and clears obstacles a little higher,
-the two corrections a judge most often asks for.
+On a retry it applies what ``feedback.interpret_feedback`` understood of the judge's words
+(lower, higher, shift left/right/forward/back, more clearance after a collision); feedback it
+does not understand gets the generic retry: grasp a little lower, clear obstacles a little
+higher, the two corrections a judge most often asks for.
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ from langmp.policy.calls import CallListener, PolicyCall, notify
 from langmp.policy.generator import GenerationRequest, MotionPlan, SequenceRequest, plan_summary
 from langmp.policy.goal import anchor_goal, object_yaw
 from langmp.policy.rule_based.decomposer import compile_task
+from langmp.policy.rule_based.feedback import NO_CORRECTION, Correction, interpret_feedback
 from langmp.policy.rule_based.paths import (
     Obstacle,
     PathBuilder,
@@ -105,7 +108,7 @@ class _Context:
     subtask: Subtask
     scene: SceneState
     arm: ArmState
-    attempt: int
+    correction: Correction
 
     def obj(self, name: str | None) -> SceneObject:
         if name is None:
@@ -128,8 +131,22 @@ class _Context:
         if self.arm.held is not None:
             held_radius = _radius(self.scene.get(self.arm.held))
         top = route_top(a_xy, b_xy, self.obstacles(), corridor_m=held_radius + 0.05)
-        clearance = CLEARANCE_M + RETRY_HIGHER_M * self.attempt
+        clearance = (
+            CLEARANCE_M
+            + RETRY_HIGHER_M * self.correction.generic_rounds
+            + self.correction.clearance_m
+        )
         return max(MIN_CRUISE_M, max(top, end_top_m) + self.hang_m + clearance)
+
+    @property
+    def dz_m(self) -> float:
+        """Feedback's change of the working height (grasp, release, contact), m."""
+        return self.correction.dz_m
+
+    @property
+    def shift(self) -> FloatArray:
+        """Feedback's shift of the release or contact point in the base frame (x, y), m."""
+        return self.correction.shift
 
     def keep_yaw(self, anchor: SceneObject) -> float:
         """The dyaw that keeps the gripper's current yaw (goal yaw modulo pi)."""
@@ -195,7 +212,10 @@ def _grasp(ctx: _Context) -> _Built:
     grasp_z = max(
         float(obj.top_height_m) - 0.03, float(obj.position_m[2]), MIN_TCP_HEIGHT_M + 0.001
     )
-    grasp_z = max(MIN_TCP_HEIGHT_M, grasp_z - RETRY_DEEPER_M * ctx.attempt)
+    grasp_z = max(
+        MIN_TCP_HEIGHT_M,
+        grasp_z - RETRY_DEEPER_M * ctx.correction.generic_rounds + ctx.dz_m,
+    )
     goal = anchor_goal(obj, grasp_z - float(obj.position_m[2]), dyaw, float(start[YAW]))
     _travel(builder, ctx, _xy(obj), float(goal[YAW]), float(obj.top_height_m))
     builder.move_to(goal, speed_m_s=APPROACH_SPEED_M_S)
@@ -206,7 +226,7 @@ def _grasp(ctx: _Context) -> _Built:
 def _lift(ctx: _Context) -> _Built:
     obj = ctx.obj(ctx.subtask.object)
     start = ctx.arm.pose
-    target_z = float(start[Z]) + 0.12 + RETRY_HIGHER_M * ctx.attempt
+    target_z = float(start[Z]) + 0.12 + RETRY_HIGHER_M * ctx.correction.generic_rounds + ctx.dz_m
     dz = target_z - float(obj.position_m[2])
     goal = anchor_goal(obj, dz, ctx.keep_yaw(obj), float(start[YAW]))
     builder = PathBuilder(start)
@@ -245,7 +265,8 @@ def _place(ctx: _Context) -> _Built:
         bottom = float(target.top_height_m) - 0.3 * float(target.extent_m[2])
     elif action == "CARRY":
         bottom = float(target.top_height_m) + 0.03
-    release_z = max(MIN_TCP_HEIGHT_M, bottom + ctx.hang_m)
+    release_xy = release_xy + ctx.shift
+    release_z = max(MIN_TCP_HEIGHT_M, bottom + ctx.hang_m + ctx.dz_m)
     builder = PathBuilder(start)
     _travel(builder, ctx, release_xy, yaw, float(target.top_height_m))
     builder.move_to([release_xy[0], release_xy[1], release_z, yaw], speed_m_s=APPROACH_SPEED_M_S)
@@ -288,7 +309,8 @@ def _circles(ctx: _Context, *, stir: bool) -> _Built:
         center = _xy(surface)
         contact = float(surface.top_height_m) + hang - 0.004
         radius = max(0.015, 0.4 * float(min(surface.extent_m[:2])) / 2)
-    contact = max(MIN_TCP_HEIGHT_M, contact)
+    contact = max(MIN_TCP_HEIGHT_M, contact + ctx.dz_m)
+    center = center + ctx.shift
     if not held_surface:
         _travel(builder, ctx, center, yaw, float(surface.top_height_m))
     builder.move_to([center[0], center[1], contact + 0.02, yaw], speed_m_s=APPROACH_SPEED_M_S)
@@ -337,6 +359,8 @@ def _push(ctx: _Context, *, slide: bool) -> _Built:
         )
         begin = center - direction * (radius + 0.04)
         finish = center + direction * (travel - radius - 0.01)
+    contact = max(MIN_TCP_HEIGHT_M, contact + ctx.dz_m)
+    begin, finish = begin + ctx.shift, finish + ctx.shift
     _travel(builder, ctx, begin, yaw, float(obj.top_height_m))
     builder.move_to([begin[0], begin[1], contact, yaw], speed_m_s=APPROACH_SPEED_M_S)
     builder.move_to([finish[0], finish[1], contact, yaw], speed_m_s=0.08)
@@ -368,7 +392,7 @@ def _knock_over(ctx: _Context) -> _Built:
     direction = center / max(float(np.linalg.norm(center)), 1e-6)
     radius = float(max(obj.extent_m[0], obj.extent_m[1]) / 2)
     height = float(obj.top_height_m) - _bottom(obj)
-    contact = max(MIN_TCP_HEIGHT_M + 0.01, float(obj.top_height_m) - 0.25 * height)
+    contact = max(MIN_TCP_HEIGHT_M + 0.01, float(obj.top_height_m) - 0.25 * height + ctx.dz_m)
     builder = PathBuilder(start)
     builder.gripper(1.0, settle_s=0.4)
     begin = center - direction * (radius + 0.05)
@@ -391,8 +415,8 @@ def _press(ctx: _Context) -> _Built:
     builder.gripper(1.0, settle_s=0.4)
     hover = float(obj.top_height_m) + 0.06
     _travel(builder, ctx, _xy(obj), yaw, float(obj.top_height_m))
-    press_z = max(MIN_TCP_HEIGHT_M, float(obj.top_height_m) + FINGER_BELOW_TCP_M - 0.01)
-    builder.move_to([*_xy(obj), press_z, yaw], speed_m_s=0.05)
+    press_z = max(MIN_TCP_HEIGHT_M, float(obj.top_height_m) + FINGER_BELOW_TCP_M - 0.01 + ctx.dz_m)
+    builder.move_to([*(_xy(obj) + ctx.shift), press_z, yaw], speed_m_s=0.05)
     builder.dwell(0.3)
     goal = anchor_goal(obj, hover - float(obj.position_m[2]), ctx.keep_yaw(obj), yaw)
     builder.move_to(goal, speed_m_s=APPROACH_SPEED_M_S)
@@ -438,9 +462,9 @@ def _draw(ctx: _Context) -> _Built:
     center = start[:2].copy() if on_table else _xy(surface)
     surface_top = 0.0 if on_table else float(surface.top_height_m)
     hang = ctx.hang_m if ctx.arm.held is not None else FINGER_BELOW_TCP_M
-    contact = max(MIN_TCP_HEIGHT_M, surface_top + hang - 0.003)
+    contact = max(MIN_TCP_HEIGHT_M, surface_top + hang - 0.003 + ctx.dz_m)
     size = 0.08 if on_table else min(0.08, 0.6 * float(min(surface.extent_m[:2])))
-    outline = shape_outline(shape, center, size)
+    outline = shape_outline(shape, center + ctx.shift, size)
     builder = PathBuilder(start)
     hover = contact + 0.03
     if not on_table:
@@ -576,10 +600,14 @@ def _with_tail(path: PathPlan, tail_s: float) -> PathPlan:
 
 
 def fit_motion(
-    subtask: Subtask, scene: SceneState, arm: ArmState, dmp: CartesianDMP, attempt: int = 0
+    subtask: Subtask,
+    scene: SceneState,
+    arm: ArmState,
+    dmp: CartesianDMP,
+    correction: Correction = NO_CORRECTION,
 ) -> FittedMotion:
-    """Build the subtask's path from ``arm`` and fit DMP weights to it."""
-    ctx = _Context(subtask, scene, arm, attempt)
+    """Build the subtask's path from ``arm`` (with the feedback's ``correction``) and fit it."""
+    ctx = _Context(subtask, scene, arm, correction)
     built = builder_for(subtask.action)(ctx)
     path, fit = _fit_with_tail(built.path, dmp, arm.pose)
     duration = max(1.0, path.duration_s)
@@ -612,7 +640,8 @@ def fit_motion(
         duration_s=duration,
         goal_object=anchor.name,
         reason=f"{built.note}; fitted to a {path.duration_s:.1f} s path, worst fit error "
-        f"{float(fit.residual_max[:3].max()) * 1000:.1f} mm",
+        f"{float(fit.residual_max[:3].max()) * 1000:.1f} mm"
+        + (f"; feedback: {correction.note()}" if correction.note() else ""),
         label=subtask.text,
     )
     held = arm.held
@@ -652,7 +681,11 @@ class RuleBasedGenerator:
         if subtask.done:
             raise PlanningError("cannot generate a motion for 'done'")
         motion = fit_motion(
-            subtask, request.scene, arm_state(request.scene), self.dmp, len(request.feedback)
+            subtask,
+            request.scene,
+            arm_state(request.scene),
+            self.dmp,
+            interpret_feedback(request.feedback),
         )
         notify(
             self.on_call,
@@ -664,9 +697,10 @@ class RuleBasedGenerator:
         """Decomposer-free: compile the task and chain the motions from the first scene only."""
         subtasks = compile_task(request.task, request.scene)
         arm = arm_state(request.scene)
+        correction = interpret_feedback(request.feedback)
         plans = []
         for subtask in subtasks:
-            motion = fit_motion(subtask, request.scene, arm, self.dmp, len(request.feedback))
+            motion = fit_motion(subtask, request.scene, arm, self.dmp, correction)
             plans.append(motion.plan)
             arm = motion.end_state
         notify(
