@@ -21,16 +21,19 @@ FloatArray = NDArray[np.float64]
 
 @dataclass(frozen=True)
 class EndEffectorState:
-    """Measured gripper pose, gripper pointing down.
+    """Measured gripper pose, gripper pointing down, and the gripper's last command.
 
     ``pose`` is (x_m, y_m, z_m, yaw_rad, gripper_closure) in the robot base frame, the same
     column order as ``CartesianTrajectory``; ``velocity`` is its time derivative.
-    ``gripper_width_m`` is the measured finger opening.
+    ``gripper_width_m`` is the measured finger opening. ``gripper_command`` is the closure last
+    commanded (0 open, 1 closed): fingers stopped on a held object measure well below it, so
+    whether the gripper is closed, and where the next motion's gripper starts, follow the command.
     """
 
     pose: FloatArray
     velocity: FloatArray
     gripper_width_m: float
+    gripper_command: float
 
     @property
     def position_m(self) -> FloatArray:
@@ -104,6 +107,10 @@ class Robot(Protocol[SnapshotT]):
     def control_rate_hz(self) -> float: ...
 
     def observe(self) -> Observation: ...
+
+    def end_effector_state(self) -> EndEffectorState:
+        """The end effector alone, without rendering any camera."""
+        ...
 
     def execute(
         self, trajectory: CartesianTrajectory, *, on_step: StepCallback | None = None

@@ -36,4 +36,4 @@ def top_camera() -> CameraModel:
 
 @pytest.fixture
 def open_gripper() -> EndEffectorState:
-    return EndEffectorState(np.array([0.3, 0.0, 0.4, 0.0, 0.0]), np.zeros(5), 0.08)
+    return EndEffectorState(np.array([0.3, 0.0, 0.4, 0.0, 0.0]), np.zeros(5), 0.08, 0.0)

@@ -135,7 +135,7 @@ def test_detects_and_feeds_the_pipeline(tiny_models: tuple[Path, Path], with_sam
         assert detection.mask.shape == (48, 64)
         assert 0.0 <= detection.score <= 1.0
     assert detections == sorted(detections, key=lambda d: -d.score)
-    ee = EndEffectorState(np.array([0.3, 0.0, 0.4, 0.0, 0.0]), np.zeros(5), 0.08)
+    ee = EndEffectorState(np.array([0.3, 0.0, 0.4, 0.0, 0.0]), np.zeros(5), 0.08, 0.0)
     result = perceive_frame(frame, ee, detector=detector)
     assert len(result.scene.objects) + len(result.missed) == len(detections)
     for obj in result.scene.objects:

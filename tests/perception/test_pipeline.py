@@ -87,7 +87,7 @@ def test_description_is_deterministic(
     assert "- sponge: there is a sponge located at" in first
     assert "oriented with yaw -35.0 deg" in first
     assert "round, with no defined yaw" in first
-    assert "open (closure 0.00" in first
+    assert "open (commanded closure 0.00, measured closure 0.00" in first
     assert "holding nothing" in first
     lines = first.splitlines()
     assert [line.split(":")[0] for line in lines if line.startswith("- ")] == [
@@ -104,8 +104,10 @@ def test_held_object_is_inferred_from_a_closed_gripper_at_the_object(
     other = Box("other", (0.5, -0.1), (0.05, 0.05, 0.05))
     frame = render(oblique_camera, [block, other])
 
-    def gripper(x: float, y: float, z: float, closure: float, width_m: float) -> EndEffectorState:
-        return EndEffectorState(np.array([x, y, z, 0.0, closure]), np.zeros(5), width_m)
+    def gripper(x: float, y: float, z: float, command: float, width_m: float) -> EndEffectorState:
+        measured = 1.0 - width_m / 0.08  # fingers stopped on the object measure part-closed
+        pose = np.array([x, y, z, 0.0, measured])
+        return EndEffectorState(pose, np.zeros(5), width_m, command)
 
     assert perceive(frame, gripper(0.5, 0.1, 0.03, 1.0, 0.05)).held_object == "block"
     assert perceive(frame, gripper(0.5, 0.1, 0.03, 0.0, 0.08)).held_object is None  # open
@@ -113,7 +115,7 @@ def test_held_object_is_inferred_from_a_closed_gripper_at_the_object(
     assert perceive(frame, gripper(0.5, 0.1, 0.3, 1.0, 0.05)).held_object is None  # far above
     scene = perceive(frame, gripper(0.5, -0.1, 0.03, 1.0, 0.05))
     assert scene.held_object == "other"
-    assert "closed (closure 1.00" in describe_scene(scene)
+    assert "closed (commanded closure 1.00, measured closure 0.38" in describe_scene(scene)
     assert "holding the other" in describe_scene(scene)
 
 

@@ -31,7 +31,7 @@ def obj(
 def scene(
     *objects: SceneObject, pose: tuple[float, ...] = HOME, held: str | None = None
 ) -> SceneState:
-    ee = EndEffectorState(np.array(pose, dtype=float), np.zeros(5), 0.08 * (1 - pose[4]))
+    ee = EndEffectorState(np.array(pose, dtype=float), np.zeros(5), 0.08 * (1 - pose[4]), pose[4])
     return SceneState(objects=tuple(objects), end_effector=ee, held_object=held)
 
 

@@ -28,7 +28,6 @@ from langmp.constants import GRIPPER
 from langmp.dmp import CartesianDMP
 from langmp.errors import LangmpError, PlanningError, SafetyViolationError
 from langmp.perception import describe_scene, perceive
-from langmp.perception.describe import GRIPPER_CLOSED_THRESHOLD
 from langmp.perception.scene import SceneState
 from langmp.policy.decomposer import Decomposer, DecompositionRequest
 from langmp.policy.generator import GenerationRequest, Generator, MotionPlan, SequenceRequest
@@ -93,26 +92,21 @@ class LMPAgent:
         self.recorder = RunRecorder(
             folder, self.dmp, self.config.rollout_rate_hz, robot.control_rate_hz, plots
         )
-        self._gripper_command: float | None = None
         self._looks = 0
         if self.config.use_decomposer and decomposer is None:
             raise PlanningError("a decomposer is needed unless the D/F ablation is on")
 
     # --- perception ---------------------------------------------------------------------------
 
-    def _policy_view(self, end_effector: EndEffectorState) -> EndEffectorState:
+    @staticmethod
+    def _policy_view(end_effector: EndEffectorState) -> EndEffectorState:
         """The end effector as the policy knows it: the gripper at its last *command*.
 
         The measured closure of fingers stopped on an object is well below the command; starting
         a DMP from it would open the gripper and drop the object.
         """
-        if self._gripper_command is None:
-            measured = end_effector.gripper_closure
-            self._gripper_command = 1.0 if measured >= GRIPPER_CLOSED_THRESHOLD else 0.0
-            if measured < 0.05:
-                self._gripper_command = 0.0
         pose = end_effector.pose.copy()
-        pose[GRIPPER] = self._gripper_command
+        pose[GRIPPER] = end_effector.gripper_command
         return replace(end_effector, pose=pose)
 
     def perceive(self, heading: str) -> Perceived:
@@ -149,11 +143,10 @@ class LMPAgent:
             result = self.robot.execute(anchored.trajectory)
         except SafetyViolationError as error:
             return None, str(error)
-        self._gripper_command = float(anchored.trajectory.positions[-1, GRIPPER])
         return result, None
 
     def _start_pose(self) -> NDArray[np.float64]:
-        return self._policy_view(self.robot.observe().end_effector).pose
+        return self._policy_view(self.robot.end_effector_state()).pose
 
     def _judge(
         self, task: str, label: str, before: Perceived, execution: str
@@ -232,7 +225,6 @@ class LMPAgent:
                 + (f"  (retry {retries}/{self.config.max_refinements})" if retries else "")
             )
             snapshot = self.robot.snapshot()
-            gripper_before = self._gripper_command
             plan = self.generator.generate(
                 GenerationRequest(
                     subtask,
@@ -298,7 +290,7 @@ class LMPAgent:
                 retries += 1
                 rounds += 1
                 self._say(f"  [feedback] {refinement}; restoring the scene")
-                self._restore(snapshot, gripper_before)
+                self._restore(snapshot)
                 self._update(rounds)
                 continue
             if not after_ok:
@@ -320,7 +312,6 @@ class LMPAgent:
         for retries in range(self.config.max_refinements + 1):
             before = self.perceive("before the task" + (f", retry {retries}" if retries else ""))
             snapshot = self.robot.snapshot()
-            gripper_before = self._gripper_command
             self._say(
                 "[sequence] planning the whole task" + (f" (retry {retries})" if retries else "")
             )
@@ -394,14 +385,13 @@ class LMPAgent:
             feedback.append(refinement)
             rounds = retries + 1
             self._say(f"  [feedback] {refinement}; restoring the scene")
-            self._restore(snapshot, gripper_before)
+            self._restore(snapshot)
             self._update(rounds)
         raise AssertionError("unreachable")
 
-    def _restore(self, snapshot: Any, gripper_command: float | None) -> None:
+    def _restore(self, snapshot: Any) -> None:
         """Back to the start of the subtask, as in Algorithm 1's reset(phi_i)."""
         self.robot.restore(snapshot)
-        self._gripper_command = gripper_command
         if self.on_restore is not None:
             self.on_restore()
 

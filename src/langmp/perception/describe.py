@@ -84,14 +84,15 @@ def describe_object(obj: SceneObject) -> str:
 
 def describe_robot(end_effector: EndEffectorState, held_object: str | None) -> str:
     """The gripper's pose, whether it is open or closed, and what it holds."""
-    closure = end_effector.gripper_closure
-    state = "closed" if closure >= GRIPPER_CLOSED_THRESHOLD else "open"
+    command = end_effector.gripper_command
+    state = "closed" if command >= GRIPPER_CLOSED_THRESHOLD else "open"
     holding = f"holding the {held_object}" if held_object else "holding nothing"
     return (
         f"Gripper: at {_xyz(end_effector.position_m)}, pointing down, yaw "
         f"{_fmt(float(np.degrees(end_effector.yaw_rad)), 1)} deg; {state} "
-        f"(closure {_fmt(closure, 2)}, finger opening {_fmt(end_effector.gripper_width_m)} m); "
-        f"{holding}."
+        f"(commanded closure {_fmt(command, 2)}, measured closure "
+        f"{_fmt(end_effector.gripper_closure, 2)}, finger opening "
+        f"{_fmt(end_effector.gripper_width_m)} m); {holding}."
     )
 
 

@@ -99,7 +99,7 @@ def find_held_object(
     objects: tuple[SceneObject, ...], end_effector: EndEffectorState, config: PerceptionConfig
 ) -> str | None:
     """Name of the held object by the module's rule, or None."""
-    if end_effector.gripper_closure < GRIPPER_CLOSED_THRESHOLD:
+    if end_effector.gripper_command < GRIPPER_CLOSED_THRESHOLD:
         return None
     if end_effector.gripper_width_m < config.min_held_width_m:
         return None

@@ -187,6 +187,7 @@ class SimRobot:
             pose=self._last_pose.copy(),
             velocity=self._last_velocity.copy(),
             gripper_width_m=float(sum(self.world.data.qpos[self._fingers])),
+            gripper_command=self._closure,
         )
 
     def render(self, camera: str = "front") -> RGBDFrame:
