@@ -24,6 +24,7 @@ def _assert_complete(root: Path, n_subtasks: int, video: bool) -> dict:
     summary = json.loads((root / "summary.json").read_text())
     assert summary["finished"] and summary["success"] is True, summary["check"]
     assert summary["decomposer"] == summary["generator"] == "rule-based planner"
+    assert summary["model_usage"] is None  # no model was called
     assert len(summary["subtasks"]) == n_subtasks
     assert all(s["accepted"] for s in summary["subtasks"])
     attempts = [a for s in summary["subtasks"] for a in s["attempts"]]

@@ -96,6 +96,10 @@ def test_model_backed_run_with_corrective_retries(tmp_path: Path) -> None:
     assert "peak displacement per unit weight" in generator_request  # the grounding prompt
     assert "GRASP(box)" in generator_request
     assert any("decomposer" in line and "invalid subtask" in line for line in outcome.summary.calls)
+    usage = json.loads(outcome.folder.summary_path.read_text())["model_usage"]
+    assert usage["calls"] == 6  # the model layer's correction is an attempt of the same call
+    assert usage["attempts"] == len(received)
+    assert usage["input_tokens"] > 0
 
 
 def test_decomposer_gives_up_after_one_corrective_retry(tmp_path: Path) -> None:

@@ -129,6 +129,8 @@ def run_command(args: argparse.Namespace, console: Console) -> int:
         f"run folder: [green]{outcome.folder.root}[/green] "
         f"({wall:.1f} s, {summary.sim_s:.1f} s simulated)"
     )
+    if summary.model_usage is not None:
+        console.print(f"model usage: {escape(summary.model_usage.describe())}")
     if outcome.result.error:
         console.print(f"[red]failed:[/red] {escape(outcome.result.error)}")
         return EXIT_TASK_FAILED

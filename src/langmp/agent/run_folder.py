@@ -39,6 +39,7 @@ from langmp.agent.records import (
 from langmp.dmp import CartesianDMP
 from langmp.dmp.plot import plot_trajectories
 from langmp.models.transcript import Transcript
+from langmp.models.usage import UsageSummary, UsageTracker
 from langmp.robot import ExecutionResult
 from langmp.trajectory import CartesianTrajectory
 
@@ -98,6 +99,8 @@ class RunSummary:
     wall_s: float = 0.0
     sim_s: float = 0.0
     timings_s: dict[str, float] = field(default_factory=dict)
+    model_usage: UsageSummary | None = None
+    """Calls, tokens, latency percentiles and cost over every model call (None without models)."""
 
 
 def _slug(text: str) -> str:
@@ -117,6 +120,7 @@ class RunFolder:
         (self.root / "plots").mkdir(exist_ok=True)
         (self.root / "attempts").mkdir(exist_ok=True)
         self.summary = summary
+        self.usage = UsageTracker()
         self.summary.started_at = time.strftime("%Y-%m-%dT%H:%M:%S")
         self._started = time.monotonic()
         self.scenes_path.write_text(f"# Scene descriptions for: {summary.task}\n", "utf-8")
@@ -221,6 +225,8 @@ class RunFolder:
 
     def write_summary(self) -> None:
         self.summary.wall_s = time.monotonic() - self._started
+        if self.usage.records():
+            self.summary.model_usage = self.usage.summary()
         data: dict[str, Any] = asdict(self.summary)
         write_json_atomically(self.summary_path, json.dumps(data, indent=2, default=_jsonable))
 

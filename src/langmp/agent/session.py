@@ -22,6 +22,7 @@ from langmp.agent.run_folder import RunFolder, RunSummary
 from langmp.dmp import CartesianDMP
 from langmp.errors import InvalidInputError, UnknownNameError
 from langmp.models.transcript import Transcript
+from langmp.models.usage import UsageTracker
 from langmp.policy.calls import PolicyCall
 from langmp.policy.decomposer import Decomposer, VLMDecomposer
 from langmp.policy.generator import Generator, VLMGenerator
@@ -68,6 +69,7 @@ def build_policies(
     on_call: Callable[[PolicyCall], None] | None = None,
     dmp: CartesianDMP = CartesianDMP(),
     model_options: dict[str, Any] | None = None,
+    usage: UsageTracker | None = None,
 ) -> Policies:
     """Decomposer, generator and judge for ``spec``; model strings load through langmp.models.
 
@@ -83,7 +85,7 @@ def build_policies(
 
     def model(name: str) -> Any:
         if name not in models:
-            models[name] = load_model(name, transcript=shared, **options)
+            models[name] = load_model(name, transcript=shared, usage=usage, **options)
         return models[name]
 
     decomposer: Decomposer
@@ -191,7 +193,9 @@ def run_scene(
             on_call(call)
 
     try:
-        policies = build_policies(spec, folder.transcript, record_call, dmp, model_options)
+        policies = build_policies(
+            spec, folder.transcript, record_call, dmp, model_options, usage=folder.usage
+        )
     except BaseException:
         folder.close()
         raise
