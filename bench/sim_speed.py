@@ -1,6 +1,10 @@
 """Simulator speed: real-time factor of Cartesian tracking without rendering, and time per
 rendered 320x240 RGB + depth + segmentation frame. Pinned to one core.
 
+References in the same run: bare ``mj_step`` of the same model with the controls held (what
+the physics alone costs), and one bare ``mujoco.Renderer`` RGB render of the same scene. The
+ratios say what the controller and the three-image frame add.
+
 Run: ``.venv/bin/python bench/sim_speed.py``. Floors (issue 3): RTF >= 8, frame <= 30 ms.
 """
 
@@ -16,6 +20,7 @@ import json  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
 
+import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
 from langmp.sim import SimRobot, get_scene  # noqa: E402
@@ -48,6 +53,24 @@ def main() -> int:
     hold_wall = 0.02 * n / rtf
     frame_ms = ((time.perf_counter() - start) - hold_wall) / n * 1e3
 
+    model = robot.world.model
+    data = mujoco.MjData(model)
+    mujoco.mj_copyData(data, model, robot.world.data)
+    steps = round(trajectory.duration_s / model.opt.timestep)
+    start = time.perf_counter()
+    for _ in range(steps):
+        mujoco.mj_step(model, data)
+    bare_rtf = trajectory.duration_s / (time.perf_counter() - start)
+
+    with mujoco.Renderer(model, 240, 320) as renderer:
+        renderer.update_scene(data, camera="front")
+        renderer.render()
+        start = time.perf_counter()
+        for _ in range(n):
+            renderer.update_scene(data, camera="front")
+            renderer.render()
+        bare_frame_ms = (time.perf_counter() - start) / n * 1e3
+
     numbers = {
         "tracking_real_time_factor": round(rtf, 2),
         "tracking_rtf_floor": RTF_FLOOR,
@@ -55,6 +78,10 @@ def main() -> int:
         "circle_max_error_mm": round(float(error.max()) * 1e3, 3),
         "frame_320x240_rgb_depth_seg_ms": round(frame_ms, 2),
         "frame_ms_floor": FRAME_FLOOR_MS,
+        "reference_bare_mj_step_rtf": round(bare_rtf, 2),
+        "tracking_cost_over_bare_physics": round(bare_rtf / rtf, 2),
+        "reference_bare_rgb_render_ms": round(bare_frame_ms, 2),
+        "frame_cost_over_bare_rgb_render": round(frame_ms / bare_frame_ms, 2),
         "control_rate_hz": robot.control_rate_hz,
         "physics_timestep_s": robot.world.model.opt.timestep,
     }
