@@ -12,3 +12,6 @@ DOF_UNITS: Final = ("m", "m", "m", "rad", "closure")
 
 N_CARTESIAN_DOFS: Final = len(CARTESIAN_DOFS)
 X, Y, Z, YAW, GRIPPER = range(N_CARTESIAN_DOFS)
+
+GRIPPER_MAX_OPENING_M: Final = 0.08
+"""Franka Hand finger opening at closure 0; objects wider than this cannot be grasped across."""

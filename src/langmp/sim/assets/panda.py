@@ -24,6 +24,8 @@ from typing import Final
 import mujoco
 import numpy as np
 
+from langmp.constants import GRIPPER_MAX_OPENING_M
+
 ARM_JOINTS: Final = tuple(f"panda_joint{i}" for i in range(1, 8))
 FINGER_JOINTS: Final = ("panda_finger_joint1", "panda_finger_joint2")
 ARM_ACTUATORS: Final = tuple(f"panda_act{i}" for i in range(1, 8))
@@ -33,7 +35,7 @@ HAND_BODY: Final = "panda_hand"
 LINK_PREFIX: Final = "panda_"
 HOME_QPOS: Final = np.array([0.0, -0.785398, 0.0, -2.356194, 0.0, 1.570796, 0.785398])
 """Franka's ready pose: gripper pointing down about 0.48 m above the table."""
-MAX_GRIPPER_WIDTH_M: Final = 0.08
+MAX_GRIPPER_WIDTH_M: Final = GRIPPER_MAX_OPENING_M
 GRIPPER_FORCE_N: Final = 20.0
 """Force limit of the gripper actuator (the real hand holds 70 N continuous)."""
 
