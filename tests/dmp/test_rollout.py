@@ -53,11 +53,27 @@ def test_worst_case_final_error_is_below_1mm_and_attained() -> None:
     assert abs(worst) == pytest.approx(bound, rel=1e-9)
 
 
-def test_paper_phase_without_gate_would_not_converge() -> None:
-    """The reason for the gate: with z(T) = exp(-gamma) the forcing stays on forever."""
-    tt = np.array([1.0, 1.2, 1.5])
-    assert np.all(forcing_matrix(tt, CONFIG, BasisKind.GAUSSIAN) == 0.0)
-    assert np.exp(-CONFIG.gamma) > 0.04
+def test_paper_phase_without_gate_does_not_converge_but_ours_does() -> None:
+    """The reason for the gate: with z(T) = exp(-gamma) the paper's forcing stays on forever."""
+    weights = np.full(11, 0.4)
+    ab = CONFIG.alpha * CONFIG.beta_value
+
+    def paper_dynamics(t: float, state: np.ndarray) -> np.ndarray:
+        tt = min(t, 1.0)
+        psi = np.exp(-CONFIG.h * (tt - np.linspace(0.0, 1.0, 11)) ** 2)
+        forcing = ab * np.exp(-CONFIG.gamma * tt**3) * (psi @ weights) / psi.sum()
+        return np.array(
+            [state[1], CONFIG.alpha * (CONFIG.beta_value * -state[0] - state[1]) + forcing]
+        )
+
+    paper = solve_ivp(
+        paper_dynamics, (0.0, 4.0), [0.3, 0.0], method="DOP853", rtol=1e-10, atol=1e-12
+    )
+    paper_offset = paper.y[0, -1]
+    assert paper_offset == pytest.approx(0.4 * np.exp(-CONFIG.gamma), rel=1e-3)  # about 2 cm
+    ours = rollout(weights[None], [0.3], [0.0], 1.0, n_samples=1000)
+    assert abs(ours.positions[0, -1]) < 1e-3
+    assert np.all(forcing_matrix(np.array([1.0, 1.2, 1.5]), CONFIG, BasisKind.GAUSSIAN) == 0.0)
 
 
 def test_zero_weights_reach_without_overshoot() -> None:
