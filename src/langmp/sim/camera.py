@@ -18,12 +18,16 @@ import numpy as np
 from numpy.typing import NDArray
 
 from langmp.camera import CameraExtrinsics, CameraIntrinsics, CameraModel, RGBDFrame
-from langmp.errors import UnknownNameError
+from langmp.errors import LangmpError, UnknownNameError
 from langmp.sim.assets.panda import HAND_BODY
 
 FloatArray = NDArray[np.float64]
 
 MJ_TO_CV: Final = np.diag([1.0, -1.0, -1.0])
+
+
+class RendererClosedError(LangmpError):
+    """A frame was asked of a renderer (or robot) whose GL contexts were released."""
 
 
 @dataclass(frozen=True)
@@ -119,6 +123,7 @@ class CameraRenderer:
         self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}
         self._geom_object_ids = geom_object_ids
         self._labels = labels
+        self._closed = False
 
     @property
     def camera_names(self) -> tuple[str, ...]:
@@ -142,6 +147,10 @@ class CameraRenderer:
         self, data: mujoco.MjData, name: str, *, depth: bool = True, segmentation: bool = True
     ) -> RGBDFrame:
         """One frame from camera ``name``; depth 0 where nothing is within the far plane."""
+        if self._closed:
+            raise RendererClosedError(
+                f"cannot render camera {name!r}: the renderer was closed; make a new SimRobot"
+            )
         camera = self.camera(name)
         renderer = self._renderer(camera)
         renderer.update_scene(data, camera=name)
@@ -172,6 +181,8 @@ class CameraRenderer:
         )
 
     def close(self) -> None:
+        """Free every GL context (idempotent); rendering afterwards raises."""
         for renderer in self._renderers.values():
             renderer.close()
         self._renderers.clear()
+        self._closed = True

@@ -56,11 +56,6 @@ def yaw_from_rotation(rotation: FloatArray) -> float:
     return float(np.arctan2(rotation[1, 0], rotation[0, 0]))
 
 
-def unwrap_yaw(yaw_rad: float, reference_rad: float) -> float:
-    """The angle equal to ``yaw_rad`` modulo 2 pi that lies closest to ``reference_rad``."""
-    return float(reference_rad + (yaw_rad - reference_rad + np.pi) % (2 * np.pi) - np.pi)
-
-
 def gripper_width_m(closure: float) -> float:
     """Finger opening for a closure in [0, 1] (0 = fully open)."""
     return float(MAX_GRIPPER_WIDTH_M * (1.0 - np.clip(closure, 0.0, 1.0)))
@@ -180,6 +175,11 @@ class CartesianController:
         data.ctrl[self._grip] = gripper_width_m(float(target[GRIPPER])) / 2.0
 
     def hold(self, data: mujoco.MjData, gripper_closure: float) -> None:
-        """Hold the commanded configuration (no IK step), e.g. while waiting."""
+        """Hold the commanded configuration (no IK step), e.g. while waiting or after an abort.
+
+        The reference is at rest, so the velocity feed-forward is zeroed: the next ``command``
+        then feeds forward the acceleration from rest, not from a stale velocity.
+        """
+        self._velocity[:] = 0.0
         data.ctrl[self._act] = self._config.q[:7]
         data.ctrl[self._grip] = gripper_width_m(gripper_closure) / 2.0

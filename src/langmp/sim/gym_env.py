@@ -4,7 +4,9 @@ Action (``Box(5)``): in ``"delta"`` mode (default) a change of the end-effector 
 (dx, dy, dz) in metres within +-``max_delta_m``, dyaw in radians within +-``max_delta_yaw_rad``,
 and the absolute gripper closure in [0, 1]; in ``"absolute"`` mode the target pose itself
 (x, y, z, yaw, closure). Each step moves there by a minimum-jerk segment of ``step_s`` seconds,
-clamped to the safety envelope. Observation: ``ee_pose`` (5,), ``joints`` (7,) and, with
+clamped to the safety envelope (targets first clipped into the workspace with
+``safety.clip_to_workspace``; an absolute yaw is taken the short way round from the current
+one). Observation: ``ee_pose`` (5,), ``joints`` (7,) and, with
 ``include_images=True``, the front camera's ``rgb`` and ``depth``. Reward is 0: tasks and their
 checkers live in ``langmp.tasks``. ``info["contacts"]`` lists contacts that began during the step.
 """
@@ -17,11 +19,13 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
+from langmp.angles import unwrap_near
+from langmp.constants import YAW
 from langmp.errors import InvalidInputError
 from langmp.sim.builtin_scenes import get_scene
 from langmp.sim.reference import min_jerk
 from langmp.sim.robot import SimRobot
-from langmp.sim.safety import SafetyEnvelope
+from langmp.sim.safety import SafetyEnvelope, clip_to_workspace
 
 ENV_ID = "langmp/Tabletop-v0"
 
@@ -94,7 +98,9 @@ class TabletopEnv(gym.Env):
     ) -> tuple[dict[str, NDArray[Any]], dict[str, Any]]:
         super().reset(seed=seed)
         scene_seed = int(self.np_random.integers(0, 2**31 - 1))
-        self.robot = SimRobot(get_scene(self.scene_name, scene_seed))
+        if self.robot is not None:
+            self.robot.close()
+        self.robot = SimRobot(get_scene(self.scene_name, scene_seed), envelope=self.envelope)
         self._steps = 0
         return self._obs(), {"scene_seed": scene_seed}
 
@@ -111,10 +117,8 @@ class TabletopEnv(gym.Env):
             target[4] = action[4]
         else:
             target = action.copy()
-        e = self.envelope
-        target[0] = np.clip(target[0], *e.x_range_m)
-        target[1] = np.clip(target[1], *e.y_range_m)
-        target[2] = np.clip(target[2], e.min_height_m, e.z_max_m)
+            target[YAW] = unwrap_near(float(target[YAW]), float(start[YAW]))
+        target = clip_to_workspace(target, self.envelope)[0]
         result = self.robot.execute(min_jerk(start, target, self.step_s, dt_s=0.01), clamp=True)
         self._steps += 1
         truncated = self._steps >= self.max_episode_steps
@@ -127,6 +131,8 @@ class TabletopEnv(gym.Env):
         return self.robot.render("front").rgb
 
     def close(self) -> None:
+        if self.robot is not None:
+            self.robot.close()
         self.robot = None
 
 

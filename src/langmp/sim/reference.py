@@ -1,11 +1,15 @@
-"""Reference helpers: resample a trajectory to the control rate, minimum-jerk moves, and the
-circle used to measure tracking."""
+"""Reference helpers: resample a trajectory to the control rate, minimum-jerk moves, smooth
+stops, and the circle used to measure tracking."""
 
 from __future__ import annotations
+
+from typing import Final
 
 import numpy as np
 from numpy.typing import NDArray
 
+from langmp.angles import min_jerk_blend
+from langmp.constants import GRIPPER, YAW
 from langmp.trajectory import CartesianTrajectory
 
 FloatArray = NDArray[np.float64]
@@ -34,16 +38,55 @@ def min_jerk(
     """Minimum-jerk straight line from ``start`` to ``goal`` (5,) over ``duration_s``."""
     n = max(2, int(np.ceil(duration_s / dt_s)) + 1)
     t = np.linspace(0.0, duration_s, n)
-    s = t / duration_s
-    pos = 10 * s**3 - 15 * s**4 + 6 * s**5
-    vel = (30 * s**2 - 60 * s**3 + 30 * s**4) / duration_s
-    acc = (60 * s - 180 * s**2 + 120 * s**3) / duration_s**2
+    pos, vel, acc = min_jerk_blend(t / duration_s)
     delta = np.asarray(goal, float) - np.asarray(start, float)
     return CartesianTrajectory(
         times_s=t,
         positions=start + pos[:, None] * delta,
-        velocities=vel[:, None] * delta,
-        accelerations=acc[:, None] * delta,
+        velocities=(vel / duration_s)[:, None] * delta,
+        accelerations=(acc / duration_s**2)[:, None] * delta,
+    )
+
+
+MIN_JERK_PEAK_RATE: Final = 1.875
+"""Peak of the minimum-jerk blend's derivative (at s = 1/2)."""
+
+
+def stop_trajectory(
+    pose: FloatArray,
+    velocity: FloatArray,
+    max_accel_m_s2: float,
+    max_yaw_accel_rad_s2: float,
+    dt_s: float = 0.002,
+) -> CartesianTrajectory | None:
+    """Bring a reference at ``pose`` moving at ``velocity`` (5,) to rest along its direction.
+
+    The velocity falls as ``v0 (1 - b(t / T))`` with the minimum-jerk blend ``b``, so it starts
+    with no acceleration step and ends at rest; ``T`` makes the peak deceleration
+    ``1.875 |v0| / T`` equal the given limits. The stop covers ``v0 T / 2``; the gripper holds.
+    None when nothing moves.
+    """
+    p0 = np.asarray(pose, dtype=np.float64)
+    v0 = np.asarray(velocity, dtype=np.float64).copy()
+    v0[GRIPPER] = 0.0
+    speed, yaw_rate = float(np.linalg.norm(v0[:3])), abs(float(v0[YAW]))
+    if speed < 1e-6 and yaw_rate < 1e-6:
+        return None
+    duration = max(
+        MIN_JERK_PEAK_RATE * speed / max_accel_m_s2,
+        MIN_JERK_PEAK_RATE * yaw_rate / max_yaw_accel_rad_s2,
+        2 * dt_s,
+    )
+    n = int(np.ceil(duration / dt_s)) + 1
+    t = np.linspace(0.0, duration, n)
+    s = t / duration
+    blend, rate, _ = min_jerk_blend(s)
+    travelled = s - (2.5 * s**4 - 3 * s**5 + s**6)  # integral of 1 - blend over [0, s]
+    return CartesianTrajectory(
+        times_s=t,
+        positions=p0 + (duration * travelled)[:, None] * v0,
+        velocities=(1.0 - blend)[:, None] * v0,
+        accelerations=-(rate / duration)[:, None] * v0,
     )
 
 

@@ -4,24 +4,30 @@ It tracks a ``CartesianTrajectory`` at 500 Hz (resampled by cubic Hermite interp
 the trajectory's own rate), after checking it against the safety envelope; it observes through
 its cameras; it snapshots and restores bit-for-bit. Ground-truth object state is available only
 through methods named ``ground_truth_*``, which are for task checkers, never for the policy.
+A replacement trajectory from ``on_step`` passes the same checks as the first one; if it is
+refused, the reference stops smoothly (``reference.stop_trajectory``) instead of dead at speed.
+``close()`` (or ``with SimRobot(...) as robot``) releases the cameras' GL contexts.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Final
 
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from langmp.angles import unwrap_near
 from langmp.camera import RGBDFrame
 from langmp.constants import GRIPPER, YAW
+from langmp.errors import InvalidInputError
 from langmp.robot import EndEffectorState, ExecutionResult, Observation, StepCallback
 from langmp.sim.assets.panda import FINGER_JOINTS, HOME_QPOS, MAX_GRIPPER_WIDTH_M, TCP_SITE
 from langmp.sim.camera import CameraRenderer
 from langmp.sim.controller import CartesianController, ControllerState, yaw_from_rotation
-from langmp.sim.reference import min_jerk, min_jerk_duration, sample_at
+from langmp.sim.reference import min_jerk, min_jerk_duration, sample_at, stop_trajectory
 from langmp.sim.safety import (
     EnvelopeViolationError,
     SafetyEnvelope,
@@ -34,6 +40,10 @@ from langmp.trajectory import CartesianTrajectory
 
 FloatArray = NDArray[np.float64]
 FrameListener = Callable[["SimRobot"], None]
+
+STOP_ACCEL_FRACTIONS: Final = (0.5, 1.0)
+"""Fractions of the envelope's acceleration limits tried, in order, to stop after an abort: half
+leaves room for the tracking error, the full limit is the last stop still inside the envelope."""
 
 
 @dataclass(frozen=True)
@@ -61,7 +71,7 @@ class SimRobot:
         config = config or WorldConfig()
         substeps = round(1.0 / (control_rate_hz * config.timestep_s))
         if substeps < 1 or abs(substeps * config.timestep_s * control_rate_hz - 1) > 1e-9:
-            raise ValueError(
+            raise InvalidInputError(
                 f"control period 1/{control_rate_hz} s must be a multiple of the physics "
                 f"timestep {config.timestep_s} s"
             )
@@ -86,7 +96,12 @@ class SimRobot:
         mujoco.mj_forward(model, data)
         self.controller.reset(HOME_QPOS)
         self._closure = 0.0
-        self._last_pose = self._measure()
+        self._last_pose = self._measure(reference_yaw_rad=0.0)
+        self._last_velocity = np.zeros(5)
+        self._last_target = self.commanded_pose()
+        self._target_velocity = np.zeros(5)
+        """Finite difference of the last two targets: the reference's velocity within execute."""
+        self._closed = False
         self.hold(config.settle_s)
 
     # --- Robot protocol -------------------------------------------------------------------
@@ -112,12 +127,19 @@ class SimRobot:
         clamp: bool = False,
     ) -> ExecutionResult:
         """Track ``trajectory``; refuse (``EnvelopeViolationError``) if it leaves the envelope,
-        or, with ``clamp=True``, run the clamped version instead (the result's ``commanded``)."""
+        or, with ``clamp=True``, run the clamped version instead (the result's ``commanded``).
+
+        A replacement returned by ``on_step`` must start at the commanded pose and fit the
+        envelope (clamped first with ``clamp=True``); otherwise the run is aborted: the reference
+        decelerates to rest within the envelope, and ``aborted_reason`` says why.
+        """
         trajectory = self._checked(trajectory, clamp)
         commanded = trajectory
         reference = self._resample(trajectory)
         measured: list[FloatArray] = []
         self.world.contacts.begin()
+        self._last_target = self.commanded_pose()
+        self._target_velocity = np.zeros(5)
         aborted: str | None = None
         k = 0
         while k < len(reference):
@@ -127,11 +149,12 @@ class SimRobot:
             if on_step is not None:
                 replacement = on_step(len(measured) - 1, state)
                 if replacement is not None:
-                    report = check_trajectory(replacement, self.envelope, self.commanded_pose())
-                    if not report.ok and not clamp:
-                        aborted = "replacement trajectory refused: " + report.summary()
+                    try:
+                        replacement = self._checked(replacement, clamp)
+                    except EnvelopeViolationError as error:
+                        aborted = "replacement trajectory refused: " + error.report.summary()
+                        measured.extend(self._stop())
                         break
-                    replacement = self._checked(replacement, clamp, check_start=False)
                     reference = self._resample(replacement)
                     k = 0
                     continue
@@ -167,16 +190,15 @@ class SimRobot:
         """Minimum-jerk move from the commanded pose to ``pose`` (x, y, z, yaw, gripper)."""
         start = self.commanded_pose()
         goal = np.asarray(pose, float).copy()
-        goal[YAW] = start[YAW] + (goal[YAW] - start[YAW] + np.pi) % (2 * np.pi) - np.pi
+        goal[YAW] = unwrap_near(float(goal[YAW]), float(start[YAW]))
         duration = duration_s or min_jerk_duration(start, goal)
         return self.execute(min_jerk(start, goal, duration), clamp=clamp)
 
     def hold(self, duration_s: float) -> None:
         """Keep the commanded pose and gripper for ``duration_s`` (settling, waiting)."""
         for _ in range(round(duration_s / self._dt)):
-            for _ in range(self._substeps):
-                self.world.step(lambda d: self.controller.hold(d, self._closure))
-            self._after_tick()
+            self._hold_tick()
+        self._target_velocity = np.zeros(5)
 
     def commanded_pose(self) -> FloatArray:
         """Where the controller is currently commanding the TCP (x, y, z, yaw, gripper)."""
@@ -193,6 +215,18 @@ class SimRobot:
     def render(self, camera: str = "front") -> RGBDFrame:
         return self._renderer.render(self.world.data, camera)
 
+    def close(self) -> None:
+        """Release the cameras' GL contexts (idempotent); the robot cannot render afterwards."""
+        if not self._closed:
+            self._renderer.close()
+            self._closed = True
+
+    def __enter__(self) -> SimRobot:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
     @property
     def camera_names(self) -> tuple[str, ...]:
         return self._renderer.camera_names
@@ -202,7 +236,8 @@ class SimRobot:
         self._listeners.append((listener, max(1, round(every_s / self._dt))))
 
     def remove_frame_listener(self, listener: FrameListener) -> None:
-        self._listeners = [(f, n) for f, n in self._listeners if f is not listener]
+        # ``==``, not ``is``: a bound method is a new object each time it is looked up.
+        self._listeners = [(f, n) for f, n in self._listeners if f != listener]
 
     # --- Checker-only ground truth ----------------------------------------------------------
 
@@ -221,29 +256,69 @@ class SimRobot:
 
     # --- internals --------------------------------------------------------------------------
 
-    def _checked(
-        self, trajectory: CartesianTrajectory, clamp: bool, check_start: bool = True
-    ) -> CartesianTrajectory:
+    def _checked(self, trajectory: CartesianTrajectory, clamp: bool) -> CartesianTrajectory:
+        """``trajectory`` if it passes the envelope from the commanded pose, else (``clamp``) its
+        clamped version if that passes; otherwise ``EnvelopeViolationError``."""
         # Continuity is checked against the commanded pose: a jump in the reference would mean
         # unbounded speed, while measured and commanded differ when the arm is pressed on something.
-        start = self.commanded_pose() if check_start else None
+        start = self.commanded_pose()
         report = check_trajectory(trajectory, self.envelope, start)
         if report.ok:
             return trajectory
         if not clamp:
             raise EnvelopeViolationError(report)
         clamped, _ = clamp_trajectory(trajectory, self.envelope)
-        if start is not None and not check_trajectory(clamped, self.envelope, start).ok:
-            raise EnvelopeViolationError(check_trajectory(clamped, self.envelope, start))
+        clamped_report = check_trajectory(clamped, self.envelope, start)
+        if not clamped_report.ok:
+            raise EnvelopeViolationError(clamped_report)
         return clamped
+
+    def _stop(self) -> list[FloatArray]:
+        """Decelerate the reference from its current velocity to rest inside the envelope, or,
+        if no such stop fits, hold (no feed-forward) for as long; the measured poses."""
+        pose, velocity = self._last_target.copy(), self._target_velocity.copy()
+        start = self.commanded_pose()
+        e = self.envelope
+        duration_s = 0.0
+        for fraction in STOP_ACCEL_FRACTIONS:
+            stop = stop_trajectory(
+                pose,
+                velocity,
+                fraction * e.max_accel_m_s2,
+                fraction * e.max_yaw_accel_rad_s2,
+                self._dt,
+            )
+            if stop is None:
+                return []
+            duration_s = max(duration_s, stop.duration_s)
+            if check_trajectory(stop, e, start).ok:
+                measured = []
+                for target in self._resample(stop):
+                    self._control_tick(target)
+                    measured.append(self._last_pose.copy())
+                self._target_velocity = np.zeros(5)
+                return measured
+        measured = []
+        for _ in range(round(duration_s / self._dt)):
+            self._hold_tick()
+            measured.append(self._last_pose.copy())
+        self._target_velocity = np.zeros(5)
+        return measured
 
     def _resample(self, trajectory: CartesianTrajectory) -> FloatArray:
         n = max(1, round(trajectory.duration_s / self._dt))
         times = trajectory.times_s[0] + self._dt * np.arange(1, n + 1)
         reference = sample_at(trajectory, times)
-        offset = self.controller.commanded_pose()[3] - reference[0, YAW]
-        reference[:, YAW] += 2 * np.pi * np.round(offset / (2 * np.pi))
+        # Whole turns only: the reference keeps its shape, starting near the commanded yaw.
+        first = float(reference[0, YAW])
+        turns = round((unwrap_near(first, self.controller.commanded_pose()[3]) - first) / np.pi / 2)
+        reference[:, YAW] += 2 * np.pi * turns
         return reference
+
+    def _hold_tick(self) -> None:
+        for _ in range(self._substeps):
+            self.world.step(lambda d: self.controller.hold(d, self._closure))
+        self._after_tick()
 
     def _control_tick(self, target: FloatArray) -> None:
         self._closure = float(np.clip(target[GRIPPER], 0.0, 1.0))
@@ -254,25 +329,25 @@ class SimRobot:
         self.world.after_step()
         for _ in range(self._substeps - 1):
             self.world.step()
+        self._target_velocity = (target - self._last_target) / self._dt
+        self._last_target = np.array(target, dtype=np.float64)
         self._after_tick()
 
     def _after_tick(self) -> None:
         self._tick += 1
-        pose = self._measure()
+        pose = self._measure(reference_yaw_rad=float(self._last_pose[YAW]))
         self._last_velocity = (pose - self._last_pose) / self._dt
         self._last_pose = pose
         for listener, every in self._listeners:
             if self._tick % every == 0:
                 listener(self)
 
-    def _measure(self) -> FloatArray:
+    def _measure(self, reference_yaw_rad: float) -> FloatArray:
+        """The TCP pose now, its yaw unwrapped near ``reference_yaw_rad`` (the last measured)."""
         model, data = self.world.model, self.world.data
         mujoco.mj_kinematics(model, data)
         rotation = data.site_xmat[self._tcp].reshape(3, 3)
-        yaw = yaw_from_rotation(rotation)
-        if hasattr(self, "_last_pose"):
-            yaw = self._last_pose[YAW] + (yaw - self._last_pose[YAW] + np.pi) % (2 * np.pi) - np.pi
-        self._last_velocity = getattr(self, "_last_velocity", np.zeros(5))
+        yaw = unwrap_near(yaw_from_rotation(rotation), reference_yaw_rad)
         width = float(sum(data.qpos[self._fingers]))
         closure = 1.0 - width / MAX_GRIPPER_WIDTH_M
         return np.array([*data.site_xpos[self._tcp], yaw, closure])

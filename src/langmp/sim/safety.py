@@ -2,8 +2,22 @@
 
 Pure functions of a ``CartesianTrajectory`` and a ``SafetyEnvelope``, usable by any robot (a real
 driver would apply the same envelope). A violation names the sample, its time, the DoF or limit
-and by how much it is exceeded. ``clamp_trajectory`` clips positions into the box and slows the
-whole trajectory down uniformly until speed and acceleration fit; its report lists what changed.
+and by how much it is exceeded. ``clamp_trajectory`` clips positions into the workspace and slows
+the whole trajectory down uniformly until speed and acceleration fit; its report lists what
+changed.
+
+Speed and acceleration are checked on the given derivatives *and* on the positions themselves,
+because the robot tracks the positions (``SimRobot`` interpolates positions with the given
+velocities; it never reads the accelerations):
+
+- *between samples*: ``|p[i+1] - p[i]| / h`` is the mean speed over a segment, so any motion
+  through the samples reaches at least that speed; the second divided difference of positions is
+  a weighted mean of the acceleration over two segments (Peano kernel), so any motion reaches at
+  least that acceleration. Neither can refuse a trajectory whose true motion is inside the limits.
+- *mismatch*: a motion whose acceleration stays within ``max_accel_m_s2`` has a mean speed over a
+  segment within ``max_accel_m_s2 * h / 2`` of its velocity at either end. A larger gap means the
+  given velocities do not belong to the positions (or the acceleration limit is broken inside the
+  segment), and the interpolated reference would jerk.
 """
 
 from __future__ import annotations
@@ -13,8 +27,15 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from langmp.angles import unwrap_near
 from langmp.constants import GRIPPER, YAW
 from langmp.errors import SafetyViolationError
+from langmp.sim.assets.panda import (
+    FLANGE_OFFSET_M,
+    SHOULDER_HEIGHT_M,
+    TCP_OFFSET_M,
+    WRIST_OFFSET_M,
+)
 from langmp.trajectory import CartesianTrajectory
 
 FloatArray = NDArray[np.float64]
@@ -26,6 +47,13 @@ class SafetyEnvelope:
 
     ``min_height_m`` is the lowest TCP height above the table top (z = 0); the fingertips sit
     8.6 mm below the TCP. Speed limits are on the norm of the linear velocity and on |yaw rate|.
+    ``max_reach_m`` bounds the TCP's horizontal distance from the base axis.
+    ``max_wrist_reach_m`` bounds the distance from the shoulder (joint 2, 0.333 m above the base)
+    to the wrist centre (joints 5/6) that a downward-pointing gripper needs (``wrist_centers``):
+    the chain allows at most 0.719 m, fully stretched; 0.70 m keeps 2 cm off that singularity,
+    where differential IK stops tracking (measured: 0.72 m tracked to 0.4 mm only at rest, 0.73 m
+    misses by 15 mm or more). In TCP terms at y = 0: x <= 0.78 m on the table, x <= 0.75 m at
+    z = 0.3 m, x <= 0.40 m at z = 0.75 m.
     """
 
     x_range_m: tuple[float, float] = (0.15, 0.85)
@@ -33,12 +61,35 @@ class SafetyEnvelope:
     z_max_m: float = 0.75
     min_height_m: float = 0.01
     max_reach_m: float = 0.86
+    max_wrist_reach_m: float = 0.70
     max_speed_m_s: float = 1.0
     max_yaw_rate_rad_s: float = 3.0
     max_accel_m_s2: float = 12.0
     max_yaw_accel_rad_s2: float = 40.0
     max_start_offset_m: float = 0.01
     max_start_yaw_offset_rad: float = 0.1
+
+
+def wrist_centers(positions: FloatArray) -> FloatArray:
+    """Wrist centres (N, 3) for TCP poses (N, >=3) with the gripper pointing down.
+
+    The wrist sits ``TCP_OFFSET_M + FLANGE_OFFSET_M`` (0.2104 m) above the TCP and
+    ``WRIST_OFFSET_M`` (0.088 m) closer to the base axis: the configuration the controller's
+    posture task keeps (the offset could point elsewhere, but only farther from the shoulder).
+    """
+    p = np.asarray(positions, dtype=np.float64)
+    radius = np.linalg.norm(p[:, :2], axis=1)
+    inward = np.where(radius > 1e-9, 1.0 - WRIST_OFFSET_M / np.maximum(radius, 1e-9), 1.0)
+    return np.column_stack(
+        (p[:, 0] * inward, p[:, 1] * inward, p[:, 2] + TCP_OFFSET_M + FLANGE_OFFSET_M)
+    )
+
+
+def wrist_reach_m(positions: FloatArray) -> FloatArray:
+    """Distance (N,) from the shoulder to the wrist centre for each TCP pose."""
+    return np.asarray(
+        np.linalg.norm(wrist_centers(positions) - [0.0, 0.0, SHOULDER_HEIGHT_M], axis=1)
+    )
 
 
 @dataclass(frozen=True)
@@ -102,13 +153,52 @@ def _exceed(
     out: list[Violation],
     times: FloatArray,
     values: FloatArray,
-    bound: float,
+    bound: float | FloatArray,
     name: str,
     upper: bool,
 ) -> None:
-    bad = values > bound + 1e-9 if upper else values < bound - 1e-9
+    bounds = np.broadcast_to(np.asarray(bound, dtype=np.float64), values.shape)
+    bad = values > bounds + 1e-9 if upper else values < bounds - 1e-9
     for i in np.flatnonzero(bad):
-        out.append(Violation(int(i), float(times[i]), name, float(values[i]), bound))
+        out.append(Violation(int(i), float(times[i]), name, float(values[i]), float(bounds[i])))
+
+
+@dataclass(frozen=True)
+class SampledRates:
+    """Speed and acceleration implied by the positions alone, and how far the given velocities
+    are from them (see the module docstring). Per segment (N-1,) or per inner sample (N-2,)."""
+
+    segment_s: FloatArray
+    speed_m_s: FloatArray
+    yaw_rate_rad_s: FloatArray
+    accel_m_s2: FloatArray
+    yaw_accel_rad_s2: FloatArray
+    velocity_mismatch_m_s: FloatArray
+    yaw_rate_mismatch_rad_s: FloatArray
+
+
+def sampled_rates(trajectory: CartesianTrajectory) -> SampledRates:
+    """Divided differences of the positions and their gap to the given velocities."""
+    t, p, v = trajectory.times_s, trajectory.positions, trajectory.velocities
+    h = np.diff(t)
+    chord = np.diff(p, axis=0) / h[:, None]
+    # Second divided difference times 2: a mean of the acceleration over [t[i-1], t[i+1]].
+    second = 2.0 * np.diff(chord, axis=0) / (h[:-1] + h[1:])[:, None]
+    linear_gap = np.maximum(
+        np.linalg.norm(chord[:, :3] - v[:-1, :3], axis=1),
+        np.linalg.norm(chord[:, :3] - v[1:, :3], axis=1),
+    )
+    return SampledRates(
+        segment_s=h,
+        speed_m_s=np.linalg.norm(chord[:, :3], axis=1),
+        yaw_rate_rad_s=np.abs(chord[:, YAW]),
+        accel_m_s2=np.linalg.norm(second[:, :3], axis=1),
+        yaw_accel_rad_s2=np.abs(second[:, YAW]),
+        velocity_mismatch_m_s=linear_gap,
+        yaw_rate_mismatch_rad_s=np.maximum(
+            np.abs(chord[:, YAW] - v[:-1, YAW]), np.abs(chord[:, YAW] - v[1:, YAW])
+        ),
+    )
 
 
 def check_trajectory(
@@ -117,51 +207,125 @@ def check_trajectory(
     start_pose: FloatArray | None = None,
 ) -> SafetyReport:
     """Every sample that leaves ``envelope``; ``start_pose`` (5,) also checks the first sample is
-    where the robot's reference is now (a jump would mean unbounded speed)."""
+    where the robot's reference is now (a jump would mean unbounded speed).
+
+    Limits checked on the positions themselves are reported at the first sample of the segment
+    (or at the middle sample of the pair of segments) they belong to.
+    """
     t, p = trajectory.times_s, trajectory.positions
     v, a = trajectory.velocities, trajectory.accelerations
+    e = envelope
     out: list[Violation] = []
-    _exceed(out, t, p[:, 0], envelope.x_range_m[0], "x min (m)", upper=False)
-    _exceed(out, t, p[:, 0], envelope.x_range_m[1], "x max (m)", upper=True)
-    _exceed(out, t, p[:, 1], envelope.y_range_m[0], "y min (m)", upper=False)
-    _exceed(out, t, p[:, 1], envelope.y_range_m[1], "y max (m)", upper=True)
-    _exceed(out, t, p[:, 2], envelope.min_height_m, "height above table (m)", upper=False)
-    _exceed(out, t, p[:, 2], envelope.z_max_m, "z max (m)", upper=True)
-    _exceed(out, t, np.linalg.norm(p[:, :2], axis=1), envelope.max_reach_m, "reach (m)", True)
+    _exceed(out, t, p[:, 0], e.x_range_m[0], "x min (m)", upper=False)
+    _exceed(out, t, p[:, 0], e.x_range_m[1], "x max (m)", upper=True)
+    _exceed(out, t, p[:, 1], e.y_range_m[0], "y min (m)", upper=False)
+    _exceed(out, t, p[:, 1], e.y_range_m[1], "y max (m)", upper=True)
+    _exceed(out, t, p[:, 2], e.min_height_m, "height above table (m)", upper=False)
+    _exceed(out, t, p[:, 2], e.z_max_m, "z max (m)", upper=True)
+    _exceed(out, t, np.linalg.norm(p[:, :2], axis=1), e.max_reach_m, "reach (m)", True)
+    _exceed(out, t, wrist_reach_m(p), e.max_wrist_reach_m, "wrist reach from shoulder (m)", True)
     _exceed(out, t, p[:, GRIPPER], 0.0, "gripper closure", upper=False)
     _exceed(out, t, p[:, GRIPPER], 1.0, "gripper closure", upper=True)
     speed = np.linalg.norm(v[:, :3], axis=1)
-    _exceed(out, t, speed, envelope.max_speed_m_s, "speed (m/s)", upper=True)
-    _exceed(out, t, np.abs(v[:, YAW]), envelope.max_yaw_rate_rad_s, "yaw rate (rad/s)", True)
+    _exceed(out, t, speed, e.max_speed_m_s, "speed (m/s)", upper=True)
+    _exceed(out, t, np.abs(v[:, YAW]), e.max_yaw_rate_rad_s, "yaw rate (rad/s)", True)
     accel = np.linalg.norm(a[:, :3], axis=1)
-    _exceed(out, t, accel, envelope.max_accel_m_s2, "acceleration (m/s^2)", upper=True)
+    _exceed(out, t, accel, e.max_accel_m_s2, "acceleration (m/s^2)", upper=True)
+    _exceed(out, t, np.abs(a[:, YAW]), e.max_yaw_accel_rad_s2, "yaw acceleration (rad/s^2)", True)
+    rates = sampled_rates(trajectory)
+    seg_t, mid_t = t[:-1], t[1:-1]
+    h = rates.segment_s
+    _exceed(out, seg_t, rates.speed_m_s, e.max_speed_m_s, "speed between samples (m/s)", upper=True)
     _exceed(
-        out, t, np.abs(a[:, YAW]), envelope.max_yaw_accel_rad_s2, "yaw acceleration (rad/s^2)", True
+        out,
+        seg_t,
+        rates.yaw_rate_rad_s,
+        e.max_yaw_rate_rad_s,
+        "yaw rate between samples (rad/s)",
+        upper=True,
+    )
+    _exceed(
+        out,
+        mid_t,
+        rates.accel_m_s2,
+        e.max_accel_m_s2,
+        "acceleration between samples (m/s^2)",
+        upper=True,
+    )
+    _exceed(
+        out,
+        mid_t,
+        rates.yaw_accel_rad_s2,
+        e.max_yaw_accel_rad_s2,
+        "yaw acceleration between samples (rad/s^2)",
+        upper=True,
+    )
+    _exceed(
+        out,
+        seg_t,
+        rates.velocity_mismatch_m_s,
+        e.max_accel_m_s2 * h / 2,
+        "velocity mismatch with positions (m/s)",
+        upper=True,
+    )
+    _exceed(
+        out,
+        seg_t,
+        rates.yaw_rate_mismatch_rad_s,
+        e.max_yaw_accel_rad_s2 * h / 2,
+        "yaw rate mismatch with positions (rad/s)",
+        upper=True,
     )
     if start_pose is not None:
         offset = float(np.linalg.norm(p[0, :3] - start_pose[:3]))
-        if offset > envelope.max_start_offset_m:
+        if offset > e.max_start_offset_m:
             out.append(
                 Violation(
-                    0,
-                    float(t[0]),
-                    "start offset from robot (m)",
-                    offset,
-                    envelope.max_start_offset_m,
+                    0, float(t[0]), "start offset from robot (m)", offset, e.max_start_offset_m
                 )
             )
-        dyaw = float(abs((p[0, YAW] - start_pose[YAW] + np.pi) % (2 * np.pi) - np.pi))
-        if dyaw > envelope.max_start_yaw_offset_rad:
+        start_yaw = float(start_pose[YAW])
+        dyaw = abs(unwrap_near(float(p[0, YAW]), start_yaw) - start_yaw)
+        if dyaw > e.max_start_yaw_offset_rad:
             out.append(
                 Violation(
                     0,
                     float(t[0]),
                     "start yaw offset from robot (rad)",
                     dyaw,
-                    envelope.max_start_yaw_offset_rad,
+                    e.max_start_yaw_offset_rad,
                 )
             )
     return SafetyReport(tuple(sorted(out, key=lambda x: (x.sample_index, x.limit))))
+
+
+def clip_to_workspace(positions: FloatArray, envelope: SafetyEnvelope) -> FloatArray:
+    """Poses (N, 5) moved into the workspace: the box, the horizontal reach, the wrist reach,
+    and gripper closure in [0, 1]. One place for every caller that clips a target."""
+    p = np.array(positions, dtype=np.float64, ndmin=2, copy=True)
+    e = envelope
+    shoulder = np.array([0.0, 0.0, SHOULDER_HEIGHT_M])
+    lift = TCP_OFFSET_M + FLANGE_OFFSET_M
+    for _ in range(4):  # box and reach sphere alternate; a few rounds settle any corner
+        p[:, 0] = np.clip(p[:, 0], *e.x_range_m)
+        p[:, 1] = np.clip(p[:, 1], *e.y_range_m)
+        p[:, 2] = np.clip(p[:, 2], e.min_height_m, e.z_max_m)
+        radius = np.linalg.norm(p[:, :2], axis=1)
+        p[:, :2] *= np.minimum(1.0, e.max_reach_m / np.maximum(radius, 1e-9))[:, None]
+        reach = wrist_reach_m(p)
+        far = reach > e.max_wrist_reach_m
+        if not far.any():
+            break
+        # Pull the wrist centre straight towards the shoulder onto the reach sphere, then put the
+        # TCP back under it: its direction from the base axis does not change.
+        wrist = wrist_centers(p[far]) - shoulder
+        wrist *= (e.max_wrist_reach_m * (1 - 1e-9) / reach[far])[:, None]
+        radius = np.linalg.norm(p[far, :2], axis=1)
+        new_radius = np.linalg.norm(wrist[:, :2], axis=1) + WRIST_OFFSET_M
+        p[far, :2] *= (new_radius / np.maximum(radius, 1e-9))[:, None]
+        p[far, 2] = wrist[:, 2] + SHOULDER_HEIGHT_M - lift
+    p[:, GRIPPER] = np.clip(p[:, GRIPPER], 0.0, 1.0)
+    return p
 
 
 def clamp_trajectory(
@@ -169,33 +333,40 @@ def clamp_trajectory(
 ) -> tuple[CartesianTrajectory, SafetyReport]:
     """A trajectory inside ``envelope`` and the report of what the original violated.
 
-    Positions are clipped into the workspace box and reach; derivatives are then recomputed by
-    finite differences, and time is stretched uniformly until speed and acceleration fit.
-    The start offset cannot be fixed here and stays in the report if present.
+    Positions are clipped into the workspace (``clip_to_workspace``). Where they changed, or where
+    the given velocities do not match them, derivatives are recomputed by finite differences of
+    the positions. Time is then stretched uniformly until speed and acceleration fit, both the
+    given ones and those between samples. The start offset cannot be fixed here and stays in
+    the report if present.
     """
     report = check_trajectory(trajectory, envelope)
     if report.ok:
         return trajectory, report
-    p = trajectory.positions.copy()
-    p[:, 0] = np.clip(p[:, 0], *envelope.x_range_m)
-    p[:, 1] = np.clip(p[:, 1], *envelope.y_range_m)
-    p[:, 2] = np.clip(p[:, 2], envelope.min_height_m, envelope.z_max_m)
-    reach = np.linalg.norm(p[:, :2], axis=1)
-    scale = np.minimum(1.0, envelope.max_reach_m / np.maximum(reach, 1e-9))
-    p[:, :2] *= scale[:, None]
-    p[:, GRIPPER] = np.clip(p[:, GRIPPER], 0.0, 1.0)
+    e = envelope
+    p = clip_to_workspace(trajectory.positions, e)
     t = trajectory.times_s - trajectory.times_s[0]
-    if np.array_equal(p, trajectory.positions):
+    mismatch = any("mismatch" in v.limit for v in report.violations)
+    if np.array_equal(p, trajectory.positions) and not mismatch:
         v, a = trajectory.velocities, trajectory.accelerations
     else:
         v = np.gradient(p, t, axis=0)
         a = np.gradient(v, t, axis=0)
+    rates = sampled_rates(CartesianTrajectory(t, p, v, a))
+    h = rates.segment_s
+    # Stretching time by s divides speeds by s, accelerations by s^2, and the mismatch by s
+    # while its bound (max accel * h / 2) grows by s.
     stretch = max(
         1.0,
-        float(np.linalg.norm(v[:, :3], axis=1).max()) / envelope.max_speed_m_s,
-        float(np.abs(v[:, YAW]).max()) / envelope.max_yaw_rate_rad_s,
-        float(np.sqrt(np.linalg.norm(a[:, :3], axis=1).max() / envelope.max_accel_m_s2)),
-        float(np.sqrt(np.abs(a[:, YAW]).max() / envelope.max_yaw_accel_rad_s2)),
+        float(np.linalg.norm(v[:, :3], axis=1).max()) / e.max_speed_m_s,
+        float(np.abs(v[:, YAW]).max()) / e.max_yaw_rate_rad_s,
+        float(rates.speed_m_s.max()) / e.max_speed_m_s,
+        float(rates.yaw_rate_rad_s.max()) / e.max_yaw_rate_rad_s,
+        float(np.sqrt(np.linalg.norm(a[:, :3], axis=1).max() / e.max_accel_m_s2)),
+        float(np.sqrt(np.abs(a[:, YAW]).max() / e.max_yaw_accel_rad_s2)),
+        float(np.sqrt(np.max(rates.accel_m_s2, initial=0.0) / e.max_accel_m_s2)),
+        float(np.sqrt(np.max(rates.yaw_accel_rad_s2, initial=0.0) / e.max_yaw_accel_rad_s2)),
+        float(np.sqrt((2 * rates.velocity_mismatch_m_s / (e.max_accel_m_s2 * h)).max())),
+        float(np.sqrt((2 * rates.yaw_rate_mismatch_rad_s / (e.max_yaw_accel_rad_s2 * h)).max())),
     ) * (1.0 + 1e-6)
     clamped = CartesianTrajectory(
         times_s=trajectory.times_s[0] + t * stretch,

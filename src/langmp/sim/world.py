@@ -75,7 +75,6 @@ class WorldSnapshot:
     physics: NDArray[np.float64] = field(repr=False)
     active_contacts: tuple[tuple[tuple[int, int], float, float], ...]
     traces: tuple[tuple[str, NDArray[np.float64]], ...]
-    controller: object = None
 
 
 def build_spec(scene: SceneSpec, config: WorldConfig) -> mujoco.MjSpec:
@@ -317,13 +316,12 @@ class World:
         """Position of a named 1-DoF joint (cap hinge, plug slide), for checkers."""
         return float(self.data.qpos[self.model.joint(joint).qposadr[0]])
 
-    def snapshot(self, controller: object = None) -> WorldSnapshot:
+    def snapshot(self) -> WorldSnapshot:
         mujoco.mj_getState(self.model, self.data, self._state, STATE_SPEC)
         return WorldSnapshot(
             physics=self._state.copy(),
             active_contacts=self.contacts.state(),
             traces=tuple((k, np.array(v)) for k, v in self._traces.items()),
-            controller=controller,
         )
 
     def restore(self, snapshot: WorldSnapshot) -> None:

@@ -52,16 +52,27 @@ JOINT_LIMITS_RAD: Final = np.array(
 )
 TORQUE_LIMITS_NM: Final = np.array([87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0])
 
+SHOULDER_HEIGHT_M: Final = 0.333
+"""Height of the shoulder (joint 2 axis) above the base (DH d1)."""
+WRIST_OFFSET_M: Final = 0.088
+"""Horizontal offset of the wrist centre (joints 5/6) from the joint-7 axis (DH a7)."""
+FLANGE_OFFSET_M: Final = 0.107
+"""Flange distance along the joint-7 axis from the link-7 frame."""
+TCP_OFFSET_M: Final = 0.1034
+"""TCP (between the finger pads) distance below the flange along the tool axis."""
+MAX_WRIST_DISTANCE_M: Final = 0.7194
+"""Largest shoulder-to-wrist-centre distance the chain allows (fully stretched, q4 ~ -0.47)."""
+
 # Body frames of the modified-DH chain as (pos, quat) relative to the parent.
 _S = float(np.sqrt(0.5))
 _CHAIN: Final = (
-    ((0.0, 0.0, 0.333), (1.0, 0.0, 0.0, 0.0)),
+    ((0.0, 0.0, SHOULDER_HEIGHT_M), (1.0, 0.0, 0.0, 0.0)),
     ((0.0, 0.0, 0.0), (_S, -_S, 0.0, 0.0)),
     ((0.0, -0.316, 0.0), (_S, _S, 0.0, 0.0)),
     ((0.0825, 0.0, 0.0), (_S, _S, 0.0, 0.0)),
     ((-0.0825, 0.384, 0.0), (_S, -_S, 0.0, 0.0)),
     ((0.0, 0.0, 0.0), (_S, _S, 0.0, 0.0)),
-    ((0.088, 0.0, 0.0), (_S, _S, 0.0, 0.0)),
+    ((WRIST_OFFSET_M, 0.0, 0.0), (_S, _S, 0.0, 0.0)),
 )
 # mass (kg), centre of mass (m), diagonal inertia (kg m^2) per link 1..7.
 _INERTIALS: Final = (
@@ -205,7 +216,7 @@ def add_panda(
             _capsule(link, radius, a, b, _DARK_RGBA if i == 6 else _ROBOT_RGBA)
         parent = link
     hand_quat = [0.9238795, 0.0, 0.0, -0.3826834]
-    hand = parent.add_body(name=HAND_BODY, pos=[0.0, 0.0, 0.107], quat=hand_quat)
+    hand = parent.add_body(name=HAND_BODY, pos=[0.0, 0.0, FLANGE_OFFSET_M], quat=hand_quat)
     hand.explicitinertial = True
     hand.mass = 0.73
     hand.ipos = [-0.01, 0.0, 0.03]
@@ -219,7 +230,9 @@ def add_panda(
         contype=ROBOT_CONTYPE,
         conaffinity=ROBOT_CONAFFINITY,
     )
-    hand.add_site(name=TCP_SITE, pos=[0.0, 0.0, 0.1034], size=[0.005, 0.0, 0.0], rgba=[1, 0, 0, 0])
+    hand.add_site(
+        name=TCP_SITE, pos=[0.0, 0.0, TCP_OFFSET_M], size=[0.005, 0.0, 0.0], rgba=[1, 0, 0, 0]
+    )
     joints = not kinematic_only
     _add_finger(hand, f"{LINK_PREFIX}left_finger", FINGER_JOINTS[0], (1, 0, 0, 0), joints)
     _add_finger(hand, f"{LINK_PREFIX}right_finger", FINGER_JOINTS[1], (0, 0, 0, 1), joints)
