@@ -90,6 +90,46 @@ def stop_trajectory(
     )
 
 
+def stop_along_path(
+    path: FloatArray,
+    dt_s: float,
+    velocity: FloatArray,
+    max_accel_m_s2: float,
+    max_yaw_accel_rad_s2: float,
+) -> CartesianTrajectory | None:
+    """Bring a reference to rest on its own path: ``path`` (M, 5) is the reference at the control
+    rate from the current sample on, ``velocity`` (5,) its current velocity.
+
+    Progress along the path slows as ``1 - b(t / T)`` (``b`` the minimum-jerk blend) with ``T``
+    from the same peak-deceleration rule as ``stop_trajectory``, so the stop stays where the path
+    was already checked; it covers half the path time ``T``. The gripper holds. None when nothing
+    moves or the path is a single sample.
+    """
+    path = np.asarray(path, dtype=np.float64)
+    v0 = np.asarray(velocity, dtype=np.float64)
+    speed, yaw_rate = float(np.linalg.norm(v0[:3])), abs(float(v0[YAW]))
+    if len(path) < 2 or (speed < 1e-6 and yaw_rate < 1e-6):
+        return None
+    duration = max(
+        MIN_JERK_PEAK_RATE * speed / max_accel_m_s2,
+        MIN_JERK_PEAK_RATE * yaw_rate / max_yaw_accel_rad_s2,
+        2 * dt_s,
+    )
+    n = int(np.ceil(duration / dt_s))
+    s = np.arange(n + 1) / n
+    progress = np.minimum(n * (s - (2.5 * s**4 - 3 * s**5 + s**6)), len(path) - 1)
+    index = np.arange(len(path))
+    positions = np.column_stack([np.interp(progress, index, path[:, j]) for j in range(5)])
+    positions = np.asarray(positions, dtype=np.float64)
+    positions[:, GRIPPER] = path[0, GRIPPER]
+    times: FloatArray = np.arange(n + 1, dtype=np.float64) * dt_s
+    velocities = np.gradient(positions, times, axis=0)
+    velocities[0] = v0
+    velocities[0, GRIPPER] = 0.0
+    velocities[-1] = 0.0
+    return CartesianTrajectory(times, positions, velocities, np.gradient(velocities, times, axis=0))
+
+
 def min_jerk_duration(start: FloatArray, goal: FloatArray, speed_m_s: float = 0.25) -> float:
     """A comfortable duration: peak min-jerk speed is 1.875x the mean speed."""
     distance = float(np.linalg.norm(np.asarray(goal[:3]) - np.asarray(start[:3])))

@@ -5,7 +5,8 @@ the trajectory's own rate), after checking it against the safety envelope; it ob
 its cameras; it snapshots and restores bit-for-bit. Ground-truth object state is available only
 through methods named ``ground_truth_*``, which are for task checkers, never for the policy.
 A replacement trajectory from ``on_step`` passes the same checks as the first one; if it is
-refused, the reference stops smoothly (``reference.stop_trajectory``) instead of dead at speed.
+refused, the reference comes smoothly to rest within the envelope instead of stopping dead at
+speed (``SimRobot._stop``).
 ``close()`` (or ``with SimRobot(...) as robot``) releases the cameras' GL contexts.
 """
 
@@ -27,7 +28,13 @@ from langmp.robot import EndEffectorState, ExecutionResult, Observation, StepCal
 from langmp.sim.assets.panda import FINGER_JOINTS, HOME_QPOS, MAX_GRIPPER_WIDTH_M, TCP_SITE
 from langmp.sim.camera import CameraRenderer
 from langmp.sim.controller import CartesianController, ControllerState, yaw_from_rotation
-from langmp.sim.reference import min_jerk, min_jerk_duration, sample_at, stop_trajectory
+from langmp.sim.reference import (
+    min_jerk,
+    min_jerk_duration,
+    sample_at,
+    stop_along_path,
+    stop_trajectory,
+)
 from langmp.sim.safety import (
     EnvelopeViolationError,
     SafetyEnvelope,
@@ -153,7 +160,7 @@ class SimRobot:
                         replacement = self._checked(replacement, clamp)
                     except EnvelopeViolationError as error:
                         aborted = "replacement trajectory refused: " + error.report.summary()
-                        measured.extend(self._stop())
+                        measured.extend(self._stop(reference[k:]))
                         break
                     reference = self._resample(replacement)
                     k = 0
@@ -273,36 +280,38 @@ class SimRobot:
             raise EnvelopeViolationError(clamped_report)
         return clamped
 
-    def _stop(self) -> list[FloatArray]:
-        """Decelerate the reference from its current velocity to rest inside the envelope, or,
-        if no such stop fits, hold (no feed-forward) for as long; the measured poses."""
+    def _stop(self, path: FloatArray) -> list[FloatArray]:
+        """Decelerate the reference from its current velocity to rest inside the envelope: along
+        its current direction, else along ``path`` (the rest of the reference, from the current
+        target), each at half the envelope's acceleration limits, then at the full limits; if none
+        fits, hold (no feed-forward) for as long. Returns the measured poses."""
         pose, velocity = self._last_target.copy(), self._target_velocity.copy()
         start = self.commanded_pose()
         e = self.envelope
         duration_s = 0.0
         for fraction in STOP_ACCEL_FRACTIONS:
-            stop = stop_trajectory(
-                pose,
-                velocity,
-                fraction * e.max_accel_m_s2,
-                fraction * e.max_yaw_accel_rad_s2,
-                self._dt,
-            )
-            if stop is None:
-                return []
-            duration_s = max(duration_s, stop.duration_s)
-            if check_trajectory(stop, e, start).ok:
-                measured = []
-                for target in self._resample(stop):
-                    self._control_tick(target)
-                    measured.append(self._last_pose.copy())
-                self._target_velocity = np.zeros(5)
-                return measured
+            accel, yaw_accel = fraction * e.max_accel_m_s2, fraction * e.max_yaw_accel_rad_s2
+            for stop in (
+                stop_trajectory(pose, velocity, accel, yaw_accel, self._dt),
+                stop_along_path(path, self._dt, velocity, accel, yaw_accel),
+            ):
+                if stop is None:
+                    continue
+                duration_s = max(duration_s, stop.duration_s)
+                if check_trajectory(stop, e, start).ok:
+                    return self._track(self._resample(stop))
         measured = []
         for _ in range(round(duration_s / self._dt)):
             self._hold_tick()
             measured.append(self._last_pose.copy())
         self._target_velocity = np.zeros(5)
+        return measured
+
+    def _track(self, reference: FloatArray) -> list[FloatArray]:
+        measured = []
+        for target in reference:
+            self._control_tick(target)
+            measured.append(self._last_pose.copy())
         return measured
 
     def _resample(self, trajectory: CartesianTrajectory) -> FloatArray:
