@@ -15,3 +15,7 @@ X, Y, Z, YAW, GRIPPER = range(N_CARTESIAN_DOFS)
 
 GRIPPER_MAX_OPENING_M: Final = 0.08
 """Franka Hand finger opening at closure 0; objects wider than this cannot be grasped across."""
+
+TCP_MIN_HEIGHT_M: Final = 0.01
+"""Lowest TCP height above the table top (z = 0) the safety envelope allows (the fingertips sit
+about 9 mm below the TCP); planners keep their own margins above it."""

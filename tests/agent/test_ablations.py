@@ -41,7 +41,7 @@ def test_switches_change_the_calls(
         RuleBasedGenerator(on_call=calls.append),
         HumanJudge(answers, Console(file=io.StringIO()), on_call=calls.append),
         config=config,
-        safety=envelope_check(),
+        safety=envelope_check(robot.envelope),
         folder=folder,
         plots=False,
     )

@@ -30,7 +30,7 @@ def _agent(
         RuleBasedGenerator(on_call=calls.append),
         judge,
         config=config,
-        safety=envelope_check(),
+        safety=envelope_check(robot.envelope),
         folder=folder,
         plots=False,
         **kw,  # type: ignore[arg-type]
@@ -38,8 +38,11 @@ def _agent(
 
 
 def test_feedback_restores_the_snapshot_and_stops_after_three_refinements(tmp_path: Path) -> None:
+    """After the third refinement Algorithm 1 moves on (Pi <- Pi u phi_i), but the record says
+    the judge never accepted the subtask."""
     robot = SimRobot(get_scene("pick-and-place", 0))
-    # GRASP accepted at once; PLACE gets feedback four times: three refinements, then accepted
+    # GRASP accepted at once; PLACE gets feedback four times: three refinements, then Algorithm 1
+    # moves on with the fourth feedback outstanding: recorded as exhausted, not accepted
     answers = io.StringIO("\n" + "the cube missed the plate\n" * 4)
     calls: list[PolicyCall] = []
     judge = HumanJudge(answers, Console(file=io.StringIO()), on_call=calls.append)
@@ -80,7 +83,11 @@ def test_feedback_restores_the_snapshot_and_stops_after_three_refinements(tmp_pa
     place = summary["subtasks"][1]
     assert [a["attempt"] for a in place["attempts"]] == [0, 1, 2, 3]
     assert [a["verdict"] for a in place["attempts"]] == ["refine"] * 4
-    assert place["accepted"] and summary["feedback_rounds"] == 3
+    assert summary["feedback_rounds"] == 3
+    assert not place["accepted"] and place["status"] == "exhausted"
+    assert summary["subtasks"][0]["accepted"] and summary["subtasks"][0]["status"] == "accepted"
+    assert summary["exhausted"] == ["PLACE(box) TO (plate)"] == list(result.exhausted)
+    assert place["attempts"][-1]["feedback"] == "the cube missed the plate"
     generator_calls = [c for c in calls if c.role == "generator"]
     assert len(generator_calls) == 5
     assert sum(c.role == "judge" for c in calls) == 5

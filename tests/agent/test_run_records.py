@@ -63,7 +63,7 @@ def test_a_crash_on_the_second_subtask_keeps_the_first(tmp_path: Path) -> None:
         generator,
         None,
         config=AgentConfig(use_judge=False),
-        safety=envelope_check(),
+        safety=envelope_check(robot.envelope),
         folder=folder,
         plots=False,
     )

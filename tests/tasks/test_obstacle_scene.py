@@ -27,7 +27,7 @@ def _agent(robot: SimRobot) -> LMPAgent:
         RuleBasedGenerator(),
         None,
         config=AgentConfig(use_judge=False),
-        safety=envelope_check(),
+        safety=envelope_check(robot.envelope),
     )
 
 

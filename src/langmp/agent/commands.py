@@ -12,14 +12,34 @@ from rich.markup import escape
 from rich.table import Table
 
 from langmp.agent.config import AgentConfig
-from langmp.agent.session import PolicySpec, describe_policy, is_rule_based, run_scene
+from langmp.agent.run_folder import check_run_folder
+from langmp.agent.session import PolicySpec, run_scene
+from langmp.agent.specs import (
+    RULE_BASED,
+    describe_policy,
+    is_rule_based,
+    parse_detector,
+    parse_judge,
+)
 from langmp.policy.calls import PolicyCall
 
 DEFAULT_SCENE = "banana-plate-obstacle"
 
 EXIT_SUCCESS = 0
+"""The scene's checker passed."""
 EXIT_TASK_FAILED = 1
+"""The checker failed, or the run stopped on an error before the decomposer said done."""
 EXIT_BAD_INPUT = 2
+"""Bad arguments: nothing ran."""
+EXIT_UNCHECKED = 3
+"""The decomposer said done, but the scene has no checker: success is unknown."""
+
+EXIT_CODES_HELP = f"""exit codes:
+  {EXIT_SUCCESS}  success: the scene's checker passed
+  {EXIT_TASK_FAILED}  the checker failed, or the run stopped before the task was done
+  {EXIT_BAD_INPUT}  bad input (instruction, scene, policy strings, --out folder in use); nothing ran
+  {EXIT_UNCHECKED}  finished, but the scene has no checker (a scene file): success is unknown
+"""
 
 
 def add_run_parser(commands: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -28,6 +48,8 @@ def add_run_parser(commands: argparse._SubParsersAction[argparse.ArgumentParser]
         help="run an instruction in a simulated scene (default: the rule-based planner, no key)",
         description="Run Algorithm 1 of the paper on a simulated tabletop. Without model "
         "options the rule-based planner decomposes the task and generates the DMPs.",
+        epilog=EXIT_CODES_HELP,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     run.add_argument("task", help='the instruction, e.g. "put the banana on the plate"')
     run.add_argument(
@@ -39,25 +61,40 @@ def add_run_parser(commands: argparse._SubParsersAction[argparse.ArgumentParser]
     run.add_argument("--seed", type=int, default=0, help="seed of the object poses (default 0)")
     run.add_argument(
         "--decomposer",
-        default="rule-based",
+        default=RULE_BASED,
         help="rule-based (the rule-based planner) or a model string such as openai:gpt-5.2",
     )
     run.add_argument(
         "--generator",
-        default="rule-based",
+        default=RULE_BASED,
         help="rule-based (the rule-based planner) or a model string such as gemini:MODEL",
     )
     run.add_argument(
         "--judge",
         default="none",
-        help="none (judge-free, J/F), human (console), human:DIR (manual provider) or vlm:MODEL",
+        help="none or off (judge-free, J/F), human (console), human:DIR (manual provider) or "
+        "vlm:MODEL",
+    )
+    run.add_argument(
+        "--detector",
+        default="sim",
+        help="what labels and segments the camera image: sim (the simulator's segmentation "
+        "render, default) or vlm:MODEL (the model names and points at the objects, using the "
+        "object library's kinds as labels), e.g. vlm:gemini:gemini-robotics-er-1.5-preview",
     )
     run.add_argument(
         "--decomposer-free",
         action="store_true",
         help="D/F ablation: the generator plans the whole task as a sequence of DMPs",
     )
-    run.add_argument("--out", default=None, help="run folder (default runs/TIME-TASK)")
+    run.add_argument(
+        "--out", default=None, help="run folder, new or empty (default runs/TIME-TASK)"
+    )
+    run.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="reuse a --out folder: first delete the files an earlier langmp run wrote there",
+    )
     run.add_argument("--no-video", action="store_true", help="skip the video (faster)")
     run.add_argument("--fps", type=float, default=12.0, help="video frames per second (default 12)")
     run.set_defaults(handler=run_command)
@@ -84,16 +121,19 @@ def run_command(args: argparse.Namespace, console: Console) -> int:
     if is_rule_based(args.decomposer) or (args.decomposer_free and is_rule_based(args.generator)):
         parse_instruction(args.task)  # fail before the simulator starts
     load_scene(args.scene, args.seed)  # unknown scene or bad file: fail early
-    config = AgentConfig(
-        use_judge=args.judge.strip().lower() != "none", use_decomposer=not args.decomposer_free
-    )
+    judge = parse_judge(args.judge)
+    parse_detector(args.detector)
+    config = AgentConfig(use_judge=judge.enabled, use_decomposer=not args.decomposer_free)
     out = Path(args.out) if args.out else _default_out(args.task)
+    check_run_folder(out, args.overwrite)
     decomposer = describe_policy(args.decomposer) if config.use_decomposer else "none (D/F)"
     console.print(
         f"[bold]langmp run[/bold] {escape(repr(args.task))} in scene "
         f"[cyan]{escape(args.scene)}[/cyan] "
-        f"(seed {args.seed}); decomposer: {decomposer}, "
-        f"generator: {describe_policy(args.generator)}, judge: {args.judge}"
+        f"(seed {args.seed}); decomposer: {escape(decomposer)}, "
+        f"generator: {escape(describe_policy(args.generator))}, "
+        f"judge: {escape(args.judge if judge.enabled else 'none (J/F)')}, "
+        f"detector: {escape(args.detector)}"
     )
 
     def progress(raw: str) -> None:
@@ -115,8 +155,9 @@ def run_command(args: argparse.Namespace, console: Console) -> int:
         args.task,
         args.scene,
         seed=args.seed,
-        spec=PolicySpec(args.decomposer, args.generator, args.judge),
+        spec=PolicySpec(args.decomposer, args.generator, args.judge, args.detector),
         out=out,
+        overwrite=args.overwrite,
         config=config,
         progress=progress,
         on_call=call,
@@ -131,12 +172,21 @@ def run_command(args: argparse.Namespace, console: Console) -> int:
     )
     if summary.model_usage is not None:
         console.print(f"model usage: {escape(summary.model_usage.describe())}")
+    if summary.exhausted:
+        console.print(
+            f"[yellow]not accepted by the judge[/yellow] (feedback still outstanding after "
+            f"{config.max_refinements} refinements; Algorithm 1 moved on): "
+            + escape(", ".join(summary.exhausted))
+        )
     if outcome.result.error:
         console.print(f"[red]failed:[/red] {escape(outcome.result.error)}")
         return EXIT_TASK_FAILED
     if summary.success is None:
-        console.print(f"[yellow]finished[/yellow]; {escape(summary.check)}")
-        return EXIT_SUCCESS if outcome.result.finished else EXIT_TASK_FAILED
+        if not outcome.result.finished:
+            console.print(f"[red]not finished[/red]; {escape(summary.check)}")
+            return EXIT_TASK_FAILED
+        console.print(f"[yellow]finished, unchecked[/yellow]: {escape(summary.check)}")
+        return EXIT_UNCHECKED
     if summary.success:
         console.print(f"[bold green]success[/bold green]: {escape(summary.check)}")
         return EXIT_SUCCESS

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from langmp.errors import InvalidInputError
+from langmp.perception.detector import Detector
+from langmp.perception.sim_segmentation import SimSegmentationDetector
 
 
 @dataclass(frozen=True)
@@ -14,7 +16,10 @@ class AgentConfig:
     ``use_judge`` False is the judge-free ablation (J/F); ``use_decomposer`` False is the
     decomposer-free ablation (D/F: the generator plans the whole task as a sequence of DMPs).
     ``max_refinements`` is the paper's 3 retries per subtask. ``rollout_rate_hz`` is the fixed
-    rate at which every DMP is sampled before it is checked and executed.
+    rate at which every DMP is sampled before it is checked and executed. ``detector`` is
+    pi_class, what labels and segments the camera frame before back-projection places each
+    object: by default the simulator's segmentation render (labels from the scene spec); for
+    the paper's VLM labeler see ``langmp.perception.vlm_labeler.VLMLabelerDetector``.
     """
 
     max_refinements: int = 3
@@ -23,6 +28,7 @@ class AgentConfig:
     use_judge: bool = True
     use_decomposer: bool = True
     camera: str = "front"
+    detector: Detector = field(default_factory=SimSegmentationDetector)
 
     def __post_init__(self) -> None:
         if self.max_refinements < 0:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -23,17 +24,22 @@ from langmp.policy.goal import anchor_goal
 from langmp.robot import ExecutionResult
 from langmp.trajectory import CartesianTrajectory
 
+if TYPE_CHECKING:
+    from langmp.sim.safety import SafetyEnvelope
+
 FloatArray = NDArray[np.float64]
 
 SafetyCheck = Callable[[CartesianTrajectory, FloatArray], str | None]
 """(trajectory, start pose) -> None when safe, else a description of the violation."""
 
 
-def envelope_check() -> SafetyCheck:
-    """The simulator's safety envelope as a ``SafetyCheck`` (its functions are robot-agnostic)."""
-    from langmp.sim.safety import SafetyEnvelope, check_trajectory
+def envelope_check(envelope: SafetyEnvelope) -> SafetyCheck:
+    """``envelope`` (the robot's own, e.g. ``SimRobot.envelope``) as a ``SafetyCheck``.
 
-    envelope = SafetyEnvelope()
+    The envelope's functions are robot-agnostic, so the agent refuses exactly what the robot
+    would, before anything moves, and the reason goes back to the generator as feedback.
+    """
+    from langmp.sim.safety import check_trajectory
 
     def check(trajectory: CartesianTrajectory, start: FloatArray) -> str | None:
         report = check_trajectory(trajectory, envelope, start)

@@ -3,10 +3,13 @@
 ``LMPAgent.run(task)`` repeats until the decomposer says ``done``: it perceives the scene (the
 policy sees only the camera image and what perception derives from it), asks pi_D for the next
 subtask and pi_G for its DMP, anchors the goal at the target object's pose, rolls the DMP out at
-a fixed rate, checks it against the safety envelope (a violation goes back to the generator as
-feedback, nothing moves) and executes it. The judge's feedback r, if any, is added to both
-prompts and the robot is restored to its snapshot from before the subtask, at most
-``max_refinements`` times per subtask. The decomposer-free ablation asks the generator for the
+a fixed rate, checks it against the safety envelope from the pose the robot reports just before
+it would run (a violation goes back to the generator as feedback, nothing moves) and executes
+it. The judge's feedback r, if any, is added to both prompts and the robot is restored to its
+snapshot from before the subtask, at most ``max_refinements`` times per subtask. When the judge
+still objects after the last refinement, Algorithm 1 moves on (Pi <- Pi u phi_i); the record
+says so (status "exhausted", not accepted). If the decomposer proposes a different subtask on a
+retry, it gets a record of its own. The decomposer-free ablation asks the generator for the
 whole sequence of DMPs at once and judges the whole attempt.
 """
 
@@ -24,6 +27,7 @@ from langmp.agent.config import AgentConfig
 from langmp.agent.execution import AnchoredPlan, SafetyCheck, describe_execution, rollout_plan
 from langmp.agent.recorder import RunRecorder
 from langmp.agent.run_folder import AttemptRecord, RunFolder, SubtaskRecord
+from langmp.agent.specs import describe_detector
 from langmp.constants import GRIPPER
 from langmp.dmp import CartesianDMP
 from langmp.errors import LangmpError, PlanningError, SafetyViolationError
@@ -51,12 +55,14 @@ class Perceived:
 
 @dataclass(frozen=True)
 class RunResult:
-    """How the run ended: the subtasks accepted, whether the decomposer said done, and why not."""
+    """How the run ended: the subtasks Algorithm 1 moved past (Pi), whether the decomposer said
+    done, and why not. ``exhausted`` names those of them the judge never accepted."""
 
     completed: tuple[Subtask, ...]
     finished: bool
     feedback_rounds: int
     error: str | None = None
+    exhausted: tuple[str, ...] = ()
 
 
 class LMPAgent:
@@ -93,6 +99,8 @@ class LMPAgent:
             folder, self.dmp, self.config.rollout_rate_hz, robot.control_rate_hz, plots
         )
         self._looks = 0
+        if folder is not None:
+            folder.summary.detector = describe_detector(self.config.detector)
         if self.config.use_decomposer and decomposer is None:
             raise PlanningError("a decomposer is needed unless the D/F ablation is on")
 
@@ -118,7 +126,7 @@ class LMPAgent:
             )
         frame = observation.frames[self.config.camera]
         end_effector = self._policy_view(observation.end_effector)
-        scene = perceive(frame, end_effector)
+        scene = perceive(frame, end_effector, self.config.detector)
         description = describe_scene(scene)
         self._looks += 1
         if self.folder is not None:
@@ -134,8 +142,15 @@ class LMPAgent:
     def _prepare(
         self, plan: MotionPlan, scene: SceneState, start: NDArray[np.float64]
     ) -> tuple[AnchoredPlan, str | None]:
+        """Roll the plan out from ``start`` (the pose the policy planned from) and check it.
+
+        The check's start is the pose the robot reports now, not the rollout's own first sample:
+        if the arm moved since it was perceived, the reference would jump, and that is refused.
+        """
         anchored = rollout_plan(plan, scene, start, self.dmp, self.config.rollout_rate_hz)
-        problem = self.safety(anchored.trajectory, start) if self.safety is not None else None
+        problem = None
+        if self.safety is not None:
+            problem = self.safety(anchored.trajectory, self._start_pose())
         return anchored, problem
 
     def _execute(self, anchored: AnchoredPlan) -> tuple[ExecutionResult | None, str | None]:
@@ -147,6 +162,10 @@ class LMPAgent:
 
     def _start_pose(self) -> NDArray[np.float64]:
         return self._policy_view(self.robot.end_effector_state()).pose
+
+    @property
+    def _judged(self) -> bool:
+        return self.judge is not None and self.config.use_judge
 
     def _judge(
         self, task: str, label: str, before: Perceived, execution: str
@@ -188,6 +207,7 @@ class LMPAgent:
     def _run_decomposed(self, task: str) -> RunResult:
         assert self.decomposer is not None
         completed: list[Subtask] = []
+        exhausted: list[str] = []
         feedback: list[str] = []
         rounds = 0
         retries = 0
@@ -209,14 +229,19 @@ class LMPAgent:
             subtask = self.decomposer.next_subtask(request)
             self.recorder.decomposer(self.decomposer.name, request, subtask)
             if subtask.done:
+                if record is not None and record.status == "pending":
+                    record.settle("replaced")  # a retry's decomposer said done instead
                 self._say("[done] the decomposer says the task is done")
                 self._finish(True, rounds)
-                return RunResult(tuple(completed), True, rounds)
+                return RunResult(tuple(completed), True, rounds, exhausted=tuple(exhausted))
             if len(completed) >= self.config.max_subtasks:
                 raise PlanningError(
                     f"more than max_subtasks={self.config.max_subtasks} subtasks; stopping"
                 )
-            if record is None or retries == 0:
+            if record is None or retries == 0 or subtask.text != record.subtask:
+                if record is not None and retries:
+                    record.settle("replaced")
+                    self._say(f"  [decomposer] {record.subtask} replaced by {subtask.text}")
                 record = SubtaskRecord(subtask.text, subtask.reason)
                 records.append(record)
                 self._update(rounds)
@@ -279,10 +304,14 @@ class LMPAgent:
                 t0 = time.monotonic()
                 verdict, _ = self._judge(task, subtask.text, before, attempt.execution)
                 attempt.judge_s = time.monotonic() - t0
-                if self.judge is not None and self.config.use_judge:
+                if self._judged:
+                    assert self.judge is not None
                     self.recorder.judge(self.judge.name, subtask.text, retries, verdict)
-                refinement = verdict.refinement
-                attempt.verdict = "accepted" if refinement is None else "refine"
+                    refinement = verdict.refinement
+                    attempt.verdict = "accepted" if refinement is None else "refine"
+                else:
+                    refinement = None
+                    attempt.verdict = "not judged"
                 attempt.feedback = refinement
                 after_ok = True
             if refinement is not None and retries < self.config.max_refinements:
@@ -294,11 +323,23 @@ class LMPAgent:
                 self._update(rounds)
                 continue
             if not after_ok:
+                record.settle("unsafe")
                 raise PlanningError(
                     f"{subtask.text}: still unsafe after {retries} refinements: "
                     + (attempt.safety or "").splitlines()[0]
                 )
-            record.accepted = True
+            if refinement is not None:
+                # Algorithm 1 moves on after the last refinement; the feedback stays unresolved.
+                record.settle("exhausted")
+                exhausted.append(subtask.text)
+                if self.folder is not None:
+                    self.folder.summary.exhausted.append(subtask.text)
+                self._say(
+                    f"  [exhausted] {subtask.text}: the judge still gives feedback after "
+                    f"{retries} refinements; moving on without its acceptance"
+                )
+            else:
+                record.settle("accepted" if self._judged else "unjudged")
             completed.append(subtask)
             feedback = []
             retries = 0
@@ -361,27 +402,42 @@ class LMPAgent:
                 if problem is not None:
                     break
                 executions.append(attempt.execution)
+            refinement: str | None = None
             if problem is not None:
-                refinement: str | None = (
+                refinement = (
                     "A motion of the sequence was refused because it leaves the safety envelope: "
                     f"{problem}"
                 )
-            else:
+            elif self._judged:
+                assert self.judge is not None
                 verdict, _ = self._judge(
                     task, f"the whole task: {task}", before, " | ".join(executions)
                 )
-                if self.judge is not None and self.config.use_judge:
-                    self.recorder.judge(self.judge.name, record.subtask, retries, verdict)
+                self.recorder.judge(self.judge.name, record.subtask, retries, verdict)
                 refinement = verdict.refinement
+            if problem is None:  # the verdict is on the whole sequence, so on each of its DMPs
+                judged = "accepted" if refinement is None else "refine"
+                for attempt in record.attempts:
+                    attempt.verdict = judged if self._judged else "not judged"
+                    attempt.feedback = refinement
             if refinement is None:
-                record.accepted = True
+                record.settle("accepted" if self._judged else "unjudged")
                 self._finish(True, rounds)
                 return RunResult((), True, rounds)
             if retries == self.config.max_refinements:
                 if problem is not None:
+                    record.settle("unsafe")
                     raise PlanningError(f"sequence still unsafe after {retries} refinements")
+                record.settle("exhausted")
+                if self.folder is not None:
+                    self.folder.summary.exhausted.append(record.subtask)
+                self._say(
+                    f"  [exhausted] the judge still gives feedback after {retries} refinements; "
+                    "stopping without its acceptance"
+                )
                 self._finish(True, rounds)
-                return RunResult((), True, rounds)
+                return RunResult((), True, rounds, exhausted=(record.subtask,))
+            record.settle("replaced")
             feedback.append(refinement)
             rounds = retries + 1
             self._say(f"  [feedback] {refinement}; restoring the scene")

@@ -13,6 +13,10 @@ Layout::
     RUN/attempts/NN-ATTEMPT-SUBTASK.npz   commanded trajectory, measured poses, times, contacts
     RUN/video.mp4            the whole run from the front camera
 
+A run folder belongs to one run: ``RunFolder`` refuses an existing folder that is not empty
+(the old scenes, transcript and attempts would mix with the new ones); with ``overwrite=True``
+it first deletes the files langmp writes there (``LANGMP_FILES``) and leaves anything else.
+
 ``summary.json`` is replaced atomically (temporary file, fsync, ``os.replace``) after every
 event and the transcript is appended and fsynced line by line, so a run stopped halfway still
 explains itself and a crash never loses a finished subtask.
@@ -22,6 +26,7 @@ from __future__ import annotations
 
 import json
 import re
+import shutil
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -38,6 +43,7 @@ from langmp.agent.records import (
 )
 from langmp.dmp import CartesianDMP
 from langmp.dmp.plot import plot_trajectories
+from langmp.errors import InvalidInputError
 from langmp.models.transcript import Transcript
 from langmp.models.usage import UsageSummary, UsageTracker
 from langmp.robot import ExecutionResult
@@ -71,12 +77,44 @@ class AttemptRecord:
     judge_s: float = 0.0
 
 
+SUBTASK_STATUSES = ("pending", "accepted", "unjudged", "exhausted", "unsafe", "replaced")
+"""How a subtask ended, as ``SubtaskRecord.status`` says:
+
+- ``pending``: still being attempted (or the run stopped on an error during it);
+- ``accepted``: the judge accepted its last attempt;
+- ``unjudged``: it ran inside the envelope in a judge-free run (J/F): nothing judged it;
+- ``exhausted``: the judge still had feedback after the last refinement; Algorithm 1 moves on
+  (Pi <- Pi u phi_i) but the feedback is outstanding, so it is *not* accepted;
+- ``unsafe``: the safety check still refused it after the last refinement; the run stopped;
+- ``replaced``: on a retry the decomposer proposed a different subtask (D/F: the generator a
+  new sequence), recorded as a new ``SubtaskRecord``; this one's attempts got feedback.
+"""
+
+
 @dataclass
 class SubtaskRecord:
+    """One subtask phi_i and its attempts.
+
+    ``attempts[k].attempt`` is Algorithm 1's retry counter c, which counts refinements of the
+    subtask slot: after a ``replaced`` record the next one's first attempt is not 0.
+    ``accepted`` is True only for ``status`` "accepted" and "unjudged" (done with no
+    feedback outstanding).
+    """
+
     subtask: str
     reason: str = ""
     attempts: list[AttemptRecord] = field(default_factory=list)
     accepted: bool = False
+    status: str = "pending"
+
+    def settle(self, status: str) -> None:
+        """Set the final ``status`` (one of ``SUBTASK_STATUSES``) and ``accepted`` with it."""
+        if status not in SUBTASK_STATUSES:
+            raise InvalidInputError(
+                f"subtask status {status!r} is not one of {', '.join(SUBTASK_STATUSES)}"
+            )
+        self.status = status
+        self.accepted = status in ("accepted", "unjudged")
 
 
 @dataclass
@@ -88,7 +126,11 @@ class RunSummary:
     generator: str
     judge: str
     ablation: str
+    detector: str = ""
+    """pi_class: what labelled and segmented the camera frames (set by the agent)."""
     subtasks: list[SubtaskRecord] = field(default_factory=list)
+    exhausted: list[str] = field(default_factory=list)
+    """Subtasks Algorithm 1 moved on from with the judge's feedback outstanding."""
     calls: list[str] = field(default_factory=list)
     feedback_rounds: int = 0
     finished: bool = False
@@ -103,6 +145,45 @@ class RunSummary:
     """Calls, tokens, latency percentiles and cost over every model call (None without models)."""
 
 
+LANGMP_FILES = (
+    "summary.json",
+    "summary.json.tmp",
+    "scenes.md",
+    "transcript.jsonl",
+    "transcript_images",
+    "attempts",
+    "plots",
+    "video.mp4",
+)
+"""What langmp writes in a run folder; ``overwrite`` deletes these and nothing else."""
+
+
+def check_run_folder(root: Path, overwrite: bool = False) -> None:
+    """Refuse (``InvalidInputError``) a ``root`` that is a file, or a folder in use unless
+    ``overwrite``; nothing is changed (so the CLI can ask before anything starts)."""
+    root = Path(root)
+    if root.exists() and not root.is_dir():
+        raise InvalidInputError(f"run folder {str(root)!r} is a file; pass a new --out folder")
+    if not overwrite and root.is_dir() and any(root.iterdir()):
+        raise InvalidInputError(
+            f"run folder {str(root)!r} already exists and is not empty; pass a new --out "
+            "folder, or --overwrite to delete the files of the earlier run in it"
+        )
+
+
+def prepare_run_folder(root: Path, overwrite: bool = False) -> None:
+    """Make ``root`` a run folder: new, empty, or (``overwrite``) emptied of langmp's files."""
+    check_run_folder(root, overwrite)
+    if overwrite and root.is_dir():
+        for name in LANGMP_FILES:
+            path = root / name
+            if path.is_dir() and not path.is_symlink():
+                shutil.rmtree(path)
+            elif path.exists() or path.is_symlink():
+                path.unlink()
+    root.mkdir(parents=True, exist_ok=True)
+
+
 def _slug(text: str) -> str:
     return re.sub(r"[^A-Za-z0-9]+", "-", text).strip("-")[:48] or "subtask"
 
@@ -114,9 +195,9 @@ class RunFolder:
     model round trips and the agent's decisions interleave in one file in the order they happened.
     """
 
-    def __init__(self, root: Path, summary: RunSummary) -> None:
+    def __init__(self, root: Path, summary: RunSummary, *, overwrite: bool = False) -> None:
         self.root = Path(root)
-        self.root.mkdir(parents=True, exist_ok=True)
+        prepare_run_folder(self.root, overwrite)
         (self.root / "plots").mkdir(exist_ok=True)
         (self.root / "attempts").mkdir(exist_ok=True)
         self.summary = summary

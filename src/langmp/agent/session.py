@@ -1,9 +1,14 @@
 """One ``langmp run``: build the simulated robot, the policies and the run folder, then run.
 
-``PolicySpec`` names the decomposer, generator and judge the way the command line does
-("rule-based", a model string such as "openai:gpt-5.2", "none", "human", "vlm:MODEL");
-``build_policies`` turns them into objects, failing early (missing key, unknown provider)
-before anything moves. ``run_scene`` does the whole run and returns its summary.
+``PolicySpec`` names the decomposer, generator, judge and detector the way the command line
+does ("rule-based", a model string such as "openai:gpt-5.2", "none", "human", "vlm:MODEL",
+"sim"; parsed by ``langmp.agent.specs``); ``build_policies`` turns them into objects, failing
+early (missing key, unknown provider) before anything moves. ``run_scene`` does the whole run
+and returns its summary.
+
+The VLM labeler's vocabulary is the object library's kinds (``langmp.sim.objects.LIBRARY``):
+every label a built-in object can have, the same for every scene, so the detector is not told
+which objects this scene holds (the scene spec's labels are ground truth).
 """
 
 from __future__ import annotations
@@ -11,7 +16,7 @@ from __future__ import annotations
 import json
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -19,10 +24,20 @@ from langmp.agent.config import AgentConfig
 from langmp.agent.execution import envelope_check
 from langmp.agent.loop import LMPAgent, RunResult
 from langmp.agent.run_folder import RunFolder, RunSummary
+from langmp.agent.specs import (
+    RULE_BASED,
+    describe_policy,
+    is_rule_based,
+    parse_detector,
+    parse_judge,
+)
 from langmp.dmp import CartesianDMP
 from langmp.errors import InvalidInputError, UnknownNameError
 from langmp.models.transcript import Transcript
 from langmp.models.usage import UsageTracker
+from langmp.perception.detector import Detector
+from langmp.perception.sim_segmentation import SimSegmentationDetector
+from langmp.perception.vlm_labeler import VLMLabelerDetector
 from langmp.policy.calls import PolicyCall
 from langmp.policy.decomposer import Decomposer, VLMDecomposer
 from langmp.policy.generator import Generator, VLMGenerator
@@ -32,16 +47,13 @@ from langmp.policy.rule_based.decomposer import RuleBasedDecomposer
 from langmp.policy.rule_based.generator import RuleBasedGenerator
 from langmp.policy.vlm_judge import VLMJudge
 
-RULE_BASED = "rule-based"
-"""What the command line calls the rule-based planner (aliases: rule-based-planner, rules)."""
-_RULE_ALIASES = frozenset({"rule-based", "rule-based-planner", "rules", "rule_based", "builtin"})
-
 
 @dataclass(frozen=True)
 class PolicySpec:
     decomposer: str = RULE_BASED
     generator: str = RULE_BASED
     judge: str = "none"
+    detector: str = "sim"
 
 
 @dataclass(frozen=True)
@@ -49,6 +61,7 @@ class Policies:
     decomposer: Decomposer
     generator: Generator
     judge: Judge | None
+    detector: Detector = field(default_factory=SimSegmentationDetector)
     models: tuple[Any, ...] = ()
     transcript: Any = None
 
@@ -59,8 +72,11 @@ class Policies:
             self.transcript.close()
 
 
-def is_rule_based(name: str) -> bool:
-    return name.strip().lower() in _RULE_ALIASES
+def detector_vocabulary() -> tuple[str, ...]:
+    """The VLM labeler's labels: every kind in the object library (not this scene's objects)."""
+    from langmp.sim.objects import LIBRARY
+
+    return tuple(sorted(LIBRARY))
 
 
 def build_policies(
@@ -99,25 +115,20 @@ def build_policies(
     else:
         generator = VLMGenerator(model(spec.generator), dmp, on_call=on_call)
     judge: Judge | None
-    text = spec.judge.strip()
-    if text.lower() in ("none", "", "off"):
+    judge_spec = parse_judge(spec.judge)
+    if judge_spec.kind == "none":
         judge = None
-    elif text.lower() == "human":
+    elif judge_spec.kind == "human":
         judge = HumanJudge(on_call=on_call)
-    elif text.lower().startswith("human:"):
-        judge = VLMJudge(model("manual:" + text.split(":", 1)[1]), on_call=on_call)
-    elif text.lower().startswith("vlm:"):
-        judge = VLMJudge(model(text.split(":", 1)[1]), on_call=on_call)
     else:
-        raise InvalidInputError(
-            f"--judge {spec.judge!r} is not valid; use none, human, human:DIR (manual provider) "
-            "or vlm:MODEL (for example vlm:openai:gpt-5.2)"
-        )
-    return Policies(decomposer, generator, judge, tuple(models.values()), owned)
-
-
-def describe_policy(name: str) -> str:
-    return "rule-based planner" if is_rule_based(name) else name
+        assert judge_spec.model is not None
+        judge = VLMJudge(model(judge_spec.model), on_call=on_call)
+    detector_spec = parse_detector(spec.detector)
+    detector: Detector = SimSegmentationDetector()
+    if detector_spec.kind == "vlm":
+        assert detector_spec.model is not None
+        detector = VLMLabelerDetector(model(detector_spec.model), labels=detector_vocabulary())
+    return Policies(decomposer, generator, judge, detector, tuple(models.values()), owned)
 
 
 def load_scene(scene: str, seed: int | None) -> Any:
@@ -167,13 +178,22 @@ def run_scene(
     video_fps: float = 12.0,
     plots: bool = True,
     model_options: dict[str, Any] | None = None,
+    overwrite: bool = False,
 ) -> RunOutcome:
-    """Run ``task`` in a simulated scene and write the run folder under ``out``."""
+    """Run ``task`` in a simulated scene and write the run folder under ``out``.
+
+    ``out`` must be new or empty unless ``overwrite`` (which deletes an earlier run's files).
+    A judge string meaning "no judge" ("none", "off", "") makes the run judge-free (J/F)
+    whatever ``config.use_judge`` says, so the summary's ablation is what actually ran.
+    """
     from langmp.sim import SimRobot
     from langmp.sim.video import VideoRecorder
     from langmp.tasks import checker_for_scene
 
     config = config or AgentConfig()
+    if not parse_judge(spec.judge).enabled:
+        config = replace(config, use_judge=False)
+    parse_detector(spec.detector)  # a bad --detector fails before the run folder is made
     scene = load_scene(scene_name, seed)
     dmp = CartesianDMP()
     summary = RunSummary(
@@ -185,7 +205,7 @@ def run_scene(
         judge=spec.judge if config.use_judge else "none (J/F)",
         ablation=config.ablation,
     )
-    folder = RunFolder(out, summary)
+    folder = RunFolder(out, summary, overwrite=overwrite)
 
     def record_call(call: PolicyCall) -> None:
         folder.add_call(call.line())
@@ -199,6 +219,7 @@ def run_scene(
     except BaseException:
         folder.close()
         raise
+    config = replace(config, detector=policies.detector)
     started = time.monotonic()
     try:
         robot = SimRobot(scene)
@@ -213,7 +234,7 @@ def run_scene(
             policies.judge if config.use_judge else None,
             config=config,
             dmp=dmp,
-            safety=envelope_check(),
+            safety=envelope_check(robot.envelope),
             folder=folder,
             progress=progress,
             plots=plots,

@@ -16,7 +16,7 @@ from langmp.policy.generator import (
     dmp_sequence_schema,
     schema_for_dmp,
 )
-from langmp.policy.goal import anchor_goal, nearest_equivalent_yaw
+from langmp.policy.goal import anchor_goal
 from langmp.policy.grounding import GroundingFacts, grounding_facts, render_grounding
 from langmp.policy.human_judge import HumanJudge
 from langmp.policy.judge import Judge, JudgeRequest, Verdict
@@ -54,7 +54,6 @@ __all__ = [
     "dmp_sequence_schema",
     "grounding_facts",
     "load_prompt",
-    "nearest_equivalent_yaw",
     "parse_and_validate",
     "parse_subtask",
     "render_grounding",

@@ -20,8 +20,8 @@ import numpy as np
 from numpy.typing import NDArray
 from pydantic import BaseModel, Field, create_model
 
-from langmp.constants import CARTESIAN_DOFS, N_CARTESIAN_DOFS
-from langmp.dmp import CartesianDMP
+from langmp.constants import CARTESIAN_DOFS
+from langmp.dmp import CartesianDMP, DMPParameters
 from langmp.errors import InvalidInputError, PlanningError, UnknownObjectError
 from langmp.models import ImagePart, ModelRequest, TextPart, VisionLanguageModel
 from langmp.perception.scene import SceneState
@@ -53,19 +53,13 @@ class MotionPlan:
     """What this DMP does, for logs and plots ("GRASP(banana)")."""
 
     def __post_init__(self) -> None:
-        weights = np.asarray(self.weights, dtype=np.float64)
-        if weights.ndim != 2 or weights.shape[0] != N_CARTESIAN_DOFS:
-            raise InvalidInputError(
-                f"weights must have shape ({N_CARTESIAN_DOFS}, n_basis), got {weights.shape}"
-            )
-        if not np.all(np.isfinite(weights)):
-            raise InvalidInputError("weights contain NaN or inf")
-        for name in ("dz_m", "dyaw_rad", "duration_s"):
+        # The goal is only known once anchored; DMPParameters checks the weights' shape and
+        # values and the duration the same way for both (the bounds are checked at rollout).
+        checked = DMPParameters(self.weights, np.zeros(4), self.duration_s)
+        for name in ("dz_m", "dyaw_rad"):
             if not math.isfinite(getattr(self, name)):
                 raise InvalidInputError(f"{name} must be finite, got {getattr(self, name)}")
-        if self.duration_s <= 0:
-            raise InvalidInputError(f"duration_s must be positive, got {self.duration_s}")
-        object.__setattr__(self, "weights", weights)
+        object.__setattr__(self, "weights", checked.weights)
 
 
 @dataclass(frozen=True)

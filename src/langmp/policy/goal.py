@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from langmp.angles import half_turn_near
 from langmp.perception.scene import SceneObject, SceneState
 
 FloatArray = NDArray[np.float64]
@@ -20,16 +21,11 @@ def object_yaw(obj: SceneObject) -> float:
     return 0.0 if obj.yaw_rad is None else float(obj.yaw_rad)
 
 
-def nearest_equivalent_yaw(yaw_rad: float, reference_rad: float) -> float:
-    """``yaw_rad + k pi`` closest to ``reference_rad``."""
-    return float(reference_rad + (yaw_rad - reference_rad + np.pi / 2) % np.pi - np.pi / 2)
-
-
 def anchor_goal(
     obj: SceneObject, dz_m: float, dyaw_rad: float, current_yaw_rad: float
 ) -> FloatArray:
     """The absolute goal (x_m, y_m, z_m, yaw_rad) for offsets relative to ``obj``'s pose."""
-    yaw = nearest_equivalent_yaw(object_yaw(obj) + dyaw_rad, current_yaw_rad)
+    yaw = half_turn_near(object_yaw(obj) + dyaw_rad, current_yaw_rad)
     x, y, z = (float(v) for v in obj.position_m[:3])
     return np.array([x, y, z + dz_m, yaw])
 

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from langmp.angles import min_jerk_blend
 from langmp.constants import CARTESIAN_DOFS, DOF_UNITS, GRIPPER, N_CARTESIAN_DOFS, YAW, Z
 from langmp.dmp import (
     BasisEffect,
@@ -152,8 +153,8 @@ def _fitted_approach(dmp: CartesianDMP, start: FloatArray, goal: FloatArray) -> 
     path = np.empty((tt.size, 4))
     travel = np.clip(tt / 0.6, 0.0, 1.0)
     descent = np.clip((tt - 0.6) / 0.3, 0.0, 1.0)
-    smooth_travel = 10 * travel**3 - 15 * travel**4 + 6 * travel**5
-    smooth_descent = 10 * descent**3 - 15 * descent**4 + 6 * descent**5
+    smooth_travel, _, _ = min_jerk_blend(travel)
+    smooth_descent, _, _ = min_jerk_blend(descent)
     path[:] = start[:4] + (hover - start[:4]) * smooth_travel[:, None]
     path[:, Z] = hover[Z] + (goal[Z] - hover[Z]) * smooth_descent
     fit = fit_weights(

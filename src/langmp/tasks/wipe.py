@@ -2,7 +2,10 @@
 
 It watches the tool's true pose during the run (checker-only ground truth) and accumulates
 the path length the tool's bottom travels while within ``contact_tol_m`` of the surface top
-and inside the surface's footprint.
+and inside the surface's footprint. Every sample is timestamped with the simulated time, so
+after ``SimRobot.restore`` rewinds the scene ``restart`` drops only the wiping done in the
+rewound future and keeps the credit earned before the restored snapshot (as
+``TouchWatch.forget_after_now`` does for touches).
 """
 
 from __future__ import annotations
@@ -19,6 +22,16 @@ if TYPE_CHECKING:
     from langmp.sim import SimRobot
 
 
+@dataclass(frozen=True)
+class WipeSample:
+    """The tool's bottom center (x, y) in contact at ``time_s``; ``step_m`` is the path since the
+    previous sample if that one was in contact too (0 when contact just began)."""
+
+    time_s: float
+    point_m: NDArray[np.float64]
+    step_m: float
+
+
 @dataclass
 class WipeChecker:
     tool: str
@@ -28,18 +41,23 @@ class WipeChecker:
     min_path_m: float = 0.12
     contact_tol_m: float = 0.012
     sample_s: float = 0.02
-    _points: list[NDArray[np.float64]] = field(default_factory=list, repr=False)
-    _path_m: float = 0.0
+    _samples: list[WipeSample] = field(default_factory=list, repr=False)
     _last: NDArray[np.float64] | None = field(default=None, repr=False)
+    _robot: SimRobot | None = field(default=None, repr=False)
 
     @property
     def name(self) -> str:
         return f"wipe the {self.surface} with the {self.tool}"
 
+    @property
+    def path_m(self) -> float:
+        """Path the tool has slid over the surface in contact so far, m."""
+        return float(sum(s.step_m for s in self._samples))
+
     def attach(self, robot: SimRobot) -> None:
-        self._path_m = 0.0
+        self._robot = robot
         self._last = None
-        self._points = []
+        self._samples = []
         robot.add_frame_listener(self._sample, self.sample_s)
 
     def _sample(self, robot: SimRobot) -> None:
@@ -52,22 +70,30 @@ class WipeChecker:
         )
         if touching:
             point = tool.position_m[:2].copy()
-            if self._last is not None:
-                self._path_m += float(np.linalg.norm(point - self._last))
+            step = 0.0 if self._last is None else float(np.linalg.norm(point - self._last))
+            self._samples.append(WipeSample(robot.world.time_s, point, step))
             self._last = point
-            self._points.append(point)
         else:
             self._last = None
 
     def restart(self) -> None:
-        """Forget what was seen (after the scene was restored to an earlier snapshot)."""
-        self._path_m, self._last, self._points = 0.0, None, []
+        """The scene was restored to an earlier snapshot: forget the wiping it undid.
+
+        Samples after the restored simulated time go; the next contact starts a new stroke (a
+        snapshot is taken with the arm at rest, so at most one sample interval is not credited).
+        """
+        self._last = None
+        if self._robot is None:
+            self._samples = []
+            return
+        now = self._robot.world.time_s
+        self._samples = [s for s in self._samples if s.time_s <= now]
 
     def check(self, robot: SimRobot) -> CheckResult:
-        path = self._path_m
+        path = self.path_m
         spread = 0.0
-        if len(self._points) >= 2:
-            points = np.asarray(self._points)
+        if len(self._samples) >= 2:
+            points = np.asarray([s.point_m for s in self._samples])
             spread = float(np.max(np.linalg.norm(points - points.mean(axis=0), axis=1)))
         metrics = {"wiped_path_m": path, "wiped_spread_m": spread}
         if path < self.min_path_m:

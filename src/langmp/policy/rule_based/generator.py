@@ -21,7 +21,15 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from langmp.constants import GRIPPER, N_CARTESIAN_DOFS, YAW, Z
+from langmp.angles import wrap_half_turn
+from langmp.constants import (
+    GRIPPER,
+    GRIPPER_MAX_OPENING_M,
+    N_CARTESIAN_DOFS,
+    TCP_MIN_HEIGHT_M,
+    YAW,
+    Z,
+)
 from langmp.dmp import (
     CartesianDMP,
     DMPParameters,
@@ -51,10 +59,14 @@ from langmp.policy.subtask import Subtask
 
 FloatArray = NDArray[np.float64]
 
-MAX_OPENING_M = 0.08
-"""Franka Hand finger opening; wider objects cannot be grasped across."""
 FINGER_BELOW_TCP_M = 0.009
-MIN_TCP_HEIGHT_M = 0.014
+FIT_FLOOR_MARGIN_M = 0.002
+"""How far above the envelope's floor a fitted DMP's rollout must stay: the DMP is executed,
+not the path it was fitted to, and the arm tracks it within millimeters."""
+MIN_SAFE_HEIGHT_M = TCP_MIN_HEIGHT_M + FIT_FLOOR_MARGIN_M
+"""Lowest TCP height a fitted DMP's rollout may reach (the envelope's floor plus the margin)."""
+MIN_TCP_HEIGHT_M = MIN_SAFE_HEIGHT_M + 0.002
+"""Lowest TCP height a planned path asks for: another 2 mm for the fit error (``GOOD_FIT_M``)."""
 CLEARANCE_M = 0.06
 """Height kept above the top of anything on the route (plus the held object's hang)."""
 MIN_CRUISE_M = 0.12
@@ -64,8 +76,6 @@ RETRY_DEEPER_M = 0.006
 RETRY_HIGHER_M = 0.03
 FIT_REGULARIZATION = 1e-3
 GOOD_FIT_M = 0.004
-MIN_SAFE_HEIGHT_M = 0.012
-"""Lowest tool-point height a fitted DMP may reach (the envelope allows 0.010)."""
 TAIL_FRACTIONS = (0.0, 0.25, 0.5, 0.8, 1.2)
 """Extra time at the goal, in fractions of the path's duration, tried in turn until the fit is
 within ``GOOD_FIT_M``."""
@@ -150,11 +160,7 @@ class _Context:
 
     def keep_yaw(self, anchor: SceneObject) -> float:
         """The dyaw that keeps the gripper's current yaw (goal yaw modulo pi)."""
-        return _wrap_half(float(self.arm.pose[YAW]) - object_yaw(anchor))
-
-
-def _wrap_half(angle: float) -> float:
-    return float((angle + math.pi / 2) % math.pi - math.pi / 2)
+        return float(wrap_half_turn(float(self.arm.pose[YAW]) - object_yaw(anchor)))
 
 
 def _travel(
@@ -191,23 +197,24 @@ def _grasp(ctx: _Context) -> _Built:
         builder.gripper(0.0)
     if obj.yaw_rad is None:
         dyaw = ctx.keep_yaw(obj)
-        if float(min(obj.extent_m[0], obj.extent_m[1])) > MAX_OPENING_M - 0.005:
+        if float(min(obj.extent_m[0], obj.extent_m[1])) > GRIPPER_MAX_OPENING_M - 0.005:
             raise PlanningError(
                 f"{obj.name} is {min(obj.extent_m[:2]):.3f} m across, wider than the gripper's "
-                f"{MAX_OPENING_M} m opening"
+                f"{GRIPPER_MAX_OPENING_M} m opening"
             )
-    elif float(obj.extent_m[0]) <= MAX_OPENING_M - 0.01:
+    elif float(obj.extent_m[0]) <= GRIPPER_MAX_OPENING_M - 0.01:
         # both sides fit: close across whichever side needs the smaller wrist turn
         turns = [
-            abs(_wrap_half(object_yaw(obj) + d - float(start[YAW]))) for d in (0.0, math.pi / 2)
+            abs(float(wrap_half_turn(object_yaw(obj) + d - float(start[YAW]))))
+            for d in (0.0, math.pi / 2)
         ]
         dyaw = 0.0 if turns[0] <= turns[1] else math.pi / 2
-    elif float(obj.extent_m[1]) <= MAX_OPENING_M - 0.01:
+    elif float(obj.extent_m[1]) <= GRIPPER_MAX_OPENING_M - 0.01:
         dyaw = 0.0  # fingers close across the width
     else:
         raise PlanningError(
             f"{obj.name} is {obj.extent_m[0]:.3f} x {obj.extent_m[1]:.3f} m, too large for the "
-            f"gripper's {MAX_OPENING_M} m opening"
+            f"gripper's {GRIPPER_MAX_OPENING_M} m opening"
         )
     grasp_z = max(
         float(obj.top_height_m) - 0.03, float(obj.position_m[2]), MIN_TCP_HEIGHT_M + 0.001
@@ -274,7 +281,7 @@ def _place(ctx: _Context) -> _Built:
         end_z = release_z
     else:
         builder.gripper(0.0)
-        end_z = max(release_z + 0.08, float(target.top_height_m) + 0.05 + ctx.hang_m * 0)
+        end_z = max(release_z + 0.08, float(target.top_height_m) + 0.05)
         builder.move_to([release_xy[0], release_xy[1], end_z, yaw], speed_m_s=APPROACH_SPEED_M_S)
     goal = anchor_goal(target, end_z - float(target.position_m[2]), ctx.keep_yaw(target), yaw)
     builder.move_to(goal, speed_m_s=APPROACH_SPEED_M_S)
@@ -319,15 +326,9 @@ def _circles(ctx: _Context, *, stir: bool) -> _Built:
     points = np.column_stack((loop, np.full(len(loop), contact), np.full(len(loop), yaw)))
     builder.curve(points, speed_m_s=0.1)
     end_z = contact + 0.03
-    anchor = surface
-    dz = end_z - float(anchor.position_m[2])
-    goal = anchor_goal(anchor, dz, ctx.keep_yaw(anchor), yaw)
-    if held_surface:
-        goal = np.array([start[0], start[1], end_z, yaw])
-        dz = end_z - float(anchor.position_m[2])
-        goal[:2] = anchor.position_m[:2]
+    goal = anchor_goal(surface, end_z - float(surface.position_m[2]), ctx.keep_yaw(surface), yaw)
     builder.move_to(goal, speed_m_s=0.06)
-    return _Built(builder.build(), anchor, f"{'stir' if stir else 'wipe'} radius {radius:.3f} m")
+    return _Built(builder.build(), surface, f"{'stir' if stir else 'wipe'} radius {radius:.3f} m")
 
 
 def _push(ctx: _Context, *, slide: bool) -> _Built:
@@ -629,7 +630,7 @@ def fit_motion(
     anchor = built.anchor
     end = path.end
     dz = float(end[Z] - anchor.position_m[2])
-    dyaw = _wrap_half(float(end[YAW]) - object_yaw(anchor))
+    dyaw = float(wrap_half_turn(float(end[YAW]) - object_yaw(anchor)))
     goal = anchor_goal(anchor, dz, dyaw, float(arm.pose[YAW]))
     if not np.allclose(goal, end, atol=1e-6):
         raise PlanningError(f"internal: path for {subtask.text} ends at {end}, goal is {goal}")

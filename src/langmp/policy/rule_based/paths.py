@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from langmp.angles import min_jerk_blend
 from langmp.errors import InvalidInputError
 
 FloatArray = NDArray[np.float64]
@@ -49,12 +50,6 @@ class PathPlan:
         return self.poses[-1]
 
 
-def min_jerk(s: FloatArray) -> FloatArray:
-    """Minimum-jerk blend 10 s^3 - 15 s^4 + 6 s^5 on [0, 1]."""
-    s = np.clip(s, 0.0, 1.0)
-    return 10 * s**3 - 15 * s**4 + 6 * s**5
-
-
 def sample_path(plan: PathPlan, n_samples: int = 201) -> FloatArray:
     """The path at ``n_samples`` uniform times over [0, duration]: (n_samples, 4)."""
     times = np.linspace(0.0, plan.duration_s, n_samples)
@@ -65,7 +60,7 @@ def sample_path(plan: PathPlan, n_samples: int = 201) -> FloatArray:
     t0, t1 = plan.times_s[index], plan.times_s[index + 1]
     span = np.where(t1 > t0, t1 - t0, 1.0)
     fraction = np.clip((times - t0) / span, 0.0, 1.0)
-    blend = min_jerk(fraction)
+    blend, _, _ = min_jerk_blend(fraction)
     if plan.linear is not None:
         blend = np.where(plan.linear[index], fraction, blend)
     out[:] = plan.poses[index] + (plan.poses[index + 1] - plan.poses[index]) * blend[:, None]
