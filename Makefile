@@ -15,7 +15,7 @@ $(BIN)/.installed: pyproject.toml constraints.txt
 
 # The main job: one run of a built-in scene with the rule-based planner (no model, no key).
 demo: $(BIN)/.installed
-	$(BIN)/langmp run "put the banana on the plate" --scene banana-plate-obstacle --out runs/demo
+	$(BIN)/langmp run "put the banana on the plate" --scene banana-plate-obstacle --out runs/demo --overwrite
 
 dmp-demo: $(BIN)/.installed
 	$(BIN)/langmp dmp-demo --out runs/dmp-demo
