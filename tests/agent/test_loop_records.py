@@ -1,0 +1,135 @@
+"""Algorithm 1's bookkeeping: the safety pre-check sees where the robot really is and uses the
+robot's own envelope, and a subtask the decomposer replaces on a retry gets its own record."""
+
+from __future__ import annotations
+
+import io
+import json
+from pathlib import Path
+
+import numpy as np
+from rich.console import Console
+from vlm_servers import Step, VLMServer, texts_sent
+
+from langmp.agent import AgentConfig, LMPAgent, RunFolder, RunSummary, envelope_check
+from langmp.models import load_model
+from langmp.policy import HumanJudge, RuleBasedDecomposer, RuleBasedGenerator
+from langmp.policy.decomposer import VLMDecomposer
+from langmp.policy.generator import GenerationRequest, MotionPlan, SequenceRequest
+from langmp.sim import SimRobot
+from langmp.sim.builtin_scenes import get_scene
+from langmp.sim.reference import min_jerk
+from langmp.sim.safety import SafetyEnvelope
+from langmp.trajectory import CartesianTrajectory
+
+
+def _summary(task: str) -> RunSummary:
+    return RunSummary(task, "pick-and-place", 0, "d", "rule-based planner", "human", "full")
+
+
+def test_envelope_check_uses_the_envelope_it_is_given() -> None:
+    start = np.array([0.45, 0.0, 0.30, 0.0, 0.0])
+    rise = min_jerk(start, start + np.array([0.0, 0.0, 0.15, 0.0, 0.0]), 2.0)
+    assert envelope_check(SafetyEnvelope())(rise, start) is None
+    problem = envelope_check(SafetyEnvelope(z_max_m=0.4))(rise, start)
+    assert problem is not None and "z max" in problem
+
+
+class DriftingGenerator:
+    """Fault injection around the real rule-based generator: while it "thinks" about the first
+    subtask the arm is moved 3 cm (as a slow model call on a real arm might see it drift)."""
+
+    def __init__(self, robot: SimRobot) -> None:
+        self.inner = RuleBasedGenerator()
+        self.robot = robot
+        self.calls = 0
+
+    @property
+    def name(self) -> str:
+        return self.inner.name
+
+    def generate(self, request: GenerationRequest) -> MotionPlan:
+        self.calls += 1
+        plan = self.inner.generate(request)
+        if self.calls == 1:
+            self.robot.move_to(self.robot.commanded_pose() + np.array([0.03, 0.0, 0.0, 0.0, 0.0]))
+        return plan
+
+    def generate_sequence(self, request: SequenceRequest) -> tuple[MotionPlan, ...]:
+        return self.inner.generate_sequence(request)
+
+
+def test_the_safety_precheck_starts_from_where_the_robot_is(tmp_path: Path) -> None:
+    robot = SimRobot(get_scene("pick-and-place", 0))
+    check = envelope_check(robot.envelope)
+    seen: list[tuple[np.ndarray, np.ndarray, str | None]] = []
+
+    def recording_check(trajectory: CartesianTrajectory, start: np.ndarray) -> str | None:
+        problem = check(trajectory, start)
+        seen.append((trajectory.positions[0].copy(), start.copy(), problem))
+        return problem
+
+    folder = RunFolder(tmp_path, _summary("pick up the cube"))
+    agent = LMPAgent(
+        robot,  # type: ignore[arg-type]
+        RuleBasedDecomposer(),
+        DriftingGenerator(robot),
+        None,
+        config=AgentConfig(use_judge=False),
+        safety=recording_check,
+        folder=folder,
+        plots=False,
+    )
+    with folder:
+        result = agent.run("pick up the cube")
+    assert result.finished, result.error
+    planned_from, robot_at, problem = seen[0]
+    assert np.linalg.norm(robot_at[:3] - planned_from[:3]) > 0.025  # the arm had moved
+    assert problem is not None and "start offset from robot" in problem
+    assert all(p is None for _, _, p in seen[1:])
+    grasp = json.loads(folder.summary_path.read_text())["subtasks"][0]
+    first, second = grasp["attempts"]
+    assert "start offset from robot" in first["safety"] and not first["executed"]
+    assert second["executed"] and second["safety"] is None
+    assert grasp["status"] == "unjudged" and grasp["accepted"]
+
+
+def test_a_subtask_replaced_on_a_retry_gets_its_own_record(tmp_path: Path) -> None:
+    robot = SimRobot(get_scene("pick-and-place", 0))
+    answers = io.StringIO("you missed it\n\n")
+    folder = RunFolder(tmp_path, _summary("pick up the cube"))
+    with VLMServer() as server:
+        server.script(
+            Step(json.dumps({"reasoning": "grasp it", "subtask": "GRASP(box)"})),
+            Step(json.dumps({"reasoning": "missed: pick instead", "subtask": "PICK(box)"})),
+            Step(json.dumps({"reasoning": "it is held", "subtask": "done"})),
+        )
+        model = load_model(f"openai-compatible:{server.url}/v1#test-vlm", api_key="k-test")
+        agent = LMPAgent(
+            robot,  # type: ignore[arg-type]
+            VLMDecomposer(model),
+            RuleBasedGenerator(),
+            HumanJudge(answers, Console(file=io.StringIO())),
+            config=AgentConfig(),
+            safety=envelope_check(robot.envelope),
+            folder=folder,
+            plots=False,
+        )
+        with folder:
+            result = agent.run("pick up the cube")
+        received = list(server.received)
+        model.close()
+    assert result.finished, result.error
+    assert [s.text for s in result.completed] == ["PICK(box)"] and result.feedback_rounds == 1
+    assert "you missed it" in "\n".join(texts_sent(received[1]))  # the retry saw the feedback
+    summary = json.loads(folder.summary_path.read_text())
+    records = [
+        (s["subtask"], s["status"], s["accepted"], [a["attempt"] for a in s["attempts"]])
+        for s in summary["subtasks"]
+    ]
+    assert records == [
+        ("GRASP(box)", "replaced", False, [0]),
+        ("PICK(box)", "accepted", True, [1]),
+    ]
+    assert summary["subtasks"][0]["attempts"][0]["feedback"] == "you missed it"
+    assert all(a["subtask"] == s["subtask"] for s in summary["subtasks"] for a in s["attempts"])
