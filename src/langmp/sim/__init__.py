@@ -4,12 +4,14 @@ Public API (stable; other subpackages build on it):
 
 - ``SimRobot(scene, config=None, envelope=None)``: implements ``langmp.robot.Robot``
   (``observe``, ``execute(trajectory, on_step=None, clamp=False)``, ``snapshot``, ``restore``),
-  plus ``move_to``, ``hold``, ``render``, ``commanded_pose`` and checker-only
-  ``ground_truth_object_poses``, ``ground_truth_joint_value``, ``ground_truth_traces``.
+  plus ``move_to``, ``hold``, ``render``, ``commanded_pose``, ``close`` (also a context
+  manager) and checker-only ``ground_truth_object_poses``, ``ground_truth_joint_value``,
+  ``ground_truth_traces``.
 - Scenes: ``SceneSpec``, ``ObjectSpec``, ``randomize_poses``, the object ``LIBRARY``, and the
   registry ``builtin_scenes()`` / ``get_scene(name, seed)``.
-- Safety: ``SafetyEnvelope``, ``check_trajectory``, ``clamp_trajectory``, ``SafetyReport``,
-  ``EnvelopeViolationError`` (a ``langmp.errors.SafetyViolationError`` with a ``report``).
+- Safety: ``SafetyEnvelope``, ``check_trajectory``, ``clamp_trajectory``, ``clip_to_workspace``,
+  ``SafetyReport``, ``EnvelopeViolationError`` (a ``langmp.errors.SafetyViolationError`` with a
+  ``report``).
 - Cameras: ``CameraSpec``, ``FRONT_CAMERA``, ``WRIST_CAMERA``; frames are
   ``langmp.camera.RGBDFrame``.
 - ``WorldConfig`` (timestep, cameras, shadows off by default), ``min_jerk`` moves.
@@ -30,6 +32,7 @@ from langmp.sim.safety import (
     Violation,
     check_trajectory,
     clamp_trajectory,
+    clip_to_workspace,
 )
 from langmp.sim.scene_spec import ObjectSpec, PlacementRegion, SceneSpec, randomize_poses
 from langmp.sim.video import VideoRecorder, write_gif, write_mp4, write_png
@@ -62,6 +65,7 @@ __all__ = [
     "builtin_scenes",
     "check_trajectory",
     "clamp_trajectory",
+    "clip_to_workspace",
     "get_scene",
     "min_jerk",
     "randomize_poses",

@@ -51,9 +51,10 @@ class SafetyEnvelope:
     ``max_wrist_reach_m`` bounds the distance from the shoulder (joint 2, 0.333 m above the base)
     to the wrist centre (joints 5/6) that a downward-pointing gripper needs (``wrist_centers``):
     the chain allows at most 0.719 m, fully stretched; 0.70 m keeps 2 cm off that singularity,
-    where differential IK stops tracking (measured: 0.72 m tracked to 0.4 mm only at rest, 0.73 m
-    misses by 15 mm or more). In TCP terms at y = 0: x <= 0.78 m on the table, x <= 0.75 m at
-    z = 0.3 m, x <= 0.40 m at z = 0.75 m.
+    where differential IK stops tracking (measured after slow 3 s moves: 0.719 m reached to
+    0.4 mm, 0.734 m missed by 17 mm, 0.80 m by 0.65 m). In TCP terms at y = 0: x <= 0.78 m on
+    the table, x <= 0.76 m at z = 0.3 m, x <= 0.40 m at z = 0.75 m. The box limits alone
+    (x <= 0.85 m, z <= 0.75 m) let through poses the arm cannot reach.
     """
 
     x_range_m: tuple[float, float] = (0.15, 0.85)
