@@ -37,6 +37,10 @@ class UnknownNameError(LangmpError, KeyError):
         return str(self.args[0]) if self.args else ""
 
 
+class RendererClosedError(LangmpError):
+    """A frame was asked of a renderer (or robot) whose GL contexts were released."""
+
+
 class ModelError(LangmpError):
     """A model call failed in a way the caller should see."""
 

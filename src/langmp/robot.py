@@ -89,7 +89,8 @@ class ExecutionResult:
 
 StepCallback = Callable[[int, EndEffectorState], CartesianTrajectory | None]
 """Called after control tick k with the measured state; a returned trajectory replaces the rest
-of the reference, its first sample applying at tick k + 1 (moving goals, LMP-Adapt)."""
+of the reference (moving goals, LMP-Adapt). Its sample 0 is the pose at tick k (it must start
+where the reference is), and the sample one control period later applies at tick k + 1."""
 
 
 SnapshotT = TypeVar("SnapshotT")

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 import langmp.sim
+from langmp.errors import RendererClosedError
 from langmp.sim import SceneSpec, SimRobot, TabletopEnv, VideoRecorder, write_png
-from langmp.sim.camera import RendererClosedError
 
 
 def _object_positions(env: gym.Env) -> dict[str, np.ndarray]:

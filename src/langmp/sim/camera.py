@@ -18,16 +18,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from langmp.camera import CameraExtrinsics, CameraIntrinsics, CameraModel, RGBDFrame
-from langmp.errors import LangmpError, UnknownNameError
+from langmp.errors import RendererClosedError, UnknownNameError
 from langmp.sim.assets.panda import HAND_BODY
 
 FloatArray = NDArray[np.float64]
 
 MJ_TO_CV: Final = np.diag([1.0, -1.0, -1.0])
-
-
-class RendererClosedError(LangmpError):
-    """A frame was asked of a renderer (or robot) whose GL contexts were released."""
 
 
 @dataclass(frozen=True)

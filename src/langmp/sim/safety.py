@@ -28,7 +28,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from langmp.angles import unwrap_near
-from langmp.constants import GRIPPER, YAW
+from langmp.constants import GRIPPER, TCP_MIN_HEIGHT_M, YAW
 from langmp.errors import SafetyViolationError
 from langmp.sim.assets.panda import (
     FLANGE_OFFSET_M,
@@ -60,7 +60,7 @@ class SafetyEnvelope:
     x_range_m: tuple[float, float] = (0.15, 0.85)
     y_range_m: tuple[float, float] = (-0.55, 0.55)
     z_max_m: float = 0.75
-    min_height_m: float = 0.01
+    min_height_m: float = TCP_MIN_HEIGHT_M
     max_reach_m: float = 0.86
     max_wrist_reach_m: float = 0.70
     max_speed_m_s: float = 1.0
