@@ -35,23 +35,15 @@ from typing import Final
 import numpy as np
 from numpy.typing import NDArray
 
+from langmp.policy.rule_based.grammar import DIRECTIONS
+
 HEIGHT_STEP_M: Final = 0.008
 SHIFT_STEP_M: Final = 0.02
 CLEARANCE_STEP_M: Final = 0.04
 MAX_SHIFT_M: Final = 0.10
 """Largest stated correction honored (a typo like "by 2 m" must not throw the arm)."""
 
-_DIRECTIONS: Final = {
-    "left": (0.0, 1.0),
-    "right": (0.0, -1.0),
-    "forward": (1.0, 0.0),
-    "forwards": (1.0, 0.0),
-    "away": (1.0, 0.0),
-    "back": (-1.0, 0.0),
-    "backward": (-1.0, 0.0),
-    "backwards": (-1.0, 0.0),
-    "closer": (-1.0, 0.0),
-}
+_DIRECTIONS: Final = {**DIRECTIONS, "closer": (-1.0, 0.0)}
 _DIR = r"(left|right|forwards?|away|backwards?|back|closer)"
 _SURFACES: Final = frozenset({"table", "tabletop", "surface", "counter", "desk"})
 
