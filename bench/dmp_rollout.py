@@ -25,8 +25,10 @@ N_DOFS = 5
 N_SAMPLES = 1000
 
 
-def timed(function: Callable[[], object], repeats: int) -> float:
-    """Median wall time of ``repeats`` calls, in seconds."""
+def timed(function: Callable[[], object], repeats: int, warmup: int = 1) -> float:
+    """Median wall time of ``repeats`` calls after ``warmup`` untimed ones, in seconds."""
+    for _ in range(warmup):
+        function()
     times = []
     for _ in range(repeats):
         start = time.perf_counter()
@@ -76,10 +78,10 @@ def main() -> None:
     for n_basis in (10, 50):
         single_theirs = timed(theirs(n_basis, rng), repeats=20)
         cold = ours(n_basis, 1, rng)
-        cold_s = timed(cold, repeats=1)
+        cold_s = timed(cold, repeats=1, warmup=0)
         single_ours = timed(cold, repeats=200)
         batch_1000_ours = timed(ours(n_basis, 1000, rng), repeats=10)
-        batch_1000_theirs = timed(theirs(n_basis, rng), repeats=1000) * 1000
+        batch_1000_theirs = timed(theirs(n_basis, rng), repeats=1000, warmup=0) * 1000
         reference = theirs(n_basis, rng)
         if args.full:
             start = time.perf_counter()
@@ -88,8 +90,8 @@ def main() -> None:
             batch_10000_theirs, note = time.perf_counter() - start, ""
         else:
             batch_10000_theirs, note = 10 * batch_1000_theirs, " (x10 of batch 1000)"
-        batch_10000_ours = timed(ours(n_basis, 10_000, rng), repeats=5)
-        batch_10000_reused = timed(ours(n_basis, 10_000, rng, reuse_output=True), repeats=5)
+        batch_10000_ours = timed(ours(n_basis, 10_000, rng), repeats=9)
+        batch_10000_reused = timed(ours(n_basis, 10_000, rng, reuse_output=True), repeats=9)
         rows = (
             ("single", single_ours, single_theirs, ""),
             ("batch 1000", batch_1000_ours, batch_1000_theirs, " (loop)"),
