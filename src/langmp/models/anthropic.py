@@ -12,10 +12,10 @@ from __future__ import annotations
 import json
 from typing import Any, Literal
 
-from langmp.errors import MissingExtraError, ProviderError, ProviderTimeoutError
+from langmp.errors import MissingExtraError
 from langmp.models._loops import PerLoop
 from langmp.models.base import RawReply, WireRequest
-from langmp.models.retry import RETRYABLE_STATUS, TransientProviderError, parse_retry_after_s
+from langmp.models.retry import stainless_sdk_error
 from langmp.models.structured import safe_name, schema_instruction
 
 try:
@@ -90,25 +90,10 @@ class AnthropicBackend:
         body = self.request_body(request)
         try:
             message = await client.messages.create(model=self.model, timeout=timeout_s, **body)
-        except anthropic.APITimeoutError as exc:
-            raise ProviderTimeoutError(
-                f"anthropic:{self.model} gave no answer within {timeout_s:.3g} s"
+        except (anthropic.AnthropicError, ValueError) as exc:  # ValueError: a non-JSON 200
+            raise stainless_sdk_error(
+                exc, anthropic, f"anthropic:{self.model}", timeout_s, self.base_url or "default"
             ) from exc
-        except anthropic.APIConnectionError as exc:
-            raise TransientProviderError(
-                f"anthropic:{self.model} connection failed ({self.base_url or 'default'}): {exc}"
-            ) from exc
-        except anthropic.APIStatusError as exc:
-            text = f"anthropic:{self.model} HTTP {exc.status_code}: {exc.message}"
-            if exc.status_code in RETRYABLE_STATUS:
-                raise TransientProviderError(
-                    text,
-                    status_code=exc.status_code,
-                    retry_after_s=parse_retry_after_s(exc.response.headers),
-                ) from exc
-            raise ProviderError(text) from exc
-        except (anthropic.AnthropicError, ValueError) as exc:  # e.g. a 200 whose body is not JSON
-            raise ProviderError(f"anthropic:{self.model} failed: {exc!r}") from exc
         return RawReply(
             text=_reply_text(message.content),
             input_tokens=message.usage.input_tokens,

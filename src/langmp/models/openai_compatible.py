@@ -12,10 +12,10 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any, Literal
 
-from langmp.errors import MissingExtraError, ProviderError, ProviderTimeoutError
+from langmp.errors import MissingExtraError, ProviderError
 from langmp.models._loops import PerLoop
 from langmp.models.base import RawReply, WireRequest
-from langmp.models.retry import RETRYABLE_STATUS, TransientProviderError, parse_retry_after_s
+from langmp.models.retry import stainless_sdk_error
 from langmp.models.structured import safe_name, schema_instruction
 
 try:
@@ -102,25 +102,10 @@ class OpenAICompatibleBackend:
             completion = await client.chat.completions.create(
                 model=self.model, timeout=timeout_s, extra_body=self.extra_body or None, **body
             )
-        except openai.APITimeoutError as exc:
-            raise ProviderTimeoutError(
-                f"{self.provider}:{self.model} gave no answer within {timeout_s:.3g} s"
+        except (openai.OpenAIError, ValueError) as exc:  # ValueError: a non-JSON 200
+            raise stainless_sdk_error(
+                exc, openai, f"{self.provider}:{self.model}", timeout_s, str(self.base_url)
             ) from exc
-        except openai.APIConnectionError as exc:
-            raise TransientProviderError(
-                f"{self.provider}:{self.model} connection failed ({self.base_url}): {exc}"
-            ) from exc
-        except openai.APIStatusError as exc:
-            message = f"{self.provider}:{self.model} HTTP {exc.status_code}: {exc.message}"
-            if exc.status_code in RETRYABLE_STATUS:
-                raise TransientProviderError(
-                    message,
-                    status_code=exc.status_code,
-                    retry_after_s=parse_retry_after_s(exc.response.headers),
-                ) from exc
-            raise ProviderError(message) from exc
-        except (openai.OpenAIError, ValueError) as exc:  # e.g. a 200 whose body is not JSON
-            raise ProviderError(f"{self.provider}:{self.model} failed: {exc!r}") from exc
         if not completion.choices:
             raise ProviderError(f"{self.provider}:{self.model} returned no choices")
         choice = completion.choices[0]
