@@ -51,6 +51,24 @@ def _load(cls: Any, path: str, what: str) -> Any:
         ) from error
 
 
+def sam_masks(
+    segmenter: Any, processor: Any, rgb: NDArray[np.uint8], prompt_kind: str, prompts: Any
+) -> list[NDArray[np.bool_]]:
+    """One SAM mask per prompt; ``prompt_kind`` is ``"input_boxes"`` or ``"input_points"``."""
+    torch, _ = _backend()
+    inputs = processor(images=rgb, return_tensors="pt", **{prompt_kind: prompts})
+    with torch.no_grad():
+        outputs = segmenter(
+            pixel_values=inputs["pixel_values"],
+            multimask_output=False,
+            **{prompt_kind: inputs[prompt_kind]},
+        )
+    masks = processor.post_process_masks(
+        outputs.pred_masks, inputs["original_sizes"], inputs["reshaped_input_sizes"]
+    )[0]
+    return [np.asarray(m[0].cpu().numpy(), dtype=bool) for m in masks]
+
+
 def box_iou(box: NDArray[np.float64], boxes: NDArray[np.float64]) -> NDArray[np.float64]:
     """IoU of one (x0, y0, x1, y1) box against many (K, 4)."""
     x0 = np.maximum(box[0], boxes[:, 0])
@@ -162,20 +180,9 @@ class OpenVocabularyDetector:
         h, w = rgb.shape[:2]
         if self.segmenter is None or boxes.shape[0] == 0:
             return [box_mask(box, h, w) for box in boxes]
-        torch, _ = _backend()
-        inputs = self.segmenter_processor(
-            images=rgb, input_boxes=[boxes.tolist()], return_tensors="pt"
+        return sam_masks(
+            self.segmenter, self.segmenter_processor, rgb, "input_boxes", [boxes.tolist()]
         )
-        with torch.no_grad():
-            outputs = self.segmenter(
-                pixel_values=inputs["pixel_values"],
-                input_boxes=inputs["input_boxes"],
-                multimask_output=False,
-            )
-        masks = self.segmenter_processor.post_process_masks(
-            outputs.pred_masks, inputs["original_sizes"], inputs["reshaped_input_sizes"]
-        )[0]
-        return [np.asarray(m[0].cpu().numpy(), dtype=bool) for m in masks]
 
     def detect(self, frame: RGBDFrame) -> list[Detection]:
         h, w = frame.rgb.shape[:2]
@@ -221,19 +228,8 @@ class SamPointSegmenter:
         uv = np.asarray(points_uv_px, dtype=np.float64).reshape(-1, 2)
         if uv.shape[0] == 0:
             return []
-        torch, _ = _backend()
         # One point batch per object, one positive point each: shape (1 image, K, 1, 2).
         prompts = [[[[float(u), float(v)]] for u, v in uv]]
-        inputs = self.segmenter_processor(
-            images=frame.rgb, input_points=prompts, return_tensors="pt"
+        return sam_masks(
+            self.segmenter, self.segmenter_processor, frame.rgb, "input_points", prompts
         )
-        with torch.no_grad():
-            outputs = self.segmenter(
-                pixel_values=inputs["pixel_values"],
-                input_points=inputs["input_points"],
-                multimask_output=False,
-            )
-        masks = self.segmenter_processor.post_process_masks(
-            outputs.pred_masks, inputs["original_sizes"], inputs["reshaped_input_sizes"]
-        )[0]
-        return [np.asarray(m[0].cpu().numpy(), dtype=bool) for m in masks]
