@@ -1,22 +1,96 @@
 """The robot interface: what the agent needs from any arm, simulated or real.
 
-The MuJoCo tabletop (``langmp.sim``) is its first implementation; a driver for a real Franka
-would implement the same protocol, so nothing above this layer knows which one it talks to.
+The MuJoCo tabletop (``langmp.sim``) and the PyBullet Panda (``langmp.pybullet``) implement it;
+a driver for a real arm implements the same protocol, so nothing above this layer knows which
+one it talks to. A robot describes itself (``RobotDescription``): where the table is, its tool's
+geometry and its safety envelope; perception, planners, prompts and checkers read that, not
+constants of one simulator.
+
+Frames and conventions, the same for every robot:
+
+- Poses are in the robot's base frame: x forward, y left, z up, meters.
+- The tool points down. The TCP is the point between the finger pads.
+- ``yaw`` is the rotation of the hand about base z, in radians: at yaw 0 the fingers close along
+  base y (the hand's opening spans y); at yaw pi/2 they close along base x. Yaw and yaw + pi
+  are the same grasp for a symmetric hand, but not the same wrist configuration.
+- Gripper closure is 0 fully open to 1 fully closed.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import Protocol, TypeVar, runtime_checkable
+from typing import Final, Protocol, TypeVar, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
 
 from langmp.camera import RGBDFrame
+from langmp.constants import GRIPPER_MAX_OPENING_M
+from langmp.errors import InvalidInputError
+from langmp.safety import SafetyEnvelope
 from langmp.trajectory import CartesianTrajectory
 
 FloatArray = NDArray[np.float64]
+
+YAW_ZERO_CLOSING_AXIS: Final = "y"
+"""At yaw 0 the fingers close along this base axis (see the module docstring)."""
+
+
+@dataclass(frozen=True)
+class ToolGeometry:
+    """The gripper as planners, prompts and perception need it (meters, in the tool frame).
+
+    ``finger_below_tcp_m``: how far the fingertips reach below the TCP. ``max_opening_m``: the
+    finger gap at closure 0; an object wider than this cannot be grasped across.
+    ``continuous_gripper``: False for a binary gripper (closure is then thresholded at 0.5).
+    ``palm_above_tcp_m`` and ``hand_width_m`` (along the closing direction) bound the hand's
+    body, for clearance.
+    """
+
+    max_opening_m: float = GRIPPER_MAX_OPENING_M
+    finger_below_tcp_m: float = 0.009
+    continuous_gripper: bool = True
+    palm_above_tcp_m: float = 0.05
+    hand_width_m: float = 0.20
+
+    def __post_init__(self) -> None:
+        for name in ("max_opening_m", "palm_above_tcp_m", "hand_width_m"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise InvalidInputError(f"ToolGeometry.{name} must be > 0, got {value}")
+        if not (np.isfinite(self.finger_below_tcp_m) and self.finger_below_tcp_m >= 0):
+            raise InvalidInputError(
+                f"ToolGeometry.finger_below_tcp_m must be >= 0, got {self.finger_below_tcp_m}"
+            )
+
+
+@dataclass(frozen=True)
+class RobotDescription:
+    """What a robot tells the layers above it about itself.
+
+    ``table_height_m`` is the table top's z in the base frame (0 when the base stands on the
+    table, negative when it is mounted above it). ``table_center_xy_m`` and ``table_size_xy_m``
+    place the usable table top in the base frame, so "the center of the table" and "nearest"
+    mean the same on every robot. ``envelope`` is the robot's own safety envelope; it must use
+    the same table height.
+    """
+
+    name: str
+    envelope: SafetyEnvelope
+    tool: ToolGeometry = field(default_factory=ToolGeometry)
+    table_height_m: float = 0.0
+    table_center_xy_m: tuple[float, float] = (0.5, 0.0)
+    table_size_xy_m: tuple[float, float] = (0.7, 1.1)
+
+    def __post_init__(self) -> None:
+        if not np.isfinite(self.table_height_m):
+            raise InvalidInputError(f"table_height_m must be finite, got {self.table_height_m}")
+        if abs(self.envelope.table_height_m - self.table_height_m) > 1e-9:
+            raise InvalidInputError(
+                f"the envelope's table height {self.envelope.table_height_m} m differs from the "
+                f"robot's {self.table_height_m} m"
+            )
 
 
 @dataclass(frozen=True)
@@ -87,6 +161,9 @@ class ExecutionResult:
         return self.aborted_reason is None
 
 
+FrameListener = Callable[[NDArray[np.uint8]], None]
+"""Receives one RGB image (H, W, 3) of the camera it was registered for (video, live views)."""
+
 StepCallback = Callable[[int, EndEffectorState], CartesianTrajectory | None]
 """Called after control tick k with the measured state; a returned trajectory replaces the rest
 of the reference (moving goals, LMP-Adapt). Its sample 0 is the pose at tick k (it must start
@@ -107,6 +184,9 @@ class Robot(Protocol[SnapshotT]):
     @property
     def control_rate_hz(self) -> float: ...
 
+    @property
+    def description(self) -> RobotDescription: ...
+
     def observe(self) -> Observation: ...
 
     def end_effector_state(self) -> EndEffectorState:
@@ -122,3 +202,9 @@ class Robot(Protocol[SnapshotT]):
     def snapshot(self) -> SnapshotT: ...
 
     def restore(self, snapshot: SnapshotT) -> None: ...
+
+    def add_frame_listener(self, listener: FrameListener, *, camera: str, every_s: float) -> None:
+        """Call ``listener`` with ``camera``'s RGB image every ``every_s`` of robot time."""
+        ...
+
+    def remove_frame_listener(self, listener: FrameListener) -> None: ...

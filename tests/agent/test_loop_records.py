@@ -16,10 +16,10 @@ from langmp.models import load_model
 from langmp.policy import HumanJudge, RuleBasedDecomposer, RuleBasedGenerator
 from langmp.policy.decomposer import VLMDecomposer
 from langmp.policy.generator import GenerationRequest, MotionPlan, SequenceRequest
+from langmp.safety import SafetyEnvelope
 from langmp.sim import SimRobot
 from langmp.sim.builtin_scenes import get_scene
 from langmp.sim.reference import min_jerk
-from langmp.sim.safety import SafetyEnvelope
 from langmp.trajectory import CartesianTrajectory
 
 

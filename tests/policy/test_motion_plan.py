@@ -11,7 +11,7 @@ from langmp.dmp import CartesianDMP
 from langmp.errors import InvalidInputError
 from langmp.policy.generator import MotionPlan
 from langmp.policy.rule_based.generator import MIN_SAFE_HEIGHT_M, MIN_TCP_HEIGHT_M
-from langmp.sim.safety import SafetyEnvelope
+from langmp.safety import SafetyEnvelope
 
 N_BASIS = CartesianDMP().n_basis
 

@@ -14,7 +14,8 @@ from langmp.policy.generator import GenerationRequest, SequenceRequest
 from langmp.policy.rule_based.decomposer import compile_task
 from langmp.policy.rule_based.generator import RuleBasedGenerator, arm_state, fit_motion
 from langmp.policy.subtask import parse_and_validate
-from langmp.sim.safety import SafetyEnvelope, check_trajectory
+from langmp.safety import check_trajectory
+from langmp.sim.assets.panda import PANDA_TABLETOP_ENVELOPE
 from langmp.trajectory import CartesianTrajectory
 
 DMP = CartesianDMP()
@@ -128,7 +129,7 @@ def test_every_verb_gives_safe_dmps_ending_at_their_goals(task: str) -> None:
     start = KITCHEN.end_effector.pose
     for plan in plans:
         rolled = rollout_plan(plan, KITCHEN, start, DMP, 100.0)
-        report = check_trajectory(rolled.trajectory, SafetyEnvelope(), start)
+        report = check_trajectory(rolled.trajectory, PANDA_TABLETOP_ENVELOPE, start)
         assert report.ok, f"{plan.label}: {report.summary()}"
         np.testing.assert_allclose(
             rolled.trajectory.positions[-1, :4], rolled.parameters.goal, atol=0.002

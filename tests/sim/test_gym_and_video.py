@@ -11,7 +11,9 @@ import pytest
 
 import langmp.sim
 from langmp.errors import RendererClosedError
+from langmp.safety import wrist_reach_m
 from langmp.sim import SceneSpec, SimRobot, TabletopEnv, VideoRecorder, write_png
+from langmp.sim.assets.panda import PANDA_ARM_REACH
 
 
 def _object_positions(env: gym.Env) -> dict[str, np.ndarray]:
@@ -52,9 +54,7 @@ def test_absolute_yaw_turns_the_short_way() -> None:
         obs, *_ = env.step(np.array([*pose[:3], yaw, 0.0]))
     assert obs["ee_pose"][3] == pytest.approx(3.1, abs=0.01)
     yaws: list[float] = []
-    env.robot.add_frame_listener(
-        lambda r: yaws.append(float(r.end_effector_state().pose[3])), 0.002
-    )
+    env.robot.add_tick_listener(lambda r: yaws.append(float(r.end_effector_state().pose[3])), 0.002)
     obs, _, _, _, info = env.step(np.array([*pose[:3], -3.1, 0.0]))
     assert info["commanded_target"][3] == pytest.approx(2 * np.pi - 3.1)
     assert len(yaws) > 10
@@ -68,7 +68,7 @@ def test_env_clips_targets_into_the_workspace() -> None:
     env.reset(seed=0)
     _, _, _, _, info = env.step(np.array([0.85, 0.0, 0.75, 0.0, 0.0]))  # box corner, out of reach
     target = info["commanded_target"]
-    assert langmp.sim.safety.wrist_reach_m(target[None])[0] <= env.envelope.max_wrist_reach_m
+    assert wrist_reach_m(target[None], PANDA_ARM_REACH)[0] <= PANDA_ARM_REACH.max_wrist_reach_m
     assert env.robot is not None
     assert np.linalg.norm(env.robot.commanded_pose()[:3] - target[:3]) < 0.005
     env.close()

@@ -57,7 +57,7 @@ def test_contacts_name_the_bodies_that_touched() -> None:
 
 def _record_every_tick(robot: SimRobot) -> list[np.ndarray]:
     track: list[np.ndarray] = []
-    robot.add_frame_listener(lambda r: track.append(r.end_effector_state().pose.copy()), 0.002)
+    robot.add_tick_listener(lambda r: track.append(r.end_effector_state().pose.copy()), 0.002)
     return track
 
 

@@ -25,7 +25,7 @@ from langmp.robot import ExecutionResult
 from langmp.trajectory import CartesianTrajectory
 
 if TYPE_CHECKING:
-    from langmp.sim.safety import SafetyEnvelope
+    from langmp.safety import SafetyEnvelope
 
 FloatArray = NDArray[np.float64]
 
@@ -39,7 +39,7 @@ def envelope_check(envelope: SafetyEnvelope) -> SafetyCheck:
     The envelope's functions are robot-agnostic, so the agent refuses exactly what the robot
     would, before anything moves, and the reason goes back to the generator as feedback.
     """
-    from langmp.sim.safety import check_trajectory
+    from langmp.safety import check_trajectory
 
     def check(trajectory: CartesianTrajectory, start: FloatArray) -> str | None:
         report = check_trajectory(trajectory, envelope, start)

@@ -187,8 +187,8 @@ def run_scene(
     whatever ``config.use_judge`` says, so the summary's ablation is what actually ran.
     """
     from langmp.sim import SimRobot
-    from langmp.sim.video import VideoRecorder
     from langmp.tasks import checker_for_scene
+    from langmp.video import VideoRecorder
 
     config = config or AgentConfig()
     if not parse_judge(spec.judge).enabled:

@@ -3,6 +3,7 @@
 Public API (stable; other subpackages build on it):
 
 - ``SimRobot(scene, config=None, envelope=None)``: implements ``langmp.robot.Robot``
+  (its envelope defaults to ``PANDA_TABLETOP_ENVELOPE``)
   (``observe``, ``execute(trajectory, on_step=None, clamp=False)``, ``snapshot``, ``restore``),
   plus ``move_to``, ``hold``, ``render``, ``commanded_pose``, ``close`` (also a context
   manager) and checker-only ``ground_truth_object_poses``, ``ground_truth_joint_value``,
@@ -19,13 +20,7 @@ Public API (stable; other subpackages build on it):
 - Video: ``VideoRecorder(robot)`` as a context manager, ``write_mp4``/``write_gif``/``write_png``.
 """
 
-from langmp.sim.builtin_scenes import BuiltinScene, builtin_scenes, get_scene
-from langmp.sim.camera import FRONT_CAMERA, WRIST_CAMERA, CameraSpec
-from langmp.sim.gym_env import ENV_ID, TabletopEnv, register
-from langmp.sim.objects import LIBRARY, ObjectKind
-from langmp.sim.reference import min_jerk
-from langmp.sim.robot import SimRobot, SimSnapshot
-from langmp.sim.safety import (
+from langmp.safety import (
     EnvelopeViolationError,
     SafetyEnvelope,
     SafetyReport,
@@ -34,9 +29,15 @@ from langmp.sim.safety import (
     clamp_trajectory,
     clip_to_workspace,
 )
+from langmp.sim.builtin_scenes import BuiltinScene, builtin_scenes, get_scene
+from langmp.sim.camera import FRONT_CAMERA, WRIST_CAMERA, CameraSpec
+from langmp.sim.gym_env import ENV_ID, TabletopEnv, register
+from langmp.sim.objects import LIBRARY, ObjectKind
+from langmp.sim.reference import min_jerk
+from langmp.sim.robot import SimRobot, SimSnapshot
 from langmp.sim.scene_spec import ObjectSpec, PlacementRegion, SceneSpec, randomize_poses
-from langmp.sim.video import VideoRecorder, write_gif, write_mp4, write_png
-from langmp.sim.world import ObjectPose, World, WorldConfig
+from langmp.sim.world import World, WorldConfig
+from langmp.video import VideoRecorder, write_gif, write_mp4, write_png
 
 register()
 
@@ -49,7 +50,6 @@ __all__ = [
     "CameraSpec",
     "EnvelopeViolationError",
     "ObjectKind",
-    "ObjectPose",
     "ObjectSpec",
     "PlacementRegion",
     "SafetyEnvelope",

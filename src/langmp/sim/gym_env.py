@@ -22,10 +22,11 @@ from numpy.typing import NDArray
 from langmp.angles import unwrap_near
 from langmp.constants import YAW
 from langmp.errors import InvalidInputError
+from langmp.safety import clip_to_workspace
+from langmp.sim.assets.panda import PANDA_TABLETOP_ENVELOPE
 from langmp.sim.builtin_scenes import get_scene
 from langmp.sim.reference import min_jerk
 from langmp.sim.robot import SimRobot
-from langmp.sim.safety import SafetyEnvelope, clip_to_workspace
 
 ENV_ID = "langmp/Tabletop-v0"
 
@@ -57,7 +58,7 @@ class TabletopEnv(gym.Env):
         self.render_mode = render_mode
         self.include_images = include_images
         self.max_episode_steps = max_episode_steps
-        self.envelope = SafetyEnvelope()
+        self.envelope = PANDA_TABLETOP_ENVELOPE
         e = self.envelope
         if action_mode == "delta":
             high = np.array([max_delta_m] * 3 + [max_delta_yaw_rad, 1.0], dtype=np.float32)

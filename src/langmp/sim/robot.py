@@ -12,7 +12,6 @@ speed (``SimRobot._stop``).
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Final
 
@@ -24,8 +23,30 @@ from langmp.angles import unwrap_near
 from langmp.camera import RGBDFrame
 from langmp.constants import GRIPPER, YAW
 from langmp.errors import InvalidInputError
-from langmp.robot import EndEffectorState, ExecutionResult, Observation, StepCallback
-from langmp.sim.assets.panda import FINGER_JOINTS, HOME_QPOS, MAX_GRIPPER_WIDTH_M, TCP_SITE
+from langmp.ground_truth import GroundTruthContact, GroundTruthPose, TickListener
+from langmp.robot import (
+    EndEffectorState,
+    ExecutionResult,
+    FrameListener,
+    Observation,
+    RobotDescription,
+    StepCallback,
+    ToolGeometry,
+)
+from langmp.safety import (
+    EnvelopeViolationError,
+    SafetyEnvelope,
+    check_trajectory,
+    clamp_trajectory,
+)
+from langmp.sim.assets.panda import (
+    FINGER_BELOW_TCP_M,
+    FINGER_JOINTS,
+    HOME_QPOS,
+    MAX_GRIPPER_WIDTH_M,
+    PANDA_TABLETOP_ENVELOPE,
+    TCP_SITE,
+)
 from langmp.sim.camera import CameraRenderer
 from langmp.sim.controller import CartesianController, ControllerState, yaw_from_rotation
 from langmp.sim.reference import (
@@ -35,18 +56,11 @@ from langmp.sim.reference import (
     stop_along_path,
     stop_trajectory,
 )
-from langmp.sim.safety import (
-    EnvelopeViolationError,
-    SafetyEnvelope,
-    check_trajectory,
-    clamp_trajectory,
-)
 from langmp.sim.scene_spec import SceneSpec
-from langmp.sim.world import ObjectPose, World, WorldConfig, WorldSnapshot
+from langmp.sim.world import World, WorldConfig, WorldSnapshot
 from langmp.trajectory import CartesianTrajectory
 
 FloatArray = NDArray[np.float64]
-FrameListener = Callable[["SimRobot"], None]
 
 STOP_ACCEL_FRACTIONS: Final = (0.5, 1.0)
 """Fractions of the envelope's acceleration limits tried, in order, to stop after an abort: half
@@ -83,7 +97,7 @@ class SimRobot:
                 f"timestep {config.timestep_s} s"
             )
         self.world = World(scene, config)
-        self.envelope = envelope or SafetyEnvelope()
+        self.envelope = envelope or PANDA_TABLETOP_ENVELOPE
         self._rate_hz = control_rate_hz
         self._substeps = substeps
         self._dt = 1.0 / control_rate_hz
@@ -94,7 +108,8 @@ class SimRobot:
         self._renderer = CameraRenderer(
             model, config.cameras, self.world.geom_object_ids, scene.labels
         )
-        self._listeners: list[tuple[FrameListener, int]] = []
+        self._listeners: list[tuple[FrameListener, str, int]] = []
+        self._tick_listeners: list[tuple[TickListener, int]] = []
         self._tick = 0
         arm = model.joint("panda_joint1").qposadr[0]
         data.qpos[arm : arm + 7] = HOME_QPOS
@@ -116,6 +131,17 @@ class SimRobot:
     @property
     def control_rate_hz(self) -> float:
         return self._rate_hz
+
+    @property
+    def description(self) -> RobotDescription:
+        return RobotDescription(
+            name="MuJoCo Franka Panda tabletop",
+            envelope=self.envelope,
+            tool=ToolGeometry(
+                max_opening_m=MAX_GRIPPER_WIDTH_M, finger_below_tcp_m=FINGER_BELOW_TCP_M
+            ),
+            table_height_m=self.envelope.table_height_m,
+        )
 
     def observe(self) -> Observation:
         frames = {name: self.render(name) for name in self._renderer.camera_names}
@@ -238,19 +264,50 @@ class SimRobot:
     def camera_names(self) -> tuple[str, ...]:
         return self._renderer.camera_names
 
-    def add_frame_listener(self, listener: FrameListener, every_s: float = 1 / 30) -> None:
-        """Call ``listener(robot)`` every ``every_s`` of simulated time (video recording)."""
-        self._listeners.append((listener, max(1, round(every_s / self._dt))))
+    def add_frame_listener(
+        self, listener: FrameListener, *, camera: str = "front", every_s: float = 1 / 30
+    ) -> None:
+        """Call ``listener`` with ``camera``'s RGB image every ``every_s`` of simulated time."""
+        if camera not in self.camera_names:
+            raise InvalidInputError(
+                f"camera {camera!r} is not on this robot; cameras: {', '.join(self.camera_names)}"
+            )
+        if not (np.isfinite(every_s) and every_s > 0):
+            raise InvalidInputError(f"every_s must be > 0, got {every_s}")
+        self._listeners.append((listener, camera, max(1, round(every_s / self._dt))))
 
     def remove_frame_listener(self, listener: FrameListener) -> None:
         # ``==``, not ``is``: a bound method is a new object each time it is looked up.
-        self._listeners = [(f, n) for f, n in self._listeners if f != listener]
+        self._listeners = [entry for entry in self._listeners if entry[0] != listener]
+
+    def add_tick_listener(self, listener: TickListener, every_s: float) -> None:
+        """Call ``listener(robot)`` every ``every_s`` of simulated time. For task checkers."""
+        self._tick_listeners.append((listener, max(1, round(every_s / self._dt))))
+
+    def remove_tick_listener(self, listener: TickListener) -> None:
+        self._tick_listeners = [e for e in self._tick_listeners if e[0] != listener]
+
+    def render_rgb(self, camera: str = "front") -> NDArray[np.uint8]:
+        """The camera's RGB image alone (no depth or segmentation pass)."""
+        return self._renderer.render(self.world.data, camera, depth=False, segmentation=False).rgb
 
     # --- Checker-only ground truth ----------------------------------------------------------
 
-    def ground_truth_object_poses(self) -> dict[str, ObjectPose]:
+    def ground_truth_object_poses(self) -> dict[str, GroundTruthPose]:
         """True object poses by name. For task checkers only: the policy must use perception."""
         return self.world.object_poses()
+
+    def ground_truth_contacts(self) -> tuple[GroundTruthContact, ...]:
+        """Contacts active now, by entity name. For task checkers only."""
+        names = self.world.entity_names
+        contacts = []
+        for (a, b), start_s, _ in self.world.contacts.state():
+            first, second = sorted((names[a], names[b]))
+            contacts.append(GroundTruthContact(first, second, start_s))
+        return tuple(contacts)
+
+    def ground_truth_time_s(self) -> float:
+        return float(self.world.time_s)
 
     def ground_truth_joint_value(self, joint: str) -> float:
         """True value of an articulated object's joint (``"<object>/cap_hinge"``,
@@ -347,9 +404,12 @@ class SimRobot:
         pose = self._measure(reference_yaw_rad=float(self._last_pose[YAW]))
         self._last_velocity = (pose - self._last_pose) / self._dt
         self._last_pose = pose
-        for listener, every in self._listeners:
+        for listener, camera, every in self._listeners:
             if self._tick % every == 0:
-                listener(self)
+                listener(self.render_rgb(camera))
+        for tick_listener, every in self._tick_listeners:
+            if self._tick % every == 0:
+                tick_listener(self)
 
     def _measure(self, reference_yaw_rad: float) -> FloatArray:
         """The TCP pose now, its yaw unwrapped near ``reference_yaw_rad`` (the last measured)."""

@@ -21,6 +21,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from langmp.ground_truth import GroundTruthPose
 from langmp.robot import ContactEvent
 from langmp.sim.assets.panda import LINK_PREFIX, add_panda
 from langmp.sim.camera import FRONT_CAMERA, CameraSpec, add_camera
@@ -46,26 +47,6 @@ class WorldConfig:
     settle_s: float = 0.2
     shadows: bool = False
     multisample: bool = False
-
-
-@dataclass(frozen=True)
-class ObjectPose:
-    """Ground-truth pose of a scene object's root body (checker-only)."""
-
-    position_m: FloatArray = field(repr=False)
-    quat_wxyz: FloatArray = field(repr=False)
-
-    @property
-    def yaw_rad(self) -> float:
-        w, x, y, z = self.quat_wxyz
-        return float(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
-
-    @property
-    def up_axis(self) -> FloatArray:
-        """The object's local z axis in the world; (0, 0, 1) when upright."""
-        rotation = np.empty(9)
-        mujoco.mju_quat2Mat(rotation, self.quat_wxyz)
-        return rotation.reshape(3, 3)[:, 2]
 
 
 @dataclass(frozen=True)
@@ -305,10 +286,10 @@ class World:
     def clear_traces(self) -> None:
         self._traces.clear()
 
-    def object_poses(self) -> dict[str, ObjectPose]:
+    def object_poses(self) -> dict[str, GroundTruthPose]:
         """Ground-truth object poses; for task checkers only, never for the policy."""
         return {
-            name: ObjectPose(self.data.xpos[b].copy(), self.data.xquat[b].copy())
+            name: GroundTruthPose(self.data.xpos[b].copy(), self.data.xquat[b].copy())
             for name, b in self._root_bodies.items()
         }
 

@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Protocol
 
 if TYPE_CHECKING:
-    from langmp.sim import SimRobot
+    from langmp.ground_truth import GroundTruthRobot
 
 
 @dataclass(frozen=True)
@@ -22,8 +22,8 @@ class TaskChecker(Protocol):
     @property
     def name(self) -> str: ...
 
-    def attach(self, robot: SimRobot) -> None:
+    def attach(self, robot: GroundTruthRobot) -> None:
         """Start observing (for checks that need the whole run, such as wiping)."""
         ...
 
-    def check(self, robot: SimRobot) -> CheckResult: ...
+    def check(self, robot: GroundTruthRobot) -> CheckResult: ...

@@ -16,7 +16,7 @@ from langmp.tasks.base import CheckResult
 from langmp.tasks.touch import TouchWatch
 
 if TYPE_CHECKING:
-    from langmp.sim import SimRobot
+    from langmp.ground_truth import GroundTruthRobot
 
 
 @dataclass
@@ -40,7 +40,7 @@ class ObjectOnTargetChecker:
     def name(self) -> str:
         return f"{self.obj} on {self.target}"
 
-    def attach(self, robot: SimRobot) -> None:
+    def attach(self, robot: GroundTruthRobot) -> None:
         poses = robot.ground_truth_object_poses()
         self._initial = {n: poses[n].position_m.copy() for n in self.must_stay}
         self._touches = TouchWatch(self.must_not_touch)
@@ -51,7 +51,7 @@ class ObjectOnTargetChecker:
         if self._touches is not None:
             self._touches.forget_after_now()
 
-    def check(self, robot: SimRobot) -> CheckResult:
+    def check(self, robot: GroundTruthRobot) -> CheckResult:
         poses = robot.ground_truth_object_poses()
         moved, target = poses[self.obj], poses[self.target]
         offset = float(np.linalg.norm(moved.position_m[:2] - target.position_m[:2]))

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from langmp.sim import SimRobot
+    from langmp.ground_truth import GroundTruthRobot
 
 RESTING_ON = frozenset({"table", "world"})
 """Entities a watched object may touch: what it stands on."""
@@ -32,20 +32,19 @@ class TouchWatch:
     watched: tuple[str, ...]
     every_s: float = 0.002
     touches: list[Touch] = field(default_factory=list)
-    _robot: SimRobot | None = field(default=None, repr=False)
+    _robot: GroundTruthRobot | None = field(default=None, repr=False)
     _seen: set[tuple[str, str, float]] = field(default_factory=set, repr=False)
 
-    def attach(self, robot: SimRobot) -> None:
+    def attach(self, robot: GroundTruthRobot) -> None:
         self._robot = robot
         self.touches.clear()
         self._seen.clear()
         if self.watched:
-            robot.add_frame_listener(self._sample, self.every_s)
+            robot.add_tick_listener(self._sample, self.every_s)
 
-    def _sample(self, robot: SimRobot) -> None:
-        names = robot.world.entity_names
-        for (a, b), start_s, _ in robot.world.contacts.state():
-            pair = (names[a], names[b])
+    def _sample(self, robot: GroundTruthRobot) -> None:
+        for contact in robot.ground_truth_contacts():
+            pair, start_s = (contact.entity_a, contact.entity_b), contact.start_s
             for watched, other in (pair, pair[::-1]):
                 if watched in self.watched and other not in RESTING_ON:
                     key = (watched, other, round(start_s, 9))
@@ -57,7 +56,7 @@ class TouchWatch:
         """Drop touches that started after the (just restored) simulated time."""
         if self._robot is None:
             return
-        now = self._robot.world.time_s
+        now = self._robot.ground_truth_time_s()
         self.touches = [t for t in self.touches if t.time_s <= now]
         self._seen = {k for k in self._seen if k[2] <= now}
 

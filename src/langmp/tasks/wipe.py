@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 from langmp.tasks.base import CheckResult
 
 if TYPE_CHECKING:
-    from langmp.sim import SimRobot
+    from langmp.ground_truth import GroundTruthRobot
 
 
 @dataclass(frozen=True)
@@ -43,7 +43,7 @@ class WipeChecker:
     sample_s: float = 0.02
     _samples: list[WipeSample] = field(default_factory=list, repr=False)
     _last: NDArray[np.float64] | None = field(default=None, repr=False)
-    _robot: SimRobot | None = field(default=None, repr=False)
+    _robot: GroundTruthRobot | None = field(default=None, repr=False)
 
     @property
     def name(self) -> str:
@@ -54,13 +54,13 @@ class WipeChecker:
         """Path the tool has slid over the surface in contact so far, m."""
         return float(sum(s.step_m for s in self._samples))
 
-    def attach(self, robot: SimRobot) -> None:
+    def attach(self, robot: GroundTruthRobot) -> None:
         self._robot = robot
         self._last = None
         self._samples = []
-        robot.add_frame_listener(self._sample, self.sample_s)
+        robot.add_tick_listener(self._sample, self.sample_s)
 
-    def _sample(self, robot: SimRobot) -> None:
+    def _sample(self, robot: GroundTruthRobot) -> None:
         poses = robot.ground_truth_object_poses()
         tool, surface = poses[self.tool], poses[self.surface]
         bottom = float(tool.position_m[2])
@@ -71,7 +71,7 @@ class WipeChecker:
         if touching:
             point = tool.position_m[:2].copy()
             step = 0.0 if self._last is None else float(np.linalg.norm(point - self._last))
-            self._samples.append(WipeSample(robot.world.time_s, point, step))
+            self._samples.append(WipeSample(robot.ground_truth_time_s(), point, step))
             self._last = point
         else:
             self._last = None
@@ -86,10 +86,10 @@ class WipeChecker:
         if self._robot is None:
             self._samples = []
             return
-        now = self._robot.world.time_s
+        now = self._robot.ground_truth_time_s()
         self._samples = [s for s in self._samples if s.time_s <= now]
 
-    def check(self, robot: SimRobot) -> CheckResult:
+    def check(self, robot: GroundTruthRobot) -> CheckResult:
         path = self.path_m
         spread = 0.0
         if len(self._samples) >= 2:

@@ -25,6 +25,7 @@ import mujoco
 import numpy as np
 
 from langmp.constants import GRIPPER_MAX_OPENING_M
+from langmp.safety import ArmReach, SafetyEnvelope
 
 ARM_JOINTS: Final = tuple(f"panda_joint{i}" for i in range(1, 8))
 FINGER_JOINTS: Final = ("panda_finger_joint1", "panda_finger_joint2")
@@ -62,6 +63,22 @@ TCP_OFFSET_M: Final = 0.1034
 """TCP (between the finger pads) distance below the flange along the tool axis."""
 MAX_WRIST_DISTANCE_M: Final = 0.7194
 """Largest shoulder-to-wrist-centre distance the chain allows (fully stretched, q4 ~ -0.47)."""
+FINGER_BELOW_TCP_M: Final = 0.009
+"""The fingertips sit about 9 mm below the TCP (8.6 mm measured in the model)."""
+
+PANDA_ARM_REACH: Final = ArmReach(
+    shoulder_height_m=SHOULDER_HEIGHT_M,
+    wrist_lift_m=TCP_OFFSET_M + FLANGE_OFFSET_M,
+    wrist_offset_m=WRIST_OFFSET_M,
+    max_wrist_reach_m=0.70,
+)
+"""The Panda's wrist reach: 0.70 m keeps 2 cm off the stretched singularity
+(``MAX_WRIST_DISTANCE_M``), where differential IK stops tracking (measured after slow 3 s moves:
+0.719 m reached to 0.4 mm, 0.734 m missed by 17 mm, 0.80 m by 0.65 m). In TCP terms at y = 0:
+x <= 0.78 m on the table, x <= 0.76 m at z = 0.3 m, x <= 0.40 m at z = 0.75 m."""
+
+PANDA_TABLETOP_ENVELOPE: Final = SafetyEnvelope(arm_reach=PANDA_ARM_REACH)
+"""The simulated tabletop's envelope: the base stands on the table top (z = 0)."""
 
 # Body frames of the modified-DH chain as (pos, quat) relative to the parent.
 _S = float(np.sqrt(0.5))

@@ -1,17 +1,17 @@
-"""Video of any run: record frames while a robot moves, write mp4 (imageio-ffmpeg), GIF or PNG."""
+"""Video of any run on any ``Robot``: record frames through the protocol's frame hook while it
+moves; write mp4 (imageio-ffmpeg), GIF or PNG."""
 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import Any
 
 import imageio.v2 as imageio_v2
 import imageio.v3 as iio
 import numpy as np
 from numpy.typing import NDArray
 
-if TYPE_CHECKING:
-    from langmp.sim.robot import SimRobot
+from langmp.robot import Robot
 
 Image = NDArray[np.uint8]
 
@@ -45,22 +45,18 @@ def write_gif(frames: list[Image], path: str | Path, fps: float = 15.0) -> Path:
 class VideoRecorder:
     """Collects RGB frames from ``robot`` every 1/``fps`` s of simulated time while attached."""
 
-    def __init__(self, robot: SimRobot, camera: str = "front", fps: float = 30.0) -> None:
+    def __init__(self, robot: Robot[Any], camera: str = "front", fps: float = 30.0) -> None:
         self.robot = robot
         self.camera = camera
         self.fps = fps
         self.frames: list[Image] = []
 
-    def _grab(self, robot: SimRobot) -> None:
-        self.frames.append(
-            robot._renderer.render(
-                robot.world.data, self.camera, depth=False, segmentation=False
-            ).rgb
-        )
+    def _grab(self, rgb: Image) -> None:
+        self.frames.append(rgb)
 
     def __enter__(self) -> VideoRecorder:
-        self._grab(self.robot)
-        self.robot.add_frame_listener(self._grab, 1.0 / self.fps)
+        self._grab(self.robot.observe().frames[self.camera].rgb)
+        self.robot.add_frame_listener(self._grab, camera=self.camera, every_s=1.0 / self.fps)
         return self
 
     def __exit__(self, *exc: object) -> None:

@@ -1,10 +1,11 @@
 """The safety envelope: checked before anything moves; refuse with a report, or clamp on request.
 
-Pure functions of a ``CartesianTrajectory`` and a ``SafetyEnvelope``, usable by any robot (a real
-driver would apply the same envelope). A violation names the sample, its time, the DoF or limit
-and by how much it is exceeded. ``clamp_trajectory`` clips positions into the workspace and slows
-the whole trajectory down uniformly until speed and acceleration fit; its report lists what
-changed.
+Pure functions of a ``CartesianTrajectory`` and a ``SafetyEnvelope``, usable by any robot: each
+robot describes its own envelope (``RobotDescription.envelope``), with its arm's reach passed in
+as an ``ArmReach``; nothing here knows which arm it is. A violation names the sample, its
+time, the DoF or limit and by how much it is exceeded. ``clamp_trajectory`` clips positions
+into the workspace and slows the whole trajectory down uniformly until speed and acceleration
+fit; its report lists what changed.
 
 Speed and acceleration are checked on the given derivatives *and* on the positions themselves,
 because the robot tracks the positions (``SimRobot`` interpolates positions with the given
@@ -30,39 +31,47 @@ from numpy.typing import NDArray
 from langmp.angles import unwrap_near
 from langmp.constants import GRIPPER, TCP_MIN_HEIGHT_M, YAW
 from langmp.errors import SafetyViolationError
-from langmp.sim.assets.panda import (
-    FLANGE_OFFSET_M,
-    SHOULDER_HEIGHT_M,
-    TCP_OFFSET_M,
-    WRIST_OFFSET_M,
-)
 from langmp.trajectory import CartesianTrajectory
 
 FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
+class ArmReach:
+    """Where the wrist centre of a downward-pointing gripper is, and how far it may be from the
+    shoulder: the reach model of a 7-DoF arm with a wrist offset (Panda-like).
+
+    The wrist centre sits ``wrist_lift_m`` above the TCP and ``wrist_offset_m`` closer to the
+    base axis; ``shoulder_height_m`` is the shoulder (joint 2 axis) above the base origin.
+    Beyond ``max_wrist_reach_m`` from the shoulder, differential IK stops tracking.
+    """
+
+    shoulder_height_m: float
+    wrist_lift_m: float
+    wrist_offset_m: float
+    max_wrist_reach_m: float
+
+
+@dataclass(frozen=True)
 class SafetyEnvelope:
     """Limits on the end-effector reference (base frame, TCP = point between the finger pads).
 
-    ``min_height_m`` is the lowest TCP height above the table top (z = 0); the fingertips sit
-    8.6 mm below the TCP. Speed limits are on the norm of the linear velocity and on |yaw rate|.
-    ``max_reach_m`` bounds the TCP's horizontal distance from the base axis.
-    ``max_wrist_reach_m`` bounds the distance from the shoulder (joint 2, 0.333 m above the base)
-    to the wrist centre (joints 5/6) that a downward-pointing gripper needs (``wrist_centers``):
-    the chain allows at most 0.719 m, fully stretched; 0.70 m keeps 2 cm off that singularity,
-    where differential IK stops tracking (measured after slow 3 s moves: 0.719 m reached to
-    0.4 mm, 0.734 m missed by 17 mm, 0.80 m by 0.65 m). In TCP terms at y = 0: x <= 0.78 m on
-    the table, x <= 0.76 m at z = 0.3 m, x <= 0.40 m at z = 0.75 m. The box limits alone
-    (x <= 0.85 m, z <= 0.75 m) let through poses the arm cannot reach.
+    ``table_height_m`` is the table top's z in the base frame (0 when the base stands on it);
+    ``min_height_m`` is the lowest TCP height above it. Speed limits are on the norm of the
+    linear velocity and on |yaw rate|. ``max_reach_m`` bounds the TCP's horizontal distance from
+    the base axis; ``arm_reach``, when given, also bounds the wrist centre's distance from the
+    shoulder (``wrist_reach_m``), which the box alone cannot: it lets through poses the arm
+    cannot reach. ``max_start_offset_m`` is how far the first sample may be from the robot's
+    commanded pose.
     """
 
     x_range_m: tuple[float, float] = (0.15, 0.85)
     y_range_m: tuple[float, float] = (-0.55, 0.55)
     z_max_m: float = 0.75
+    table_height_m: float = 0.0
     min_height_m: float = TCP_MIN_HEIGHT_M
     max_reach_m: float = 0.86
-    max_wrist_reach_m: float = 0.70
+    arm_reach: ArmReach | None = None
     max_speed_m_s: float = 1.0
     max_yaw_rate_rad_s: float = 3.0
     max_accel_m_s2: float = 12.0
@@ -70,27 +79,28 @@ class SafetyEnvelope:
     max_start_offset_m: float = 0.01
     max_start_yaw_offset_rad: float = 0.1
 
+    @property
+    def floor_m(self) -> float:
+        """The lowest TCP z in the base frame."""
+        return self.table_height_m + self.min_height_m
 
-def wrist_centers(positions: FloatArray) -> FloatArray:
+
+def wrist_centers(positions: FloatArray, reach: ArmReach) -> FloatArray:
     """Wrist centres (N, 3) for TCP poses (N, >=3) with the gripper pointing down.
 
-    The wrist sits ``TCP_OFFSET_M + FLANGE_OFFSET_M`` (0.2104 m) above the TCP and
-    ``WRIST_OFFSET_M`` (0.088 m) closer to the base axis: the configuration the controller's
-    posture task keeps (the offset could point elsewhere, but only farther from the shoulder).
+    The configuration a posture task keeps; the offset could point elsewhere, but only farther
+    from the shoulder.
     """
     p = np.asarray(positions, dtype=np.float64)
     radius = np.linalg.norm(p[:, :2], axis=1)
-    inward = np.where(radius > 1e-9, 1.0 - WRIST_OFFSET_M / np.maximum(radius, 1e-9), 1.0)
-    return np.column_stack(
-        (p[:, 0] * inward, p[:, 1] * inward, p[:, 2] + TCP_OFFSET_M + FLANGE_OFFSET_M)
-    )
+    inward = np.where(radius > 1e-9, 1.0 - reach.wrist_offset_m / np.maximum(radius, 1e-9), 1.0)
+    return np.column_stack((p[:, 0] * inward, p[:, 1] * inward, p[:, 2] + reach.wrist_lift_m))
 
 
-def wrist_reach_m(positions: FloatArray) -> FloatArray:
+def wrist_reach_m(positions: FloatArray, reach: ArmReach) -> FloatArray:
     """Distance (N,) from the shoulder to the wrist centre for each TCP pose."""
-    return np.asarray(
-        np.linalg.norm(wrist_centers(positions) - [0.0, 0.0, SHOULDER_HEIGHT_M], axis=1)
-    )
+    shoulder = [0.0, 0.0, reach.shoulder_height_m]
+    return np.asarray(np.linalg.norm(wrist_centers(positions, reach) - shoulder, axis=1))
 
 
 @dataclass(frozen=True)
@@ -221,10 +231,13 @@ def check_trajectory(
     _exceed(out, t, p[:, 0], e.x_range_m[1], "x max (m)", upper=True)
     _exceed(out, t, p[:, 1], e.y_range_m[0], "y min (m)", upper=False)
     _exceed(out, t, p[:, 1], e.y_range_m[1], "y max (m)", upper=True)
-    _exceed(out, t, p[:, 2], e.min_height_m, "height above table (m)", upper=False)
+    _exceed(out, t, p[:, 2] - e.table_height_m, e.min_height_m, "height above table (m)", False)
     _exceed(out, t, p[:, 2], e.z_max_m, "z max (m)", upper=True)
     _exceed(out, t, np.linalg.norm(p[:, :2], axis=1), e.max_reach_m, "reach (m)", True)
-    _exceed(out, t, wrist_reach_m(p), e.max_wrist_reach_m, "wrist reach from shoulder (m)", True)
+    if e.arm_reach is not None:
+        reach = wrist_reach_m(p, e.arm_reach)
+        bound = e.arm_reach.max_wrist_reach_m
+        _exceed(out, t, reach, bound, "wrist reach from shoulder (m)", upper=True)
     _exceed(out, t, p[:, GRIPPER], 0.0, "gripper closure", upper=False)
     _exceed(out, t, p[:, GRIPPER], 1.0, "gripper closure", upper=True)
     speed = np.linalg.norm(v[:, :3], axis=1)
@@ -305,26 +318,28 @@ def clip_to_workspace(positions: FloatArray, envelope: SafetyEnvelope) -> FloatA
     and gripper closure in [0, 1]. One place for every caller that clips a target."""
     p = np.array(positions, dtype=np.float64, ndmin=2, copy=True)
     e = envelope
-    shoulder = np.array([0.0, 0.0, SHOULDER_HEIGHT_M])
-    lift = TCP_OFFSET_M + FLANGE_OFFSET_M
     for _ in range(4):  # box and reach sphere alternate; a few rounds settle any corner
         p[:, 0] = np.clip(p[:, 0], *e.x_range_m)
         p[:, 1] = np.clip(p[:, 1], *e.y_range_m)
-        p[:, 2] = np.clip(p[:, 2], e.min_height_m, e.z_max_m)
+        p[:, 2] = np.clip(p[:, 2], e.floor_m, e.z_max_m)
         radius = np.linalg.norm(p[:, :2], axis=1)
         p[:, :2] *= np.minimum(1.0, e.max_reach_m / np.maximum(radius, 1e-9))[:, None]
-        reach = wrist_reach_m(p)
-        far = reach > e.max_wrist_reach_m
+        arm = e.arm_reach
+        if arm is None:
+            break
+        reach = wrist_reach_m(p, arm)
+        far = reach > arm.max_wrist_reach_m
         if not far.any():
             break
         # Pull the wrist centre straight towards the shoulder onto the reach sphere, then put the
         # TCP back under it: its direction from the base axis does not change.
-        wrist = wrist_centers(p[far]) - shoulder
-        wrist *= (e.max_wrist_reach_m * (1 - 1e-9) / reach[far])[:, None]
+        shoulder = np.array([0.0, 0.0, arm.shoulder_height_m])
+        wrist = wrist_centers(p[far], arm) - shoulder
+        wrist *= (arm.max_wrist_reach_m * (1 - 1e-9) / reach[far])[:, None]
         radius = np.linalg.norm(p[far, :2], axis=1)
-        new_radius = np.linalg.norm(wrist[:, :2], axis=1) + WRIST_OFFSET_M
+        new_radius = np.linalg.norm(wrist[:, :2], axis=1) + arm.wrist_offset_m
         p[far, :2] *= (new_radius / np.maximum(radius, 1e-9))[:, None]
-        p[far, 2] = wrist[:, 2] + SHOULDER_HEIGHT_M - lift
+        p[far, 2] = wrist[:, 2] + arm.shoulder_height_m - arm.wrist_lift_m
     p[:, GRIPPER] = np.clip(p[:, GRIPPER], 0.0, 1.0)
     return p
 
