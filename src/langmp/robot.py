@@ -14,12 +14,27 @@ Frames and conventions, the same for every robot:
   base y (the hand's opening spans y); at yaw pi/2 they close along base x. Yaw and yaw + pi
   are the same grasp for a symmetric hand, but not the same wrist configuration.
 - Gripper closure is 0 fully open to 1 fully closed.
+
+Execution contract, the same for every backend:
+
+- *Envelope*: ``execute`` refuses (``EnvelopeViolationError``) a trajectory that leaves the
+  robot's envelope, checked on the path the robot will track, not only at the samples.
+- *Tracking watchdog*: while a trajectory runs, the robot stops smoothly and reports an
+  ``AbortReport`` (``ExecutionResult.abort``) when the measured TCP is more than
+  ``TRACKING_POSITION_BOUND_M`` or ``TRACKING_YAW_BOUND_RAD`` from the reference at that tick
+  (kind ``WATCHDOG``), or when a part of the arm other than the fingers touches something it
+  must not: the links anything, the hand the table (kind ``COLLISION``).
+- *Held arm*: contact may hold the arm off its reference within the watchdog's bounds (a hand
+  pressed on an object's top). The next ``execute`` may start at the *measured* pose: the robot
+  then first settles its reference onto where the arm is (no motion, the pressing force is
+  released), so a motion planned from the measured state always passes the start check.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from enum import StrEnum
 from typing import Final, Protocol, TypeVar, runtime_checkable
 
 import numpy as np
@@ -142,19 +157,78 @@ class ContactEvent:
     max_force_n: float
 
 
+TRACKING_POSITION_BOUND_M: Final = 0.03
+"""Largest distance of the measured TCP from the reference before the watchdog stops the arm.
+Free-space tracking stays under 1 mm; a hand pressed on an object's top is held about 1 cm off;
+a wrist at its joint limit leaves the reference by tens of centimetres."""
+
+TRACKING_YAW_BOUND_RAD: Final = 0.2
+"""Largest |measured - reference| yaw before the watchdog stops the arm (free space: < 0.01)."""
+
+
+class AbortKind(StrEnum):
+    """Why a running trajectory was stopped before its end."""
+
+    WATCHDOG = "watchdog"
+    """The measured pose left the reference by more than the tracking bounds."""
+    COLLISION = "collision"
+    """A part of the arm that must not touch anything touched something."""
+    REPLACEMENT_REFUSED = "replacement refused"
+    """A replacement from ``on_step`` failed the envelope."""
+
+
+@dataclass(frozen=True)
+class AbortReport:
+    """A typed abort: what stopped the arm, when, and by how much.
+
+    ``position_error_m`` and ``yaw_error_rad`` are |measured - reference| at the abort tick;
+    ``bodies`` are the two entities in contact (``COLLISION``); ``message`` is the full text.
+    """
+
+    kind: AbortKind
+    time_s: float
+    message: str
+    position_error_m: float = 0.0
+    yaw_error_rad: float = 0.0
+    bodies: tuple[str, str] | None = None
+
+    def feedback(self) -> str:
+        """What a generator can change after this abort, in plain words (no tick numbers)."""
+        if self.kind is AbortKind.COLLISION:
+            assert self.bodies is not None
+            return (
+                f"the arm hit something: {self.bodies[0]} touched {self.bodies[1]}. Keep the "
+                "hand higher on the way (larger dz, or positive z weights in the middle bases), "
+                "or approach from another side."
+            )
+        if self.kind is AbortKind.WATCHDOG:
+            return (
+                f"the arm could not follow the motion (it was {self.position_error_m * 100:.0f} "
+                f"cm and {self.yaw_error_rad:.2f} rad off): it was blocked or asked to turn "
+                "its wrist too far. Turn less (dyaw half a turn, pi rad, the other way gives "
+                "the same grasp), keep yaw weights small, or stop higher (larger dz)."
+            )
+        return "the corrected motion was refused; " + self.message
+
+
 @dataclass(frozen=True)
 class ExecutionResult:
     """What happened while a trajectory ran.
 
     ``measured_poses`` has one row per control tick, in the column order of
-    ``CartesianTrajectory.positions``. ``aborted_reason`` is None when the trajectory ran to its
-    end.
+    ``CartesianTrajectory.positions``. ``abort`` says why the run stopped early (None when it
+    ran to its end); ``aborted_reason`` is its message, kept for text-only callers.
     """
 
     commanded: CartesianTrajectory
     measured_poses: FloatArray = field(repr=False)
     contacts: tuple[ContactEvent, ...]
     aborted_reason: str | None = None
+    abort: AbortReport | None = None
+
+    def __post_init__(self) -> None:
+        if self.abort is not None and self.aborted_reason is None:
+            object.__setattr__(self, "aborted_reason", self.abort.message)
 
     @property
     def completed(self) -> bool:

@@ -25,6 +25,10 @@ from langmp.constants import GRIPPER, YAW
 from langmp.errors import InvalidInputError
 from langmp.ground_truth import GroundTruthContact, GroundTruthPose, TickListener
 from langmp.robot import (
+    TRACKING_POSITION_BOUND_M,
+    TRACKING_YAW_BOUND_RAD,
+    AbortKind,
+    AbortReport,
     EndEffectorState,
     ExecutionResult,
     FrameListener,
@@ -42,7 +46,9 @@ from langmp.safety import (
 from langmp.sim.assets.panda import (
     FINGER_BELOW_TCP_M,
     FINGER_JOINTS,
+    HAND_BODY,
     HOME_QPOS,
+    LINK_PREFIX,
     MAX_GRIPPER_WIDTH_M,
     PANDA_TABLETOP_ENVELOPE,
     TCP_SITE,
@@ -57,7 +63,7 @@ from langmp.sim.reference import (
     stop_trajectory,
 )
 from langmp.sim.scene_spec import SceneSpec
-from langmp.sim.world import World, WorldConfig, WorldSnapshot
+from langmp.sim.world import TABLE, World, WorldConfig, WorldSnapshot
 from langmp.trajectory import CartesianTrajectory
 
 FloatArray = NDArray[np.float64]
@@ -76,6 +82,43 @@ class SimSnapshot:
     gripper_closure: float
     last_pose: FloatArray
     last_velocity: FloatArray
+
+
+def _contact_classes(
+    model: mujoco.MjModel,
+) -> tuple[NDArray[np.bool_], NDArray[np.bool_], NDArray[np.bool_]]:
+    """Per geom: on a moving arm link (the fixed base and the hand excluded), on the hand
+    itself (not the fingers), and on the world or the table (static)."""
+    hand = model.body(HAND_BODY).id
+    body = model.geom_bodyid
+    names = [model.body(b).name for b in range(model.nbody)]
+    robot = np.array([n.startswith(LINK_PREFIX) for n in names])
+    base = np.array([n == f"{LINK_PREFIX}link0" for n in names])
+    in_hand = (np.arange(model.nbody) == hand) | (model.body_parentid == hand)
+    link = robot & ~base & ~in_hand
+    root_names = np.array([names[r] for r in model.body_rootid])
+    static = (np.arange(model.nbody) == 0) | (root_names == TABLE)
+    return link[body], (np.arange(model.nbody) == hand)[body], static[body]
+
+
+def wrist_yaw_rad(xy_m: FloatArray, q7_rad: float) -> float:
+    """The yaw that joint 7 at ``q7_rad`` gives a downward gripper at ``xy_m``, on the branch
+    the arm turns through: ``yaw - atan2(y, x) = q7_home - q7`` (to about 0.02 rad over the
+    workspace). The wrapped yaw is unwrapped near it."""
+    return float(HOME_QPOS[6] - q7_rad + np.arctan2(xy_m[1], xy_m[0]))
+
+
+def on_yaw_branch(trajectory: CartesianTrajectory, yaw_rad: float) -> CartesianTrajectory:
+    """``trajectory`` turned by whole turns so that its first yaw is nearest ``yaw_rad``."""
+    first = float(trajectory.positions[0, YAW])
+    turns = round((unwrap_near(first, yaw_rad) - first) / (2 * np.pi))
+    if turns == 0:
+        return trajectory
+    positions = trajectory.positions.copy()
+    positions[:, YAW] += 2 * np.pi * turns
+    return CartesianTrajectory(
+        trajectory.times_s, positions, trajectory.velocities, trajectory.accelerations
+    )
 
 
 class SimRobot:
@@ -123,6 +166,7 @@ class SimRobot:
         self._last_target = self.commanded_pose()
         self._target_velocity = np.zeros(5)
         """Finite difference of the last two targets: the reference's velocity within execute."""
+        self._link_geom, self._hand_geom, self._static_geom = _contact_classes(model)
         self._closed = False
         self.hold(config.settle_s)
 
@@ -162,10 +206,16 @@ class SimRobot:
         """Track ``trajectory``; refuse (``EnvelopeViolationError``) if it leaves the envelope,
         or, with ``clamp=True``, run the clamped version instead (the result's ``commanded``).
 
+        It may start at the commanded or, when contact holds the arm off its reference within
+        the watchdog's bounds, at the measured pose: the reference is then settled onto the arm
+        first (see ``langmp.robot``). While it runs, the tracking watchdog stops the arm when it
+        leaves the reference by more than ``TRACKING_POSITION_BOUND_M`` or
+        ``TRACKING_YAW_BOUND_RAD``, or when a link (or the hand, on the table) touches something.
         A replacement returned by ``on_step`` must start at the commanded pose and fit the
-        envelope (clamped first with ``clamp=True``); otherwise the run is aborted: the reference
-        decelerates to rest within the envelope, and ``aborted_reason`` says why.
+        envelope (clamped first with ``clamp=True``). Either abort decelerates the reference to
+        rest within the envelope, and the result's ``abort`` says why.
         """
+        self._settle_if_held(trajectory)
         trajectory = self._checked(trajectory, clamp)
         commanded = trajectory
         reference = self._resample(trajectory)
@@ -173,30 +223,40 @@ class SimRobot:
         self.world.contacts.begin()
         self._last_target = self.commanded_pose()
         self._target_velocity = np.zeros(5)
-        aborted: str | None = None
+        abort: AbortReport | None = None
         k = 0
         while k < len(reference):
             self._control_tick(reference[k])
             state = self.end_effector_state()
             measured.append(state.pose)
-            if on_step is not None:
+            abort = self._watchdog(reference[k])
+            if abort is None and on_step is not None:
                 replacement = on_step(len(measured) - 1, state)
                 if replacement is not None:
                     try:
                         replacement = self._checked(replacement, clamp)
                     except EnvelopeViolationError as error:
-                        aborted = "replacement trajectory refused: " + error.report.summary()
-                        measured.extend(self._stop(reference[k:]))
-                        break
-                    reference = self._resample(replacement)
-                    k = 0
-                    continue
+                        abort = AbortReport(
+                            AbortKind.REPLACEMENT_REFUSED,
+                            self.world.time_s,
+                            "replacement trajectory refused: " + error.report.summary(),
+                        )
+                    else:
+                        reference = self._resample(replacement)
+                        k = 0
+                        continue
+            if abort is not None:
+                measured.extend(self._stop(reference[k:]))
+                if abort.kind is not AbortKind.REPLACEMENT_REFUSED:
+                    # The reference is no longer one the arm can follow: rest it where the arm is.
+                    self.controller.reset(self.controller.arm_qpos(self.world.data))
+                break
             k += 1
         return ExecutionResult(
             commanded=commanded,
             measured_poses=np.array(measured).reshape(-1, 5),
             contacts=self.world.contacts.end(),
-            aborted_reason=aborted,
+            abort=abort,
         )
 
     def snapshot(self) -> SimSnapshot:
@@ -234,8 +294,15 @@ class SimRobot:
         self._target_velocity = np.zeros(5)
 
     def commanded_pose(self) -> FloatArray:
-        """Where the controller is currently commanding the TCP (x, y, z, yaw, gripper)."""
-        return np.array([*self.controller.commanded_pose(), self._closure])
+        """Where the controller is currently commanding the TCP (x, y, z, yaw, gripper).
+
+        Its yaw is on the wrist's own branch (``wrist_yaw_rad``), so the envelope's
+        ``yaw_from_azimuth_range_rad`` sees the turn joint 7 will really make.
+        """
+        pose = self.controller.commanded_pose()
+        q7 = float(self.controller.state.q_ik[6])
+        pose[YAW] = unwrap_near(float(pose[YAW]), wrist_yaw_rad(pose[:2], q7))
+        return np.array([*pose, self._closure])
 
     def end_effector_state(self) -> EndEffectorState:
         return EndEffectorState(
@@ -326,6 +393,7 @@ class SimRobot:
         # Continuity is checked against the commanded pose: a jump in the reference would mean
         # unbounded speed, while measured and commanded differ when the arm is pressed on something.
         start = self.commanded_pose()
+        trajectory = on_yaw_branch(trajectory, float(start[YAW]))
         report = check_trajectory(trajectory, self.envelope, start)
         if report.ok:
             return trajectory
@@ -336,6 +404,82 @@ class SimRobot:
         if not clamped_report.ok:
             raise EnvelopeViolationError(clamped_report)
         return clamped
+
+    def _settle_if_held(self, trajectory: CartesianTrajectory) -> None:
+        """Make the commanded configuration the measured one when ``trajectory`` starts at the
+        measured pose, not the commanded one, and the arm is held off within the watchdog's
+        bounds (pressed on something): the next motion starts where the arm is."""
+        commanded, held = self.commanded_pose(), self._last_pose
+        first = trajectory.positions[0]
+        if self._near(first, commanded) or not self._near(first, held):
+            return
+        error_m, yaw_error = self._tracking_error(held, commanded)
+        if error_m <= TRACKING_POSITION_BOUND_M and yaw_error <= TRACKING_YAW_BOUND_RAD:
+            self.controller.reset(self.controller.arm_qpos(self.world.data))
+
+    def _near(self, pose: FloatArray, reference: FloatArray) -> bool:
+        """Within the envelope's start offsets of ``reference``."""
+        error_m, yaw_error = self._tracking_error(pose, reference)
+        e = self.envelope
+        return error_m <= e.max_start_offset_m and yaw_error <= e.max_start_yaw_offset_rad
+
+    @staticmethod
+    def _tracking_error(pose: FloatArray, reference: FloatArray) -> tuple[float, float]:
+        """|pose - reference| in position (m) and yaw (rad, either way round)."""
+        yaw_ref = float(reference[YAW])
+        return (
+            float(np.linalg.norm(pose[:3] - reference[:3])),
+            abs(unwrap_near(float(pose[YAW]), yaw_ref) - yaw_ref),
+        )
+
+    def _watchdog(self, target: FloatArray) -> AbortReport | None:
+        """An abort when the measured pose is off ``target`` (this tick's reference) by more
+        than the tracking bounds, or a part of the arm touches what it must not."""
+        error_m, yaw_error = self._tracking_error(self._last_pose, target)
+        now = self.world.time_s
+        if error_m > TRACKING_POSITION_BOUND_M or yaw_error > TRACKING_YAW_BOUND_RAD:
+            return AbortReport(
+                AbortKind.WATCHDOG,
+                now,
+                f"tracking lost at t = {now:.3f} s: measured TCP {error_m:.4f} m and "
+                f"{yaw_error:.3f} rad off the reference (bounds {TRACKING_POSITION_BOUND_M} m, "
+                f"{TRACKING_YAW_BOUND_RAD} rad)",
+                position_error_m=error_m,
+                yaw_error_rad=yaw_error,
+            )
+        data = self.world.data
+        geoms = data.contact.geom[: data.ncon]
+        if not len(geoms):
+            return None
+        a, b = geoms[:, 0], geoms[:, 1]
+        bad = (
+            self._link_geom[a]
+            | self._link_geom[b]
+            | (self._hand_geom[a] & self._static_geom[b])
+            | (self._hand_geom[b] & self._static_geom[a])
+        )
+        hits = np.flatnonzero(bad)
+        if not len(hits):
+            return None
+        model = (self._entity(int(a[hits[0]])), self._entity(int(b[hits[0]])))
+        return AbortReport(
+            AbortKind.COLLISION,
+            now,
+            f"collision at t = {now:.3f} s: {model[0]} touched {model[1]} (only the fingers "
+            "may touch the table, only the hand and fingers may touch objects)",
+            position_error_m=error_m,
+            yaw_error_rad=yaw_error,
+            bodies=model,
+        )
+
+    def _entity(self, geom: int) -> str:
+        """A geom's arm link (``panda_*``), else its root body (object, ``table``, ``world``)."""
+        model = self.world.model
+        body = int(model.geom_bodyid[geom])
+        name = model.body(body).name
+        if name.startswith(LINK_PREFIX):
+            return str(name)
+        return str(model.body(int(model.body_rootid[body])).name) or "world"
 
     def _stop(self, path: FloatArray) -> list[FloatArray]:
         """Decelerate the reference from its current velocity to rest inside the envelope: along
@@ -374,12 +518,8 @@ class SimRobot:
     def _resample(self, trajectory: CartesianTrajectory) -> FloatArray:
         n = max(1, round(trajectory.duration_s / self._dt))
         times = trajectory.times_s[0] + self._dt * np.arange(1, n + 1)
-        reference = sample_at(trajectory, times)
         # Whole turns only: the reference keeps its shape, starting near the commanded yaw.
-        first = float(reference[0, YAW])
-        turns = round((unwrap_near(first, self.controller.commanded_pose()[3]) - first) / np.pi / 2)
-        reference[:, YAW] += 2 * np.pi * turns
-        return reference
+        return sample_at(on_yaw_branch(trajectory, float(self.commanded_pose()[YAW])), times)
 
     def _hold_tick(self) -> None:
         for _ in range(self._substeps):
@@ -418,5 +558,5 @@ class SimRobot:
         rotation = data.site_xmat[self._tcp].reshape(3, 3)
         yaw = unwrap_near(yaw_from_rotation(rotation), reference_yaw_rad)
         width = float(sum(data.qpos[self._fingers]))
-        closure = 1.0 - width / MAX_GRIPPER_WIDTH_M
+        closure = float(np.clip(1.0 - width / MAX_GRIPPER_WIDTH_M, 0.0, 1.0))
         return np.array([*data.site_xpos[self._tcp], yaw, closure])
