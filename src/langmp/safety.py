@@ -7,6 +7,11 @@ time, the DoF or limit and by how much it is exceeded. ``clamp_trajectory`` clip
 into the workspace and slows the whole trajectory down uniformly until speed and acceleration
 fit; its report lists what changed.
 
+Position limits are checked on the path a robot tracks, not only at the samples: the cubic
+Hermite interpolant of positions and velocities (``hermite_critical_poses``), whose extremum in
+each coordinate on each segment is found in closed form. ``clamp_trajectory`` picks velocities
+that keep that path inside (monotone tangents, then straight segments where needed).
+
 Speed and acceleration are checked on the given derivatives *and* on the positions themselves,
 because the robot tracks the positions (``SimRobot`` interpolates positions with the given
 velocities; it never reads the accelerations):
@@ -27,6 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.interpolate import PchipInterpolator
 
 from langmp.angles import unwrap_near
 from langmp.constants import GRIPPER, TCP_MIN_HEIGHT_M, YAW
@@ -61,8 +67,10 @@ class SafetyEnvelope:
     linear velocity and on |yaw rate|. ``max_reach_m`` bounds the TCP's horizontal distance from
     the base axis; ``arm_reach``, when given, also bounds the wrist centre's distance from the
     shoulder (``wrist_reach_m``), which the box alone cannot: it lets through poses the arm
-    cannot reach. ``max_start_offset_m`` is how far the first sample may be from the robot's
-    commanded pose.
+    cannot reach. ``yaw_from_azimuth_range_rad``, when given, bounds ``yaw - atan2(y, x)``:
+    for an arm whose last joint turns the hand, the joint's range seen from the base (the yaw is
+    the continuous one the wrist turns through, not wrapped). ``max_start_offset_m`` is how far
+    the first sample may be from the robot's commanded pose.
     """
 
     x_range_m: tuple[float, float] = (0.15, 0.85)
@@ -72,6 +80,7 @@ class SafetyEnvelope:
     min_height_m: float = TCP_MIN_HEIGHT_M
     max_reach_m: float = 0.86
     arm_reach: ArmReach | None = None
+    yaw_from_azimuth_range_rad: tuple[float, float] | None = None
     max_speed_m_s: float = 1.0
     max_yaw_rate_rad_s: float = 3.0
     max_accel_m_s2: float = 12.0
@@ -103,6 +112,54 @@ def wrist_reach_m(positions: FloatArray, reach: ArmReach) -> FloatArray:
     return np.asarray(np.linalg.norm(wrist_centers(positions, reach) - shoulder, axis=1))
 
 
+def yaw_from_azimuth_rad(positions: FloatArray) -> FloatArray:
+    """``yaw - atan2(y, x)`` (N,) of poses (N, 5): what a wrist-yaw range bounds."""
+    p = np.asarray(positions, dtype=np.float64)
+    return np.asarray(p[:, YAW] - np.arctan2(p[:, 1], p[:, 0]))
+
+
+def hermite_critical_poses(
+    trajectory: CartesianTrajectory,
+) -> tuple[NDArray[np.int64], FloatArray, FloatArray]:
+    """Where the tracked path (the cubic Hermite interpolant of positions and velocities, as
+    ``langmp.sim.reference.sample_at`` evaluates it) turns inside a segment.
+
+    Returns ``(segment, times_s, poses)``: for every interior extremum of any coordinate, the
+    segment index (M,), its time (M,) and the whole pose there (M, 5). With the samples, these
+    hold the path's extremes in each coordinate exactly: per segment, the cubic
+    ``p(s) = d + c s + b s^2 + a s^3`` has its extrema where ``3 a s^2 + 2 b s + c = 0``.
+    """
+    t, p, v = trajectory.times_s, trajectory.positions, trajectory.velocities
+    h = np.diff(t)[:, None]
+    p0, p1, m0, m1 = p[:-1], p[1:], v[:-1] * h, v[1:] * h
+    a = 2 * p0 + m0 - 2 * p1 + m1
+    b = -3 * p0 - 2 * m0 + 3 * p1 - m1
+    c = m0
+    disc = np.maximum(b * b - 3 * a * c, 0.0)
+    cubic = np.abs(a) > 1e-12
+    safe_a = np.where(cubic, a, 1.0)
+    safe_b = np.where(np.abs(b) > 1e-12, b, 1.0)
+    roots = np.stack(
+        (
+            np.where(cubic, (-b + np.sqrt(disc)) / (3 * safe_a), -c / (2 * safe_b)),
+            np.where(cubic, (-b - np.sqrt(disc)) / (3 * safe_a), np.nan),
+        )
+    )  # (2, N-1, 5)
+    valid = np.isfinite(roots) & (roots > 0.0) & (roots < 1.0)
+    valid &= cubic | (np.abs(b) > 1e-12)
+    _, segment, _ = np.nonzero(valid)
+    s = roots[valid][:, None]
+    h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
+    h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
+    poses = h00 * p0[segment] + h10 * m0[segment] + h01 * p1[segment] + h11 * m1[segment]
+    times = t[segment] + s[:, 0] * h[segment, 0]
+    return (
+        segment.astype(np.int64),
+        np.asarray(times, dtype=np.float64),
+        np.asarray(poses, dtype=np.float64).reshape(-1, 5),
+    )
+
+
 @dataclass(frozen=True)
 class Violation:
     """One broken limit at one sample: ``value`` exceeds ``limit`` by ``excess`` (same units)."""
@@ -112,14 +169,17 @@ class Violation:
     limit: str
     value: float
     bound: float
+    between: bool = False
+    """True when found on the tracked path inside segment ``sample_index``, not at a sample."""
 
     @property
     def excess(self) -> float:
         return abs(self.value - self.bound)
 
     def describe(self) -> str:
+        where = "after sample" if self.between else "at sample"
         return (
-            f"{self.limit} at sample {self.sample_index} (t = {self.time_s:.3f} s): "
+            f"{self.limit} {where} {self.sample_index} (t = {self.time_s:.3f} s): "
             f"{self.value:.4f} vs limit {self.bound:.4f} (off by {self.excess:.4f})"
         )
 
@@ -212,6 +272,28 @@ def sampled_rates(trajectory: CartesianTrajectory) -> SampledRates:
     )
 
 
+def _position_limits(out: list[Violation], t: FloatArray, p: FloatArray, e: SafetyEnvelope) -> None:
+    """Workspace, reach, wrist and gripper limits of poses ``p`` (N, 5) at times ``t``."""
+    _exceed(out, t, p[:, 0], e.x_range_m[0], "x min (m)", upper=False)
+    _exceed(out, t, p[:, 0], e.x_range_m[1], "x max (m)", upper=True)
+    _exceed(out, t, p[:, 1], e.y_range_m[0], "y min (m)", upper=False)
+    _exceed(out, t, p[:, 1], e.y_range_m[1], "y max (m)", upper=True)
+    _exceed(out, t, p[:, 2] - e.table_height_m, e.min_height_m, "height above table (m)", False)
+    _exceed(out, t, p[:, 2], e.z_max_m, "z max (m)", upper=True)
+    _exceed(out, t, np.linalg.norm(p[:, :2], axis=1), e.max_reach_m, "reach (m)", True)
+    if e.arm_reach is not None:
+        reach = wrist_reach_m(p, e.arm_reach)
+        bound = e.arm_reach.max_wrist_reach_m
+        _exceed(out, t, reach, bound, "wrist reach from shoulder (m)", upper=True)
+    if e.yaw_from_azimuth_range_rad is not None:
+        low, high = e.yaw_from_azimuth_range_rad
+        relative = yaw_from_azimuth_rad(p)
+        _exceed(out, t, relative, low, "wrist yaw from azimuth (rad)", upper=False)
+        _exceed(out, t, relative, high, "wrist yaw from azimuth (rad)", upper=True)
+    _exceed(out, t, p[:, GRIPPER], 0.0, "gripper closure", upper=False)
+    _exceed(out, t, p[:, GRIPPER], 1.0, "gripper closure", upper=True)
+
+
 def check_trajectory(
     trajectory: CartesianTrajectory,
     envelope: SafetyEnvelope,
@@ -227,19 +309,17 @@ def check_trajectory(
     v, a = trajectory.velocities, trajectory.accelerations
     e = envelope
     out: list[Violation] = []
-    _exceed(out, t, p[:, 0], e.x_range_m[0], "x min (m)", upper=False)
-    _exceed(out, t, p[:, 0], e.x_range_m[1], "x max (m)", upper=True)
-    _exceed(out, t, p[:, 1], e.y_range_m[0], "y min (m)", upper=False)
-    _exceed(out, t, p[:, 1], e.y_range_m[1], "y max (m)", upper=True)
-    _exceed(out, t, p[:, 2] - e.table_height_m, e.min_height_m, "height above table (m)", False)
-    _exceed(out, t, p[:, 2], e.z_max_m, "z max (m)", upper=True)
-    _exceed(out, t, np.linalg.norm(p[:, :2], axis=1), e.max_reach_m, "reach (m)", True)
-    if e.arm_reach is not None:
-        reach = wrist_reach_m(p, e.arm_reach)
-        bound = e.arm_reach.max_wrist_reach_m
-        _exceed(out, t, reach, bound, "wrist reach from shoulder (m)", upper=True)
-    _exceed(out, t, p[:, GRIPPER], 0.0, "gripper closure", upper=False)
-    _exceed(out, t, p[:, GRIPPER], 1.0, "gripper closure", upper=True)
+    _position_limits(out, t, p, e)
+    segment, between_t, between = hermite_critical_poses(trajectory)
+    if len(segment):
+        inner: list[Violation] = []
+        _position_limits(inner, between_t, between, e)
+        out.extend(
+            Violation(
+                int(segment[x.sample_index]), x.time_s, x.limit, x.value, x.bound, between=True
+            )
+            for x in inner
+        )
     speed = np.linalg.norm(v[:, :3], axis=1)
     _exceed(out, t, speed, e.max_speed_m_s, "speed (m/s)", upper=True)
     _exceed(out, t, np.abs(v[:, YAW]), e.max_yaw_rate_rad_s, "yaw rate (rad/s)", True)
@@ -315,7 +395,8 @@ def check_trajectory(
 
 def clip_to_workspace(positions: FloatArray, envelope: SafetyEnvelope) -> FloatArray:
     """Poses (N, 5) moved into the workspace: the box, the horizontal reach, the wrist reach,
-    and gripper closure in [0, 1]. One place for every caller that clips a target."""
+    the wrist's yaw range and gripper closure in [0, 1]. One place for every caller that clips
+    a target."""
     p = np.array(positions, dtype=np.float64, ndmin=2, copy=True)
     e = envelope
     for _ in range(4):  # box and reach sphere alternate; a few rounds settle any corner
@@ -340,8 +421,49 @@ def clip_to_workspace(positions: FloatArray, envelope: SafetyEnvelope) -> FloatA
         new_radius = np.linalg.norm(wrist[:, :2], axis=1) + arm.wrist_offset_m
         p[far, :2] *= (new_radius / np.maximum(radius, 1e-9))[:, None]
         p[far, 2] = wrist[:, 2] + arm.shoulder_height_m - arm.wrist_lift_m
+    if e.yaw_from_azimuth_range_rad is not None:
+        azimuth = np.arctan2(p[:, 1], p[:, 0])
+        p[:, YAW] = azimuth + np.clip(p[:, YAW] - azimuth, *e.yaw_from_azimuth_range_rad)
     p[:, GRIPPER] = np.clip(p[:, GRIPPER], 0.0, 1.0)
     return p
+
+
+def _contained_tangents(
+    t: FloatArray, p: FloatArray, given: FloatArray, envelope: SafetyEnvelope
+) -> FloatArray:
+    """Velocities at the samples ``p`` (N, 5) whose Hermite path stays inside ``envelope``.
+
+    Monotone (PCHIP) tangents keep each coordinate of each segment between its two samples, so
+    inside the box; the first and last velocities are the given ones where that keeps their
+    segment inside. A segment whose path still leaves a curved limit (reach, wrist) gets zero
+    tangents at both ends: every coordinate then follows one smoothstep, a straight chord.
+    Stretching time later does not change the path's shape.
+    """
+    v = np.asarray(PchipInterpolator(t, p, axis=0).derivative()(t), dtype=np.float64)
+    ends = v.copy()
+    ends[[0, -1]] = given[[0, -1]]
+    if not _leaving_segments(t, p, ends, envelope)[[0, -1]].any():
+        v = ends
+    for _ in range(len(t)):
+        bad = _leaving_segments(t, p, v, envelope)
+        if not bad.any():
+            break
+        v[np.flatnonzero(bad)] = 0.0
+        v[np.flatnonzero(bad) + 1] = 0.0
+    return v
+
+
+def _leaving_segments(
+    t: FloatArray, p: FloatArray, v: FloatArray, envelope: SafetyEnvelope
+) -> NDArray[np.bool_]:
+    """Per segment (N-1,): does the Hermite path through ``p`` with ``v`` leave a position limit
+    between the samples?"""
+    segment, times, poses = hermite_critical_poses(CartesianTrajectory(t, p, v, np.zeros_like(v)))
+    out: list[Violation] = []
+    _position_limits(out, times, poses, envelope)
+    bad = np.zeros(len(t) - 1, dtype=bool)
+    bad[segment[[x.sample_index for x in out]]] = True
+    return bad
 
 
 def clamp_trajectory(
@@ -349,11 +471,12 @@ def clamp_trajectory(
 ) -> tuple[CartesianTrajectory, SafetyReport]:
     """A trajectory inside ``envelope`` and the report of what the original violated.
 
-    Positions are clipped into the workspace (``clip_to_workspace``). Where they changed, or where
-    the given velocities do not match them, derivatives are recomputed by finite differences of
-    the positions. Time is then stretched uniformly until speed and acceleration fit, both the
-    given ones and those between samples. The start offset cannot be fixed here and stays in
-    the report if present.
+    Positions are clipped into the workspace (``clip_to_workspace``). Where they changed, where
+    the given velocities do not match them, or where the tracked path leaves the workspace
+    between samples, velocities are chosen so that path stays inside (``_contained_tangents``)
+    and accelerations are their finite differences. Time is then stretched uniformly until
+    speed and acceleration fit, both the given ones and those between samples. The start offset
+    cannot be fixed here and stays in the report if present.
     """
     report = check_trajectory(trajectory, envelope)
     if report.ok:
@@ -362,10 +485,11 @@ def clamp_trajectory(
     p = clip_to_workspace(trajectory.positions, e)
     t = trajectory.times_s - trajectory.times_s[0]
     mismatch = any("mismatch" in v.limit for v in report.violations)
-    if np.array_equal(p, trajectory.positions) and not mismatch:
+    between = any(v.between for v in report.violations)
+    if np.array_equal(p, trajectory.positions) and not (mismatch or between):
         v, a = trajectory.velocities, trajectory.accelerations
     else:
-        v = np.gradient(p, t, axis=0)
+        v = _contained_tangents(t, p, trajectory.velocities, e)
         a = np.gradient(v, t, axis=0)
     rates = sampled_rates(CartesianTrajectory(t, p, v, a))
     h = rates.segment_s

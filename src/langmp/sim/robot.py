@@ -161,7 +161,7 @@ class SimRobot:
         mujoco.mj_forward(model, data)
         self.controller.reset(HOME_QPOS)
         self._closure = 0.0
-        self._last_pose = self._measure(reference_yaw_rad=0.0)
+        self._last_pose = self._measure()
         self._last_velocity = np.zeros(5)
         self._last_target = self.commanded_pose()
         self._target_velocity = np.zeros(5)
@@ -541,7 +541,7 @@ class SimRobot:
 
     def _after_tick(self) -> None:
         self._tick += 1
-        pose = self._measure(reference_yaw_rad=float(self._last_pose[YAW]))
+        pose = self._measure()
         self._last_velocity = (pose - self._last_pose) / self._dt
         self._last_pose = pose
         for listener, camera, every in self._listeners:
@@ -551,12 +551,14 @@ class SimRobot:
             if self._tick % every == 0:
                 tick_listener(self)
 
-    def _measure(self, reference_yaw_rad: float) -> FloatArray:
-        """The TCP pose now, its yaw unwrapped near ``reference_yaw_rad`` (the last measured)."""
+    def _measure(self) -> FloatArray:
+        """The TCP pose now, its yaw on the wrist's branch (``wrist_yaw_rad``)."""
         model, data = self.world.model, self.world.data
         mujoco.mj_kinematics(model, data)
         rotation = data.site_xmat[self._tcp].reshape(3, 3)
-        yaw = unwrap_near(yaw_from_rotation(rotation), reference_yaw_rad)
+        xy = data.site_xpos[self._tcp][:2]
+        q7 = float(self.controller.arm_qpos(data)[6])
+        yaw = unwrap_near(yaw_from_rotation(rotation), wrist_yaw_rad(xy, q7))
         width = float(sum(data.qpos[self._fingers]))
         closure = float(np.clip(1.0 - width / MAX_GRIPPER_WIDTH_M, 0.0, 1.0))
         return np.array([*data.site_xpos[self._tcp], yaw, closure])

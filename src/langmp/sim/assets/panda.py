@@ -77,7 +77,21 @@ PANDA_ARM_REACH: Final = ArmReach(
 0.719 m reached to 0.4 mm, 0.734 m missed by 17 mm, 0.80 m by 0.65 m). In TCP terms at y = 0:
 x <= 0.78 m on the table, x <= 0.76 m at z = 0.3 m, x <= 0.40 m at z = 0.75 m."""
 
-PANDA_TABLETOP_ENVELOPE: Final = SafetyEnvelope(arm_reach=PANDA_ARM_REACH)
+WRIST_YAW_MARGIN_RAD: Final = 0.15
+"""Kept off joint 7's limits: ``yaw - atan2(y, x) = q7_home - q7`` holds to about 0.04 rad over
+the workspace, and the IK needs room to turn."""
+
+PANDA_WRIST_YAW_RANGE_RAD: Final = (
+    float(HOME_QPOS[6] - JOINT_LIMITS_RAD[6, 1] + WRIST_YAW_MARGIN_RAD),
+    float(HOME_QPOS[6] - JOINT_LIMITS_RAD[6, 0] - WRIST_YAW_MARGIN_RAD),
+)
+"""``yaw - atan2(y, x)`` the Panda's joint 7 can turn through, about (-1.96, 3.53) rad: at yaw
+-2.8 rad straight ahead, joint 7 would need 3.6 rad, past its 2.90 rad limit; the IK then
+swings the shoulder instead and the hand leaves the reference by up to metres."""
+
+PANDA_TABLETOP_ENVELOPE: Final = SafetyEnvelope(
+    arm_reach=PANDA_ARM_REACH, yaw_from_azimuth_range_rad=PANDA_WRIST_YAW_RANGE_RAD
+)
 """The simulated tabletop's envelope: the base stands on the table top (z = 0)."""
 
 # Body frames of the modified-DH chain as (pos, quat) relative to the parent.
