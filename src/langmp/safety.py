@@ -10,7 +10,9 @@ fit; its report lists what changed.
 Position limits are checked on the path a robot tracks, not only at the samples: the cubic
 Hermite interpolant of positions and velocities (``hermite_critical_poses``), whose extremum in
 each coordinate on each segment is found in closed form. ``clamp_trajectory`` picks velocities
-that keep that path inside (monotone tangents, then straight segments where needed).
+that keep that path inside (monotone tangents, then straight segments where needed). The box
+and the floor are exact this way; curved limits (reach, wrist reach, wrist yaw) are checked where
+a coordinate peaks and at the 500 Hz ticks between 100 Hz samples (``BETWEEN_FRACTIONS``).
 
 Speed and acceleration are checked on the given derivatives *and* on the positions themselves,
 because the robot tracks the positions (``SimRobot`` interpolates positions with the given
@@ -29,6 +31,7 @@ velocities; it never reads the accelerations):
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Final
 
 import numpy as np
 from numpy.typing import NDArray
@@ -160,6 +163,44 @@ def hermite_critical_poses(
     )
 
 
+YAW_CLIP_INSET_RAD: Final = 0.01
+"""``clip_to_workspace`` puts a clipped wrist yaw this far inside its range: the azimuth bends
+along the path between samples (about 1 mrad over a 3 cm segment at 0.3 m from the base)."""
+
+BETWEEN_FRACTIONS: Final = (0.2, 0.4, 0.6, 0.8)
+"""Points inside each segment where curved limits are also checked: the 500 Hz ticks a robot
+tracks between 100 Hz samples."""
+
+
+def _between_poses(
+    trajectory: CartesianTrajectory,
+) -> tuple[NDArray[np.int64], FloatArray, FloatArray]:
+    """``hermite_critical_poses`` plus the path at ``BETWEEN_FRACTIONS`` of every segment."""
+    segment, times, poses = hermite_critical_poses(trajectory)
+    t = trajectory.times_s
+    h = np.diff(t)
+    inner = (t[:-1, None] + np.asarray(BETWEEN_FRACTIONS)[None] * h[:, None]).ravel()
+    index = np.repeat(np.arange(len(h)), len(BETWEEN_FRACTIONS))
+    return (
+        np.concatenate((segment, index)),
+        np.concatenate((times, inner)),
+        np.vstack((poses, _hermite_at(trajectory, index, inner))),
+    )
+
+
+def _hermite_at(
+    trajectory: CartesianTrajectory, segment: NDArray[np.int64], times_s: FloatArray
+) -> FloatArray:
+    """The tracked path at ``times_s`` (M,), each inside its ``segment``."""
+    t, p, v = trajectory.times_s, trajectory.positions, trajectory.velocities
+    h = (t[segment + 1] - t[segment])[:, None]
+    s = (times_s - t[segment])[:, None] / h
+    h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
+    h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
+    out = h00 * p[segment] + h10 * v[segment] * h + h01 * p[segment + 1] + h11 * v[segment + 1] * h
+    return np.asarray(out, dtype=np.float64)
+
+
 @dataclass(frozen=True)
 class Violation:
     """One broken limit at one sample: ``value`` exceeds ``limit`` by ``excess`` (same units)."""
@@ -186,9 +227,11 @@ class Violation:
 
 @dataclass(frozen=True)
 class SafetyReport:
-    """All violations of one trajectory, worst per limit first in ``summary``."""
+    """All violations of one trajectory, worst per limit first in ``summary``; ``span_s`` is the
+    trajectory's (first, last) time, so ``feedback`` can say how far into the motion."""
 
     violations: tuple[Violation, ...]
+    span_s: tuple[float, float] = (0.0, 0.0)
 
     @property
     def ok(self) -> bool:
@@ -210,6 +253,94 @@ class SafetyReport:
             *(f"- {v.describe()}" for v in worst.values()),
         ]
         return "\n".join(lines)
+
+    def feedback(self) -> str:
+        """What a generator can change to pass, per violated limit, in plain words: the goal
+        offsets (dz, dyaw), the weights of a named DoF early, midway or late in the motion, or
+        the duration. Limits a plan cannot change (where the motion starts) are left out."""
+        if self.ok:
+            return "The motion is inside the safety envelope."
+        advice: dict[str, str] = {}
+        worst_first = sorted(self.worst().values(), key=_ratio, reverse=True)
+        for v in worst_first:
+            found = _advice(v, self._phase(v.time_s))
+            if found is not None:
+                advice.setdefault(*found)
+        if not advice:
+            return "The robot could not start this motion where it is now; send it again."
+        return "The motion was refused by the safety envelope. " + " ".join(advice.values())
+
+    def _phase(self, time_s: float) -> tuple[str, float]:
+        start, end = self.span_s
+        fraction = (time_s - start) / (end - start) if end > start else 1.0
+        word = "early" if fraction < 1 / 3 else "midway" if fraction < 2 / 3 else "late"
+        return word, fraction
+
+
+def _ratio(v: Violation) -> float:
+    return abs(v.value / v.bound) if v.bound else v.excess
+
+
+def _advice(v: Violation, phase: tuple[str, float]) -> tuple[str, str] | None:
+    """(kind, one sentence) for one violated limit, or None for limits the plan cannot change;
+    one sentence per kind goes back, the worst."""
+    word, fraction = phase
+    when = f"{word} in the motion (about {fraction:.0%} of the way)"
+    at_goal = fraction > 0.9
+    cm = max(1, int(np.ceil(v.excess * 100)))
+    limit = v.limit
+    if limit.startswith("start"):
+        return None
+    if limit.startswith("height above table"):
+        if at_goal:
+            return "low", f"The goal is {cm} cm too low: increase dz by at least {cm / 100:.2f} m."
+        return "low", (
+            f"The hand dips {cm} cm too low {when}: make the z weights there less negative "
+            "(or larger), or increase dz."
+        )
+    if limit.startswith("z max"):
+        return (
+            "high",
+            f"The hand rises {cm} cm too high {when}: smaller z weights there, or a lower dz.",
+        )
+    if limit[:2] in ("x ", "y "):
+        dof = limit[0]
+        return (
+            dof,
+            f"The hand leaves the workspace in {dof} by {cm} cm {when}: smaller {dof} weights.",
+        )
+    if "reach" in limit:
+        return "reach", (
+            f"The hand goes {cm} cm beyond the arm's reach {when}: smaller x and y weights "
+            "that push away from the robot base; a lower dz helps far from the base."
+        )
+    if limit.startswith("wrist yaw"):
+        return "wrist", (
+            f"The wrist would turn {v.excess:.1f} rad past its joint limit {when}: change dyaw "
+            "by half a turn (pi rad) the other way, which is the same grasp for a symmetric "
+            "gripper, or use smaller yaw weights."
+        )
+    if limit.startswith("gripper"):
+        return "gripper", "The gripper weights add up beyond fully open or closed: smaller steps."
+    if limit.startswith("yaw"):
+        factor = _slower_by(v)
+        return "turn", (
+            f"The wrist turns too fast {when}: increase duration_s about {factor:.1f} times, or "
+            "smaller yaw weights and dyaw."
+        )
+    factor = _slower_by(v)
+    return "speed", (
+        f"The hand moves too fast {when}: increase duration_s about {factor:.1f} times, or "
+        "smaller x, y and z weights."
+    )
+
+
+def _slower_by(v: Violation) -> float:
+    """How much longer the motion must take: speed scales with 1/T, acceleration with 1/T^2,
+    a velocity mismatch with 1/T against a bound growing with T."""
+    ratio = v.value / v.bound if v.bound > 0 else 2.0
+    root = "accel" in v.limit or "mismatch" in v.limit
+    return float(np.ceil(10 * max(1.1, np.sqrt(ratio) if root else ratio)) / 10)
 
 
 class EnvelopeViolationError(SafetyViolationError):
@@ -310,7 +441,7 @@ def check_trajectory(
     e = envelope
     out: list[Violation] = []
     _position_limits(out, t, p, e)
-    segment, between_t, between = hermite_critical_poses(trajectory)
+    segment, between_t, between = _between_poses(trajectory)
     if len(segment):
         inner: list[Violation] = []
         _position_limits(inner, between_t, between, e)
@@ -390,7 +521,9 @@ def check_trajectory(
                     e.max_start_yaw_offset_rad,
                 )
             )
-    return SafetyReport(tuple(sorted(out, key=lambda x: (x.sample_index, x.limit))))
+    return SafetyReport(
+        tuple(sorted(out, key=lambda x: (x.sample_index, x.limit))), (float(t[0]), float(t[-1]))
+    )
 
 
 def clip_to_workspace(positions: FloatArray, envelope: SafetyEnvelope) -> FloatArray:
@@ -423,7 +556,9 @@ def clip_to_workspace(positions: FloatArray, envelope: SafetyEnvelope) -> FloatA
         p[far, 2] = wrist[:, 2] + arm.shoulder_height_m - arm.wrist_lift_m
     if e.yaw_from_azimuth_range_rad is not None:
         azimuth = np.arctan2(p[:, 1], p[:, 0])
-        p[:, YAW] = azimuth + np.clip(p[:, YAW] - azimuth, *e.yaw_from_azimuth_range_rad)
+        low, high = e.yaw_from_azimuth_range_rad
+        inset = YAW_CLIP_INSET_RAD
+        p[:, YAW] = azimuth + np.clip(p[:, YAW] - azimuth, low + inset, high - inset)
     p[:, GRIPPER] = np.clip(p[:, GRIPPER], 0.0, 1.0)
     return p
 
@@ -458,7 +593,7 @@ def _leaving_segments(
 ) -> NDArray[np.bool_]:
     """Per segment (N-1,): does the Hermite path through ``p`` with ``v`` leave a position limit
     between the samples?"""
-    segment, times, poses = hermite_critical_poses(CartesianTrajectory(t, p, v, np.zeros_like(v)))
+    segment, times, poses = _between_poses(CartesianTrajectory(t, p, v, np.zeros_like(v)))
     out: list[Violation] = []
     _position_limits(out, times, poses, envelope)
     bad = np.zeros(len(t) - 1, dtype=bool)

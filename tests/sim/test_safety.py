@@ -3,18 +3,23 @@ reach, with a report, or clamps it."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import mujoco
 import numpy as np
 import pytest
 
+from langmp.dmp import CartesianDMP, DMPParameters, cartesian_rollout
 from langmp.errors import SafetyViolationError
 from langmp.safety import (
     SafetyEnvelope,
     check_trajectory,
     clamp_trajectory,
     clip_to_workspace,
+    hermite_critical_poses,
     wrist_centers,
     wrist_reach_m,
+    yaw_from_azimuth_rad,
 )
 from langmp.sim import SceneSpec, SimRobot
 from langmp.sim.assets.panda import (
@@ -22,9 +27,10 @@ from langmp.sim.assets.panda import (
     MAX_WRIST_DISTANCE_M,
     PANDA_ARM_REACH,
     PANDA_TABLETOP_ENVELOPE,
+    PANDA_WRIST_YAW_RANGE_RAD,
 )
 from langmp.sim.controller import _ik_model
-from langmp.sim.reference import min_jerk
+from langmp.sim.reference import min_jerk, sample_at
 from langmp.sim.scene_spec import PlacementRegion
 from langmp.trajectory import CartesianTrajectory
 
@@ -43,7 +49,7 @@ def test_check_reports_where_and_by_how_much() -> None:
     worst = report.worst()["height above table (m)"]
     assert worst.sample_index == trajectory.n_samples - 1
     assert worst.excess == pytest.approx(0.06, abs=1e-9)  # -0.05 vs 0.01
-    first = min(v.sample_index for v in report.violations)
+    first = min(v.sample_index for v in report.violations if not v.between)
     assert trajectory.positions[first, 2] < 0.01 <= trajectory.positions[first - 1, 2]
     assert "height above table" in report.summary()
 
@@ -202,3 +208,82 @@ def test_full_stretch_of_the_chain() -> None:
         longest = max(longest, float(np.linalg.norm(wrist)))
     assert longest == pytest.approx(MAX_WRIST_DISTANCE_M, abs=2e-4)
     assert PANDA_ARM_REACH.max_wrist_reach_m < longest - 0.015
+
+
+def _floor_dip() -> CartesianTrajectory:
+    """Three samples on the floor, inside every limit there, whose velocities (within the
+    mismatch bound) make the tracked cubic dip 0.125 mm under it between samples 0 and 1."""
+    floor = PANDA_TABLETOP_ENVELOPE.floor_m
+    p = np.tile([0.5, 0.0, floor, 0.0, 0.0], (3, 1))
+    v = np.zeros((3, 5))
+    v[:, 2] = [-0.05, 0.05, 0.0]
+    return CartesianTrajectory(np.array([0.0, 0.01, 0.02]), p, v, np.zeros((3, 5)))
+
+
+def test_check_finds_a_dip_between_samples() -> None:
+    trajectory = _floor_dip()
+    assert check_trajectory(trajectory, PANDA_TABLETOP_ENVELOPE).ok is False
+    worst = check_trajectory(trajectory, PANDA_TABLETOP_ENVELOPE).worst()["height above table (m)"]
+    assert worst.between and worst.sample_index == 0
+    assert worst.excess == pytest.approx(1.25e-4, rel=1e-3)
+    assert 0.0 < worst.time_s < 0.01
+    assert "after sample 0" in worst.describe()
+
+
+def test_critical_poses_hold_the_tracked_extremes() -> None:
+    rng = np.random.default_rng(3)
+    t = np.cumsum(rng.uniform(0.005, 0.02, 30))
+    trajectory = CartesianTrajectory(
+        t, rng.normal(size=(30, 5)), rng.normal(size=(30, 5)) * 20, np.zeros((30, 5))
+    )
+    _, times, poses = hermite_critical_poses(trajectory)
+    dense = sample_at(trajectory, np.linspace(t[0], t[-1], 200_001))
+    both = np.vstack((trajectory.positions, poses))
+    assert np.allclose(both.min(axis=0), dense.min(axis=0), atol=1e-6)
+    assert np.allclose(both.max(axis=0), dense.max(axis=0), atol=1e-6)
+    assert np.allclose(sample_at(trajectory, times), poses, atol=1e-9)
+
+
+def test_clamped_rollouts_stay_above_the_table_at_the_tracked_rate() -> None:
+    """The reproduction: random DMP rollouts through the floor, clamped; at the 500 Hz the
+    robot tracks, none may dip under the table clearance (before: 1,310 of 2,618 did)."""
+    rng = np.random.default_rng(0)
+    dmp = CartesianDMP()
+    envelope = PANDA_TABLETOP_ENVELOPE
+    clamped_count = 0
+    for _ in range(150):
+        weights = rng.uniform(-1, 1, (5, 11)) * np.array(dmp.weight_bounds)[:, None]
+        start = np.array([*rng.uniform((0.3, -0.4, 0.02), (0.7, 0.4, 0.3)), 0.0, 0.0])
+        goal = np.array([*rng.uniform((0.2, -0.5, -0.05), (0.8, 0.5, 0.1)), rng.uniform(-2, 2)])
+        parameters = DMPParameters(weights, goal, rng.uniform(1, 4))
+        rollout = cartesian_rollout(parameters, start, dmp, dt_s=0.01)
+        clamped, report = clamp_trajectory(rollout, envelope)
+        if report.ok:
+            continue
+        clamped_count += 1
+        assert check_trajectory(clamped, envelope).ok
+        tracked = sample_at(clamped, np.arange(clamped.times_s[0], clamped.times_s[-1], 0.002))
+        assert tracked[:, 2].min() >= envelope.floor_m - 1e-9
+        box = dataclasses.replace(envelope, yaw_from_azimuth_range_rad=None)
+        assert clip_to_workspace(tracked, box) == pytest.approx(tracked, abs=1e-6)
+        low, high = PANDA_WRIST_YAW_RANGE_RAD
+        assert low - 1e-6 <= yaw_from_azimuth_rad(tracked).min()
+        assert yaw_from_azimuth_rad(tracked).max() <= high + 1e-6
+    assert clamped_count > 100
+
+
+def test_feedback_names_what_the_generator_can_change() -> None:
+    envelope = PANDA_TABLETOP_ENVELOPE
+    start = np.array([0.5, 0.0, 0.2, 0.0, 0.0])
+    low = check_trajectory(min_jerk(start, np.array([0.5, 0.0, -0.02, 0.0, 0.0]), 2.0), envelope)
+    text = low.feedback()
+    assert "increase dz by at least 0.03 m" in text
+    fast = check_trajectory(min_jerk(start, np.array([0.5, 0.4, 0.2, 0.0, 0.0]), 0.5), envelope)
+    assert "increase duration_s about 1.5 times" in fast.feedback()  # 1.5 m/s peak vs 1.0
+    assert fast.feedback().count("too fast") == 1
+    wrist = check_trajectory(min_jerk(start, np.array([0.5, 0.0, 0.2, -2.5, 0.0]), 4.0), envelope)
+    assert "change dyaw by half a turn" in wrist.feedback()
+    elsewhere = check_trajectory(min_jerk(start, start + 0.03, 2.0), envelope, start - 0.03)
+    assert not elsewhere.ok
+    for report in (low, fast, wrist, elsewhere):
+        assert "sample" not in report.feedback() and "offset" not in report.feedback()

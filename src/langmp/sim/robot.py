@@ -73,6 +73,12 @@ STOP_ACCEL_FRACTIONS: Final = (0.5, 1.0)
 leaves room for the tracking error, the full limit is the last stop still inside the envelope."""
 
 
+REST_AFTER_ABORT_S: Final = 0.5
+"""Longest hold after a watchdog abort while the arm comes to rest where it is."""
+REST_SPEED_M_S: Final = 0.002
+"""The TCP speed below which the arm counts as at rest."""
+
+
 @dataclass(frozen=True)
 class SimSnapshot:
     """World physics plus controller and gripper state (opaque to callers)."""
@@ -248,8 +254,7 @@ class SimRobot:
             if abort is not None:
                 measured.extend(self._stop(reference[k:]))
                 if abort.kind is not AbortKind.REPLACEMENT_REFUSED:
-                    # The reference is no longer one the arm can follow: rest it where the arm is.
-                    self.controller.reset(self.controller.arm_qpos(self.world.data))
+                    measured.extend(self._rest_where_the_arm_is())
                 break
             k += 1
         return ExecutionResult(
@@ -480,6 +485,21 @@ class SimRobot:
         if name.startswith(LINK_PREFIX):
             return str(name)
         return str(model.body(int(model.body_rootid[body])).name) or "world"
+
+    def _rest_where_the_arm_is(self) -> list[FloatArray]:
+        """After a watchdog abort the reference is one the arm could not follow: make the
+        commanded configuration the measured one, and hold until the arm is at rest (at most
+        ``REST_AFTER_ABORT_S``). Returns the measured poses."""
+        measured = []
+        for _ in range(round(REST_AFTER_ABORT_S / self._dt)):
+            self.controller.reset(self.controller.arm_qpos(self.world.data))
+            self._hold_tick()
+            measured.append(self._last_pose.copy())
+            if np.linalg.norm(self._last_velocity[:3]) < REST_SPEED_M_S:
+                break
+        self.controller.reset(self.controller.arm_qpos(self.world.data))
+        self._target_velocity = np.zeros(5)
+        return measured
 
     def _stop(self, path: FloatArray) -> list[FloatArray]:
         """Decelerate the reference from its current velocity to rest inside the envelope: along
