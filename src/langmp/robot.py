@@ -162,6 +162,11 @@ TRACKING_POSITION_BOUND_M: Final = 0.03
 Free-space tracking stays under 1 mm; a hand pressed on an object's top is held about 1 cm off;
 a wrist at its joint limit leaves the reference by tens of centimetres."""
 
+ENVELOPE_TOLERANCE_M: Final = 0.005
+"""How far a *measured* TCP may be outside the envelope's workspace (box, floor, reach) while
+the reference is inside it: the free-space tracking error, with room for a hand deflected by
+contact. Wider than this, the watchdog (position bound) is the backstop."""
+
 TRACKING_YAW_BOUND_RAD: Final = 0.2
 """Largest |measured - reference| yaw before the watchdog stops the arm (free space: < 0.01)."""
 
@@ -208,7 +213,10 @@ class AbortReport:
                 "its wrist too far. Turn less (dyaw half a turn, pi rad, the other way gives "
                 "the same grasp), keep yaw weights small, or stop higher (larger dz)."
             )
-        return "the corrected motion was refused; " + self.message
+        return (
+            "the corrected motion sent while the arm moved left the safety envelope, so the "
+            "arm stopped; keep corrections small and slow."
+        )
 
 
 @dataclass(frozen=True)
@@ -270,7 +278,13 @@ class Robot(Protocol[SnapshotT]):
     def execute(
         self, trajectory: CartesianTrajectory, *, on_step: StepCallback | None = None
     ) -> ExecutionResult:
-        """Track ``trajectory`` at ``control_rate_hz`` once it passes the safety envelope."""
+        """Track ``trajectory`` at ``control_rate_hz`` once it passes the safety envelope.
+
+        It starts at the commanded pose, or at the measured one when contact holds the arm off
+        its reference within the watchdog's bounds (the reference settles onto the arm first).
+        The tracking watchdog and forbidden contacts abort it smoothly into ``abort`` (see the
+        module docstring for the bounds every backend uses).
+        """
         ...
 
     def snapshot(self) -> SnapshotT: ...

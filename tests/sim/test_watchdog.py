@@ -82,6 +82,12 @@ def test_a_hand_pressed_on_a_box_top_can_move_again() -> None:
     trajectory = min_jerk(start, lift, 1.5)
     # From the commanded pose this start is too far: without settling it would be refused.
     assert not check_trajectory(trajectory, robot.envelope, commanded).ok
+    # A refused motion from there changes nothing: the arm stays pressed, its reference too.
+    through_table = lift.copy()
+    through_table[2] = -0.05
+    with pytest.raises(SafetyViolationError):
+        robot.execute(min_jerk(start, through_table, 1.5))
+    assert np.array_equal(robot.commanded_pose(), commanded)
     result = robot.execute(trajectory)
     assert result.completed
     assert result.measured_poses[-1, 2] == pytest.approx(0.3, abs=0.002)

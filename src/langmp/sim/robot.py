@@ -5,8 +5,9 @@ the trajectory's own rate), after checking it against the safety envelope; it ob
 its cameras; it snapshots and restores bit-for-bit. Ground-truth object state is available only
 through methods named ``ground_truth_*``, which are for task checkers, never for the policy.
 A replacement trajectory from ``on_step`` passes the same checks as the first one; if it is
-refused, the reference comes smoothly to rest within the envelope instead of stopping dead at
-speed (``SimRobot._stop``).
+refused, or the tracking watchdog fires (``langmp.robot.TRACKING_POSITION_BOUND_M``, a link
+touching something), the reference comes smoothly to rest within the envelope instead of
+stopping dead at speed (``SimRobot._stop``), and the result's ``abort`` says why.
 ``close()`` (or ``with SimRobot(...) as robot``) releases the cameras' GL contexts.
 """
 
@@ -221,8 +222,10 @@ class SimRobot:
         envelope (clamped first with ``clamp=True``). Either abort decelerates the reference to
         rest within the envelope, and the result's ``abort`` says why.
         """
-        self._settle_if_held(trajectory)
-        trajectory = self._checked(trajectory, clamp)
+        held = self._held_start(trajectory)
+        trajectory = self._checked(trajectory, clamp, start=held)
+        if held is not None:
+            self.controller.reset(self.controller.arm_qpos(self.world.data))
         commanded = trajectory
         reference = self._resample(trajectory)
         measured: list[FloatArray] = []
@@ -392,12 +395,15 @@ class SimRobot:
 
     # --- internals --------------------------------------------------------------------------
 
-    def _checked(self, trajectory: CartesianTrajectory, clamp: bool) -> CartesianTrajectory:
-        """``trajectory`` if it passes the envelope from the commanded pose, else (``clamp``) its
-        clamped version if that passes; otherwise ``EnvelopeViolationError``."""
-        # Continuity is checked against the commanded pose: a jump in the reference would mean
-        # unbounded speed, while measured and commanded differ when the arm is pressed on something.
-        start = self.commanded_pose()
+    def _checked(
+        self, trajectory: CartesianTrajectory, clamp: bool, start: FloatArray | None = None
+    ) -> CartesianTrajectory:
+        """``trajectory`` if it passes the envelope from ``start`` (default: the commanded pose),
+        else (``clamp``) its clamped version if that passes; otherwise ``EnvelopeViolationError``.
+        """
+        # Continuity is checked against the reference: a jump in it would mean unbounded speed,
+        # while measured and commanded differ when the arm is pressed on something.
+        start = self.commanded_pose() if start is None else start
         trajectory = on_yaw_branch(trajectory, float(start[YAW]))
         report = check_trajectory(trajectory, self.envelope, start)
         if report.ok:
@@ -410,17 +416,19 @@ class SimRobot:
             raise EnvelopeViolationError(clamped_report)
         return clamped
 
-    def _settle_if_held(self, trajectory: CartesianTrajectory) -> None:
-        """Make the commanded configuration the measured one when ``trajectory`` starts at the
-        measured pose, not the commanded one, and the arm is held off within the watchdog's
-        bounds (pressed on something): the next motion starts where the arm is."""
-        commanded, held = self.commanded_pose(), self._last_pose
+    def _held_start(self, trajectory: CartesianTrajectory) -> FloatArray | None:
+        """The measured pose, when ``trajectory`` starts there rather than at the commanded pose
+        and the arm is held off within the watchdog's bounds (pressed on something): the
+        reference then settles onto the arm before it moves. Else None."""
+        commanded = self.commanded_pose()
+        held = np.array([*self._last_pose[:4], self._closure])
         first = trajectory.positions[0]
         if self._near(first, commanded) or not self._near(first, held):
-            return
+            return None
         error_m, yaw_error = self._tracking_error(held, commanded)
         if error_m <= TRACKING_POSITION_BOUND_M and yaw_error <= TRACKING_YAW_BOUND_RAD:
-            self.controller.reset(self.controller.arm_qpos(self.world.data))
+            return held
+        return None
 
     def _near(self, pose: FloatArray, reference: FloatArray) -> bool:
         """Within the envelope's start offsets of ``reference``."""
