@@ -210,8 +210,8 @@ class AbortReport:
             return (
                 f"the arm could not follow the motion (it was {self.position_error_m * 100:.0f} "
                 f"cm and {self.yaw_error_rad:.2f} rad off): it was blocked or asked to turn "
-                "its wrist too far. Turn less (dyaw half a turn, pi rad, the other way gives "
-                "the same grasp), keep yaw weights small, or stop higher (larger dz)."
+                "its wrist too far. Keep the yaw weights small, turn less (dyaw), or stop "
+                "higher (larger dz)."
             )
         return (
             "the corrected motion sent while the arm moved left the safety envelope, so the "

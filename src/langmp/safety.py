@@ -316,9 +316,9 @@ def _advice(v: Violation, phase: tuple[str, float]) -> tuple[str, str] | None:
         )
     if limit.startswith("wrist yaw"):
         return "wrist", (
-            f"The wrist would turn {v.excess:.1f} rad past its joint limit {when}: change dyaw "
-            "by half a turn (pi rad) the other way, which is the same grasp for a symmetric "
-            "gripper, or use smaller yaw weights."
+            f"The wrist would turn {v.excess:.1f} rad past its joint limit {when}: use smaller "
+            "yaw weights (they turn the wrist on top of the goal's yaw), or a dyaw that turns "
+            "less far from the gripper's yaw now."
         )
     if limit.startswith("gripper"):
         return "gripper", "The gripper weights add up beyond fully open or closed: smaller steps."

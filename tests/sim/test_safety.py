@@ -282,7 +282,7 @@ def test_feedback_names_what_the_generator_can_change() -> None:
     assert "increase duration_s about 1.5 times" in fast.feedback()  # 1.5 m/s peak vs 1.0
     assert fast.feedback().count("too fast") == 1
     wrist = check_trajectory(min_jerk(start, np.array([0.5, 0.0, 0.2, -2.5, 0.0]), 4.0), envelope)
-    assert "change dyaw by half a turn" in wrist.feedback()
+    assert "smaller yaw weights" in wrist.feedback() and "joint limit" in wrist.feedback()
     elsewhere = check_trajectory(min_jerk(start, start + 0.03, 2.0), envelope, start - 0.03)
     assert not elsewhere.ok
     for report in (low, fast, wrist, elsewhere):

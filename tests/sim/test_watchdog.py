@@ -31,6 +31,7 @@ def test_wrist_past_joint_7_loses_tracking_and_the_watchdog_stops_it() -> None:
     assert np.linalg.norm(robot.end_effector_state().velocity[:3]) < 0.01
     assert np.allclose(robot.commanded_pose()[:3], robot.end_effector_state().pose[:3], atol=1e-3)
     assert result.measured_poses[:, 2].min() > robot.envelope.floor_m
+    assert "yaw weights" in result.abort.feedback()
 
 
 def test_wrist_past_joint_7_is_refused_and_clamped_inside_the_range() -> None:
