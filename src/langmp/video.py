@@ -3,6 +3,7 @@ moves; write mp4 (imageio-ffmpeg), GIF or PNG."""
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import Any
 
@@ -24,22 +25,38 @@ def write_png(rgb: Image, path: str | Path) -> Path:
     return path
 
 
+def partial_path(path: Path) -> Path:
+    """Where a video is written before it is complete (same folder, so the rename is atomic)."""
+    return path.with_name(f".{path.stem}.partial{path.suffix}")
+
+
+def _publish(partial: Path, path: Path) -> Path:
+    """fsync the finished file and move it into place: a reader sees all of it or none."""
+    with partial.open("rb+") as handle:
+        os.fsync(handle.fileno())
+    os.replace(partial, path)
+    return path
+
+
 def write_mp4(frames: list[Image], path: str | Path, fps: float = 30.0) -> Path:
-    """H.264 mp4 through imageio-ffmpeg (bundled ffmpeg binary, nothing downloaded)."""
+    """H.264 mp4 through imageio-ffmpeg (bundled ffmpeg binary, nothing downloaded), written
+    atomically: a crash while encoding leaves no truncated ``path``."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    with imageio_v2.get_writer(path, fps=fps, codec="libx264", macro_block_size=8) as writer:
+    partial = partial_path(path)
+    with imageio_v2.get_writer(partial, fps=fps, codec="libx264", macro_block_size=8) as writer:
         for frame in frames:
             writer.append_data(frame)  # type: ignore[attr-defined]
-    return path
+    return _publish(partial, path)
 
 
 def write_gif(frames: list[Image], path: str | Path, fps: float = 15.0) -> Path:
-    """Looping GIF (Pillow)."""
+    """Looping GIF (Pillow), written atomically."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    iio.imwrite(path, np.stack(frames), duration=1000.0 / fps, loop=0)
-    return path
+    partial = partial_path(path)
+    iio.imwrite(partial, np.stack(frames), duration=1000.0 / fps, loop=0, extension=".gif")
+    return _publish(partial, path)
 
 
 class VideoRecorder:

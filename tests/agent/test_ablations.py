@@ -9,8 +9,7 @@ from pathlib import Path
 import pytest
 from rich.console import Console
 
-from langmp.agent import AgentConfig, LMPAgent, RunFolder, RunSummary, envelope_check
-from langmp.errors import PlanningError
+from langmp.agent import LMPAgent, RunFolder, RunSummary, ablation_name
 from langmp.policy import HumanJudge, PolicyCall, RuleBasedDecomposer, RuleBasedGenerator
 from langmp.sim import SimRobot
 from langmp.sim.builtin_scenes import get_scene
@@ -24,8 +23,7 @@ from langmp.tasks import checker_for_scene
 def test_switches_change_the_calls(
     use_decomposer: bool, use_judge: bool, name: str, tmp_path: Path
 ) -> None:
-    config = AgentConfig(use_judge=use_judge, use_decomposer=use_decomposer)
-    assert config.ablation == name
+    assert ablation_name(decomposer=use_decomposer, judge=use_judge) == name
     robot = SimRobot(get_scene("pick-and-place", 2))
     checker = checker_for_scene("pick-and-place")
     assert checker is not None
@@ -35,13 +33,12 @@ def test_switches_change_the_calls(
     folder = RunFolder(
         tmp_path, RunSummary("put the cube on the plate", "pick-and-place", 2, "r", "r", "h", name)
     )
+    judge = HumanJudge(answers, Console(file=io.StringIO()), on_call=calls.append)
     agent = LMPAgent(
         robot,  # type: ignore[arg-type]
         RuleBasedDecomposer(on_call=calls.append) if use_decomposer else None,
         RuleBasedGenerator(on_call=calls.append),
-        HumanJudge(answers, Console(file=io.StringIO()), on_call=calls.append),
-        config=config,
-        safety=envelope_check(robot.envelope),
+        judge if use_judge else None,  # no judge: J/F
         folder=folder,
         plots=False,
     )
@@ -60,9 +57,3 @@ def test_switches_change_the_calls(
     assert answers.tell() == expected_judge
     summary = json.loads(folder.summary_path.read_text())
     assert len(summary["subtasks"]) == (2 if use_decomposer else 1)
-
-
-def test_full_loop_needs_a_decomposer() -> None:
-    robot = SimRobot(get_scene("pick-and-place", 0))
-    with pytest.raises(PlanningError, match="decomposer"):
-        LMPAgent(robot, None, RuleBasedGenerator())  # type: ignore[arg-type]

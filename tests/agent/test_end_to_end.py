@@ -11,7 +11,7 @@ import pytest
 from records_check import assert_attempt_records, decisions
 
 from langmp.agent.records import load_trajectories
-from langmp.agent.session import run_scene
+from langmp.app import run_scene
 from langmp.models.transcript import read_events
 from langmp.sim import SceneSpec
 from langmp.sim.builtin_scenes import get_scene
@@ -56,7 +56,9 @@ def _assert_complete(root: Path, n_subtasks: int, video: bool) -> dict:
 @pytest.mark.parametrize("scene", SCENES)
 def test_builtin_scene_succeeds_with_the_rule_based_planner(scene: str, tmp_path: Path) -> None:
     task = SCENE_TASKS[scene].instruction
-    outcome = run_scene(task, scene, seed=0, out=tmp_path / scene, video=scene == "wipe-plate")
+    outcome = run_scene(
+        task, scene, seed=0, out=tmp_path / scene, video_fps=12.0 if scene == "wipe-plate" else None
+    )
     expected = 3 if scene == "wipe-plate" else 2
     _assert_complete(outcome.folder.root, expected, video=scene == "wipe-plate")
     assert scene in outcome.summary.scene
@@ -102,5 +104,5 @@ def test_builtin_scene_succeeds_on_many_seeds(scene: str, seed: int, tmp_path: P
     ],
 )
 def test_paraphrases_succeed(scene: str, task: str, tmp_path: Path) -> None:
-    outcome = run_scene(task, scene, seed=7, out=tmp_path / scene, video=False, plots=False)
+    outcome = run_scene(task, scene, seed=7, out=tmp_path / scene, video_fps=None, plots=False)
     assert outcome.summary.success is True, outcome.summary.check

@@ -10,7 +10,7 @@ import numpy as np
 from records_check import assert_attempt_records, decisions
 from rich.console import Console
 
-from langmp.agent import AgentConfig, LMPAgent, RunFolder, RunSummary, envelope_check
+from langmp.agent import AgentConfig, LMPAgent, RunFolder, RunSummary
 from langmp.policy import HumanJudge, PolicyCall, RuleBasedDecomposer, RuleBasedGenerator
 from langmp.sim import SimRobot
 from langmp.sim.builtin_scenes import get_scene
@@ -30,7 +30,6 @@ def _agent(
         RuleBasedGenerator(on_call=calls.append),
         judge,
         config=config,
-        safety=envelope_check(robot.envelope),
         folder=folder,
         plots=False,
         **kw,  # type: ignore[arg-type]

@@ -11,28 +11,17 @@ import numpy as np
 from rich.console import Console
 from vlm_servers import Step, VLMServer, texts_sent
 
-from langmp.agent import AgentConfig, LMPAgent, RunFolder, RunSummary, envelope_check
+from langmp.agent import AgentConfig, LMPAgent, RunFolder, RunSummary
 from langmp.models import load_model
 from langmp.policy import HumanJudge, RuleBasedDecomposer, RuleBasedGenerator
 from langmp.policy.decomposer import VLMDecomposer
 from langmp.policy.generator import GenerationRequest, MotionPlan, SequenceRequest
-from langmp.safety import SafetyEnvelope
 from langmp.sim import SimRobot
 from langmp.sim.builtin_scenes import get_scene
-from langmp.sim.reference import min_jerk
-from langmp.trajectory import CartesianTrajectory
 
 
 def _summary(task: str) -> RunSummary:
     return RunSummary(task, "pick-and-place", 0, "d", "rule-based planner", "human", "full")
-
-
-def test_envelope_check_uses_the_envelope_it_is_given() -> None:
-    start = np.array([0.45, 0.0, 0.30, 0.0, 0.0])
-    rise = min_jerk(start, start + np.array([0.0, 0.0, 0.15, 0.0, 0.0]), 2.0)
-    assert envelope_check(SafetyEnvelope())(rise, start) is None
-    problem = envelope_check(SafetyEnvelope(z_max_m=0.4))(rise, start)
-    assert problem is not None and "z max" in problem
 
 
 class DriftingGenerator:
@@ -61,32 +50,18 @@ class DriftingGenerator:
 
 def test_the_safety_precheck_starts_from_where_the_robot_is(tmp_path: Path) -> None:
     robot = SimRobot(get_scene("pick-and-place", 0))
-    check = envelope_check(robot.envelope)
-    seen: list[tuple[np.ndarray, np.ndarray, str | None]] = []
-
-    def recording_check(trajectory: CartesianTrajectory, start: np.ndarray) -> str | None:
-        problem = check(trajectory, start)
-        seen.append((trajectory.positions[0].copy(), start.copy(), problem))
-        return problem
-
     folder = RunFolder(tmp_path, _summary("pick up the cube"))
     agent = LMPAgent(
         robot,  # type: ignore[arg-type]
         RuleBasedDecomposer(),
         DriftingGenerator(robot),
         None,
-        config=AgentConfig(use_judge=False),
-        safety=recording_check,
         folder=folder,
         plots=False,
     )
     with folder:
         result = agent.run("pick up the cube")
     assert result.finished, result.error
-    planned_from, robot_at, problem = seen[0]
-    assert np.linalg.norm(robot_at[:3] - planned_from[:3]) > 0.025  # the arm had moved
-    assert problem is not None and "start offset from robot" in problem
-    assert all(p is None for _, _, p in seen[1:])
     grasp = json.loads(folder.summary_path.read_text())["subtasks"][0]
     first, second = grasp["attempts"]
     assert "start offset from robot" in first["safety"] and not first["executed"]
@@ -111,7 +86,6 @@ def test_a_subtask_replaced_on_a_retry_gets_its_own_record(tmp_path: Path) -> No
             RuleBasedGenerator(),
             HumanJudge(answers, Console(file=io.StringIO())),
             config=AgentConfig(),
-            safety=envelope_check(robot.envelope),
             folder=folder,
             plots=False,
         )

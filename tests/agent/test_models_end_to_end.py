@@ -8,8 +8,7 @@ from pathlib import Path
 
 from vlm_servers import Step, VLMServer, images_sent, texts_sent
 
-from langmp.agent.config import AgentConfig
-from langmp.agent.session import PolicySpec, run_scene
+from langmp.app import PolicySpec, run_scene
 from langmp.constants import CARTESIAN_DOFS
 from langmp.perception import perceive
 from langmp.policy.generator import MotionPlan, SequenceRequest
@@ -55,10 +54,9 @@ def test_model_backed_run_with_corrective_retries(tmp_path: Path) -> None:
             "put the cube on the plate",
             "pick-and-place",
             seed=0,
-            spec=PolicySpec(model, model, "none"),
+            spec=PolicySpec.parse(model, model, "none"),
             out=tmp_path / "run",
-            config=AgentConfig(use_judge=False),
-            video=False,
+            video_fps=None,
             plots=False,
         )
         received = list(server.received)
@@ -113,9 +111,9 @@ def test_decomposer_gives_up_after_one_corrective_retry(tmp_path: Path) -> None:
             "put the cube on the plate",
             "pick-and-place",
             seed=0,
-            spec=PolicySpec(model, "rule-based"),
+            spec=PolicySpec.parse(model, "rule-based"),
             out=tmp_path / "run",
-            video=False,
+            video_fps=None,
             plots=False,
         )
     assert outcome.result.error is not None

@@ -9,7 +9,7 @@ from typing import Any
 import pytest
 from records_check import assert_attempt_records
 
-from langmp.agent import AgentConfig, LMPAgent, RunFolder, RunSummary, envelope_check
+from langmp.agent import LMPAgent, RunFolder, RunSummary
 from langmp.models.transcript import read_events
 from langmp.policy import RuleBasedDecomposer, RuleBasedGenerator
 from langmp.policy.generator import GenerationRequest, MotionPlan, SequenceRequest
@@ -62,8 +62,6 @@ def test_a_crash_on_the_second_subtask_keeps_the_first(tmp_path: Path) -> None:
         RuleBasedDecomposer(),
         generator,
         None,
-        config=AgentConfig(use_judge=False),
-        safety=envelope_check(robot.envelope),
         folder=folder,
         plots=False,
     )

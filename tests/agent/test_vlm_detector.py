@@ -10,7 +10,8 @@ import numpy as np
 from vlm_servers import Step, VLMServer, images_sent, texts_sent
 
 from langmp.agent.config import AgentConfig
-from langmp.agent.session import PolicySpec, detector_vocabulary, run_scene
+from langmp.app import PolicySpec, run_scene
+from langmp.app.compose import detector_vocabulary
 from langmp.camera import project_points
 from langmp.sim import SimRobot
 from langmp.sim.builtin_scenes import get_scene
@@ -55,10 +56,10 @@ def test_the_agent_perceives_through_the_vlm_labeler(tmp_path: Path) -> None:
             "pick up the cube",
             "pick-and-place",
             seed=0,
-            spec=PolicySpec(model, "rule-based", "off", f"vlm:{model}"),
+            spec=PolicySpec.parse(model, "rule-based", "off", f"vlm:{model}"),
             out=tmp_path / "run",
             config=AgentConfig(),  # asks for a judge, but "off" names none: judge-free
-            video=False,
+            video_fps=None,
             plots=False,
         )
         received = list(server.received)

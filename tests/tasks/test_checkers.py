@@ -9,7 +9,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np
 
-from langmp.agent.session import run_scene
+from langmp.app import run_scene
 from langmp.sim import ObjectSpec, SceneSpec, SimRobot
 from langmp.sim.builtin_scenes import get_scene
 from langmp.tasks import SCENE_TASKS, checker_for_scene, default_task
@@ -35,7 +35,7 @@ def test_knocking_the_obstacle_over_fails_the_banana_task(tmp_path: Path) -> Non
         "banana-plate-obstacle",
         seed=0,
         out=tmp_path,
-        video=False,
+        video_fps=None,
         plots=False,
     )
     assert outcome.result.finished

@@ -9,7 +9,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np
 
-from langmp.agent import AgentConfig, LMPAgent, envelope_check
+from langmp.agent import LMPAgent
 from langmp.perception import perceive
 from langmp.policy import RuleBasedDecomposer, RuleBasedGenerator
 from langmp.sim import SceneSpec, SimRobot
@@ -26,8 +26,6 @@ def _agent(robot: SimRobot) -> LMPAgent:
         RuleBasedDecomposer(),
         RuleBasedGenerator(),
         None,
-        config=AgentConfig(use_judge=False),
-        safety=envelope_check(robot.envelope),
     )
 
 

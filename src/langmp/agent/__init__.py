@@ -1,13 +1,13 @@
 """The LMP agent: Algorithm 1 of the paper over any robot, plus the run folder it writes.
 
 ``LMPAgent(robot, decomposer, generator, judge, config=AgentConfig(...)).run(task)`` is the
-loop; ``run_scene`` (``langmp.agent.session``) wires it to the simulator for ``langmp run``.
-``load_parameters`` / ``load_trajectories`` read an attempt's records back from a run folder.
+loop; ``langmp.app.run_agent`` wires it to a robot, a run folder, a checker and a video for
+``langmp run``. ``load_parameters`` / ``load_trajectories`` read an attempt's records back.
 """
 
-from langmp.agent.config import AgentConfig
-from langmp.agent.execution import AnchoredPlan, SafetyCheck, envelope_check, rollout_plan
-from langmp.agent.loop import LMPAgent, Perceived, RunResult
+from langmp.agent.config import AgentConfig, ablation_name
+from langmp.agent.execution import AnchoredPlan, rollout_plan
+from langmp.agent.loop import AttemptOutcome, LMPAgent, Perceived, RunResult
 from langmp.agent.records import (
     AttemptParameters,
     SavedTrajectories,
@@ -19,6 +19,7 @@ from langmp.agent.run_folder import AttemptRecord, RunFolder, RunSummary, Subtas
 __all__ = [
     "AgentConfig",
     "AnchoredPlan",
+    "AttemptOutcome",
     "AttemptParameters",
     "AttemptRecord",
     "LMPAgent",
@@ -26,10 +27,9 @@ __all__ = [
     "RunFolder",
     "RunResult",
     "RunSummary",
-    "SafetyCheck",
     "SavedTrajectories",
     "SubtaskRecord",
-    "envelope_check",
+    "ablation_name",
     "load_parameters",
     "load_trajectories",
     "rollout_plan",

@@ -1,16 +1,13 @@
-"""One DMP from plan to robot: anchor the goal, roll out at a fixed rate, check, execute.
+"""One DMP from plan to trajectory: anchor the goal, roll out at a fixed rate.
 
 ``anchor_plan`` turns a generator's ``MotionPlan`` into ``DMPParameters`` using the goal
 object's perceived pose; ``rollout_plan`` samples it from the measured start at the configured
-rate; ``SafetyCheck`` is any function that returns a description of what is wrong with a
-trajectory (or None), so the agent can hand it back to the generator as feedback.
+rate. The agent then checks it against the robot's envelope (``langmp.safety``) and executes it.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -24,28 +21,7 @@ from langmp.policy.goal import anchor_goal
 from langmp.robot import ExecutionResult
 from langmp.trajectory import CartesianTrajectory
 
-if TYPE_CHECKING:
-    from langmp.safety import SafetyEnvelope
-
 FloatArray = NDArray[np.float64]
-
-SafetyCheck = Callable[[CartesianTrajectory, FloatArray], str | None]
-"""(trajectory, start pose) -> None when safe, else a description of the violation."""
-
-
-def envelope_check(envelope: SafetyEnvelope) -> SafetyCheck:
-    """``envelope`` (the robot's own, e.g. ``SimRobot.envelope``) as a ``SafetyCheck``.
-
-    The envelope's functions are robot-agnostic, so the agent refuses exactly what the robot
-    would, before anything moves, and the reason goes back to the generator as feedback.
-    """
-    from langmp.safety import check_trajectory
-
-    def check(trajectory: CartesianTrajectory, start: FloatArray) -> str | None:
-        report = check_trajectory(trajectory, envelope, start)
-        return None if report.ok else report.summary()
-
-    return check
 
 
 @dataclass(frozen=True)

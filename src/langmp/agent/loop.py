@@ -1,46 +1,50 @@
 """Algorithm 1 of the paper: perceive, decompose, generate, execute, judge, refine.
 
-``LMPAgent.run(task)`` repeats until the decomposer says ``done``: it perceives the scene (the
-policy sees only the camera image and what perception derives from it), asks pi_D for the next
-subtask and pi_G for its DMP, anchors the goal at the target object's pose, rolls the DMP out at
-a fixed rate, checks it against the safety envelope from the pose the robot reports just before
-it would run (a violation goes back to the generator as feedback, nothing moves) and executes
-it. The judge's feedback r, if any, is added to both prompts and the robot is restored to its
-snapshot from before the subtask, at most ``max_refinements`` times per subtask. When the judge
-still objects after the last refinement, Algorithm 1 moves on (Pi <- Pi u phi_i); the record
-says so (status "exhausted", not accepted). If the decomposer proposes a different subtask on a
-retry, it gets a record of its own. The decomposer-free ablation asks the generator for the
-whole sequence of DMPs at once and judges the whole attempt.
+``LMPAgent.run(task)`` repeats until the decomposer says ``done``. For each subtask slot it
+perceives the scene (the policy sees only the camera image and what perception derives from
+it), asks pi_D for the next subtask and pi_G for its DMP, and runs one *attempt*: anchor the goal
+at the target object's pose, roll the DMP out at a fixed rate, check it against the robot's own
+safety envelope from the pose the robot reports just before it would run, and execute it. A
+refusal, or a motion the robot's watchdog aborted, is unsafe: it goes back to the generator as
+feedback. Otherwise the judge's feedback r, if any, is added to both prompts and the robot is
+restored to its snapshot from before the subtask, at most ``max_refinements`` times per slot.
+When the judge still objects after the last refinement, Algorithm 1 moves on
+(Pi <- Pi u phi_i); the record says so (status "exhausted", not accepted). If the decomposer
+proposes a different subtask on a retry, it gets a record of its own. The decomposer-free
+ablation (D/F) asks the generator for the whole sequence of DMPs at once and judges the whole
+attempt; both modes share the same attempt step.
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
-from dataclasses import dataclass, replace
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from langmp.agent.config import AgentConfig
-from langmp.agent.execution import AnchoredPlan, SafetyCheck, describe_execution, rollout_plan
+from langmp.agent.execution import AnchoredPlan, describe_execution, rollout_plan
 from langmp.agent.recorder import RunRecorder
 from langmp.agent.run_folder import AttemptRecord, RunFolder, SubtaskRecord
-from langmp.agent.specs import describe_detector
 from langmp.constants import GRIPPER
 from langmp.dmp import CartesianDMP
 from langmp.errors import LangmpError, PlanningError, SafetyViolationError
 from langmp.perception import describe_scene, perceive
+from langmp.perception.detector import describe_detector
 from langmp.perception.scene import SceneState
 from langmp.policy.decomposer import Decomposer, DecompositionRequest
 from langmp.policy.generator import GenerationRequest, Generator, MotionPlan, SequenceRequest
 from langmp.policy.grounding import render_grounding
-from langmp.policy.judge import Judge, JudgeRequest, Verdict
+from langmp.policy.judge import Judge, JudgeRequest
 from langmp.policy.subtask import Subtask
 from langmp.robot import EndEffectorState, ExecutionResult, Observation, Robot
+from langmp.safety import check_trajectory
 
 Progress = Callable[[str], None]
+FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
@@ -56,7 +60,8 @@ class Perceived:
 @dataclass(frozen=True)
 class RunResult:
     """How the run ended: the subtasks Algorithm 1 moved past (Pi), whether the decomposer said
-    done, and why not. ``exhausted`` names those of them the judge never accepted."""
+    done, and why not. ``exhausted`` names those of them the judge never accepted. On an error,
+    ``completed`` still holds the subtasks finished before it."""
 
     completed: tuple[Subtask, ...]
     finished: bool
@@ -65,8 +70,39 @@ class RunResult:
     exhausted: tuple[str, ...] = ()
 
 
+@dataclass(frozen=True)
+class AttemptOutcome:
+    """One DMP from plan to robot. ``unsafe`` is the refusal or abort to feed back, if any."""
+
+    anchored: AnchoredPlan
+    result: ExecutionResult | None
+    unsafe: str | None
+
+    @property
+    def execution(self) -> str:
+        return describe_execution(self.result) if self.result is not None else ""
+
+
+@dataclass
+class _Run:
+    """Algorithm 1's running state: Pi, the subtasks the judge left unresolved, the rounds."""
+
+    completed: list[Subtask] = field(default_factory=list)
+    exhausted: list[str] = field(default_factory=list)
+    rounds: int = 0
+
+    def result(self, finished: bool, error: str | None = None) -> RunResult:
+        return RunResult(tuple(self.completed), finished, self.rounds, error, tuple(self.exhausted))
+
+
 class LMPAgent:
-    """Algorithm 1 over any ``Robot``, decomposer, generator and (optional) judge."""
+    """Algorithm 1 over any ``Robot``, decomposer, generator and (optional) judge.
+
+    Without a judge the run is judge-free (J/F); without a decomposer it is decomposer-free
+    (D/F): the generator plans the whole task as one sequence of DMPs. The safety check is the
+    robot's own envelope (``robot.description.envelope``), so the agent refuses what the robot
+    would, before anything moves. Perception uses the robot's table height.
+    """
 
     def __init__(
         self,
@@ -77,32 +113,34 @@ class LMPAgent:
         *,
         config: AgentConfig | None = None,
         dmp: CartesianDMP | None = None,
-        safety: SafetyCheck | None = None,
         folder: RunFolder | None = None,
         progress: Progress | None = None,
         plots: bool = True,
         on_restore: Callable[[], None] | None = None,
+        on_subtask_done: Callable[[int], None] | None = None,
     ) -> None:
+        self.config = config or AgentConfig()
         self.robot = robot
+        self.description = robot.description
+        self.perception = replace(
+            self.config.perception, table_height_m=self.description.table_height_m
+        )
         self.decomposer = decomposer
         self.generator = generator
         self.judge = judge
-        self.config = config or AgentConfig()
         self.dmp = dmp or CartesianDMP()
-        self.safety = safety
         self.folder = folder
         self.progress = progress
-        self.plots = plots
         self.on_restore = on_restore
+        self.on_subtask_done = on_subtask_done
         self.grounding = render_grounding(self.dmp)
         self.recorder = RunRecorder(
             folder, self.dmp, self.config.rollout_rate_hz, robot.control_rate_hz, plots
         )
         self._looks = 0
+        self._run = _Run()
         if folder is not None:
             folder.summary.detector = describe_detector(self.config.detector)
-        if self.config.use_decomposer and decomposer is None:
-            raise PlanningError("a decomposer is needed unless the D/F ablation is on")
 
     # --- perception ---------------------------------------------------------------------------
 
@@ -126,52 +164,66 @@ class LMPAgent:
             )
         frame = observation.frames[self.config.camera]
         end_effector = self._policy_view(observation.end_effector)
-        scene = perceive(frame, end_effector, self.config.detector)
+        scene = perceive(frame, end_effector, self.config.detector, self.perception)
         description = describe_scene(scene)
         self._looks += 1
         if self.folder is not None:
             self.folder.add_scene(f"{self._looks}. {heading}", description)
         return Perceived(observation, scene, description, frame.rgb)
 
-    # --- one DMP ------------------------------------------------------------------------------
-
     def _say(self, text: str) -> None:
         if self.progress is not None:
             self.progress(text)
 
-    def _prepare(
-        self, plan: MotionPlan, scene: SceneState, start: NDArray[np.float64]
-    ) -> tuple[AnchoredPlan, str | None]:
-        """Roll the plan out from ``start`` (the pose the policy planned from) and check it.
+    # --- one attempt: plan to robot -----------------------------------------------------------
 
-        The check's start is the pose the robot reports now, not the rollout's own first sample:
-        if the arm moved since it was perceived, the reference would jump, and that is refused.
-        """
+    def _attempt(
+        self,
+        index: int,
+        attempt: AttemptRecord,
+        label: str,
+        plan: MotionPlan,
+        scene: SceneState,
+        start: FloatArray,
+    ) -> AttemptOutcome:
+        """Roll ``plan`` out from ``start`` (the pose the policy planned from), check it from
+        the pose the robot reports now (if the arm moved since it was perceived, the reference
+        would jump, and that is refused), execute it, and record all of it."""
         anchored = rollout_plan(plan, scene, start, self.dmp, self.config.rollout_rate_hz)
-        problem = None
-        if self.safety is not None:
-            problem = self.safety(anchored.trajectory, self._start_pose())
-        return anchored, problem
+        attempt.goal = [float(v) for v in anchored.parameters.goal]
+        stem = self.recorder.planned(index, attempt, label, anchored, start)
+        report = check_trajectory(
+            anchored.trajectory, self.description.envelope, self._start_pose()
+        )
+        unsafe = None if report.ok else report.summary()
+        result: ExecutionResult | None = None
+        if unsafe is None:
+            t0 = time.monotonic()
+            try:
+                result = self.robot.execute(anchored.trajectory)
+            except SafetyViolationError as error:
+                unsafe = str(error)
+            attempt.execution_s = time.monotonic() - t0
+        if result is not None:
+            attempt.executed = True
+            attempt.execution = describe_execution(result)
+            if not result.completed:
+                unsafe = f"the robot stopped the motion: {result.aborted_reason}"
+        attempt.safety = unsafe
+        self.recorder.outcome(stem, index, attempt, label, anchored, result, unsafe)
+        if unsafe is not None:
+            self._say(f"  [safety] {unsafe.splitlines()[0]}")
+        return AttemptOutcome(anchored, result, unsafe)
 
-    def _execute(self, anchored: AnchoredPlan) -> tuple[ExecutionResult | None, str | None]:
-        try:
-            result = self.robot.execute(anchored.trajectory)
-        except SafetyViolationError as error:
-            return None, str(error)
-        return result, None
-
-    def _start_pose(self) -> NDArray[np.float64]:
+    def _start_pose(self) -> FloatArray:
         return self._policy_view(self.robot.end_effector_state()).pose
 
-    @property
-    def _judged(self) -> bool:
-        return self.judge is not None and self.config.use_judge
-
     def _judge(
-        self, task: str, label: str, before: Perceived, execution: str
-    ) -> tuple[Verdict, Perceived]:
-        if self.judge is None or not self.config.use_judge:
-            return Verdict(True), before  # judge-free: nothing looks at the result
+        self, task: str, label: str, attempt: int, before: Perceived, execution: str
+    ) -> str | None:
+        """The judge's refinement (None: accepted), recorded; None without a judge (J/F)."""
+        if self.judge is None:
+            return None
         after = self.perceive(f"after {label}")
         verdict = self.judge.judge(
             JudgeRequest(
@@ -184,70 +236,91 @@ class LMPAgent:
                 execution=execution,
             )
         )
-        return verdict, after
+        self.recorder.judge(self.judge.name, label, attempt, verdict)
+        return verdict.refinement
+
+    @staticmethod
+    def _unsafe_feedback(unsafe: str) -> str:
+        return (
+            "The last motion was unsafe, so it was refused or stopped: "
+            f"{unsafe}. Change the weights, the goal offsets or the duration to stay inside."
+        )
 
     # --- Algorithm 1 --------------------------------------------------------------------------
 
     def run(self, task: str) -> RunResult:
         """Run the task to ``done`` (or to an error, which is recorded, not raised)."""
+        self._run = _Run()
         try:
-            if self.config.use_decomposer:
-                return self._run_decomposed(task)
-            return self._run_sequence(task)
+            if self.decomposer is not None:
+                self._run_decomposed(task)
+            else:
+                self._run_sequence(task)
         except LangmpError as error:
             self._say(f"[error] {error}")
             if self.folder is not None:
                 self.folder.summary.error = str(error)
                 self.folder.write_summary()
-            return RunResult((), False, 0, str(error))
+            return self._run.result(False, str(error))
         except BaseException as error:  # a bug or an interrupt: say so in the record, re-raise
             self.recorder.crashed(error)
             raise
+        self._finish()
+        return self._run.result(True)
 
-    def _run_decomposed(self, task: str) -> RunResult:
-        assert self.decomposer is not None
-        completed: list[Subtask] = []
-        exhausted: list[str] = []
-        feedback: list[str] = []
-        rounds = 0
-        retries = 0
-        records: list[SubtaskRecord] = self.folder.summary.subtasks if self.folder else []
-        record: SubtaskRecord | None = None
+    def _run_decomposed(self, task: str) -> None:
+        run = self._run
         while True:
+            subtask = self._subtask_slot(task)
+            if subtask is None:
+                self._say("[done] the decomposer says the task is done")
+                return
+            run.completed.append(subtask)
+            self._update()
+            if self.on_subtask_done is not None:
+                self.on_subtask_done(len(run.completed))
+
+    def _subtask_slot(self, task: str) -> Subtask | None:
+        """One subtask phi_i and its refinements; None when the decomposer says done."""
+        decomposer = self.decomposer
+        assert decomposer is not None
+        run = self._run
+        records = self.folder.summary.subtasks if self.folder else []
+        feedback: list[str] = []
+        record: SubtaskRecord | None = None
+        for retry in range(self.config.max_refinements + 1):
             before = self.perceive(
-                f"before subtask {len(completed) + 1}" + (f", retry {retries}" if retries else "")
+                f"before subtask {len(run.completed) + 1}" + (f", retry {retry}" if retry else "")
             )
             started = time.monotonic()
             request = DecompositionRequest(
                 task,
                 before.scene,
                 before.description,
-                tuple(completed),
+                tuple(run.completed),
                 before.image,
                 tuple(feedback),
             )
-            subtask = self.decomposer.next_subtask(request)
-            self.recorder.decomposer(self.decomposer.name, request, subtask)
+            subtask = decomposer.next_subtask(request)
+            self.recorder.decomposer(decomposer.name, request, subtask)
             if subtask.done:
-                if record is not None and record.status == "pending":
+                if record is not None:
                     record.settle("replaced")  # a retry's decomposer said done instead
-                self._say("[done] the decomposer says the task is done")
-                self._finish(True, rounds)
-                return RunResult(tuple(completed), True, rounds, exhausted=tuple(exhausted))
-            if len(completed) >= self.config.max_subtasks:
+                return None
+            if len(run.completed) >= self.config.max_subtasks:
                 raise PlanningError(
                     f"more than max_subtasks={self.config.max_subtasks} subtasks; stopping"
                 )
-            if record is None or retries == 0 or subtask.text != record.subtask:
-                if record is not None and retries:
+            if record is None or subtask.text != record.subtask:
+                if record is not None:
                     record.settle("replaced")
                     self._say(f"  [decomposer] {record.subtask} replaced by {subtask.text}")
                 record = SubtaskRecord(subtask.text, subtask.reason)
                 records.append(record)
-                self._update(rounds)
+                self._update()
             self._say(
-                f"[subtask {len(completed) + 1}] {subtask.text}"
-                + (f"  (retry {retries}/{self.config.max_refinements})" if retries else "")
+                f"[subtask {len(run.completed) + 1}] {subtask.text}"
+                + (f"  (retry {retry}/{self.config.max_refinements})" if retry else "")
             )
             snapshot = self.robot.snapshot()
             plan = self.generator.generate(
@@ -259,103 +332,40 @@ class LMPAgent:
                     self.grounding,
                     before.image,
                     tuple(feedback),
-                    tuple(completed),
+                    tuple(run.completed),
                 )
             )
-            self.recorder.generator(
-                self.generator.name, subtask.text, retries, (plan,), len(feedback)
-            )
-            attempt = AttemptRecord(
-                attempt=retries,
-                subtask=subtask.text,
-                goal_object=plan.goal_object,
-                dz_m=plan.dz_m,
-                dyaw_rad=plan.dyaw_rad,
-                duration_s=plan.duration_s,
-                reason=plan.reason,
-            )
+            self.recorder.generator(self.generator.name, subtask.text, retry, (plan,), retry)
+            attempt = AttemptRecord.for_plan(retry, subtask.text, plan)
             record.attempts.append(attempt)
-            start = before.scene.end_effector.pose
-            anchored, problem = self._prepare(plan, before.scene, start)
-            attempt.goal = [float(v) for v in anchored.parameters.goal]
             attempt.planning_s = time.monotonic() - started
-            stem = self.recorder.planned(len(records), attempt, subtask.text, anchored, start)
-            refinement: str | None
-            result: ExecutionResult | None = None
-            if problem is None:
-                t0 = time.monotonic()
-                result, problem = self._execute(anchored)
-                attempt.execution_s = time.monotonic() - t0
-            attempt.safety = problem
-            if result is not None:
-                attempt.executed = True
-                attempt.execution = describe_execution(result)
-            self.recorder.outcome(
-                stem, len(records), attempt, subtask.text, anchored, result, problem
-            )
-            if problem is not None:
-                refinement = (
-                    "The last motion was refused before it ran because it leaves the safety "
-                    f"envelope: {problem}. Change the weights or offsets to stay inside."
-                )
-                self._say(f"  [safety] {problem.splitlines()[0]}")
-                after_ok = False
-            else:
-                t0 = time.monotonic()
-                verdict, _ = self._judge(task, subtask.text, before, attempt.execution)
-                attempt.judge_s = time.monotonic() - t0
-                if self._judged:
-                    assert self.judge is not None
-                    self.recorder.judge(self.judge.name, subtask.text, retries, verdict)
-                    refinement = verdict.refinement
-                    attempt.verdict = "accepted" if refinement is None else "refine"
-                else:
-                    refinement = None
-                    attempt.verdict = "not judged"
-                attempt.feedback = refinement
-                after_ok = True
-            if refinement is not None and retries < self.config.max_refinements:
-                feedback.append(refinement)
-                retries += 1
-                rounds += 1
-                self._say(f"  [feedback] {refinement}; restoring the scene")
-                self._restore(snapshot)
-                self._update(rounds)
+            start = before.scene.end_effector.pose
+            outcome = self._attempt(len(records), attempt, subtask.text, plan, before.scene, start)
+            refinement = self._assess(task, subtask.text, before, outcome, (attempt,))
+            if refinement is None:
+                record.settle("accepted" if self.judge is not None else "unjudged")
+                return subtask
+            if retry < self.config.max_refinements:
+                self._refine(feedback, refinement, snapshot)
                 continue
-            if not after_ok:
+            if outcome.unsafe is not None:
                 record.settle("unsafe")
                 raise PlanningError(
-                    f"{subtask.text}: still unsafe after {retries} refinements: "
-                    + (attempt.safety or "").splitlines()[0]
+                    f"{subtask.text}: still unsafe after {retry} refinements: "
+                    + outcome.unsafe.splitlines()[0]
                 )
-            if refinement is not None:
-                # Algorithm 1 moves on after the last refinement; the feedback stays unresolved.
-                record.settle("exhausted")
-                exhausted.append(subtask.text)
-                if self.folder is not None:
-                    self.folder.summary.exhausted.append(subtask.text)
-                self._say(
-                    f"  [exhausted] {subtask.text}: the judge still gives feedback after "
-                    f"{retries} refinements; moving on without its acceptance"
-                )
-            else:
-                record.settle("accepted" if self._judged else "unjudged")
-            completed.append(subtask)
-            feedback = []
-            retries = 0
-            self._update(rounds)
+            self._exhaust(record, retry)
+            return subtask
+        raise PlanningError("no refinement left")  # the loop returns or raises on its last turn
 
-    def _run_sequence(self, task: str) -> RunResult:
+    def _run_sequence(self, task: str) -> None:
         """D/F: the generator plans every DMP of the task from the first look at the scene."""
+        records = self.folder.summary.subtasks if self.folder else []
         feedback: list[str] = []
-        records: list[SubtaskRecord] = self.folder.summary.subtasks if self.folder else []
-        rounds = 0
-        for retries in range(self.config.max_refinements + 1):
-            before = self.perceive("before the task" + (f", retry {retries}" if retries else ""))
+        for retry in range(self.config.max_refinements + 1):
+            before = self.perceive("before the task" + (f", retry {retry}" if retry else ""))
             snapshot = self.robot.snapshot()
-            self._say(
-                "[sequence] planning the whole task" + (f" (retry {retries})" if retries else "")
-            )
+            self._say("[sequence] planning the whole task" + (f" (retry {retry})" if retry else ""))
             plans = self.generator.generate_sequence(
                 SequenceRequest(
                     task,
@@ -368,96 +378,92 @@ class LMPAgent:
             )
             record = SubtaskRecord(f"{task} (decomposer-free, {len(plans)} DMPs)")
             records.append(record)
-            self.recorder.generator(
-                self.generator.name, record.subtask, retries, plans, len(feedback)
-            )
-            self._update(rounds)
-            problem: str | None = None
-            executions = []
+            self.recorder.generator(self.generator.name, record.subtask, retry, plans, retry)
+            self._update()
+            outcome: AttemptOutcome | None = None
+            executions: list[str] = []
             for index, plan in enumerate(plans):
                 start = before.scene.end_effector.pose if index == 0 else self._start_pose()
-                anchored, problem = self._prepare(plan, before.scene, start)
-                attempt = AttemptRecord(
-                    attempt=retries,
-                    subtask=plan.label or f"DMP {index + 1}",
-                    goal_object=plan.goal_object,
-                    goal=[float(v) for v in anchored.parameters.goal],
-                    dz_m=plan.dz_m,
-                    dyaw_rad=plan.dyaw_rad,
-                    duration_s=plan.duration_s,
-                    reason=plan.reason,
-                )
+                attempt = AttemptRecord.for_plan(retry, plan.label or f"DMP {index + 1}", plan)
                 record.attempts.append(attempt)
-                label = f"{index + 1}-{plan.label}"
-                stem = self.recorder.planned(len(records), attempt, label, anchored, start)
                 self._say(f"  [DMP {index + 1}/{len(plans)}] {plan.label}")
-                result = None
-                if problem is None:
-                    result, problem = self._execute(anchored)
-                attempt.safety = problem
-                if result is not None:
-                    attempt.executed = True
-                    attempt.execution = describe_execution(result)
-                self.recorder.outcome(stem, len(records), attempt, label, anchored, result, problem)
-                if problem is not None:
+                label = f"{index + 1}-{plan.label}"
+                outcome = self._attempt(len(records), attempt, label, plan, before.scene, start)
+                if outcome.unsafe is not None:
                     break
-                executions.append(attempt.execution)
-            refinement: str | None = None
-            if problem is not None:
-                refinement = (
-                    "A motion of the sequence was refused because it leaves the safety envelope: "
-                    f"{problem}"
-                )
-            elif self._judged:
-                assert self.judge is not None
-                verdict, _ = self._judge(
-                    task, f"the whole task: {task}", before, " | ".join(executions)
-                )
-                self.recorder.judge(self.judge.name, record.subtask, retries, verdict)
-                refinement = verdict.refinement
-            if problem is None:  # the verdict is on the whole sequence, so on each of its DMPs
-                judged = "accepted" if refinement is None else "refine"
-                for attempt in record.attempts:
-                    attempt.verdict = judged if self._judged else "not judged"
-                    attempt.feedback = refinement
+                executions.append(outcome.execution)
+            assert outcome is not None  # a sequence holds at least one plan
+            refinement = self._assess(
+                task, f"the whole task: {task}", before, outcome, record.attempts, executions
+            )
             if refinement is None:
-                record.settle("accepted" if self._judged else "unjudged")
-                self._finish(True, rounds)
-                return RunResult((), True, rounds)
-            if retries == self.config.max_refinements:
-                if problem is not None:
-                    record.settle("unsafe")
-                    raise PlanningError(f"sequence still unsafe after {retries} refinements")
-                record.settle("exhausted")
-                if self.folder is not None:
-                    self.folder.summary.exhausted.append(record.subtask)
-                self._say(
-                    f"  [exhausted] the judge still gives feedback after {retries} refinements; "
-                    "stopping without its acceptance"
-                )
-                self._finish(True, rounds)
-                return RunResult((), True, rounds, exhausted=(record.subtask,))
-            record.settle("replaced")
-            feedback.append(refinement)
-            rounds = retries + 1
-            self._say(f"  [feedback] {refinement}; restoring the scene")
-            self._restore(snapshot)
-            self._update(rounds)
-        raise AssertionError("unreachable")
+                record.settle("accepted" if self.judge is not None else "unjudged")
+                return
+            if retry < self.config.max_refinements:
+                record.settle("replaced")
+                self._refine(feedback, refinement, snapshot)
+                continue
+            if outcome.unsafe is not None:
+                record.settle("unsafe")
+                raise PlanningError(f"sequence still unsafe after {retry} refinements")
+            self._exhaust(record, retry)
+            return
 
-    def _restore(self, snapshot: Any) -> None:
-        """Back to the start of the subtask, as in Algorithm 1's reset(phi_i)."""
+    # --- the steps both modes share -----------------------------------------------------------
+
+    def _assess(
+        self,
+        task: str,
+        label: str,
+        before: Perceived,
+        outcome: AttemptOutcome,
+        attempts: Sequence[AttemptRecord],
+        executions: Sequence[str] | None = None,
+    ) -> str | None:
+        """The feedback for an attempt: the unsafe motion's, else the judge's (None: done)."""
+        if outcome.unsafe is not None:
+            return self._unsafe_feedback(outcome.unsafe)
+        t0 = time.monotonic()
+        execution = " | ".join(executions) if executions is not None else outcome.execution
+        refinement = self._judge(task, label, attempts[0].attempt, before, execution)
+        for attempt in attempts:
+            attempt.judge_s = time.monotonic() - t0
+            attempt.verdict = (
+                "not judged"
+                if self.judge is None
+                else ("accepted" if refinement is None else "refine")
+            )
+            attempt.feedback = refinement
+        return refinement
+
+    def _refine(self, feedback: list[str], refinement: str, snapshot: Any) -> None:
+        """Add r to both prompts and reset the scene to before the subtask (Algorithm 1)."""
+        feedback.append(refinement)
+        self._run.rounds += 1
+        self._say(f"  [feedback] {refinement}; restoring the scene")
         self.robot.restore(snapshot)
         if self.on_restore is not None:
             self.on_restore()
+        self._update()
 
-    def _update(self, rounds: int) -> None:
+    def _exhaust(self, record: SubtaskRecord, retry: int) -> None:
+        """Algorithm 1 moves on after the last refinement; the feedback stays unresolved."""
+        record.settle("exhausted")
+        self._run.exhausted.append(record.subtask)
         if self.folder is not None:
-            self.folder.summary.feedback_rounds = rounds
+            self.folder.summary.exhausted.append(record.subtask)
+        self._say(
+            f"  [exhausted] {record.subtask}: the judge still gives feedback after "
+            f"{retry} refinements; moving on without its acceptance"
+        )
+
+    def _update(self) -> None:
+        if self.folder is not None:
+            self.folder.summary.feedback_rounds = self._run.rounds
             self.folder.write_summary()
 
-    def _finish(self, finished: bool, rounds: int) -> None:
+    def _finish(self) -> None:
         if self.folder is not None:
-            self.folder.summary.finished = finished
-            self.folder.summary.feedback_rounds = rounds
+            self.folder.summary.finished = True
+            self.folder.summary.feedback_rounds = self._run.rounds
             self.folder.write_summary()

@@ -46,6 +46,7 @@ from langmp.dmp.plot import plot_trajectories
 from langmp.errors import InvalidInputError
 from langmp.models.transcript import Transcript
 from langmp.models.usage import UsageSummary, UsageTracker
+from langmp.policy.generator import MotionPlan
 from langmp.robot import ExecutionResult
 from langmp.trajectory import CartesianTrajectory
 
@@ -75,6 +76,19 @@ class AttemptRecord:
     planning_s: float = 0.0
     execution_s: float = 0.0
     judge_s: float = 0.0
+
+    @classmethod
+    def for_plan(cls, attempt: int, subtask: str, plan: MotionPlan) -> AttemptRecord:
+        """The record of a generator's plan, before it is rolled out."""
+        return cls(
+            attempt=attempt,
+            subtask=subtask,
+            goal_object=plan.goal_object,
+            dz_m=plan.dz_m,
+            dyaw_rad=plan.dyaw_rad,
+            duration_s=plan.duration_s,
+            reason=plan.reason,
+        )
 
 
 SUBTASK_STATUSES = ("pending", "accepted", "unjudged", "exhausted", "unsafe", "replaced")
@@ -126,6 +140,8 @@ class RunSummary:
     generator: str
     judge: str
     ablation: str
+    robot: str = ""
+    """The robot's ``RobotDescription.name``."""
     detector: str = ""
     """pi_class: what labelled and segmented the camera frames (set by the agent)."""
     subtasks: list[SubtaskRecord] = field(default_factory=list)
@@ -154,6 +170,7 @@ LANGMP_FILES = (
     "attempts",
     "plots",
     "video.mp4",
+    ".video.partial.mp4",
 )
 """What langmp writes in a run folder; ``overwrite`` deletes these and nothing else."""
 

@@ -80,8 +80,14 @@ class Transcript:
 
 def read_events(path: str | os.PathLike[str]) -> Iterator[dict[str, Any]]:
     """Events of a transcript in order; a torn last line (crash mid-write) is skipped."""
-    with Path(path).open(encoding="utf-8") as handle:
-        lines = handle.read().splitlines()
+    try:
+        with Path(path).open(encoding="utf-8") as handle:
+            lines = handle.read().splitlines()
+    except UnicodeDecodeError as error:
+        raise InvalidInputError(
+            f"replay transcript {path} is not a langmp transcript (not UTF-8 text: {error.reason} "
+            f"at byte {error.start})"
+        ) from None
     for number, line in enumerate(lines, start=1):
         if not line.strip():
             continue

@@ -20,6 +20,12 @@ from langmp.sim.objects import RGBA, Size, get_kind
 FloatArray = NDArray[np.float64]
 
 
+def _finite(value: object) -> bool:
+    return (
+        isinstance(value, int | float) and not isinstance(value, bool) and bool(np.isfinite(value))
+    )
+
+
 @dataclass(frozen=True)
 class ObjectSpec:
     """One object on the table.
@@ -41,9 +47,26 @@ class ObjectSpec:
 
     def __post_init__(self) -> None:
         get_kind(self.kind)  # fail early with the list of kinds
-        if self.size_m is not None and (len(self.size_m) != 3 or min(self.size_m) <= 0):
+        if not isinstance(self.name, str) or not self.name.strip():
+            raise InvalidInputError(
+                f"an object's name must be a non-empty string, got {self.name!r}"
+            )
+        if len(self.xy_m) != 2 or not all(_finite(v) for v in self.xy_m):
+            raise InvalidInputError(
+                f"xy_m of {self.name!r} must be 2 finite metres, got {self.xy_m}"
+            )
+        if not _finite(self.yaw_rad):
+            raise InvalidInputError(f"yaw_rad of {self.name!r} must be finite, got {self.yaw_rad}")
+        if self.size_m is not None and (
+            len(self.size_m) != 3 or not all(_finite(v) and v > 0 for v in self.size_m)
+        ):
             raise InvalidInputError(
                 f"size_m of {self.name!r} must be 3 positive metres, got {self.size_m}"
+            )
+        if self.mass_kg is not None and not (_finite(self.mass_kg) and self.mass_kg > 0):
+            raise InvalidInputError(
+                f"mass_kg of {self.name!r} must be a positive number of kilograms, "
+                f"got {self.mass_kg}"
             )
 
     @property
@@ -195,3 +218,22 @@ def _place(
         else:
             return None
     return placed
+
+
+def placement_problems(
+    scene: SceneSpec, region: PlacementRegion | None = None, min_gap_m: float = 0.0
+) -> list[str]:
+    """Why the scene's poses cannot be used as written: objects off the region the arm reaches
+    and the camera sees, or footprints that overlap. Empty when they can."""
+    region = region or PlacementRegion()
+    problems = [
+        f"{o.name!r} at xy {tuple(round(v, 3) for v in o.xy_m)} m is outside the reachable "
+        f"table region (x {region.x_range_m} m, y {region.y_range_m} m, "
+        f"{region.min_reach_m}-{region.max_reach_m} m from the base)"
+        for o in scene.objects
+        if not region.contains(np.asarray(o.xy_m))
+    ]
+    problems += [
+        f"{a!r} and {b!r} overlap" for a, b in overlapping_pairs(scene, margin_m=min_gap_m)
+    ]
+    return problems

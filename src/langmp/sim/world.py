@@ -21,6 +21,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from langmp.errors import InvalidInputError
 from langmp.ground_truth import GroundTruthPose
 from langmp.robot import ContactEvent
 from langmp.sim.assets.panda import LINK_PREFIX, add_panda
@@ -58,8 +59,28 @@ class WorldSnapshot:
     traces: tuple[tuple[str, NDArray[np.float64]], ...]
 
 
+def check_on_table(scene: SceneSpec) -> None:
+    """Refuse a scene with an object whose footprint centre is off the table top."""
+    off = [
+        f"{o.name!r} at {tuple(round(v, 3) for v in o.xy_m)}"
+        for o in scene.objects
+        if abs(o.xy_m[0] - TABLE_CENTER_XY_M[0]) > TABLE_HALF_SIZE_M[0]
+        or abs(o.xy_m[1] - TABLE_CENTER_XY_M[1]) > TABLE_HALF_SIZE_M[1]
+    ]
+    if off:
+        lo_x, hi_x = (
+            TABLE_CENTER_XY_M[0] - TABLE_HALF_SIZE_M[0],
+            TABLE_CENTER_XY_M[0] + TABLE_HALF_SIZE_M[0],
+        )
+        raise InvalidInputError(
+            f"objects off the table top (x {lo_x:.2f}..{hi_x:.2f} m, "
+            f"|y| <= {TABLE_HALF_SIZE_M[1]} m): " + ", ".join(off)
+        )
+
+
 def build_spec(scene: SceneSpec, config: WorldConfig) -> mujoco.MjSpec:
     """The whole tabletop as an MjSpec, ready to compile."""
+    check_on_table(scene)
     spec = mujoco.MjSpec()
     spec.modelname = f"langmp_{scene.name}".replace(" ", "_").replace("-", "_")
     spec.compiler.degree = False

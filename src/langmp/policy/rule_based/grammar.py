@@ -440,6 +440,12 @@ def parse_instruction(text: str) -> tuple[Intent, ...]:
     """Every clause of ``text`` as an ``Intent``; raises ``InstructionParseError`` if none."""
     normalized = normalize(text)
     if not normalized:
+        if text.strip():
+            raise InstructionParseError(
+                f"the rule-based planner reads English instructions only, and {text!r} has no "
+                "English words; write it in English (for example 'put the banana on the "
+                "plate') or use a model with --decomposer MODEL"
+            )
         raise InstructionParseError(
             "the instruction is empty; say what the robot should do, for example "
             "'put the banana on the plate'"
@@ -474,19 +480,23 @@ def _singular(word: str) -> str:
 
 def _match_score(words: tuple[str, ...], obj: SceneObject) -> float:
     """How well the words name ``obj``: 3 exact name, 2 label words, 1 category/synonym, 0 none."""
+    return _name_score(words, obj.name, obj.label)
+
+
+def _name_score(words: tuple[str, ...], name: str, label: str) -> float:
     if not words:
         return 0.5
     phrase = " ".join(words)
-    if phrase == obj.name.lower():
+    if phrase == name.lower():
         return 3.0
-    label = obj.label.lower()
+    label = label.lower()
     label_words = set(label.split())
     singular = [_singular(w) for w in words]
     if " ".join(singular) == label or label in " ".join(singular):
         return 2.5
     nouns = [w for w in singular if not w.isdigit()]
     numbers = [w for w in words if w.isdigit()]
-    if numbers and obj.name.lower() != f"{label} {numbers[0]}":
+    if numbers and name.lower() != f"{label} {numbers[0]}":
         return 0.0
     best = 0.0
     for word in nouns:
@@ -600,3 +610,20 @@ def find_tool(scene: SceneState, names: tuple[str, ...]) -> SceneObject | None:
             if name in obj.label.lower().split() or obj.label.lower() == name:
                 return obj
     return None
+
+
+def check_instruction(text: str, labels: tuple[str, ...], names: tuple[str, ...]) -> None:
+    """Refuse, before anything runs, an instruction the planner cannot parse or that names an
+    object no scene object can be (by name, label, synonym or category)."""
+    for intent in parse_instruction(text):
+        for reference in (intent.obj, intent.destination, intent.tool):
+            if reference is None or not reference.words:
+                continue
+            if not any(
+                _name_score(reference.words, name, label) > 0
+                for name, label in zip(names, labels, strict=True)
+            ):
+                raise InstructionParseError(
+                    f"nothing in the scene is a {reference.text!r}; its objects are: "
+                    + ", ".join(names)
+                )

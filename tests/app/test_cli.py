@@ -8,8 +8,7 @@ from pathlib import Path
 import pytest
 from records_check import decisions
 
-from langmp.agent.commands import EXIT_UNCHECKED
-from langmp.cli import main
+from langmp.app.cli import EXIT_UNCHECKED, main
 
 
 def _run(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str]:

@@ -1,0 +1,346 @@
+"""The ``langmp`` command line: ``run``, ``scenes`` and ``dmp-demo``.
+
+Every input is parsed and validated into a ``RunSpec`` (``langmp.app.spec``), the scene is
+loaded and every model is built before the run folder is made, so bad input exits 2 with a
+message and leaves nothing behind.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import sys
+import tempfile
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from rich.console import Console
+from rich.markup import escape
+from rich.table import Table
+
+from langmp.errors import InvalidInputError, LangmpError
+
+DEFAULT_SCENE = "banana-plate-obstacle"
+
+EXIT_SUCCESS = 0
+"""The scene's checker passed."""
+EXIT_TASK_FAILED = 1
+"""The checker failed, or the run stopped on an error before the decomposer said done."""
+EXIT_BAD_INPUT = 2
+"""Bad arguments: nothing ran."""
+EXIT_UNCHECKED = 3
+"""The decomposer said done, but the scene has no checker: success is unknown."""
+
+EXIT_CODES_HELP = f"""exit codes:
+  {EXIT_SUCCESS}  success: the scene's checker passed
+  {EXIT_TASK_FAILED}  the checker failed, or the run stopped before the task was done
+  {EXIT_BAD_INPUT}  bad input (instruction, scene, policy strings, --out folder in use); nothing ran
+  {EXIT_UNCHECKED}  finished, but the scene has no checker (a scene file): success is unknown
+"""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but its usage errors name the program and exit 2 without a traceback."""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from langmp.app.spec import RULE_BASED
+
+    parser = _Parser(prog="langmp", description="Language Movement Primitives")
+    commands = parser.add_subparsers(dest="command", required=True)
+    demo = commands.add_parser("dmp-demo", help="plot a five-DoF DMP family to a PNG")
+    demo.add_argument("--out", default="runs/dmp-demo", help="output folder")
+    demo.add_argument("--duration", type=float, default=4.0, help="DMP duration T in seconds")
+    demo.set_defaults(handler=dmp_demo_command)
+
+    run = commands.add_parser(
+        "run",
+        help="run an instruction in a simulated scene (default: the rule-based planner, no key)",
+        description="Run Algorithm 1 of the paper on a simulated tabletop (or on --robot). "
+        "Without model options the rule-based planner decomposes the task and generates the "
+        "DMPs.",
+        epilog=EXIT_CODES_HELP,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    run.add_argument("task", help='the instruction, e.g. "put the banana on the plate"')
+    run.add_argument(
+        "--scene",
+        default=DEFAULT_SCENE,
+        help="built-in scene name (see `langmp scenes`) or a scene JSON file, whose poses are "
+        f"used as written; default {DEFAULT_SCENE}",
+    )
+    run.add_argument("--seed", type=int, default=0, help="seed of the object poses (default 0)")
+    run.add_argument(
+        "--randomize",
+        action="store_true",
+        help="re-draw every pose of a scene file from the seed (built-in scenes always are)",
+    )
+    run.add_argument(
+        "--decomposer",
+        default=RULE_BASED,
+        help="rule-based (the rule-based planner) or a model string such as openai:gpt-5.2",
+    )
+    run.add_argument(
+        "--generator",
+        default=RULE_BASED,
+        help="rule-based (the rule-based planner) or a model string such as gemini:MODEL",
+    )
+    run.add_argument(
+        "--judge",
+        default="none",
+        help="none or off (judge-free, J/F), human (console), human:DIR (manual provider) or "
+        "vlm:MODEL",
+    )
+    run.add_argument(
+        "--detector",
+        default="sim",
+        help="what labels and segments the camera image: sim (the simulator's segmentation "
+        "render, default) or vlm:MODEL (the model names and points at the objects, using the "
+        "object library's kinds as labels), e.g. vlm:gemini:gemini-robotics-er-1.5-preview",
+    )
+    run.add_argument(
+        "--decomposer-free",
+        action="store_true",
+        help="D/F ablation: the generator plans the whole task as a sequence of DMPs",
+    )
+    run.add_argument(
+        "--robot",
+        default=None,
+        metavar="MODULE:FACTORY",
+        help="run on your own robot: a callable factory(scene) -> langmp.robot.Robot, e.g. "
+        "langmp.pybullet:PyBulletRobot (default: the MuJoCo tabletop)",
+    )
+    run.add_argument(
+        "--out", default=None, help="run folder, new or empty (default runs/TIME-TASK)"
+    )
+    run.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="reuse a --out folder: replace the files an earlier langmp run wrote there, once "
+        "the new run starts",
+    )
+    run.add_argument("--no-video", action="store_true", help="skip the video (faster)")
+    run.add_argument("--fps", type=float, default=12.0, help="video frames per second (default 12)")
+    run.set_defaults(handler=run_command)
+
+    scenes = commands.add_parser("scenes", help="list the built-in scenes")
+    scenes.set_defaults(handler=scenes_command)
+    return parser
+
+
+def _default_out(task: str) -> Path:
+    slug = re.sub(r"[^a-z0-9]+", "-", task.lower()).strip("-")[:40] or "run"
+    return Path("runs") / f"{time.strftime('%Y%m%d-%H%M%S')}-{slug}"
+
+
+def check_writable(folder: Path) -> None:
+    """Refuse an ``--out`` whose nearest existing ancestor cannot take a new file."""
+    ancestor = folder.resolve()
+    while not ancestor.exists():
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise InvalidInputError(f"--out {str(folder)!r}: {str(ancestor)!r} is a file")
+    try:
+        with tempfile.TemporaryFile(dir=ancestor):
+            pass
+    except OSError as error:
+        raise InvalidInputError(
+            f"--out {str(folder)!r} cannot be written ({error.strerror} in {str(ancestor)!r}); "
+            "pass a folder you can write to"
+        ) from None
+
+
+def parse_run_spec(args: argparse.Namespace) -> Any:
+    """Every command-line input of ``langmp run``, validated, as a ``RunSpec``."""
+    from langmp.app.spec import (
+        PolicySpec,
+        RunSpec,
+        validate_fps,
+        validate_instruction,
+        validate_seed,
+    )
+
+    instruction = validate_instruction(args.task)
+    seed = validate_seed(args.seed)
+    fps = None if args.no_video else validate_fps(args.fps)
+    policies = PolicySpec.parse(
+        args.decomposer,
+        args.generator,
+        args.judge,
+        args.detector,
+        decomposer_free=args.decomposer_free,
+    )
+    out = Path(args.out) if args.out else _default_out(instruction)
+    return RunSpec(instruction, args.scene, seed, policies, out, args.overwrite, fps, args.robot)
+
+
+def run_command(args: argparse.Namespace, console: Console) -> int:
+    from langmp.agent.run_folder import check_run_folder
+    from langmp.app.compose import build_policies
+    from langmp.app.robots import load_robot_factory, make_robot
+    from langmp.app.run import run_agent, run_scene
+    from langmp.app.scenes import is_builtin, load_scene
+    from langmp.policy.rule_based.grammar import check_instruction
+
+    spec = parse_run_spec(args)
+    scene = load_scene(spec.scene, spec.seed, randomize=args.randomize)
+    if spec.policies.parses_instruction:
+        check_instruction(spec.instruction, scene.labels, tuple(o.name for o in scene.objects))
+    factory = load_robot_factory(spec.robot) if spec.robot is not None else None
+    check_run_folder(spec.out, spec.overwrite)
+    check_writable(spec.out)
+    policies = build_policies(spec.policies)
+    p = spec.policies
+    console.print(
+        f"[bold]langmp run[/bold] {escape(repr(spec.instruction))} in scene "
+        f"[cyan]{escape(spec.scene)}[/cyan] (seed {spec.seed}); decomposer: "
+        f"{escape(p.decomposer.describe() if p.decomposer else 'none (D/F)')}, "
+        f"generator: {escape(p.generator.describe())}, judge: {escape(p.judge.describe())}, "
+        f"detector: {escape(p.detector.describe())}"
+        + (f", robot: {escape(spec.robot)}" if spec.robot else "")
+    )
+
+    def progress(raw: str) -> None:
+        line = escape(raw)
+        if raw.startswith(("[subtask", "[sequence")):
+            console.print(f"[bold yellow]{line}[/bold yellow]")
+        elif "[feedback]" in raw or "[safety]" in raw:
+            console.print(f"[magenta]{line}[/magenta]")
+        elif raw.startswith("[error]"):
+            console.print(f"[red]{line}[/red]")
+        else:
+            console.print(line)
+
+    def call(record: Any) -> None:
+        console.print(f"  [dim]{escape(record.line())}[/dim]")
+
+    started = time.monotonic()
+    checked = is_builtin(spec.scene)
+    try:
+        if factory is None:
+            outcome = run_scene(
+                spec.instruction,
+                scene,
+                policies=policies,
+                out=spec.out,
+                seed=spec.seed,
+                overwrite=spec.overwrite,
+                checked=checked,
+                video_fps=spec.video_fps,
+                progress=progress,
+                on_call=call,
+            )
+        else:
+            from langmp.tasks import checker_for_scene
+            from langmp.video import VideoRecorder
+
+            robot = make_robot(factory, scene, spec.robot)
+            try:
+                recorder = VideoRecorder(robot, "front", spec.video_fps) if spec.video_fps else None
+                outcome = run_agent(
+                    robot,
+                    spec.instruction,
+                    policies,
+                    out=spec.out,
+                    overwrite=spec.overwrite,
+                    checker=checker_for_scene(scene.name) if checked else None,
+                    recorder=recorder,
+                    scene=scene.name,
+                    seed=spec.seed,
+                    progress=progress,
+                    on_call=call,
+                )
+            finally:
+                close = getattr(robot, "close", None)
+                if callable(close):
+                    close()
+    finally:
+        policies.close()
+    return _report(console, outcome, time.monotonic() - started)
+
+
+def _report(console: Console, outcome: Any, wall_s: float) -> int:
+    summary = outcome.summary
+    console.print(
+        f"run folder: [green]{outcome.folder.root}[/green] "
+        f"({wall_s:.1f} s, {summary.sim_s:.1f} s simulated)"
+    )
+    if summary.model_usage is not None:
+        console.print(f"model usage: {escape(summary.model_usage.describe())}")
+    if summary.exhausted:
+        console.print(
+            "[yellow]not accepted by the judge[/yellow] (feedback still outstanding after the "
+            "last refinement; Algorithm 1 moved on): " + escape(", ".join(summary.exhausted))
+        )
+    if outcome.result.error:
+        console.print(f"[red]failed:[/red] {escape(outcome.result.error)}")
+        return EXIT_TASK_FAILED
+    if summary.success is None:
+        if not outcome.result.finished:
+            console.print(f"[red]not finished[/red]; {escape(summary.check)}")
+            return EXIT_TASK_FAILED
+        console.print(f"[yellow]finished, unchecked[/yellow]: {escape(summary.check)}")
+        return EXIT_UNCHECKED
+    if summary.success:
+        console.print(f"[bold green]success[/bold green]: {escape(summary.check)}")
+        return EXIT_SUCCESS
+    console.print(f"[bold red]task failed[/bold red]: {escape(summary.check)}")
+    return EXIT_TASK_FAILED
+
+
+def scenes_command(args: argparse.Namespace, console: Console) -> int:
+    from langmp.sim.builtin_scenes import builtin_scenes
+    from langmp.tasks import SCENE_TASKS
+
+    table = Table(title="built-in scenes (langmp run ... --scene NAME)")
+    table.add_column("name", style="cyan")
+    table.add_column("objects")
+    table.add_column("description")
+    table.add_column("checked instruction")
+    for scene in builtin_scenes():
+        task = SCENE_TASKS.get(scene.name)
+        table.add_row(
+            scene.name,
+            ", ".join(o.name for o in scene.objects),
+            scene.description,
+            task.instruction if task else "-",
+        )
+    console.print(table)
+    return EXIT_SUCCESS
+
+
+def dmp_demo_command(args: argparse.Namespace, console: Console) -> int:
+    from langmp.dmp.demo import run_demo
+
+    if not (args.duration > 0 and args.duration < 1e3):
+        raise InvalidInputError(f"--duration must be in (0, 1000) s, got {args.duration}")
+    result = run_demo(Path(args.out), duration_s=args.duration)
+    for label, trajectory in zip(result.labels, result.trajectories, strict=True):
+        final = trajectory.positions[-1]
+        console.print(
+            f"[bold]{label}[/bold]: ends at x={final[0]:.4f} y={final[1]:.4f} z={final[2]:.4f} m, "
+            f"yaw={final[3]:.4f} rad, gripper={final[4]:.3f}"
+        )
+    console.print(f"wrote [green]{result.figure_path}[/green]")
+    return EXIT_SUCCESS
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    # Headless software rendering unless the user chose otherwise (read when MuJoCo loads).
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    os.environ.setdefault("PYOPENGL_PLATFORM", os.environ["MUJOCO_GL"])
+    console = Console(stderr=False)
+    args = build_parser().parse_args(argv)
+    try:
+        code: int = args.handler(args, console)
+    except LangmpError as error:
+        Console(stderr=True).print(f"[red]error:[/red] {escape(str(error))}")
+        return EXIT_BAD_INPUT
+    return code
+
+
+if __name__ == "__main__":
+    sys.exit(main())

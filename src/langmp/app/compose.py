@@ -1,0 +1,128 @@
+"""Policies from a ``PolicySpec``: decomposer, generator, judge and detector, ready to run.
+
+``build_policies`` loads every model string before any run folder exists, so a bad string, a
+missing key or an unreadable ``replay:`` file fails with nothing written; ``Policies.attach``
+then points the models at the run's transcript and usage tracker. The VLM labeler's vocabulary
+is the object library's kinds (``langmp.sim.objects.LIBRARY``): every label a built-in object
+can have, the same for every scene, so the detector is not told which objects this scene holds.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+from langmp.app.spec import PolicySource, PolicySpec
+from langmp.dmp import CartesianDMP
+from langmp.models.model import StructuredModel
+from langmp.models.transcript import Transcript
+from langmp.models.usage import UsageTracker
+from langmp.perception.detector import Detector
+from langmp.perception.sim_segmentation import SimSegmentationDetector
+from langmp.perception.vlm_labeler import VLMLabelerDetector
+from langmp.policy.calls import PolicyCall
+from langmp.policy.decomposer import Decomposer, VLMDecomposer
+from langmp.policy.generator import Generator, VLMGenerator
+from langmp.policy.human_judge import HumanJudge
+from langmp.policy.judge import Judge
+from langmp.policy.rule_based.decomposer import RuleBasedDecomposer
+from langmp.policy.rule_based.generator import RuleBasedGenerator
+from langmp.policy.vlm_judge import VLMJudge
+from langmp.robot import RobotDescription
+
+
+@dataclass
+class Policies:
+    """The policy roles of one run and the models behind them (closed with ``close``).
+
+    ``decomposer`` None is the D/F ablation, ``judge`` None is J/F. Every policy decision is
+    sent to the ``listeners`` (the run folder registers one).
+    """
+
+    spec: PolicySpec
+    decomposer: Decomposer | None
+    generator: Generator
+    judge: Judge | None
+    detector: Detector
+    dmp: CartesianDMP
+    models: tuple[StructuredModel, ...] = ()
+    listeners: list[Callable[[PolicyCall], None]] = field(default_factory=list)
+
+    def notify(self, call: PolicyCall) -> None:
+        for listener in self.listeners:
+            listener(call)
+
+    def attach(self, transcript: Transcript, usage: UsageTracker) -> None:
+        """Record every model call of these policies in ``transcript`` and ``usage``."""
+        for model in self.models:
+            model.transcript = transcript
+            model.usage = usage
+
+    def close(self) -> None:
+        for model in self.models:
+            model.close()
+
+
+def detector_vocabulary() -> tuple[str, ...]:
+    """The VLM labeler's labels: every kind in the object library (not this scene's objects)."""
+    from langmp.sim.objects import LIBRARY
+
+    return tuple(sorted(LIBRARY))
+
+
+def build_policies(
+    spec: PolicySpec,
+    *,
+    description: RobotDescription | None = None,
+    dmp: CartesianDMP | None = None,
+    model_options: dict[str, Any] | None = None,
+) -> Policies:
+    """Decomposer, generator, judge and detector for ``spec``; models load through
+    ``langmp.models`` (one model per distinct string, shared between roles)."""
+    from langmp.models import load_model
+
+    dmp = dmp or CartesianDMP()
+    options = dict(model_options or {})
+    models: dict[str, StructuredModel] = {}
+    policies = Policies(spec, None, RuleBasedGenerator(dmp), None, SimSegmentationDetector(), dmp)
+
+    def model(name: str) -> StructuredModel:
+        if name not in models:
+            models[name] = load_model(name, **options)
+        return models[name]
+
+    try:
+        on_call = policies.notify
+        policies.decomposer = _decomposer(spec.decomposer, model, on_call)
+        generator_source: PolicySource = spec.generator
+        if generator_source.model is None:
+            policies.generator = RuleBasedGenerator(dmp, on_call=on_call)
+        else:
+            policies.generator = VLMGenerator(model(generator_source.model), dmp, on_call=on_call)
+        if spec.judge.kind == "human":
+            policies.judge = HumanJudge(on_call=on_call)
+        elif spec.judge.model is not None:
+            policies.judge = VLMJudge(model(spec.judge.model), on_call=on_call)
+        if spec.detector.model is not None:
+            policies.detector = VLMLabelerDetector(
+                model(spec.detector.model), labels=detector_vocabulary()
+            )
+    except BaseException:
+        for built in models.values():
+            built.close()
+        raise
+    policies.models = tuple(models.values())
+    return policies
+
+
+def _decomposer(
+    source: PolicySource | None,
+    model: Callable[[str], StructuredModel],
+    on_call: Callable[[PolicyCall], None],
+) -> Decomposer | None:
+    if source is None:
+        return None
+    if source.model is None:
+        return RuleBasedDecomposer(on_call=on_call)
+    return VLMDecomposer(model(source.model), on_call=on_call)

@@ -1,0 +1,204 @@
+"""One run on any robot: ``run_agent`` wires a robot, policies, a run folder, an optional
+checker and video recorder to Algorithm 1; ``run_scene`` is the same for the built-in MuJoCo
+tabletop (it builds the ``SimRobot``, the scene's checker and the video).
+
+A run folder is created only once every input has been validated and every model has loaded;
+``overwrite`` replaces an earlier run's files only at that moment.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from langmp.agent.config import AgentConfig
+from langmp.agent.loop import LMPAgent, RunResult
+from langmp.agent.run_folder import RunFolder, RunSummary, check_run_folder
+from langmp.app.compose import Policies, build_policies
+from langmp.app.spec import PolicySpec
+from langmp.errors import InvalidInputError
+from langmp.ground_truth import GroundTruthRobot
+from langmp.policy.calls import PolicyCall
+from langmp.robot import Robot
+from langmp.sim.scene_spec import SceneSpec
+from langmp.tasks.base import TaskChecker
+from langmp.video import VideoRecorder
+
+
+@dataclass(frozen=True)
+class RunOutcome:
+    result: RunResult
+    summary: RunSummary
+    folder: RunFolder
+
+
+def run_agent(
+    robot: Robot[Any],
+    instruction: str,
+    policies: Policies,
+    *,
+    out: Path,
+    overwrite: bool = False,
+    config: AgentConfig | None = None,
+    checker: TaskChecker | None = None,
+    recorder: VideoRecorder | None = None,
+    scene: str = "",
+    seed: int | None = None,
+    progress: Callable[[str], None] | None = None,
+    on_call: Callable[[PolicyCall], None] | None = None,
+    plots: bool = True,
+) -> RunOutcome:
+    """Run ``instruction`` on ``robot`` and write the run folder ``out``.
+
+    ``checker`` (it needs a robot with ground truth, ``langmp.ground_truth.GroundTruthRobot``)
+    decides success; without one success is unknown. ``recorder`` records video through the
+    robot's frame hook into ``out/video.mp4``. ``scene`` and ``seed`` are recorded in the
+    summary. ``out`` must be new or empty unless ``overwrite``.
+    """
+    if checker is not None and not isinstance(robot, GroundTruthRobot):
+        raise InvalidInputError(
+            f"a checker needs a simulated robot with ground truth; {type(robot).__name__} has "
+            "none (use a judge instead)"
+        )
+    config = config or AgentConfig()
+    config = AgentConfig(
+        max_refinements=config.max_refinements,
+        max_subtasks=config.max_subtasks,
+        rollout_rate_hz=config.rollout_rate_hz,
+        camera=config.camera,
+        detector=policies.detector,
+        perception=config.perception,
+    )
+    spec = policies.spec
+    summary = RunSummary(
+        task=instruction,
+        scene=scene,
+        seed=seed,
+        decomposer=spec.decomposer.describe() if spec.decomposer is not None else "none (D/F)",
+        generator=spec.generator.describe(),
+        judge=spec.judge.describe(),
+        ablation=spec.ablation,
+        robot=robot.description.name,
+    )
+    folder = RunFolder(out, summary, overwrite=overwrite)
+    policies.attach(folder.transcript, folder.usage)
+
+    def record_call(call: PolicyCall) -> None:
+        folder.add_call(call.line())
+        if on_call is not None:
+            on_call(call)
+
+    policies.listeners.append(record_call)
+    started = time.monotonic()
+    try:
+        if checker is not None:
+            checker.attach(robot)  # type: ignore[arg-type]
+        agent = LMPAgent(
+            robot,
+            policies.decomposer,
+            policies.generator,
+            policies.judge,
+            config=config,
+            dmp=policies.dmp,
+            folder=folder,
+            progress=progress,
+            plots=plots,
+            on_restore=getattr(checker, "restart", None),
+        )
+        if recorder is not None:
+            with recorder:
+                result = agent.run(instruction)
+            recorder.save(folder.video_path)
+        else:
+            result = agent.run(instruction)
+        if isinstance(robot, GroundTruthRobot):
+            summary.sim_s = robot.ground_truth_time_s()
+        if checker is not None:
+            check = checker.check(robot)  # type: ignore[arg-type]
+            summary.success = bool(result.finished and check.success)
+            summary.check = check.details
+        else:
+            summary.success = None
+            summary.check = "no checker for this scene; success is unknown"
+        summary.timings_s = _timings(summary, time.monotonic() - started)
+        folder.write_summary()
+    finally:
+        policies.listeners.remove(record_call)
+        folder.close()
+    return RunOutcome(result, summary, folder)
+
+
+def run_scene(
+    instruction: str,
+    scene: SceneSpec | str,
+    *,
+    spec: PolicySpec | None = None,
+    policies: Policies | None = None,
+    out: Path,
+    seed: int = 0,
+    overwrite: bool = False,
+    config: AgentConfig | None = None,
+    checked: bool | None = None,
+    video_fps: float | None = 12.0,
+    progress: Callable[[str], None] | None = None,
+    on_call: Callable[[PolicyCall], None] | None = None,
+    plots: bool = True,
+    model_options: dict[str, Any] | None = None,
+) -> RunOutcome:
+    """``run_agent`` on the MuJoCo tabletop holding ``scene`` (a ``SceneSpec``, or a built-in
+    scene's name or a scene file, loaded with ``seed``), with video at ``video_fps`` (None:
+    none). ``checked`` (default: whether ``scene`` is a built-in scene) scores the run with the
+    built-in scene's checker of that name.
+
+    Give ``policies`` (closed by the caller) or a ``spec`` to build them from (closed here).
+    """
+    from langmp.app.scenes import is_builtin, load_scene
+    from langmp.sim import SimRobot
+    from langmp.tasks import checker_for_scene
+
+    if isinstance(scene, str):
+        if checked is None:
+            checked = is_builtin(scene)
+        scene = load_scene(scene, seed)
+    elif checked is None:
+        checked = True
+    check_run_folder(out, overwrite)
+    owned = policies is None
+    if policies is None:
+        policies = build_policies(spec or PolicySpec(), model_options=model_options)
+    try:
+        with SimRobot(scene) as robot:
+            checker = checker_for_scene(scene.name) if checked else None
+            camera = (config or AgentConfig()).camera
+            recorder = VideoRecorder(robot, camera, video_fps) if video_fps else None
+            return run_agent(
+                robot,
+                instruction,
+                policies,
+                out=out,
+                overwrite=overwrite,
+                config=config,
+                checker=checker,
+                recorder=recorder,
+                scene=scene.name,
+                seed=seed,
+                progress=progress,
+                on_call=on_call,
+                plots=plots,
+            )
+    finally:
+        if owned:
+            policies.close()
+
+
+def _timings(summary: RunSummary, total_s: float) -> dict[str, float]:
+    attempts = [a for s in summary.subtasks for a in s.attempts]
+    return {
+        "total": total_s,
+        "planning": sum(a.planning_s for a in attempts),
+        "execution": sum(a.execution_s for a in attempts),
+        "judging": sum(a.judge_s for a in attempts),
+    }

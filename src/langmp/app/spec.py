@@ -1,0 +1,212 @@
+"""The command line's inputs, parsed and validated once into typed specs before anything runs.
+
+``--decomposer`` / ``--generator``: "rule-based" (the rule-based planner) or a model string
+(``langmp.models`` syntax, checked here). ``--judge``: "none" (also "off": judge-free, J/F),
+"human", "human:DIR" (the manual provider) or "vlm:MODEL". ``--detector``: "sim" (labels and
+masks from the simulator's segmentation render) or "vlm:MODEL" (``VLMLabelerDetector``).
+Everything below this module receives these objects, never the strings.
+"""
+
+from __future__ import annotations
+
+import math
+import unicodedata
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Final, Literal
+
+from langmp.agent.config import ablation_name
+from langmp.errors import InvalidInputError
+from langmp.models.registry import parse_model_string
+
+RULE_BASED: Final = "rule-based"
+"""What the command line calls the rule-based planner; summary.json calls it by its full name."""
+RULE_BASED_NAME: Final = "rule-based planner"
+_RULE_NAMES: Final = frozenset({RULE_BASED, RULE_BASED_NAME})
+
+MAX_INSTRUCTION_CHARS: Final = 2000
+"""Longer instructions are refused: no task needs more, and every prompt repeats it."""
+MAX_SEED: Final = 2**32 - 1
+"""Seeds are NumPy's 32-bit range, so a seed names the same scene everywhere."""
+MAX_VIDEO_FPS: Final = 120.0
+
+JudgeKind = Literal["none", "human", "manual", "vlm"]
+_NO_JUDGE: Final = frozenset({"none", "off", ""})
+
+
+@dataclass(frozen=True)
+class PolicySource:
+    """Who plays a policy role: the rule-based planner (``model`` None) or a model string."""
+
+    model: str | None = None
+
+    @property
+    def rule_based(self) -> bool:
+        return self.model is None
+
+    def describe(self) -> str:
+        return RULE_BASED_NAME if self.model is None else self.model
+
+
+def parse_policy(text: str, flag: str) -> PolicySource:
+    """A --decomposer/--generator string: the rule-based planner, or a valid model string."""
+    stripped = text.strip()
+    if stripped.lower() in _RULE_NAMES:
+        return PolicySource()
+    try:
+        parse_model_string(stripped)
+    except InvalidInputError as error:
+        raise InvalidInputError(f"{flag}: {error}; or {RULE_BASED!r} for the planner") from None
+    return PolicySource(stripped)
+
+
+@dataclass(frozen=True)
+class JudgeSpec:
+    """A parsed --judge: its kind and, for "manual" and "vlm", the model string to load."""
+
+    kind: JudgeKind
+    model: str | None = None
+
+    @property
+    def enabled(self) -> bool:
+        return self.kind != "none"
+
+    def describe(self) -> str:
+        if self.kind == "none":
+            return "none (J/F)"
+        return self.kind if self.model is None else f"{self.kind}:{self.model}"
+
+
+def parse_judge(text: str) -> JudgeSpec:
+    """Parse a --judge string (case-insensitive kind; the model part is kept as written)."""
+    stripped = text.strip()
+    lowered = stripped.lower()
+    if lowered in _NO_JUDGE:
+        return JudgeSpec("none")
+    if lowered == "human":
+        return JudgeSpec("human")
+    kind, _, rest = stripped.partition(":")
+    if kind.lower() in ("human", "vlm") and rest.strip():
+        if kind.lower() == "human":
+            return JudgeSpec("manual", "manual:" + rest.strip())
+        model = parse_policy(rest, "--judge vlm:MODEL").model
+        return JudgeSpec("vlm", model)
+    raise InvalidInputError(
+        f"--judge {text!r} is not valid; use none (or off), human, human:DIR (manual provider) "
+        "or vlm:MODEL (for example vlm:openai:gpt-5.2)"
+    )
+
+
+@dataclass(frozen=True)
+class DetectorSpec:
+    """A parsed --detector: "sim", or "vlm" with the model string of the labeler."""
+
+    kind: Literal["sim", "vlm"] = "sim"
+    model: str | None = None
+
+    def describe(self) -> str:
+        return "sim" if self.model is None else f"vlm:{self.model}"
+
+
+def parse_detector(text: str) -> DetectorSpec:
+    """Parse a --detector string: "sim" or "vlm:MODEL"."""
+    stripped = text.strip()
+    if stripped.lower() == "sim":
+        return DetectorSpec()
+    kind, _, rest = stripped.partition(":")
+    if kind.lower() == "vlm" and rest.strip():
+        return DetectorSpec("vlm", parse_policy(rest, "--detector vlm:MODEL").model)
+    raise InvalidInputError(
+        f"--detector {text!r} is not valid; use sim (the simulator's segmentation render) or "
+        "vlm:MODEL (a VLM names and points at the objects, for example "
+        "vlm:gemini:gemini-robotics-er-1.5-preview)"
+    )
+
+
+@dataclass(frozen=True)
+class PolicySpec:
+    """Every policy role of a run. ``decomposer`` None is the D/F ablation; a judge of kind
+    "none" is J/F."""
+
+    decomposer: PolicySource | None = PolicySource()
+    generator: PolicySource = PolicySource()
+    judge: JudgeSpec = JudgeSpec("none")
+    detector: DetectorSpec = DetectorSpec()
+
+    @classmethod
+    def parse(
+        cls,
+        decomposer: str = RULE_BASED,
+        generator: str = RULE_BASED,
+        judge: str = "none",
+        detector: str = "sim",
+        *,
+        decomposer_free: bool = False,
+    ) -> PolicySpec:
+        source = parse_policy(decomposer, "--decomposer")
+        return cls(
+            None if decomposer_free else source,
+            parse_policy(generator, "--generator"),
+            parse_judge(judge),
+            parse_detector(detector),
+        )
+
+    @property
+    def ablation(self) -> str:
+        return ablation_name(decomposer=self.decomposer is not None, judge=self.judge.enabled)
+
+    @property
+    def parses_instruction(self) -> bool:
+        """Whether the rule-based planner reads the instruction itself (so it can be checked
+        before the run): as the decomposer, or as the D/F generator."""
+        if self.decomposer is not None:
+            return self.decomposer.rule_based
+        return self.generator.rule_based
+
+
+def validate_instruction(text: str) -> str:
+    """The instruction, stripped; refused if empty, too long, or holding control characters."""
+    stripped = text.strip()
+    if not stripped:
+        raise InvalidInputError("the instruction is empty; say what the robot should do")
+    if len(stripped) > MAX_INSTRUCTION_CHARS:
+        raise InvalidInputError(
+            f"the instruction has {len(stripped)} characters; at most {MAX_INSTRUCTION_CHARS} "
+            "are accepted"
+        )
+    controls = sorted({c for c in stripped if unicodedata.category(c) in ("Cc", "Cf")})
+    if controls:
+        shown = ", ".join(f"U+{ord(c):04X}" for c in controls[:5])
+        raise InvalidInputError(
+            f"the instruction holds control characters ({shown}); write it as plain text on "
+            "one line"
+        )
+    return stripped
+
+
+def validate_seed(seed: int) -> int:
+    if not 0 <= seed <= MAX_SEED:
+        raise InvalidInputError(f"--seed must be an integer in 0..{MAX_SEED}, got {seed}")
+    return seed
+
+
+def validate_fps(fps: float) -> float:
+    if not (math.isfinite(fps) and 0 < fps <= MAX_VIDEO_FPS):
+        raise InvalidInputError(f"--fps must be a number in (0, {MAX_VIDEO_FPS:g}], got {fps}")
+    return fps
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One ``langmp run``, validated. ``video_fps`` None: no video. ``robot`` is a
+    ``module:factory`` string (``langmp.app.robots``), None for the built-in simulator."""
+
+    instruction: str
+    scene: str
+    seed: int
+    policies: PolicySpec
+    out: Path
+    overwrite: bool = False
+    video_fps: float | None = 12.0
+    robot: str | None = None
+    resume: bool = False
