@@ -1,0 +1,542 @@
+"""``PyBulletRobot``: the Franka Panda of ``pybullet_data`` behind ``langmp.robot.Robot``.
+
+PyBullet runs headless (``DIRECT``) at 240 Hz; the controller runs at the same rate. Each tick
+turns the reference pose (x, y, z, yaw, gripper) into joint targets with
+``calculateInverseKinematics`` on a kinematic copy of the arm seeded with the previous tick's
+solution (a smooth kinematic reference, as mink's is for ``SimRobot``) and sends them to the
+joints' position motors with the finite-difference joint velocity as feed-forward; the fingers
+follow the closure with the URDF's 20 N. Every trajectory is checked against the envelope from the
+commanded pose before anything moves. ``snapshot`` is ``saveState`` plus the controller's state
+(motor targets, which ``restoreState`` does not hold). Ground truth is read only through
+``ground_truth_*`` methods, for checkers. Entities in contacts are scene objects by name,
+``"table"`` and the URDF's link names (``panda_hand``, ``panda_leftfinger``, ...).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Final
+
+import numpy as np
+import pybullet as pb
+import pybullet_data
+from numpy.typing import NDArray
+
+from langmp.angles import unwrap_near
+from langmp.camera import RGBDFrame
+from langmp.constants import GRIPPER, YAW
+from langmp.errors import InvalidInputError, UnknownNameError
+from langmp.ground_truth import GroundTruthContact, GroundTruthPose, TickListener
+from langmp.pybullet.camera import PyBulletCamera
+from langmp.pybullet.contacts import ContactLog, ContactState, Pair
+from langmp.pybullet.panda import (
+    ARM_FORCES_NM,
+    ARM_JOINTS,
+    FINGER_FORCE_N,
+    FINGER_JOINTS,
+    FINGER_TRAVEL_M,
+    HOME_JOINTS_RAD,
+    PYBULLET_PANDA_ENVELOPE,
+    PYBULLET_PANDA_TOOL,
+    TCP_LINK,
+    URDF,
+    tool_quaternion_xyzw,
+)
+from langmp.pybullet.scene import BuiltObject, build_object, build_table
+from langmp.robot import (
+    EndEffectorState,
+    ExecutionResult,
+    FrameListener,
+    Observation,
+    RobotDescription,
+    StepCallback,
+)
+from langmp.safety import EnvelopeViolationError, SafetyEnvelope, check_trajectory, clamp_trajectory
+from langmp.sim.camera import FRONT_CAMERA, CameraSpec
+from langmp.sim.controller import yaw_from_rotation
+from langmp.sim.reference import (
+    min_jerk,
+    min_jerk_duration,
+    sample_at,
+    stop_along_path,
+    stop_trajectory,
+)
+from langmp.sim.scene_spec import SceneSpec
+from langmp.sim.world import TABLE, TABLE_CENTER_XY_M, TABLE_HALF_SIZE_M
+from langmp.trajectory import CartesianTrajectory
+
+FloatArray = NDArray[np.float64]
+
+PHYSICS_RATE_HZ: Final = 240.0
+POSITION_GAIN: Final = 0.3
+VELOCITY_GAIN: Final = 1.0
+"""PyBullet's position-motor gains (its ERP-like formulation, dimensionless)."""
+IK_ITERATIONS: Final = 100
+IK_RESIDUAL_M: Final = 1e-6
+STOP_ACCEL_FRACTIONS: Final = (0.5, 1.0)
+"""As ``SimRobot``: stop at half the envelope's acceleration limits, else at the full limits."""
+FINGER_FRICTION: Final = 1.5
+
+
+@dataclass(frozen=True)
+class PyBulletSnapshot:
+    """PyBullet's in-memory state id plus the controller's state (opaque to callers)."""
+
+    state_id: int
+    steps: int
+    joint_command: FloatArray = field(repr=False)
+    joint_velocity_command: FloatArray = field(repr=False)
+    closure: float
+    last_pose: FloatArray = field(repr=False)
+    last_velocity: FloatArray = field(repr=False)
+    last_target: FloatArray = field(repr=False)
+    contacts: ContactState
+
+
+class PyBulletRobot:
+    """A PyBullet Panda on the tabletop; implements ``langmp.robot.Robot`` and
+    ``langmp.ground_truth.GroundTruthRobot``."""
+
+    def __init__(
+        self,
+        scene: SceneSpec,
+        *,
+        cameras: tuple[CameraSpec, ...] = (FRONT_CAMERA,),
+        envelope: SafetyEnvelope | None = None,
+        control_rate_hz: float = PHYSICS_RATE_HZ,
+        settle_s: float = 0.2,
+    ) -> None:
+        substeps = round(PHYSICS_RATE_HZ / control_rate_hz)
+        if substeps < 1 or abs(substeps * control_rate_hz - PHYSICS_RATE_HZ) > 1e-9:
+            raise InvalidInputError(
+                f"control rate {control_rate_hz} Hz must divide the physics rate "
+                f"{PHYSICS_RATE_HZ} Hz (e.g. 240, 120 or 60)"
+            )
+        self.scene = scene
+        self.envelope = envelope or PYBULLET_PANDA_ENVELOPE
+        self._rate_hz = control_rate_hz
+        self._substeps = substeps
+        self._dt = 1.0 / control_rate_hz
+        self._client = pb.connect(pb.DIRECT)
+        c = self._client
+        pb.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=c)
+        pb.setTimeStep(1.0 / PHYSICS_RATE_HZ, physicsClientId=c)
+        pb.setGravity(0.0, 0.0, -9.81, physicsClientId=c)
+        self._table = build_table(c)
+        self._arm = pb.loadURDF(
+            URDF,
+            (0.0, 0.0, 0.0),
+            useFixedBase=True,
+            flags=pb.URDF_USE_INERTIA_FROM_FILE,
+            physicsClientId=c,
+        )
+        self._objects: dict[str, BuiltObject] = {o.name: build_object(c, o) for o in scene.objects}
+        self._entity = {self._table: TABLE}
+        self._entity.update({b.body_id: name for name, b in self._objects.items()})
+        self._links = {-1: "panda_link0"} | {
+            j: pb.getJointInfo(self._arm, j, physicsClientId=c)[12].decode()
+            for j in range(pb.getNumJoints(self._arm, physicsClientId=c))
+        }
+        self._cameras = {
+            spec.name: PyBulletCamera(
+                c, spec, {b.body_id: i for i, b in enumerate(self._objects.values())}
+            )
+            for spec in cameras
+        }
+        self._ik_client = pb.connect(pb.DIRECT)
+        pb.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=self._ik_client)
+        self._ik_arm = pb.loadURDF(URDF, useFixedBase=True, physicsClientId=self._ik_client)
+        home = [*HOME_JOINTS_RAD, FINGER_TRAVEL_M, FINGER_TRAVEL_M]
+        for arm, client in ((self._arm, c), (self._ik_arm, self._ik_client)):
+            for j, q in zip(self._movable, home, strict=True):
+                pb.resetJointState(arm, j, q, physicsClientId=client)
+        for j in FINGER_JOINTS:
+            pb.changeDynamics(self._arm, j, lateralFriction=FINGER_FRICTION, physicsClientId=c)
+        self._contacts = ContactLog()
+        self._listeners: list[tuple[FrameListener, str, int]] = []
+        self._tick_listeners: list[tuple[TickListener, int]] = []
+        self._steps = 0
+        self._tick = 0
+        self._q_command = np.array(HOME_JOINTS_RAD, dtype=np.float64)
+        self._qd_command = np.zeros(7)
+        self._closure = 0.0
+        self._last_pose = self._measure(reference_yaw_rad=0.0)
+        self._last_velocity = np.zeros(5)
+        self._last_target = self._last_pose.copy()
+        self._last_target[GRIPPER] = 0.0
+        self._target_velocity = np.zeros(5)
+        self._closed = False
+        self.hold(settle_s)
+
+    @property
+    def _movable(self) -> tuple[int, ...]:
+        return (*ARM_JOINTS, *FINGER_JOINTS)
+
+    # --- Robot protocol -------------------------------------------------------------------
+
+    @property
+    def control_rate_hz(self) -> float:
+        return self._rate_hz
+
+    @property
+    def description(self) -> RobotDescription:
+        return RobotDescription(
+            name="PyBullet Franka Panda tabletop (pybullet_data franka_panda)",
+            envelope=self.envelope,
+            tool=PYBULLET_PANDA_TOOL,
+            table_height_m=self.envelope.table_height_m,
+            table_center_xy_m=TABLE_CENTER_XY_M,
+            table_size_xy_m=(2 * TABLE_HALF_SIZE_M[0], 2 * TABLE_HALF_SIZE_M[1]),
+        )
+
+    @property
+    def camera_names(self) -> tuple[str, ...]:
+        return tuple(self._cameras)
+
+    def observe(self) -> Observation:
+        return Observation(
+            frames={name: self.render(name) for name in self._cameras},
+            end_effector=self.end_effector_state(),
+            joint_positions_rad=self._joint_positions()[:7],
+            time_s=self.ground_truth_time_s(),
+        )
+
+    def end_effector_state(self) -> EndEffectorState:
+        return EndEffectorState(
+            pose=self._last_pose.copy(),
+            velocity=self._last_velocity.copy(),
+            gripper_width_m=self._gripper_width_m(),
+            gripper_command=self._closure,
+        )
+
+    def execute(
+        self,
+        trajectory: CartesianTrajectory,
+        *,
+        on_step: StepCallback | None = None,
+        clamp: bool = False,
+    ) -> ExecutionResult:
+        """Track ``trajectory``; refuse (``EnvelopeViolationError``) if it leaves the envelope,
+        or, with ``clamp=True``, run the clamped version instead (the result's ``commanded``).
+
+        A replacement from ``on_step`` passes the same check; if refused, the reference comes to
+        rest within the envelope and ``aborted_reason`` says why.
+        """
+        trajectory = self._checked(trajectory, clamp)
+        commanded = trajectory
+        reference = self._resample(trajectory)
+        measured: list[FloatArray] = []
+        self._contacts.begin()
+        self._target_velocity = np.zeros(5)
+        aborted: str | None = None
+        k = 0
+        while k < len(reference):
+            self._control_tick(reference[k])
+            state = self.end_effector_state()
+            measured.append(state.pose)
+            if on_step is not None:
+                replacement = on_step(len(measured) - 1, state)
+                if replacement is not None:
+                    try:
+                        replacement = self._checked(replacement, clamp)
+                    except EnvelopeViolationError as error:
+                        aborted = "replacement trajectory refused: " + error.report.summary()
+                        measured.extend(self._stop(reference[k:]))
+                        break
+                    reference = self._resample(replacement)
+                    k = 0
+                    continue
+            k += 1
+        return ExecutionResult(
+            commanded=commanded,
+            measured_poses=np.array(measured).reshape(-1, 5),
+            contacts=self._contacts.end(),
+            aborted_reason=aborted,
+        )
+
+    def snapshot(self) -> PyBulletSnapshot:
+        return PyBulletSnapshot(
+            state_id=pb.saveState(physicsClientId=self._client),
+            steps=self._steps,
+            joint_command=self._q_command.copy(),
+            joint_velocity_command=self._qd_command.copy(),
+            closure=self._closure,
+            last_pose=self._last_pose.copy(),
+            last_velocity=self._last_velocity.copy(),
+            last_target=self._last_target.copy(),
+            contacts=self._contacts.state(),
+        )
+
+    def restore(self, snapshot: PyBulletSnapshot) -> None:
+        pb.restoreState(stateId=snapshot.state_id, physicsClientId=self._client)
+        self._steps = snapshot.steps
+        self._q_command = snapshot.joint_command.copy()
+        self._qd_command = snapshot.joint_velocity_command.copy()
+        self._closure = snapshot.closure
+        self._last_pose = snapshot.last_pose.copy()
+        self._last_velocity = snapshot.last_velocity.copy()
+        self._last_target = snapshot.last_target.copy()
+        self._target_velocity = np.zeros(5)
+        self._contacts.set_state(snapshot.contacts)
+        self._send_motor_commands()
+
+    def add_frame_listener(
+        self, listener: FrameListener, *, camera: str = "front", every_s: float = 1 / 30
+    ) -> None:
+        """Call ``listener`` with ``camera``'s RGB image every ``every_s`` of simulated time."""
+        self._camera(camera)
+        if not (np.isfinite(every_s) and every_s > 0):
+            raise InvalidInputError(f"every_s must be > 0, got {every_s}")
+        self._listeners.append((listener, camera, max(1, round(every_s / self._dt))))
+
+    def remove_frame_listener(self, listener: FrameListener) -> None:
+        self._listeners = [entry for entry in self._listeners if entry[0] != listener]
+
+    # --- Convenience motions and rendering --------------------------------------------------
+
+    def move_to(
+        self, pose: FloatArray, duration_s: float | None = None, *, clamp: bool = False
+    ) -> ExecutionResult:
+        """Minimum-jerk move from the commanded pose to ``pose`` (x, y, z, yaw, gripper)."""
+        start = self.commanded_pose()
+        goal = np.asarray(pose, dtype=np.float64).copy()
+        goal[YAW] = unwrap_near(float(goal[YAW]), float(start[YAW]))
+        duration = duration_s or min_jerk_duration(start, goal)
+        return self.execute(min_jerk(start, goal, duration), clamp=clamp)
+
+    def hold(self, duration_s: float) -> None:
+        """Keep the commanded joints and gripper for ``duration_s`` (settling, waiting)."""
+        self._qd_command = np.zeros(7)
+        for _ in range(round(duration_s / self._dt)):
+            self._step_physics()
+            self._after_tick()
+        self._target_velocity = np.zeros(5)
+
+    def commanded_pose(self) -> FloatArray:
+        """The reference pose last commanded (x, y, z, yaw, gripper)."""
+        pose = self._last_target.copy()
+        pose[GRIPPER] = self._closure
+        return pose
+
+    def render(self, camera: str = "front") -> RGBDFrame:
+        return self._camera(camera).render(self.ground_truth_time_s(), self.scene.labels)
+
+    def render_rgb(self, camera: str = "front") -> NDArray[np.uint8]:
+        """The camera's RGB image alone (no depth or segmentation)."""
+        frame = self._camera(camera).render(
+            self.ground_truth_time_s(), self.scene.labels, depth=False, segmentation=False
+        )
+        return frame.rgb
+
+    def close(self) -> None:
+        """Disconnect from PyBullet (idempotent); the robot cannot be used afterwards."""
+        if not self._closed:
+            pb.disconnect(physicsClientId=self._client)
+            pb.disconnect(physicsClientId=self._ik_client)
+            self._closed = True
+
+    def __enter__(self) -> PyBulletRobot:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # --- Checker-only ground truth ----------------------------------------------------------
+
+    def ground_truth_object_poses(self) -> dict[str, GroundTruthPose]:
+        """True poses of each object's frame (footprint centre). For task checkers only."""
+        poses = {}
+        for name, built in self._objects.items():
+            com, quat = pb.getBasePositionAndOrientation(
+                built.body_id, physicsClientId=self._client
+            )
+            rotation = np.array(pb.getMatrixFromQuaternion(quat)).reshape(3, 3)
+            position = np.asarray(com) - rotation @ np.asarray(built.com_offset_m)
+            x, y, z, w = quat
+            poses[name] = GroundTruthPose(position, np.array([w, x, y, z]))
+        return poses
+
+    def ground_truth_contacts(self) -> tuple[GroundTruthContact, ...]:
+        """Contacts active now, by entity name. For task checkers only."""
+        return tuple(GroundTruthContact(a, b, start) for (a, b), start, _ in self._contacts.state())
+
+    def ground_truth_time_s(self) -> float:
+        return self._steps / PHYSICS_RATE_HZ
+
+    def add_tick_listener(self, listener: TickListener, every_s: float) -> None:
+        """Call ``listener(robot)`` every ``every_s`` of simulated time. For task checkers."""
+        self._tick_listeners.append((listener, max(1, round(every_s / self._dt))))
+
+    def remove_tick_listener(self, listener: TickListener) -> None:
+        self._tick_listeners = [e for e in self._tick_listeners if e[0] != listener]
+
+    # --- internals --------------------------------------------------------------------------
+
+    def _camera(self, name: str) -> PyBulletCamera:
+        try:
+            return self._cameras[name]
+        except KeyError:
+            raise UnknownNameError(
+                f"camera {name!r} is not on this robot; cameras: {', '.join(self._cameras)}"
+            ) from None
+
+    def _checked(self, trajectory: CartesianTrajectory, clamp: bool) -> CartesianTrajectory:
+        start = self.commanded_pose()
+        report = check_trajectory(trajectory, self.envelope, start)
+        if report.ok:
+            return trajectory
+        if not clamp:
+            raise EnvelopeViolationError(report)
+        clamped, _ = clamp_trajectory(trajectory, self.envelope)
+        clamped_report = check_trajectory(clamped, self.envelope, start)
+        if not clamped_report.ok:
+            raise EnvelopeViolationError(clamped_report)
+        return clamped
+
+    def _stop(self, path: FloatArray) -> list[FloatArray]:
+        """Bring the reference to rest inside the envelope as ``SimRobot._stop`` does; hold if
+        no stop fits."""
+        pose, velocity = self._last_target.copy(), self._target_velocity.copy()
+        start = self.commanded_pose()
+        e = self.envelope
+        duration_s = 0.0
+        for fraction in STOP_ACCEL_FRACTIONS:
+            accel, yaw_accel = fraction * e.max_accel_m_s2, fraction * e.max_yaw_accel_rad_s2
+            for stop in (
+                stop_trajectory(pose, velocity, accel, yaw_accel, self._dt),
+                stop_along_path(path, self._dt, velocity, accel, yaw_accel),
+            ):
+                if stop is None:
+                    continue
+                duration_s = max(duration_s, stop.duration_s)
+                if check_trajectory(stop, e, start).ok:
+                    measured = []
+                    for target in self._resample(stop):
+                        self._control_tick(target)
+                        measured.append(self._last_pose.copy())
+                    return measured
+        measured = []
+        self._qd_command = np.zeros(7)
+        for _ in range(round(duration_s / self._dt)):
+            self._step_physics()
+            self._after_tick()
+            measured.append(self._last_pose.copy())
+        return measured
+
+    def _resample(self, trajectory: CartesianTrajectory) -> FloatArray:
+        n = max(1, round(trajectory.duration_s / self._dt))
+        times = trajectory.times_s[0] + self._dt * np.arange(1, n + 1)
+        reference = sample_at(trajectory, times)
+        first = float(reference[0, YAW])
+        turns = round((unwrap_near(first, float(self._last_target[YAW])) - first) / np.pi / 2)
+        reference[:, YAW] += 2 * np.pi * turns
+        return reference
+
+    def _inverse_kinematics(self, target: FloatArray) -> FloatArray:
+        """Arm joints (7,) for the TCP at ``target``, from the last command.
+
+        PyBullet's IK iterates from the body's current joint state, so it runs on a kinematic
+        copy set to the last command: the physics is untouched and the solution continues the
+        reference path (0.001 mm residual; the null-space variant misses by about 1 mm).
+        """
+        for j, q in zip(ARM_JOINTS, self._q_command, strict=True):
+            pb.resetJointState(self._ik_arm, j, q, physicsClientId=self._ik_client)
+        solution = pb.calculateInverseKinematics(
+            self._ik_arm,
+            TCP_LINK,
+            targetPosition=target[:3].tolist(),
+            targetOrientation=tool_quaternion_xyzw(float(target[YAW])),
+            maxNumIterations=IK_ITERATIONS,
+            residualThreshold=IK_RESIDUAL_M,
+            physicsClientId=self._ik_client,
+        )
+        return np.asarray(solution[:7], dtype=np.float64)
+
+    def _control_tick(self, target: FloatArray) -> None:
+        self._closure = float(np.clip(target[GRIPPER], 0.0, 1.0))
+        q = self._inverse_kinematics(target)
+        self._qd_command = (q - self._q_command) / self._dt
+        self._q_command = q
+        self._step_physics()
+        self._target_velocity = (target - self._last_target) / self._dt
+        self._last_target = np.array(target, dtype=np.float64)
+        self._after_tick()
+
+    def _send_motor_commands(self) -> None:
+        c = self._client
+        pb.setJointMotorControlArray(
+            self._arm,
+            ARM_JOINTS,
+            pb.POSITION_CONTROL,
+            targetPositions=self._q_command.tolist(),
+            targetVelocities=self._qd_command.tolist(),
+            forces=ARM_FORCES_NM.tolist(),
+            positionGains=[POSITION_GAIN] * 7,
+            velocityGains=[VELOCITY_GAIN] * 7,
+            physicsClientId=c,
+        )
+        opening = FINGER_TRAVEL_M * (1.0 - self._closure)
+        pb.setJointMotorControlArray(
+            self._arm,
+            FINGER_JOINTS,
+            pb.POSITION_CONTROL,
+            targetPositions=[opening, opening],
+            forces=[FINGER_FORCE_N, FINGER_FORCE_N],
+            physicsClientId=c,
+        )
+
+    def _step_physics(self) -> None:
+        self._send_motor_commands()
+        for _ in range(self._substeps):
+            pb.stepSimulation(physicsClientId=self._client)
+            self._steps += 1
+            self._contacts.update(self._contact_forces(), self.ground_truth_time_s())
+
+    def _entity_name(self, body: int, link: int) -> str:
+        if body == self._arm:
+            return self._links[link]
+        return self._entity.get(body, f"body {body}")
+
+    def _contact_forces(self) -> dict[Pair, float]:
+        forces: dict[Pair, float] = {}
+        for point in pb.getContactPoints(physicsClientId=self._client):
+            a = self._entity_name(point[1], point[3])
+            b = self._entity_name(point[2], point[4])
+            if a == b:
+                continue
+            pair = (a, b) if a < b else (b, a)
+            forces[pair] = max(forces.get(pair, 0.0), float(point[9]))
+        return forces
+
+    def _after_tick(self) -> None:
+        self._tick += 1
+        pose = self._measure(reference_yaw_rad=float(self._last_pose[YAW]))
+        self._last_velocity = (pose - self._last_pose) / self._dt
+        self._last_pose = pose
+        for listener, camera, every in self._listeners:
+            if self._tick % every == 0:
+                listener(self.render_rgb(camera))
+        for tick_listener, every in self._tick_listeners:
+            if self._tick % every == 0:
+                tick_listener(self)
+
+    def _joint_positions(self) -> FloatArray:
+        states = pb.getJointStates(self._arm, self._movable, physicsClientId=self._client)
+        return np.array([s[0] for s in states])
+
+    def _finger_positions(self) -> list[float]:
+        states = pb.getJointStates(self._arm, FINGER_JOINTS, physicsClientId=self._client)
+        return [float(s[0]) for s in states]
+
+    def _gripper_width_m(self) -> float:
+        return float(sum(self._finger_positions()))
+
+    def _measure(self, reference_yaw_rad: float) -> FloatArray:
+        """The TCP pose now, its yaw unwrapped near ``reference_yaw_rad`` (the last measured)."""
+        state = pb.getLinkState(
+            self._arm, TCP_LINK, computeForwardKinematics=True, physicsClientId=self._client
+        )
+        rotation = np.array(pb.getMatrixFromQuaternion(state[5])).reshape(3, 3)
+        yaw = unwrap_near(yaw_from_rotation(rotation), reference_yaw_rad)
+        closure = 1.0 - self._gripper_width_m() / (2 * FINGER_TRAVEL_M)
+        return np.array([*state[4], yaw, closure])
