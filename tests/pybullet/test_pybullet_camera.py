@@ -3,6 +3,8 @@ segmentation, depth is metric, and the perception pipeline finds every object wi
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import numpy as np
 import pytest
 
@@ -14,7 +16,7 @@ from langmp.sim.builtin_scenes import get_scene
 
 
 @pytest.fixture(scope="module")
-def robot() -> PyBulletRobot:
+def robot() -> Iterator[PyBulletRobot]:
     with PyBulletRobot(get_scene("fruits", seed=0)) as robot:
         yield robot
 
@@ -25,7 +27,9 @@ def test_ground_truth_projects_into_its_own_segment(robot: PyBulletRobot) -> Non
     assert frame.segmentation_labels == robot.scene.labels
     for index, obj in enumerate(robot.scene.objects):
         size = obj.resolved_size_m
-        centre = robot.ground_truth_object_poses()[obj.name].position_m + [0, 0, size[2] / 2]
+        centre = robot.ground_truth_object_poses()[obj.name].position_m + np.array(
+            [0, 0, size[2] / 2]
+        )
         uv, depth = project_points(centre[None], frame.camera)
         u, v = (int(c) for c in uv[0])
         assert frame.segmentation[v, u] == index, (obj.name, uv[0])

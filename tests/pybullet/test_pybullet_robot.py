@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pybullet as pb
 import pytest
 
 from langmp.errors import UnknownNameError
@@ -35,8 +36,6 @@ def test_yaw_zero_closes_the_fingers_along_base_y() -> None:
     with PyBulletRobot(SceneSpec(objects=())) as robot:
         for yaw in (0.0, np.pi / 2):
             robot.move_to(np.array([0.5, 0.0, 0.2, yaw, 0.0]), 1.0)
-            import pybullet as pb
-
             left, right = (
                 np.array(pb.getLinkState(robot._arm, link, physicsClientId=robot._client)[4])
                 for link in (9, 10)
@@ -68,7 +67,9 @@ def test_tracks_the_circle_within_a_few_millimetres() -> None:
         robot.move_to(trajectory.positions[0], 1.5)
         result = robot.execute(trajectory)
         times = trajectory.times_s[0] + np.arange(1, len(result.measured_poses) + 1) / 240.0
-        error = np.linalg.norm(result.measured_poses[:, :3] - sample_at(trajectory, times)[:, :3], axis=1)
+        error = np.linalg.norm(
+            result.measured_poses[:, :3] - sample_at(trajectory, times)[:, :3], axis=1
+        )
         assert error.mean() < 0.003 and error.max() < 0.005, (error.mean(), error.max())
 
 
@@ -84,7 +85,9 @@ def _pick(robot: PyBulletRobot, x: float, y: float) -> np.ndarray:
 
 
 def test_grasp_and_lift_a_box_and_restore_bit_identically() -> None:
-    scene = SceneSpec((ObjectSpec("box", "box", (0.5, 0.05)), ObjectSpec("can", "can", (0.6, -0.15))))
+    scene = SceneSpec(
+        (ObjectSpec("box", "box", (0.5, 0.05)), ObjectSpec("can", "can", (0.6, -0.15)))
+    )
     with PyBulletRobot(scene) as robot:
         robot.move_to(np.array([0.5, 0.05, 0.12, 0.0, 0.0]), 0.8)
         snap = robot.snapshot()
@@ -108,13 +111,17 @@ def test_contacts_name_the_bodies_that_touched() -> None:
     with PyBulletRobot(SceneSpec((ObjectSpec("can", "can", (0.55, 0.0)),))) as robot:
         robot.move_to(np.array([0.42, 0.0, 0.06, 0.0, 1.0]), 1.5)
         result = robot.move_to(np.array([0.62, 0.0, 0.06, 0.0, 1.0]), 1.5)
-        robot_hits = [c for c in result.contacts if c.body_a == "can" and c.body_b.startswith("panda_")]
+        robot_hits = [
+            c for c in result.contacts if c.body_a == "can" and c.body_b.startswith("panda_")
+        ]
         assert robot_hits, result.contacts
         assert all(c.max_force_n > 0 for c in robot_hits)
         assert robot.ground_truth_object_poses()["can"].position_m[0] > 0.57  # pushed
         assert ("can", "table") in {(c.entity_a, c.entity_b) for c in robot.ground_truth_contacts()}
         quiet = robot.move_to(np.array([0.45, 0.2, 0.3, 0.0, 1.0]), 1.0)
-        assert not [c for c in quiet.contacts if c.body_a == "can" and c.body_b.startswith("panda_")]
+        assert not [
+            c for c in quiet.contacts if c.body_a == "can" and c.body_b.startswith("panda_")
+        ]
 
 
 def test_listeners_are_called_at_their_rate_and_removed() -> None:
@@ -134,5 +141,5 @@ def test_listeners_are_called_at_their_rate_and_removed() -> None:
 
 
 def test_unsupported_kind_is_refused_with_the_supported_ones() -> None:
-    with pytest.raises(UnknownNameError, match="supported kinds: .*banana"):
+    with pytest.raises(UnknownNameError, match=r"supported kinds: .*banana"):
         PyBulletRobot(SceneSpec((ObjectSpec("toaster", "toaster", (0.5, 0.0)),)))
