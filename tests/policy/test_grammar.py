@@ -7,6 +7,7 @@ from scenes import banana_scene, fruit_scene, obj, scene
 
 from langmp.policy.rule_based.decomposer import compile_task
 from langmp.policy.rule_based.grammar import InstructionParseError, parse_instruction
+from langmp.policy.subtask import Action
 
 
 @pytest.mark.parametrize(
@@ -47,7 +48,7 @@ def test_paraphrases_of_put_banana_on_plate(text: str) -> None:
 def test_qualifiers_pick_the_right_object(text: str, grasped: str) -> None:
     plan = compile_task(text, fruit_scene())
     assert plan[0].text == f"GRASP({grasped})"
-    assert plan[-1].action == "LIFT"
+    assert plan[-1].action is Action.LIFT
 
 
 @pytest.mark.parametrize(

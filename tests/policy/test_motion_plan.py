@@ -10,7 +10,7 @@ from langmp.constants import TCP_MIN_HEIGHT_M
 from langmp.dmp import CartesianDMP
 from langmp.errors import InvalidInputError
 from langmp.policy.generator import MotionPlan
-from langmp.policy.rule_based.generator import MIN_SAFE_HEIGHT_M, MIN_TCP_HEIGHT_M
+from langmp.policy.rule_based.generator import min_path_height_m, min_safe_height_m
 from langmp.safety import SafetyEnvelope
 
 N_BASIS = CartesianDMP().n_basis
@@ -42,6 +42,9 @@ def test_bad_plans_are_refused_with_the_dmp_messages(
         _plan(weights, duration_s, dz_m)
 
 
-def test_the_planner_floors_stay_above_the_envelope_floor() -> None:
+@pytest.mark.parametrize("table_height_m", [0.0, -0.2])
+def test_the_planner_floors_stay_above_the_envelope_floor(table_height_m: float) -> None:
+    envelope = SafetyEnvelope(table_height_m=table_height_m)
     assert SafetyEnvelope().min_height_m == TCP_MIN_HEIGHT_M
-    assert TCP_MIN_HEIGHT_M < MIN_SAFE_HEIGHT_M < MIN_TCP_HEIGHT_M
+    assert envelope.floor_m < min_safe_height_m(envelope) < min_path_height_m(envelope)
+    assert min_path_height_m(envelope) < table_height_m + 0.02

@@ -39,6 +39,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import ConvexHull, QhullError
 
+from langmp.angles import wrap_half_turn
 from langmp.errors import InvalidInputError
 
 FloatArray = NDArray[np.float64]
@@ -111,12 +112,6 @@ class ObjectPose:
 def _next(values: FloatArray) -> FloatArray:
     """``values`` shifted so row i holds row i + 1 (cyclic): ``np.roll(values, -1, 0)``, faster."""
     return np.concatenate((values[1:], values[:1]))
-
-
-def wrap_half_turn(angle_rad: float | FloatArray) -> FloatArray:
-    """Map angles to (-pi/2, pi/2], the range of a yaw with a half-turn symmetry."""
-    wrapped = np.pi / 2 - np.mod(np.pi / 2 - np.asarray(angle_rad, dtype=np.float64), np.pi)
-    return np.asarray(wrapped)
 
 
 def _octagon_prefilter(points: FloatArray) -> FloatArray:

@@ -1,15 +1,22 @@
 """The paper's subtask template: ``ACTION(object)``, ``ACTION(object) TO (object)``, ``done``.
 
-A subtask is what the decomposer hands the generator. Parsing is strict about the shape and
-checked against the scene's object names, so a model that names an object the scene lacks is
-told exactly which names exist (the decomposer's corrective retry sends that message back).
+Inside the project a subtask is typed: an ``Action`` (or an ``UnknownVerb`` a model proposed,
+kept for model generators), and at most one qualifier: a push ``Direction``, a placement
+``Relation`` or a drawn ``Shape``. Text exists only at the model boundary: ``Subtask.text``
+writes it (``PUSH_LEFT(mug)``, ``PLACE_NEAR(spoon) TO (plate)``) and ``parse_subtask`` reads
+it. Validation checks names against the scene, so a model that names an object the scene lacks
+is told exactly which names exist (the decomposer's corrective retry sends that message back).
 """
 
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from enum import Enum, StrEnum
 from typing import Final
+
+import numpy as np
+from numpy.typing import NDArray
 
 from langmp.errors import PlanningError, UnknownObjectError
 from langmp.perception.scene import SceneState
@@ -26,20 +33,133 @@ class SubtaskFormatError(PlanningError):
     """Text that is not ``ACTION(object)``, ``ACTION(object) TO (object)`` or ``done``."""
 
 
+class Action(StrEnum):
+    """The verbs the project knows; the value is the template's upper-case spelling."""
+
+    GRASP = "GRASP"
+    PICK = "PICK"
+    LIFT = "LIFT"
+    MOVE = "MOVE"
+    CARRY = "CARRY"
+    PLACE = "PLACE"
+    PUT = "PUT"
+    DROP = "DROP"
+    INSERT = "INSERT"
+    HANG = "HANG"
+    RELEASE = "RELEASE"
+    PUSH = "PUSH"
+    PULL = "PULL"
+    SLIDE = "SLIDE"
+    KNOCK_OVER = "KNOCK_OVER"
+    WIPE = "WIPE"
+    STIR = "STIR"
+    POUR = "POUR"
+    ROTATE = "ROTATE"
+    PRESS = "PRESS"
+    OPEN = "OPEN"
+    CLOSE = "CLOSE"
+    DRAW = "DRAW"
+    DONE = "DONE"
+
+
+ACTION_ALIASES: Final[dict[str, Action]] = {
+    "GRAB": Action.PICK,
+    "TAKE": Action.PICK,
+    "RAISE": Action.LIFT,
+    "BRING": Action.MOVE,
+    "TRANSFER": Action.MOVE,
+    "SET": Action.PLACE,
+    "CLEAN": Action.WIPE,
+    "KNOCK": Action.KNOCK_OVER,
+    "TOPPLE": Action.KNOCK_OVER,
+    "TIP_OVER": Action.KNOCK_OVER,
+    "TURN": Action.ROTATE,
+}
+"""Paraphrases a model writes, read as the project's verb (the text then uses that verb)."""
+
+
+@dataclass(frozen=True)
+class UnknownVerb:
+    """A verb a model decomposer proposed that the project has no ``Action`` for ("FLIP").
+
+    Model generators only need its text; the rule-based generator refuses it by name.
+    """
+
+    verb: str
+
+    def __str__(self) -> str:
+        return self.verb
+
+
+class Direction(Enum):
+    """A direction on the table as a unit (x, y) vector in the robot base frame."""
+
+    LEFT = (0.0, 1.0)
+    RIGHT = (0.0, -1.0)
+    FORWARD = (1.0, 0.0)
+    BACK = (-1.0, 0.0)
+
+    @property
+    def unit_xy(self) -> NDArray[np.float64]:
+        return np.asarray(self.value, dtype=np.float64)
+
+
+class Relation(StrEnum):
+    """Where beside the target a placement goes (``PLACE_LEFT_OF(a) TO (b)``)."""
+
+    NEAR = "NEAR"
+    LEFT_OF = "LEFT_OF"
+    RIGHT_OF = "RIGHT_OF"
+    FRONT_OF = "FRONT_OF"
+    BEHIND = "BEHIND"
+
+    @property
+    def side(self) -> Direction | None:
+        """The side of the target, in the base frame; None for NEAR (the caller picks)."""
+        return _RELATION_SIDES[self]
+
+
+_RELATION_SIDES: Final[dict[Relation, Direction | None]] = {
+    Relation.NEAR: None,
+    Relation.LEFT_OF: Direction.LEFT,
+    Relation.RIGHT_OF: Direction.RIGHT,
+    Relation.FRONT_OF: Direction.BACK,  # in front of = between it and the robot
+    Relation.BEHIND: Direction.FORWARD,
+}
+
+
+class Shape(StrEnum):
+    """Shapes a DRAW subtask can trace."""
+
+    CIRCLE = "CIRCLE"
+    SQUARE = "SQUARE"
+    RECTANGLE = "RECTANGLE"
+    TRIANGLE = "TRIANGLE"
+    LINE = "LINE"
+    ZIGZAG = "ZIGZAG"
+    STAR = "STAR"
+    WAVE = "WAVE"
+
+
+Qualifier = Direction | Relation | Shape
+"""The one optional qualifier of a subtask's action."""
+
+
 @dataclass(frozen=True)
 class Subtask:
     """One step of a task.
 
-    ``action`` is an upper-case verb with underscores ("GRASP", "KNOCK_OVER"); ``object`` the
-    scene name of the manipulated object; ``target`` the scene name of the second object of
+    ``action`` is the verb; ``qualifier`` its direction, relation or shape, if any; ``object``
+    the scene name of the manipulated object; ``target`` the scene name of the second object of
     ``ACTION(a) TO (b)``, else None. ``done`` marks the end of the task (no object then).
     """
 
-    action: str
+    action: Action | UnknownVerb
     object: str | None
     target: str | None = None
     done: bool = False
     reason: str = ""
+    qualifier: Qualifier | None = None
 
     @property
     def goal_object(self) -> str | None:
@@ -47,26 +167,76 @@ class Subtask:
         return self.target if self.target is not None else self.object
 
     @property
+    def direction(self) -> Direction | None:
+        return self.qualifier if isinstance(self.qualifier, Direction) else None
+
+    @property
+    def relation(self) -> Relation | None:
+        return self.qualifier if isinstance(self.qualifier, Relation) else None
+
+    @property
+    def shape(self) -> Shape | None:
+        return self.qualifier if isinstance(self.qualifier, Shape) else None
+
+    @property
+    def verb(self) -> str:
+        """The template's verb: the action and its qualifier ("PUSH_LEFT", "PLACE_NEAR")."""
+        if self.qualifier is None:
+            return str(self.action)
+        suffix = self.qualifier.name if isinstance(self.qualifier, Direction) else self.qualifier
+        return f"{self.action}_{suffix}"
+
+    @property
     def text(self) -> str:
         """The template form, for prompts and logs."""
         if self.done:
             return DONE
         if self.target is not None:
-            return f"{self.action}({self.object}) TO ({self.target})"
-        return f"{self.action}({self.object})"
+            return f"{self.verb}({self.object}) TO ({self.target})"
+        return f"{self.verb}({self.object})"
 
     def __str__(self) -> str:
         return self.text
 
 
 def done_subtask(reason: str = "") -> Subtask:
-    return Subtask(action="DONE", object=None, done=True, reason=reason)
+    return Subtask(action=Action.DONE, object=None, done=True, reason=reason)
 
 
 def normalize_action(action: str) -> str:
     """Upper case, words joined by underscores: "knock over" -> "KNOCK_OVER"."""
     words = re.split(r"[\s_-]+", action.strip())
     return "_".join(word.upper() for word in words if word)
+
+
+def _qualifier(text: str) -> Qualifier | None:
+    for kind in (Relation, Shape):
+        if text in kind.__members__:
+            return kind[text]
+    if text in Direction.__members__:
+        return Direction[text]
+    return None
+
+
+def parse_action(verb: str) -> tuple[Action | UnknownVerb, Qualifier | None]:
+    """The action and qualifier of a template verb: "push left" -> (PUSH, LEFT).
+
+    Known verbs and their aliases are tried longest first, so "KNOCK_OVER" is one action; a
+    verb with an unknown word is kept whole as an ``UnknownVerb``.
+    """
+    name = normalize_action(verb)
+    words = name.split("_")
+    for cut in range(len(words), 0, -1):
+        head, tail = "_".join(words[:cut]), "_".join(words[cut:])
+        action = Action.__members__.get(head) or ACTION_ALIASES.get(head)
+        if action is None or action is Action.DONE:
+            continue
+        if not tail:
+            return action, None
+        qualifier = _qualifier(tail)
+        if qualifier is not None:
+            return action, qualifier
+    return UnknownVerb(name), None
 
 
 def parse_subtask(text: str, reason: str = "") -> Subtask:
@@ -81,11 +251,13 @@ def parse_subtask(text: str, reason: str = "") -> Subtask:
             "ACTION(object) TO (object), or done"
         )
     target = match.group("target")
+    action, qualifier = parse_action(match.group("action"))
     return Subtask(
-        action=normalize_action(match.group("action")),
+        action=action,
         object=match.group("object").strip(),
         target=target.strip() if target else None,
         reason=reason,
+        qualifier=qualifier,
     )
 
 
@@ -114,7 +286,7 @@ def validate_subtask(subtask: Subtask, scene: SceneState) -> Subtask:
             f"subtask {subtask.text!r}: {error}. Use one of these names exactly: "
             + ", ".join(scene.names)
         ) from None
-    return Subtask(subtask.action, obj, target, False, subtask.reason)
+    return replace(subtask, object=obj, target=target)
 
 
 def parse_and_validate(text: str, scene: SceneState, reason: str = "") -> Subtask:

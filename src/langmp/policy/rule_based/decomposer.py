@@ -26,29 +26,29 @@ from langmp.policy.rule_based.grammar import (
     parse_instruction,
     resolve,
 )
-from langmp.policy.subtask import Subtask, done_subtask
+from langmp.policy.subtask import (
+    Action,
+    Direction,
+    Qualifier,
+    Shape,
+    Subtask,
+    done_subtask,
+)
 
 _PLACE_ACTIONS = {
-    "place": "PLACE",
-    "move": "PLACE",
-    "drop": "DROP",
-    "insert": "INSERT",
-    "hang": "HANG",
+    "place": Action.PLACE,
+    "move": Action.PLACE,
+    "drop": Action.DROP,
+    "insert": Action.INSERT,
+    "hang": Action.HANG,
 }
-_RELATION_ACTIONS = {
-    "near": "PLACE_NEAR",
-    "left_of": "PLACE_LEFT_OF",
-    "right_of": "PLACE_RIGHT_OF",
-    "front_of": "PLACE_FRONT_OF",
-    "behind": "PLACE_BEHIND",
+_VERB_ACTIONS = {
+    "push": Action.PUSH,
+    "slide": Action.SLIDE,
+    "wipe": Action.WIPE,
+    "stir": Action.STIR,
 }
 _SURFACES = frozenset({"table", "surface", "counter", "desk", "tabletop", "paper"})
-_DIRECTION_NAMES = {
-    (0.0, 1.0): "LEFT",
-    (0.0, -1.0): "RIGHT",
-    (1.0, 0.0): "FORWARD",
-    (-1.0, 0.0): "BACK",
-}
 
 
 @dataclass
@@ -68,15 +68,23 @@ class _Compiler:
         found = resolve(reference, self.scene, previous=self.previous, exclude=exclude)
         return found
 
-    def add(self, action: str, obj: str, target: str | None = None, reason: str = "") -> None:
-        self.plan.append(Subtask(action, obj, target, False, reason))
+    def add(
+        self,
+        action: Action,
+        obj: str,
+        target: str | None = None,
+        reason: str = "",
+        qualifier: Qualifier | None = None,
+    ) -> None:
+        self.plan.append(Subtask(action, obj, target, reason=reason, qualifier=qualifier))
 
     def ensure_held(self, obj: SceneObject) -> None:
         if self.held == obj.name:
-            if self.plan and self.plan[-1].action == "LIFT" and self.plan[-1].object == obj.name:
+            last = self.plan[-1] if self.plan else None
+            if last is not None and last.action is Action.LIFT and last.object == obj.name:
                 self.plan.pop()  # a later move replaces the lift
             return
-        self.add("GRASP", obj.name, reason=f"grasp the {obj.name} from above")
+        self.add(Action.GRASP, obj.name, reason=f"grasp the {obj.name} from above")
         self.held = obj.name
 
     def tool(
@@ -101,52 +109,63 @@ class _Compiler:
                     "there is nothing to wipe with (no sponge or towel) in the scene"
                 )
             self.ensure_held(tool)
-            self.add("WIPE", tool.name, reason=f"wipe the table with the {tool.name}")
+            self.add(Action.WIPE, tool.name, reason=f"wipe the table with the {tool.name}")
             self.previous = tool
             return
         obj = self.resolve(intent.obj, "object")
         self.previous = obj
         if verb == "pick" or (verb in _PLACE_ACTIONS and intent.destination is None):
             self.ensure_held(obj)
-            self.add("LIFT", obj.name, reason=f"lift the {obj.name} off the table")
+            self.add(Action.LIFT, obj.name, reason=f"lift the {obj.name} off the table")
         elif verb in _PLACE_ACTIONS:
             assert intent.destination is not None
             target = self.resolve(intent.destination, "destination", exclude=(obj.name,))
             self.ensure_held(obj)
-            action = _RELATION_ACTIONS.get(intent.relation or "", _PLACE_ACTIONS[verb])
+            relation = intent.relation.relation if intent.relation is not None else None
             self.add(
-                action, obj.name, target.name, f"carry the {obj.name} over to the {target.name}"
+                Action.PLACE if relation is not None else _PLACE_ACTIONS[verb],
+                obj.name,
+                target.name,
+                f"carry the {obj.name} over to the {target.name}",
+                relation,
             )
             self.held = None
         elif verb in ("push", "slide"):
-            base = verb.upper()
+            action = _VERB_ACTIONS[verb]
             if intent.destination is not None:
                 target = self.resolve(intent.destination, "destination", exclude=(obj.name,))
                 self.add(
-                    base, obj.name, target.name, f"{verb} the {obj.name} toward the {target.name}"
+                    action, obj.name, target.name, f"{verb} the {obj.name} toward the {target.name}"
                 )
             else:
-                name = _DIRECTION_NAMES.get(intent.direction or (1.0, 0.0), "FORWARD")
-                self.add(f"{base}_{name}", obj.name, reason=f"{verb} the {obj.name} {name.lower()}")
+                direction = intent.direction or Direction.FORWARD
+                self.add(
+                    action,
+                    obj.name,
+                    reason=f"{verb} the {obj.name} {direction.name.lower()}",
+                    qualifier=direction,
+                )
         elif verb in ("wipe", "stir"):
             names = WIPING_TOOLS if verb == "wipe" else STIRRING_TOOLS
             tool = self.tool(intent.tool, names, obj.name)
             if tool is None:
-                self.add(verb.upper(), obj.name, reason=f"{verb} the {obj.name} with the gripper")
+                self.add(
+                    _VERB_ACTIONS[verb], obj.name, reason=f"{verb} the {obj.name} with the gripper"
+                )
                 return
             self.ensure_held(tool)
-            self.add("CARRY", tool.name, obj.name, f"bring the {tool.name} to the {obj.name}")
-            self.add(verb.upper(), obj.name, reason=f"{verb} the {obj.name} in circles")
+            self.add(Action.CARRY, tool.name, obj.name, f"bring the {tool.name} to the {obj.name}")
+            self.add(_VERB_ACTIONS[verb], obj.name, reason=f"{verb} the {obj.name} in circles")
         elif verb == "knock_over":
-            self.add("KNOCK_OVER", obj.name, reason=f"push the {obj.name} over near its top")
+            self.add(Action.KNOCK_OVER, obj.name, reason=f"push the {obj.name} over near its top")
         elif verb == "open":
             self.ensure_held(obj)
-            self.add("OPEN", obj.name, reason=f"pull the {obj.name} open")
+            self.add(Action.OPEN, obj.name, reason=f"pull the {obj.name} open")
             self.held = None
         elif verb == "close":
-            self.add("CLOSE", obj.name, reason=f"push the {obj.name} closed")
+            self.add(Action.CLOSE, obj.name, reason=f"push the {obj.name} closed")
         elif verb == "press":
-            self.add("PRESS", obj.name, reason=f"press down on the {obj.name}")
+            self.add(Action.PRESS, obj.name, reason=f"press down on the {obj.name}")
         else:  # pragma: no cover - every verb of the grammar is handled above
             raise PlanningError(f"the rule-based planner cannot {verb} yet")
 
@@ -155,17 +174,25 @@ class _Compiler:
         if tool is None:
             raise PlanningError("there is nothing to draw with (no marker or pen) in the scene")
         self.ensure_held(tool)
-        shape = (intent.shape or "circle").upper()
+        shape = intent.shape or Shape.CIRCLE
         surface: SceneObject | None = None
         if intent.destination is not None and not set(intent.destination.words) & _SURFACES:
             surface = self.resolve(intent.destination, "surface", exclude=(tool.name,))
         if surface is not None:
             self.add(
-                "CARRY", tool.name, surface.name, f"bring the {tool.name} over the {surface.name}"
+                Action.CARRY,
+                tool.name,
+                surface.name,
+                f"bring the {tool.name} over the {surface.name}",
             )
-            self.add(f"DRAW_{shape}", surface.name, reason=f"draw a {shape.lower()}")
+            self.add(Action.DRAW, surface.name, reason=f"draw a {shape.lower()}", qualifier=shape)
         else:
-            self.add(f"DRAW_{shape}", tool.name, reason=f"draw a {shape.lower()} on the table")
+            self.add(
+                Action.DRAW,
+                tool.name,
+                reason=f"draw a {shape.lower()} on the table",
+                qualifier=shape,
+            )
         self.previous = tool
 
 

@@ -36,6 +36,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from langmp.policy.rule_based.grammar import DIRECTIONS
+from langmp.policy.subtask import Direction
 
 HEIGHT_STEP_M: Final = 0.008
 SHIFT_STEP_M: Final = 0.02
@@ -43,7 +44,7 @@ CLEARANCE_STEP_M: Final = 0.04
 MAX_SHIFT_M: Final = 0.10
 """Largest stated correction honored (a typo like "by 2 m" must not throw the arm)."""
 
-_DIRECTIONS: Final = {**DIRECTIONS, "closer": (-1.0, 0.0)}
+_DIRECTIONS: Final = {**DIRECTIONS, "closer": Direction.BACK}
 _DIR = r"(left|right|forwards?|away|backwards?|back|closer)"
 _SURFACES: Final = frozenset({"table", "tabletop", "surface", "counter", "desk"})
 
@@ -122,13 +123,13 @@ def _interpret_one(text: str) -> tuple[float, NDArray[np.float64], float, list[s
         for pattern in _OVERSHOOT:
             for found in pattern.finditer(rest):
                 step = _amount(sentence, SHIFT_STEP_M)
-                shift -= np.asarray(_DIRECTIONS[found.group(1)]) * step
+                shift -= _DIRECTIONS[found.group(1)].unit_xy * step
                 understood.append(f"{found.group(0)!r} -> {step * 100:.0f} cm the other way")
             rest = pattern.sub(" ", rest)
         for pattern in _REQUEST:
             for found in pattern.finditer(rest):
                 step = _amount(sentence, SHIFT_STEP_M)
-                shift += np.asarray(_DIRECTIONS[found.group(1)]) * step
+                shift += _DIRECTIONS[found.group(1)].unit_xy * step
                 understood.append(f"{found.group(0)!r} -> {step * 100:.0f} cm {found.group(1)}")
             rest = pattern.sub(" ", rest)
         for found in _COLLISION.finditer(rest):

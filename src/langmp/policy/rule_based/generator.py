@@ -14,22 +14,15 @@ higher, the two corrections a judge most often asks for.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Final
 
 import numpy as np
 from numpy.typing import NDArray
 
 from langmp.angles import wrap_half_turn
-from langmp.constants import (
-    GRIPPER,
-    GRIPPER_MAX_OPENING_M,
-    N_CARTESIAN_DOFS,
-    TCP_MIN_HEIGHT_M,
-    YAW,
-    Z,
-)
+from langmp.constants import GRIPPER, N_CARTESIAN_DOFS, YAW, Z
 from langmp.dmp import (
     CartesianDMP,
     DMPParameters,
@@ -45,6 +38,13 @@ from langmp.policy.generator import GenerationRequest, MotionPlan, SequenceReque
 from langmp.policy.goal import anchor_goal, object_yaw
 from langmp.policy.rule_based.decomposer import compile_task
 from langmp.policy.rule_based.feedback import NO_CORRECTION, Correction, interpret_feedback
+from langmp.policy.rule_based.fit_check import (
+    APPROACH_TOLERANCE_M,
+    WORK_TOLERANCE_M,
+    FitCheck,
+    check_fit,
+)
+from langmp.policy.rule_based.grasp import grasp_dyaw
 from langmp.policy.rule_based.paths import (
     Obstacle,
     PathBuilder,
@@ -55,23 +55,59 @@ from langmp.policy.rule_based.paths import (
     shape_outline,
     smooth_loop_samples,
 )
-from langmp.policy.subtask import Subtask
+from langmp.policy.rule_based.tabletop import TABLETOP_DESCRIPTION
+from langmp.policy.subtask import Action, Direction, Shape, Subtask, UnknownVerb
+from langmp.robot import RobotDescription
+from langmp.safety import SafetyEnvelope
 
 FloatArray = NDArray[np.float64]
 
-FINGER_BELOW_TCP_M = 0.009
 FIT_FLOOR_MARGIN_M = 0.002
 """How far above the envelope's floor a fitted DMP's rollout must stay: the DMP is executed,
 not the path it was fitted to, and the arm tracks it within millimeters."""
-MIN_SAFE_HEIGHT_M = TCP_MIN_HEIGHT_M + FIT_FLOOR_MARGIN_M
-"""Lowest TCP height a fitted DMP's rollout may reach (the envelope's floor plus the margin)."""
-MIN_TCP_HEIGHT_M = MIN_SAFE_HEIGHT_M + 0.002
-"""Lowest TCP height a planned path asks for: another 2 mm for the fit error (``GOOD_FIT_M``)."""
+PATH_FLOOR_MARGIN_M = FIT_FLOOR_MARGIN_M + 0.002
+"""How far above the envelope's floor a planned path stays: another 2 mm for the fit error."""
 CLEARANCE_M = 0.06
 """Height kept above the top of anything on the route (plus the held object's hang)."""
-MIN_CRUISE_M = 0.12
+MIN_CRUISE_ABOVE_TABLE_M = 0.12
+BESIDE_RELEASE_ABOVE_TABLE_M = 0.012
+"""Where a held object's bottom is let go when placed beside something, above the table."""
 TRAVEL_SPEED_M_S = 0.3
 APPROACH_SPEED_M_S = 0.12
+
+
+def min_safe_height_m(envelope: SafetyEnvelope) -> float:
+    """Lowest TCP z (base frame) a fitted DMP's rollout may reach: the floor plus the margin."""
+    return envelope.floor_m + FIT_FLOOR_MARGIN_M
+
+
+def min_path_height_m(envelope: SafetyEnvelope) -> float:
+    """Lowest TCP z (base frame) a planned path asks for."""
+    return envelope.floor_m + PATH_FLOOR_MARGIN_M
+
+
+@dataclass(frozen=True)
+class Routing:
+    """How a path leaves its start for a far target: a vertical rise (``lead_in_fraction`` 0)
+    or a rise that already covers that fraction of the way, and the speeds of both legs.
+
+    A DMP with bounded weights cannot hold its start long while its goal is far away, so a long
+    carry that rises straight up first is missed by decimeters; leading in is the remedy,
+    taken only when nothing on the lead-in's corridor comes near the held object."""
+
+    lead_in_fraction: float = 0.0
+    rise_speed_m_s: float = APPROACH_SPEED_M_S * 1.5
+    travel_speed_m_s: float = TRAVEL_SPEED_M_S
+
+
+ROUTINGS: Final = (
+    Routing(),
+    Routing(0.2, 0.3, 0.15),
+    Routing(0.35, 0.3, 0.15),
+)
+"""Tried in turn until the rolled-out DMP follows its path (``fit_check``)."""
+LEAD_IN_GAP_M: Final = 0.02
+"""Lowest gap under the held object's bottom over anything on a lead-in's corridor."""
 RETRY_DEEPER_M = 0.006
 RETRY_HIGHER_M = 0.03
 FIT_REGULARIZATION = 1e-3
@@ -119,6 +155,26 @@ class _Context:
     scene: SceneState
     arm: ArmState
     correction: Correction
+    robot: RobotDescription = TABLETOP_DESCRIPTION
+    routing: Routing = field(default_factory=Routing)
+
+    @property
+    def table_z(self) -> float:
+        return self.robot.table_height_m
+
+    @property
+    def min_z(self) -> float:
+        """Lowest TCP z a path asks for."""
+        return min_path_height_m(self.robot.envelope)
+
+    @property
+    def finger_m(self) -> float:
+        """How far the fingertips reach below the TCP."""
+        return self.robot.tool.finger_below_tcp_m
+
+    @property
+    def held_radius_m(self) -> float:
+        return 0.0 if self.arm.held is None else _radius(self.scene.get(self.arm.held))
 
     def obj(self, name: str | None) -> SceneObject:
         if name is None:
@@ -131,22 +187,26 @@ class _Context:
 
     def obstacles(self, skip: tuple[str, ...] = ()) -> list[Obstacle]:
         return [
-            Obstacle(_xy(o), _radius(o), float(o.top_height_m))
+            Obstacle(_xy(o), _radius(o), float(o.top_height_m), o.name)
             for o in self.scene.objects
             if o.name != self.arm.held and o.name not in skip
         ]
 
     def cruise_z(self, a_xy: FloatArray, b_xy: FloatArray, end_top_m: float) -> float:
-        held_radius = 0.0
-        if self.arm.held is not None:
-            held_radius = _radius(self.scene.get(self.arm.held))
-        top = route_top(a_xy, b_xy, self.obstacles(), corridor_m=held_radius + 0.05)
-        clearance = (
+        top = route_top(a_xy, b_xy, self.obstacles(), self.held_radius_m + 0.05, self.table_z)
+        return max(
+            self.table_z + MIN_CRUISE_ABOVE_TABLE_M,
+            max(top, end_top_m) + self.hang_m + self.clearance_m,
+        )
+
+    @property
+    def clearance_m(self) -> float:
+        """Height kept above obstacle tops, with the feedback's additions."""
+        return (
             CLEARANCE_M
             + RETRY_HIGHER_M * self.correction.generic_rounds
             + self.correction.clearance_m
         )
-        return max(MIN_CRUISE_M, max(top, end_top_m) + self.hang_m + clearance)
 
     @property
     def dz_m(self) -> float:
@@ -173,9 +233,17 @@ def _travel(
         builder.move_to([here[0], here[1], here[Z], yaw])
         return float(here[Z])
     cruise = ctx.cruise_z(here[:2], target_xy, end_top_m)
+    routing = ctx.routing
     if here[Z] < cruise - 1e-3:
-        builder.move_to([here[0], here[1], cruise, here[YAW]], speed_m_s=APPROACH_SPEED_M_S * 1.5)
-    builder.move_to([target_xy[0], target_xy[1], cruise, yaw], speed_m_s=TRAVEL_SPEED_M_S)
+        rise_xy = here[:2] + routing.lead_in_fraction * (target_xy - here[:2])
+        lead_top = route_top(
+            here[:2], rise_xy, ctx.obstacles(), ctx.held_radius_m + 0.05, ctx.table_z
+        )
+        if lead_top + ctx.hang_m + LEAD_IN_GAP_M > here[Z]:
+            rise_xy = here[:2]
+        builder.move_to([*rise_xy, cruise, here[YAW]], speed_m_s=routing.rise_speed_m_s)
+    builder.move_to([target_xy[0], target_xy[1], cruise, yaw], speed_m_s=routing.travel_speed_m_s)
+    builder.mark("the approach at cruise height", APPROACH_TOLERANCE_M)
     return cruise
 
 
@@ -195,37 +263,18 @@ def _grasp(ctx: _Context) -> _Built:
     builder = PathBuilder(start)
     if start[GRIPPER] > 0.05:
         builder.gripper(0.0)
-    if obj.yaw_rad is None:
-        dyaw = ctx.keep_yaw(obj)
-        if float(min(obj.extent_m[0], obj.extent_m[1])) > GRIPPER_MAX_OPENING_M - 0.005:
-            raise PlanningError(
-                f"{obj.name} is {min(obj.extent_m[:2]):.3f} m across, wider than the gripper's "
-                f"{GRIPPER_MAX_OPENING_M} m opening"
-            )
-    elif float(obj.extent_m[0]) <= GRIPPER_MAX_OPENING_M - 0.01:
-        # both sides fit: close across whichever side needs the smaller wrist turn
-        turns = [
-            abs(float(wrap_half_turn(object_yaw(obj) + d - float(start[YAW]))))
-            for d in (0.0, math.pi / 2)
-        ]
-        dyaw = 0.0 if turns[0] <= turns[1] else math.pi / 2
-    elif float(obj.extent_m[1]) <= GRIPPER_MAX_OPENING_M - 0.01:
-        dyaw = 0.0  # fingers close across the width
-    else:
-        raise PlanningError(
-            f"{obj.name} is {obj.extent_m[0]:.3f} x {obj.extent_m[1]:.3f} m, too large for the "
-            f"gripper's {GRIPPER_MAX_OPENING_M} m opening"
-        )
+    fitted = grasp_dyaw(obj, ctx.robot.tool, float(start[YAW]))
+    dyaw = ctx.keep_yaw(obj) if fitted is None else fitted
+    grasp_z = max(float(obj.top_height_m) - 0.03, float(obj.position_m[2]), ctx.min_z + 0.001)
     grasp_z = max(
-        float(obj.top_height_m) - 0.03, float(obj.position_m[2]), MIN_TCP_HEIGHT_M + 0.001
-    )
-    grasp_z = max(
-        MIN_TCP_HEIGHT_M,
+        ctx.min_z,
         grasp_z - RETRY_DEEPER_M * ctx.correction.generic_rounds + ctx.dz_m,
     )
     goal = anchor_goal(obj, grasp_z - float(obj.position_m[2]), dyaw, float(start[YAW]))
     _travel(builder, ctx, _xy(obj), float(goal[YAW]), float(obj.top_height_m))
-    builder.move_to(goal, speed_m_s=APPROACH_SPEED_M_S)
+    builder.move_to(goal, speed_m_s=APPROACH_SPEED_M_S).mark(
+        f"the grasp pose on the {obj.name}", WORK_TOLERANCE_M
+    )
     builder.gripper(1.0)
     return _Built(builder.build(), obj, f"grasp at z {grasp_z:.3f} m")
 
@@ -243,41 +292,35 @@ def _lift(ctx: _Context) -> _Built:
     return _Built(builder.build(), obj, f"lift to z {target_z:.3f} m")
 
 
-_SIDE = {
-    "NEAR": None,
-    "LEFT_OF": (0.0, 1.0),
-    "RIGHT_OF": (0.0, -1.0),
-    "FRONT_OF": (-1.0, 0.0),
-    "BEHIND": (1.0, 0.0),
-}
-
-
 def _place(ctx: _Context) -> _Built:
-    """PLACE / PUT / DROP / INSERT / HANG / CARRY (CARRY keeps holding) of object TO target."""
+    """PLACE / PUT / MOVE / DROP / INSERT / HANG / CARRY (CARRY keeps holding) of object TO
+    target; with a relation, beside the target on the table."""
     action = ctx.subtask.action
+    relation = ctx.subtask.relation
     held = ctx.obj(ctx.subtask.object)
     target = ctx.obj(ctx.subtask.target or ctx.subtask.object)
     start = ctx.arm.pose
     yaw = float(start[YAW])
     release_xy = _xy(target)
     bottom = float(target.top_height_m) + 0.01
-    side = next((_SIDE[k] for k in _SIDE if action.endswith(k)), False)
-    if side is not False:
-        direction = np.asarray(side if side is not None else _away_from(ctx, target), float)
+    if relation is not None:
+        side = relation.side
+        direction = side.unit_xy if side is not None else _away_from(ctx, target)
         release_xy = release_xy + direction * (_radius(target) + _radius(held) + 0.03)
-        bottom = 0.012
-    elif action == "DROP":
+        bottom = ctx.table_z + BESIDE_RELEASE_ABOVE_TABLE_M
+    elif action is Action.DROP:
         bottom = float(target.top_height_m) + 0.06
-    elif action == "INSERT":
+    elif action is Action.INSERT:
         bottom = float(target.top_height_m) - 0.3 * float(target.extent_m[2])
-    elif action == "CARRY":
+    elif action is Action.CARRY:
         bottom = float(target.top_height_m) + 0.03
     release_xy = release_xy + ctx.shift
-    release_z = max(MIN_TCP_HEIGHT_M, bottom + ctx.hang_m + ctx.dz_m)
+    release_z = max(ctx.min_z, bottom + ctx.hang_m + ctx.dz_m)
     builder = PathBuilder(start)
     _travel(builder, ctx, release_xy, yaw, float(target.top_height_m))
     builder.move_to([release_xy[0], release_xy[1], release_z, yaw], speed_m_s=APPROACH_SPEED_M_S)
-    if action == "CARRY":
+    builder.mark(f"the release pose at the {target.name}", WORK_TOLERANCE_M)
+    if action is Action.CARRY:
         end_z = release_z
     else:
         builder.gripper(0.0)
@@ -303,7 +346,7 @@ def _circles(ctx: _Context, *, stir: bool) -> _Built:
     held_surface = surface.name == ctx.arm.held
     if ctx.arm.held is None:
         builder.gripper(1.0, settle_s=0.4)
-    hang = ctx.hang_m if ctx.arm.held is not None else FINGER_BELOW_TCP_M
+    hang = ctx.hang_m if ctx.arm.held is not None else ctx.finger_m
     if held_surface:  # "wipe the table" with the held tool: circle where the tool is
         center = start[:2].copy()
         contact = hang - 0.004
@@ -316,7 +359,7 @@ def _circles(ctx: _Context, *, stir: bool) -> _Built:
         center = _xy(surface)
         contact = float(surface.top_height_m) + hang - 0.004
         radius = max(0.015, 0.4 * float(min(surface.extent_m[:2])) / 2)
-    contact = max(MIN_TCP_HEIGHT_M, contact + ctx.dz_m)
+    contact = max(ctx.min_z, contact + ctx.dz_m)
     center = center + ctx.shift
     if not held_surface:
         _travel(builder, ctx, center, yaw, float(surface.top_height_m))
@@ -332,7 +375,6 @@ def _circles(ctx: _Context, *, stir: bool) -> _Built:
 
 
 def _push(ctx: _Context, *, slide: bool) -> _Built:
-    action = ctx.subtask.action
     obj = ctx.obj(ctx.subtask.object)
     start = ctx.arm.pose
     yaw = float(start[YAW])
@@ -345,22 +387,20 @@ def _push(ctx: _Context, *, slide: bool) -> _Built:
         direction = offset / max(distance, 1e-6)
         travel = max(0.02, distance - _radius(target) - radius - 0.01)
     else:
-        direction = np.asarray(_direction_of(action), dtype=np.float64)
+        direction = (ctx.subtask.direction or Direction.FORWARD).unit_xy
         travel = 0.10
     builder = PathBuilder(start)
     builder.gripper(1.0, settle_s=0.4)
     if slide:
-        contact = max(MIN_TCP_HEIGHT_M, float(obj.top_height_m) + FINGER_BELOW_TCP_M - 0.006)
+        contact = max(ctx.min_z, float(obj.top_height_m) + ctx.finger_m - 0.006)
         begin = center
         finish = center + direction * travel
     else:
         height = float(obj.top_height_m) - _bottom(obj)
-        contact = max(
-            MIN_TCP_HEIGHT_M + 0.005, min(_bottom(obj) + 0.35 * height, obj.top_height_m - 0.01)
-        )
+        contact = max(ctx.min_z + 0.005, min(_bottom(obj) + 0.35 * height, obj.top_height_m - 0.01))
         begin = center - direction * (radius + 0.04)
         finish = center + direction * (travel - radius - 0.01)
-    contact = max(MIN_TCP_HEIGHT_M, contact + ctx.dz_m)
+    contact = max(ctx.min_z, contact + ctx.dz_m)
     begin, finish = begin + ctx.shift, finish + ctx.shift
     _travel(builder, ctx, begin, yaw, float(obj.top_height_m))
     builder.move_to([begin[0], begin[1], contact, yaw], speed_m_s=APPROACH_SPEED_M_S)
@@ -373,16 +413,9 @@ def _push(ctx: _Context, *, slide: bool) -> _Built:
     return _Built(builder.build(), anchor, f"push {travel:.3f} m")
 
 
-def _direction_of(action: str) -> tuple[float, float]:
-    for word, direction in (
-        ("LEFT", (0.0, 1.0)),
-        ("RIGHT", (0.0, -1.0)),
-        ("BACK", (-1.0, 0.0)),
-        ("FORWARD", (1.0, 0.0)),
-    ):
-        if word in action:
-            return direction
-    return (1.0, 0.0)
+def _away_from_base(xy: FloatArray) -> FloatArray:
+    """The unit vector from the robot base (the base frame's origin) toward ``xy``."""
+    return xy / max(float(np.linalg.norm(xy)), 1e-6)
 
 
 def _knock_over(ctx: _Context) -> _Built:
@@ -390,10 +423,10 @@ def _knock_over(ctx: _Context) -> _Built:
     start = ctx.arm.pose
     yaw = float(start[YAW])
     center = _xy(obj)
-    direction = center / max(float(np.linalg.norm(center)), 1e-6)
+    direction = _away_from_base(center)  # topple it away from the robot
     radius = float(max(obj.extent_m[0], obj.extent_m[1]) / 2)
     height = float(obj.top_height_m) - _bottom(obj)
-    contact = max(MIN_TCP_HEIGHT_M + 0.01, float(obj.top_height_m) - 0.25 * height + ctx.dz_m)
+    contact = max(ctx.min_z + 0.01, float(obj.top_height_m) - 0.25 * height + ctx.dz_m)
     builder = PathBuilder(start)
     builder.gripper(1.0, settle_s=0.4)
     begin = center - direction * (radius + 0.05)
@@ -416,7 +449,7 @@ def _press(ctx: _Context) -> _Built:
     builder.gripper(1.0, settle_s=0.4)
     hover = float(obj.top_height_m) + 0.06
     _travel(builder, ctx, _xy(obj), yaw, float(obj.top_height_m))
-    press_z = max(MIN_TCP_HEIGHT_M, float(obj.top_height_m) + FINGER_BELOW_TCP_M - 0.01 + ctx.dz_m)
+    press_z = max(ctx.min_z, float(obj.top_height_m) + ctx.finger_m - 0.01 + ctx.dz_m)
     builder.move_to([*(_xy(obj) + ctx.shift), press_z, yaw], speed_m_s=0.05)
     builder.dwell(0.3)
     goal = anchor_goal(obj, hover - float(obj.position_m[2]), ctx.keep_yaw(obj), yaw)
@@ -428,7 +461,7 @@ def _open_close(ctx: _Context, *, open_: bool) -> _Built:
     obj = ctx.obj(ctx.subtask.object)
     start = ctx.arm.pose
     yaw = float(start[YAW])
-    radial = _xy(obj) / max(float(np.linalg.norm(_xy(obj))), 1e-6)
+    radial = _away_from_base(_xy(obj))
     builder = PathBuilder(start)
     if open_:  # holding the handle: pull up and toward the robot, let go, back off upward
         here = builder.current
@@ -442,7 +475,7 @@ def _open_close(ctx: _Context, *, open_: bool) -> _Built:
         builder.gripper(1.0, settle_s=0.4)
         radius = _radius(obj)
         begin = _xy(obj) - radial * (radius + 0.04)
-        contact = max(MIN_TCP_HEIGHT_M + 0.005, float(obj.position_m[2]))
+        contact = max(ctx.min_z + 0.005, float(obj.position_m[2]))
         _travel(builder, ctx, begin, yaw, float(obj.top_height_m))
         builder.move_to([begin[0], begin[1], contact, yaw], speed_m_s=APPROACH_SPEED_M_S)
         finish = begin + radial * 0.1
@@ -458,12 +491,12 @@ def _draw(ctx: _Context) -> _Built:
     surface = ctx.obj(ctx.subtask.object)
     start = ctx.arm.pose
     yaw = float(start[YAW])
-    shape = ctx.subtask.action.removeprefix("DRAW").strip("_").lower() or "circle"
+    shape = ctx.subtask.shape or Shape.CIRCLE
     on_table = surface.name == ctx.arm.held
     center = start[:2].copy() if on_table else _xy(surface)
-    surface_top = 0.0 if on_table else float(surface.top_height_m)
-    hang = ctx.hang_m if ctx.arm.held is not None else FINGER_BELOW_TCP_M
-    contact = max(MIN_TCP_HEIGHT_M, surface_top + hang - 0.003 + ctx.dz_m)
+    surface_top = ctx.table_z if on_table else float(surface.top_height_m)
+    hang = ctx.hang_m if ctx.arm.held is not None else ctx.finger_m
+    contact = max(ctx.min_z, surface_top + hang - 0.003 + ctx.dz_m)
     size = 0.08 if on_table else min(0.08, 0.6 * float(min(surface.extent_m[:2])))
     outline = shape_outline(shape, center + ctx.shift, size)
     builder = PathBuilder(start)
@@ -478,7 +511,7 @@ def _draw(ctx: _Context) -> _Built:
     end_z = float(builder.current[Z])
     goal = anchor_goal(surface, end_z - float(surface.position_m[2]), ctx.keep_yaw(surface), yaw)
     builder.move_to(goal, speed_m_s=APPROACH_SPEED_M_S)
-    return _Built(builder.build(), surface, f"draw a {shape}, {size:.2f} m")
+    return _Built(builder.build(), surface, f"draw a {shape.lower()}, {size:.2f} m")
 
 
 def _release(ctx: _Context) -> _Built:
@@ -494,57 +527,51 @@ def _release(ctx: _Context) -> _Built:
 
 
 Builder = Callable[[_Context], _Built]
-ACTION_BUILDERS: dict[str, Builder] = {
-    "GRASP": _grasp,
-    "PICK": _grasp,
-    "GRAB": _grasp,
-    "TAKE": _grasp,
-    "LIFT": _lift,
-    "RAISE": _lift,
-    "PLACE": _place,
-    "PUT": _place,
-    "MOVE": _place,
-    "BRING": _place,
-    "TRANSFER": _place,
-    "CARRY": _place,
-    "DROP": _place,
-    "INSERT": _place,
-    "HANG": _place,
-    "WIPE": lambda ctx: _circles(ctx, stir=False),
-    "CLEAN": lambda ctx: _circles(ctx, stir=False),
-    "STIR": lambda ctx: _circles(ctx, stir=True),
-    "PUSH": lambda ctx: _push(ctx, slide=False),
-    "SLIDE": lambda ctx: _push(ctx, slide=True),
-    "KNOCK_OVER": _knock_over,
-    "PRESS": _press,
-    "OPEN": lambda ctx: _open_close(ctx, open_=True),
-    "CLOSE": lambda ctx: _open_close(ctx, open_=False),
-    "DRAW": _draw,
-    "RELEASE": _release,
+ACTION_BUILDERS: dict[Action, Builder] = {
+    Action.GRASP: _grasp,
+    Action.PICK: _grasp,
+    Action.LIFT: _lift,
+    Action.PLACE: _place,
+    Action.PUT: _place,
+    Action.MOVE: _place,
+    Action.CARRY: _place,
+    Action.DROP: _place,
+    Action.INSERT: _place,
+    Action.HANG: _place,
+    Action.WIPE: lambda ctx: _circles(ctx, stir=False),
+    Action.STIR: lambda ctx: _circles(ctx, stir=True),
+    Action.PUSH: lambda ctx: _push(ctx, slide=False),
+    Action.SLIDE: lambda ctx: _push(ctx, slide=True),
+    Action.KNOCK_OVER: _knock_over,
+    Action.PRESS: _press,
+    Action.OPEN: lambda ctx: _open_close(ctx, open_=True),
+    Action.CLOSE: lambda ctx: _open_close(ctx, open_=False),
+    Action.DRAW: _draw,
+    Action.RELEASE: _release,
 }
+GRASPS: Final = frozenset({Action.GRASP, Action.PICK})
 
 
-def builder_for(action: str) -> Builder:
-    """The path builder for an action, by its first word ("PLACE_NEAR" -> PLACE)."""
-    if action in ACTION_BUILDERS:
+def builder_for(action: Action | UnknownVerb) -> Builder:
+    """The path builder for an action; ``PlanningError`` listing the known ones otherwise."""
+    if isinstance(action, Action) and action in ACTION_BUILDERS:
         return ACTION_BUILDERS[action]
-    for name in sorted(ACTION_BUILDERS, key=len, reverse=True):
-        if action.startswith(name):
-            return ACTION_BUILDERS[name]
     raise PlanningError(
-        f"the rule-based planner has no motion for action {action!r}; it knows "
+        f"the rule-based planner has no motion for action {str(action)!r}; it knows "
         + ", ".join(sorted(ACTION_BUILDERS))
     )
 
 
 @dataclass(frozen=True)
 class FittedMotion:
-    """A fitted plan, the path it was fitted to, and the fit's worst error (m)."""
+    """A fitted plan, the path it was fitted to, the fit's worst error (m, time-aligned) and
+    how its rollout follows the path (``check``)."""
 
     plan: MotionPlan
     path: PathPlan
     residual_max_m: float
     end_state: ArmState
+    check: FitCheck
 
 
 def _fit(path: PathPlan, dmp: CartesianDMP) -> FitResult:
@@ -557,16 +584,19 @@ def _fit(path: PathPlan, dmp: CartesianDMP) -> FitResult:
 
 
 def _fit_with_tail(
-    raw: PathPlan, dmp: CartesianDMP, start: FloatArray
-) -> tuple[PathPlan, FitResult]:
-    """Fit, holding still at the end for longer until the fit is good and stays off the table.
+    raw: PathPlan, dmp: CartesianDMP, ctx: _Context
+) -> tuple[PathPlan, FitResult, FitCheck]:
+    """Fit, holding still at the end for longer until the rollout follows the path closely.
 
     Late bases barely move the DMP (its forcing fades out so it reaches the goal), so a path
     whose shape lasts until T cannot be matched within the weight bounds; waiting at the goal
     for a while moves the shape to earlier bases. Candidates are scored by whether the rolled
-    out DMP stays above ``MIN_SAFE_HEIGHT_M``, then by the worst fit error.
+    out DMP passes ``fit_check``, then by how far it misses, then by the worst fit error.
     """
-    best: tuple[tuple[bool, float], PathPlan, FitResult] | None = None
+    start = ctx.arm.pose
+    skip = tuple(n for n in (ctx.subtask.object, ctx.subtask.target) if n is not None)
+    obstacles = ctx.obstacles(skip)
+    best: tuple[tuple[bool, float, float], PathPlan, FitResult, FitCheck] | None = None
     for tail in TAIL_FRACTIONS:
         candidate = raw if tail == 0 else _with_tail(raw, tail * raw.duration_s)
         path = settle_gripper_events(candidate, dmp.n_basis)
@@ -578,16 +608,25 @@ def _fit_with_tail(
             DMPParameters(weights, fit.goal, max(1.0, path.duration_s)),
             np.array([*fit.start, float(start[GRIPPER])]),
             dmp,
-            n_samples=301,
+            n_samples=601,
         )
-        low = float(rolled.positions[:, Z].min()) < MIN_SAFE_HEIGHT_M
-        score = (low, error)
+        check = check_fit(
+            rolled.positions[:, :3],
+            path,
+            sample_path(path, 601)[:, :3],
+            obstacles,
+            hang_m=ctx.hang_m,
+            held_radius_m=ctx.held_radius_m,
+            clearance_m=ctx.clearance_m,
+            floor_m=ctx.robot.envelope.floor_m,
+        )
+        score = (not check.ok, check.badness_m, error)
         if best is None or score < best[0]:
-            best = (score, path, fit)
-        if not low and error <= GOOD_FIT_M:
+            best = (score, path, fit, check)
+        if check.ok and error <= GOOD_FIT_M:
             break
     assert best is not None
-    return best[1], best[2]
+    return best[1], best[2], best[3]
 
 
 def _with_tail(path: PathPlan, tail_s: float) -> PathPlan:
@@ -597,6 +636,7 @@ def _with_tail(path: PathPlan, tail_s: float) -> PathPlan:
         np.vstack((path.poses, path.poses[-1])),
         path.events,
         linear,
+        path.marks,
     )
 
 
@@ -606,11 +646,28 @@ def fit_motion(
     arm: ArmState,
     dmp: CartesianDMP,
     correction: Correction = NO_CORRECTION,
+    robot: RobotDescription = TABLETOP_DESCRIPTION,
 ) -> FittedMotion:
-    """Build the subtask's path from ``arm`` (with the feedback's ``correction``) and fit it."""
-    ctx = _Context(subtask, scene, arm, correction)
-    built = builder_for(subtask.action)(ctx)
-    path, fit = _fit_with_tail(built.path, dmp, arm.pose)
+    """Build the subtask's path from ``arm`` (with the feedback's ``correction``) and fit it.
+
+    Each of ``ROUTINGS`` is tried until the rolled-out DMP follows the path (``fit_check``);
+    ``PlanningError`` says where the best one still misses.
+    """
+    build = builder_for(subtask.action)
+    tried: list[tuple[FitCheck, _Built, PathPlan, FitResult]] = []
+    for routing in ROUTINGS:
+        ctx = _Context(subtask, scene, arm, correction, robot, routing)
+        built = build(ctx)
+        path, fit, check = _fit_with_tail(built.path, dmp, ctx)
+        tried.append((check, built, path, fit))
+        if check.ok:
+            break
+    check, built, path, fit = min(tried, key=lambda t: t[0].badness_m)
+    if not check.ok:
+        raise PlanningError(
+            f"the DMP fitted for {subtask.text} misses its path: {check.describe()}, after "
+            f"{len(tried)} routings and {len(TAIL_FRACTIONS)} durations each"
+        )
     duration = max(1.0, path.duration_s)
     weights = np.zeros((N_CARTESIAN_DOFS, dmp.n_basis))
     weights[:GRIPPER] = fit.weights
@@ -634,6 +691,7 @@ def fit_motion(
     goal = anchor_goal(anchor, dz, dyaw, float(arm.pose[YAW]))
     if not np.allclose(goal, end, atol=1e-6):
         raise PlanningError(f"internal: path for {subtask.text} ends at {end}, goal is {goal}")
+    residual = float(fit.residual_max[:3].max())
     plan = MotionPlan(
         weights=weights,
         dz_m=dz,
@@ -641,36 +699,36 @@ def fit_motion(
         duration_s=duration,
         goal_object=anchor.name,
         reason=f"{built.note}; fitted to a {path.duration_s:.1f} s path, worst fit error "
-        f"{float(fit.residual_max[:3].max()) * 1000:.1f} mm"
+        f"{residual * 1000:.1f} mm, passes its waypoints within "
+        f"{check.waypoint_miss_m * 1000:.1f} mm"
         + (f"; feedback: {correction.note()}" if correction.note() else ""),
         label=subtask.text,
     )
     held = arm.held
     hang = arm.hang_m
-    if any(e.closure > 0.5 for e in path.events) and subtask.action in (
-        "GRASP",
-        "PICK",
-        "GRAB",
-        "TAKE",
-    ):
+    if any(e.closure > 0.5 for e in path.events) and subtask.action in GRASPS:
         held = subtask.object
         obj = scene.get(subtask.object or "")
         hang = max(0.0, float(end[Z]) - _bottom(obj))
     elif path.events and path.events[-1].closure < 0.5:
         held, hang = None, 0.0
     end_pose = np.array([*end, closure])
-    return FittedMotion(
-        plan, path, float(fit.residual_max[:3].max()), ArmState(end_pose, held, hang)
-    )
+    return FittedMotion(plan, path, residual, ArmState(end_pose, held, hang), check)
 
 
 class RuleBasedGenerator:
-    """The rule-based planner's pi_G: no model, no key, only the scene perception reports."""
+    """The rule-based planner's pi_G: no model, no key, only the scene perception reports and
+    the robot's description (table height, tool geometry, envelope floor)."""
 
     def __init__(
-        self, dmp: CartesianDMP = CartesianDMP(), *, on_call: CallListener | None = None
+        self,
+        dmp: CartesianDMP = CartesianDMP(),
+        *,
+        description: RobotDescription = TABLETOP_DESCRIPTION,
+        on_call: CallListener | None = None,
     ) -> None:
         self.dmp = dmp
+        self.description = description
         self.on_call = on_call
 
     @property
@@ -687,6 +745,7 @@ class RuleBasedGenerator:
             arm_state(request.scene),
             self.dmp,
             interpret_feedback(request.feedback),
+            self.description,
         )
         notify(
             self.on_call,
@@ -701,7 +760,7 @@ class RuleBasedGenerator:
         correction = interpret_feedback(request.feedback)
         plans = []
         for subtask in subtasks:
-            motion = fit_motion(subtask, request.scene, arm, self.dmp, correction)
+            motion = fit_motion(subtask, request.scene, arm, self.dmp, correction, self.description)
             plans.append(motion.plan)
             arm = motion.end_state
         notify(

@@ -6,19 +6,22 @@ reference means, using only the perceived ``SceneState`` (labels and positions).
 handled by synonym tables and word-level matching, not by a list of known sentences.
 
 Conventions: "left" is +y and "right" is -y (the robot's left and right, which is how the scene
-description numbers duplicates), "near"/"nearest" alone means nearest to the robot's base.
+description numbers duplicates), "near"/"nearest" alone means nearest to the robot's base, the
+origin of the base frame (``langmp.robot``), measured in the table plane.
 """
 
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from enum import StrEnum
 from typing import Final
 
 import numpy as np
 
 from langmp.errors import PlanningError
 from langmp.perception.scene import SceneObject, SceneState
+from langmp.policy.subtask import Direction, Relation, Shape
 
 
 class InstructionParseError(PlanningError):
@@ -173,9 +176,29 @@ SYNONYMS: Final[dict[str, frozenset[str]]] = {
 WIPING_TOOLS: Final = ("sponge", "towel", "cloth", "rag", "brush", "tissue")
 STIRRING_TOOLS: Final = ("spoon", "ladle", "whisk", "stick", "spatula", "fork")
 DRAWING_TOOLS: Final = ("marker", "pen", "pencil", "crayon", "chalk")
-SHAPES: Final = ("circle", "square", "triangle", "line", "zigzag", "star", "rectangle", "wave")
+SHAPES: Final = tuple(shape.lower() for shape in Shape)
 
-# Destination phrases, longest first: phrase -> relation.
+
+class Preposition(StrEnum):
+    """How a destination phrase relates the object to the destination."""
+
+    ON = "on"
+    IN = "in"
+    TO = "to"
+    TOWARDS = "towards"
+    NEAR = "near"
+    LEFT_OF = "left_of"
+    RIGHT_OF = "right_of"
+    FRONT_OF = "front_of"
+    BEHIND = "behind"
+
+    @property
+    def relation(self) -> Relation | None:
+        """The placement beside the destination this means, None for on/in/to/towards."""
+        return Relation.__members__.get(self.name)
+
+
+# Destination phrases, longest first: phrase -> preposition.
 DESTINATIONS: Final[tuple[tuple[str, str], ...]] = (
     ("to the center of", "on"),
     ("to the centre of", "on"),
@@ -202,26 +225,46 @@ DESTINATIONS: Final[tuple[tuple[str, str], ...]] = (
     ("at", "on"),
 )
 
-DIRECTIONS: Final[dict[str, tuple[float, float]]] = {
-    "left": (0.0, 1.0),
-    "right": (0.0, -1.0),
-    "forward": (1.0, 0.0),
-    "forwards": (1.0, 0.0),
-    "away": (1.0, 0.0),
-    "back": (-1.0, 0.0),
-    "backward": (-1.0, 0.0),
-    "backwards": (-1.0, 0.0),
+DIRECTIONS: Final[dict[str, Direction]] = {
+    "left": Direction.LEFT,
+    "right": Direction.RIGHT,
+    "forward": Direction.FORWARD,
+    "forwards": Direction.FORWARD,
+    "away": Direction.FORWARD,
+    "back": Direction.BACK,
+    "backward": Direction.BACK,
+    "backwards": Direction.BACK,
 }
-"""Unit (x, y) directions in the robot base frame."""
+"""Direction words, in the robot base frame."""
+
+
+class Superlative(StrEnum):
+    """Picks one object of a pool by position: "the leftmost can", "the nearest fruit"."""
+
+    LEFTMOST = "leftmost"
+    RIGHTMOST = "rightmost"
+    MIDDLE = "middle"
+    NEAREST = "nearest"
+    FARTHEST = "farthest"
+    LONELY = "lonely"
 
 
 @dataclass(frozen=True)
-class Qualifier:
-    """A spatial qualifier: ``kind`` in leftmost, rightmost, middle, nearest, farthest, lonely,
-    left_of, right_of, near, front_of, behind; ``anchor`` for the relative ones."""
+class Ordinal:
+    """ "the second can": 1-based, counted left to right like the scene description; -1 last."""
 
-    kind: str
-    anchor: Reference | None = None
+    n: int
+
+
+@dataclass(frozen=True)
+class Relative:
+    """ "the can left of the bowl": the nearest object on that side of ``anchor``."""
+
+    relation: Relation
+    anchor: Reference
+
+
+Qualifier = Superlative | Ordinal | Relative
 
 
 @dataclass(frozen=True)
@@ -244,10 +287,10 @@ class Intent:
     verb: str
     obj: Reference | None
     destination: Reference | None = None
-    relation: str | None = None
+    relation: Preposition | None = None
     tool: Reference | None = None
-    shape: str | None = None
-    direction: tuple[float, float] | None = field(default=None)
+    shape: Shape | None = None
+    direction: Direction | None = None
 
 
 def normalize(text: str) -> str:
@@ -297,36 +340,38 @@ def _all_verb_words() -> list[str]:
     return sorted(words, key=len, reverse=True)
 
 
+_SUPERLATIVES: Final = {
+    "leftmost": Superlative.LEFTMOST,
+    "left": Superlative.LEFTMOST,
+    "rightmost": Superlative.RIGHTMOST,
+    "right": Superlative.RIGHTMOST,
+    "middle": Superlative.MIDDLE,
+    "center": Superlative.MIDDLE,
+    "central": Superlative.MIDDLE,
+    "centre": Superlative.MIDDLE,
+    "nearest": Superlative.NEAREST,
+    "closest": Superlative.NEAREST,
+    "near": Superlative.NEAREST,
+    "farthest": Superlative.FARTHEST,
+    "furthest": Superlative.FARTHEST,
+    "far": Superlative.FARTHEST,
+    "lonely": Superlative.LONELY,
+    "isolated": Superlative.LONELY,
+    "alone": Superlative.LONELY,
+    "single": Superlative.LONELY,
+}
+_ORDINALS: Final = {"first": 1, "second": 2, "third": 3, "fourth": 4, "fifth": 5, "last": -1}
+
+
 def _qualifiers(words: list[str]) -> tuple[list[str], list[Qualifier]]:
     """Pull ordinal and superlative qualifiers out of a word list."""
     keep: list[str] = []
     found: list[Qualifier] = []
-    table = {
-        "leftmost": "leftmost",
-        "left": "leftmost",
-        "rightmost": "rightmost",
-        "right": "rightmost",
-        "middle": "middle",
-        "center": "middle",
-        "central": "middle",
-        "centre": "middle",
-        "nearest": "nearest",
-        "closest": "nearest",
-        "near": "nearest",
-        "farthest": "farthest",
-        "furthest": "farthest",
-        "far": "farthest",
-        "lonely": "lonely",
-        "isolated": "lonely",
-        "alone": "lonely",
-        "single": "lonely",
-    }
-    ordinals = {"first": 1, "second": 2, "third": 3, "fourth": 4, "fifth": 5, "last": -1}
     for word in words:
-        if word in ordinals:
-            found.append(Qualifier(f"ordinal:{ordinals[word]}"))
-        elif word in table:
-            found.append(Qualifier(table[word]))
+        if word in _ORDINALS:
+            found.append(Ordinal(_ORDINALS[word]))
+        elif word in _SUPERLATIVES:
+            found.append(_SUPERLATIVES[word])
         else:
             keep.append(word)
     return keep, found
@@ -347,12 +392,12 @@ def parse_reference(text: str) -> Reference:
     if relative is not None and relative.start() > 0:
         relation = relative.group("rel").replace("to the ", "")
         kind = {
-            "left of": "left_of",
-            "right of": "right_of",
-            "in front of": "front_of",
-            "behind": "behind",
-        }.get(relation, "near")
-        qualifiers.append(Qualifier(kind, parse_reference(relative.group("anchor"))))
+            "left of": Relation.LEFT_OF,
+            "right of": Relation.RIGHT_OF,
+            "in front of": Relation.FRONT_OF,
+            "behind": Relation.BEHIND,
+        }.get(relation, Relation.NEAR)
+        qualifiers.append(Relative(kind, parse_reference(relative.group("anchor"))))
         text = text[: relative.start()].strip()
     words = [w for w in text.split() if w]
     pronoun = (
@@ -365,8 +410,8 @@ def parse_reference(text: str) -> Reference:
     return Reference(content, tuple(qualifiers), pronoun)
 
 
-def _split_destination(rest: str) -> tuple[str, str | None, str | None]:
-    """(object text, relation, destination text), splitting at the first destination phrase."""
+def _split_destination(rest: str) -> tuple[str, Preposition | None, str | None]:
+    """(object text, preposition, destination text), split at the first destination phrase."""
     best: tuple[int, int, str, str] | None = None
     for phrase, relation in DESTINATIONS:
         for match in re.finditer(rf"\b{re.escape(phrase)}\b", rest):
@@ -386,7 +431,7 @@ def _split_destination(rest: str) -> tuple[str, str | None, str | None]:
     if best is None:
         return rest, None, None
     start, negative_length, _, relation = best
-    return rest[:start].strip(), relation, rest[start - negative_length :].strip()
+    return rest[:start].strip(), Preposition(relation), rest[start - negative_length :].strip()
 
 
 def _strip_tool(text: str) -> tuple[str, str | None]:
@@ -420,7 +465,9 @@ def parse_clause(clause: str) -> Intent:
             rest = re.sub(rf"\b(?:a |an )?{shape}s?\b", " ", rest).strip()
         obj_text, relation, dest_text = _split_destination(" " + rest if rest else "")
         destination = parse_reference(dest_text) if dest_text else None
-        return Intent("draw", None, destination, relation, tool, shape or "circle", None)
+        return Intent(
+            "draw", None, destination, relation, tool, Shape((shape or "circle").upper()), None
+        )
     obj_text, relation, dest_text = _split_destination(rest)
     obj = parse_reference(obj_text) if obj_text else None
     destination = parse_reference(dest_text) if dest_text else None
@@ -429,11 +476,12 @@ def parse_clause(clause: str) -> Intent:
         if obj is not None:
             obj = Reference(obj.words, obj.qualifiers + destination.qualifiers, obj.pronoun)
         destination, relation = None, None
-    if verb == "pick" and destination is not None and relation in ("on", "in", "to", "near"):
+    placing = (Preposition.ON, Preposition.IN, Preposition.TO, Preposition.NEAR)
+    if verb == "pick" and destination is not None and relation in placing:
         verb = "place"
     if verb == "press" and obj is None:
         raise InstructionParseError(f"what should I press in {clause!r}?")
-    return Intent(verb, obj, destination, relation, tool, shape, direction)
+    return Intent(verb, obj, destination, relation, tool, None, direction)
 
 
 def parse_instruction(text: str) -> tuple[Intent, ...]:
@@ -519,45 +567,49 @@ def _nearest_neighbor_gap(obj: SceneObject, scene: SceneState) -> float:
     return min(float(np.linalg.norm(obj.position_m[:2] - o.position_m[:2])) for o in others)
 
 
+BASE_XY_M: Final = np.zeros(2)
+"""The robot base in the table plane: the base frame's origin (``langmp.robot``)."""
+
+
 def _apply(qualifier: Qualifier, pool: list[SceneObject], scene: SceneState) -> list[SceneObject]:
     if not pool:
         return pool
     y = lambda o: float(o.position_m[1])  # noqa: E731
-    base = lambda o: float(np.linalg.norm(o.position_m[:2]))  # noqa: E731
-    if qualifier.kind == "leftmost":
-        return [max(pool, key=y)]
-    if qualifier.kind == "rightmost":
-        return [min(pool, key=y)]
-    if qualifier.kind == "middle":
-        ordered = sorted(pool, key=y)
-        return [ordered[len(ordered) // 2]]
-    if qualifier.kind == "nearest":
-        return [min(pool, key=base)]
-    if qualifier.kind == "farthest":
-        return [max(pool, key=base)]
-    if qualifier.kind.startswith("ordinal:"):
+    from_base = lambda o: float(np.linalg.norm(o.position_m[:2] - BASE_XY_M))  # noqa: E731
+    if isinstance(qualifier, Ordinal):
         # numbered like the scene description: left to right (decreasing y)
         ordered = sorted(pool, key=lambda o: -y(o))
-        n = int(qualifier.kind.split(":")[1])
-        index = n - 1 if n > 0 else len(ordered) + n
+        index = qualifier.n - 1 if qualifier.n > 0 else len(ordered) + qualifier.n
         return [ordered[index]] if 0 <= index < len(ordered) else []
-    if qualifier.kind == "lonely":
+    if isinstance(qualifier, Superlative):
+        if qualifier is Superlative.LEFTMOST:
+            return [max(pool, key=y)]
+        if qualifier is Superlative.RIGHTMOST:
+            return [min(pool, key=y)]
+        if qualifier is Superlative.MIDDLE:
+            ordered = sorted(pool, key=y)
+            return [ordered[len(ordered) // 2]]
+        if qualifier is Superlative.NEAREST:
+            return [min(pool, key=from_base)]
+        if qualifier is Superlative.FARTHEST:
+            return [max(pool, key=from_base)]
         return [max(pool, key=lambda o: _nearest_neighbor_gap(o, scene))]
-    assert qualifier.anchor is not None
     anchor = resolve(qualifier.anchor, scene)
     rest = [o for o in pool if o.name != anchor.name]
     offset = lambda o: o.position_m[:2] - anchor.position_m[:2]  # noqa: E731
-    filters = {
-        "left_of": lambda o: offset(o)[1] > 0,
-        "right_of": lambda o: offset(o)[1] < 0,
-        "front_of": lambda o: offset(o)[0] < 0,
-        "behind": lambda o: offset(o)[0] > 0,
-        "near": lambda o: True,
-    }
-    chosen = [o for o in rest if filters[qualifier.kind](o)]
+    side = qualifier.relation.side
+    chosen = [o for o in rest if side is None or float(offset(o) @ side.unit_xy) > 0]
     if not chosen:
         return []
     return [min(chosen, key=lambda o: float(np.linalg.norm(offset(o))))]
+
+
+def _describe(qualifier: Qualifier) -> str:
+    if isinstance(qualifier, Ordinal):
+        return "last" if qualifier.n == -1 else f"number {qualifier.n}"
+    if isinstance(qualifier, Superlative):
+        return qualifier.value
+    return f"{qualifier.relation.value.lower().replace('_', ' ')} {qualifier.anchor.text!r}"
 
 
 def resolve(
@@ -582,8 +634,7 @@ def resolve(
         pool = _apply(qualifier, pool, scene)
         if not pool:
             raise UnresolvedReferenceError(
-                f"no {reference.text!r} is {qualifier.kind.replace('_', ' ')}"
-                + (f" {qualifier.anchor.text!r}" if qualifier.anchor else "")
+                f"no {reference.text!r} is {_describe(qualifier)}"
                 + f"; objects are: {', '.join(scene.names)}"
             )
     if len(pool) > 1:

@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 
 from langmp.angles import min_jerk_blend
 from langmp.errors import InvalidInputError
+from langmp.policy.subtask import Shape
 
 FloatArray = NDArray[np.float64]
 PoseLike = Sequence[float] | FloatArray
@@ -40,6 +41,9 @@ class PathPlan:
     linear: FloatArray | None = field(default=None, repr=False)
     """Per segment (k - 1,): True where the segment runs at constant speed (curves), else the
     segment is a rest-to-rest minimum-jerk move."""
+    marks: tuple[tuple[int, str, float], ...] = ()
+    """(waypoint index, what it is, tolerance m) of the waypoints a fitted DMP must pass within
+    that distance (``fit_check``)."""
 
     @property
     def duration_s(self) -> float:
@@ -82,6 +86,7 @@ class PathBuilder:
         self._times = [0.0]
         self._linear: list[bool] = []
         self._events: list[GripperEvent] = []
+        self._marks: list[tuple[int, str, float]] = []
 
     @property
     def current(self) -> FloatArray:
@@ -113,6 +118,11 @@ class PathBuilder:
     ) -> PathBuilder:
         return self.move_to(self.current + np.array([dx, dy, dz, 0.0]), **kw)
 
+    def mark(self, name: str, tolerance_m: float) -> PathBuilder:
+        """Name the last waypoint as one a fitted DMP must pass within ``tolerance_m``."""
+        self._marks.append((len(self._poses) - 1, name, tolerance_m))
+        return self
+
     def dwell(self, duration_s: float) -> PathBuilder:
         self._poses.append(self.current)
         self._times.append(self._times[-1] + duration_s)
@@ -143,6 +153,7 @@ class PathBuilder:
             np.vstack(self._poses),
             tuple(self._events),
             np.asarray(self._linear, dtype=bool),
+            tuple(self._marks),
         )
 
 
@@ -175,7 +186,7 @@ def settle_gripper_events(plan: PathPlan, n_basis: int, settle_fraction: float =
         )
         for e in plan.events
     )
-    return PathPlan(times, plan.poses, events, plan.linear)
+    return PathPlan(times, plan.poses, events, plan.linear, plan.marks)
 
 
 def smooth_loop_samples(
@@ -188,40 +199,36 @@ def smooth_loop_samples(
     )
 
 
-def shape_outline(shape: str, center_xy: FloatArray, size_m: float) -> FloatArray:
+def shape_outline(shape: Shape, center_xy: FloatArray, size_m: float) -> FloatArray:
     """Stroke points (m, 2) of a shape centered at ``center_xy``, ``size_m`` across."""
     half = size_m / 2
     c = np.asarray(center_xy, dtype=np.float64)
-    if shape == "circle":
+    if shape is Shape.CIRCLE:
         return smooth_loop_samples(c, half, 1.0, 25)
-    if shape in ("square", "rectangle"):
+    if shape in (Shape.SQUARE, Shape.RECTANGLE):
         corners = np.array([[1, 1], [1, -1], [-1, -1], [-1, 1], [1, 1]], dtype=np.float64)
         return c + half * corners
-    if shape == "triangle":
+    if shape is Shape.TRIANGLE:
         angles = np.pi / 2 + np.arange(4) * 2 * np.pi / 3
         return c + half * np.column_stack((np.cos(angles), np.sin(angles)))
-    if shape == "star":
+    if shape is Shape.STAR:
         angles = np.pi / 2 + np.arange(6) * 4 * np.pi / 5
         return c + half * np.column_stack((np.cos(angles), np.sin(angles)))
-    if shape in ("zigzag", "wave"):
+    if shape in (Shape.ZIGZAG, Shape.WAVE):
         ys = np.linspace(half, -half, 6)
         xs = np.where(np.arange(6) % 2 == 0, -half / 2, half / 2)
         return c + np.column_stack((xs, ys))
-    if shape == "line":
-        return c + np.array([[0.0, half], [0.0, -half]])
-    raise InvalidInputError(
-        f"unknown shape {shape!r}; shapes: circle, square, rectangle, triangle, star, zigzag, "
-        "wave, line"
-    )
+    return c + np.array([[0.0, half], [0.0, -half]])
 
 
 @dataclass(frozen=True)
 class Obstacle:
-    """A footprint disk (center, radius) and its top height, all meters."""
+    """A footprint disk (center, radius) and its top height, all meters; ``name`` for messages."""
 
     center_xy: FloatArray = field(repr=False)
     radius_m: float
     top_m: float
+    name: str = ""
 
 
 def distance_to_segment(point: FloatArray, a: FloatArray, b: FloatArray) -> float:
@@ -233,12 +240,17 @@ def distance_to_segment(point: FloatArray, a: FloatArray, b: FloatArray) -> floa
 
 
 def route_top(
-    a_xy: FloatArray, b_xy: FloatArray, obstacles: Sequence[Obstacle], corridor_m: float
+    a_xy: FloatArray,
+    b_xy: FloatArray,
+    obstacles: Sequence[Obstacle],
+    corridor_m: float,
+    table_height_m: float = 0.0,
 ) -> float:
-    """Highest top (m) of the obstacles whose footprints come within ``corridor_m`` of a-b."""
+    """Highest top (m) of the obstacles whose footprints come within ``corridor_m`` of a-b; the
+    table's height when there are none."""
     tops = [
         o.top_m
         for o in obstacles
         if distance_to_segment(o.center_xy, a_xy, b_xy) <= o.radius_m + corridor_m
     ]
-    return max(tops, default=0.0)
+    return max(tops, default=table_height_m)
