@@ -5,9 +5,16 @@ from __future__ import annotations
 import pytest
 from scenes import banana_scene, fruit_scene
 
-from langmp.errors import UnknownObjectError
+from langmp.errors import PlanningError, UnknownObjectError
+from langmp.policy.rule_based.generator import builder_for
+from langmp.policy.rule_based.grammar import Ordinal, Relative, Superlative, parse_reference
 from langmp.policy.subtask import (
+    Action,
+    Direction,
+    Relation,
+    Shape,
     SubtaskFormatError,
+    UnknownVerb,
     normalize_action,
     parse_and_validate,
     parse_subtask,
@@ -17,14 +24,14 @@ from langmp.policy.subtask import (
 @pytest.mark.parametrize(
     ("text", "action", "obj", "target"),
     [
-        ("GRASP(banana)", "GRASP", "banana", None),
-        ("carry(banana) TO (plate)", "CARRY", "banana", "plate"),
-        ("  Knock Over( bottle )  ", "KNOCK_OVER", "bottle", None),
-        ("PLACE(banana) to (plate).", "PLACE", "banana", "plate"),
-        ("`PUSH(can 1) TO (orange)`", "PUSH", "can 1", "orange"),
+        ("GRASP(banana)", Action.GRASP, "banana", None),
+        ("carry(banana) TO (plate)", Action.CARRY, "banana", "plate"),
+        ("  Knock Over( bottle )  ", Action.KNOCK_OVER, "bottle", None),
+        ("PLACE(banana) to (plate).", Action.PLACE, "banana", "plate"),
+        ("`PUSH(can 1) TO (orange)`", Action.PUSH, "can 1", "orange"),
     ],
 )
-def test_parse_template_forms(text: str, action: str, obj: str, target: str | None) -> None:
+def test_parse_template_forms(text: str, action: Action, obj: str, target: str | None) -> None:
     subtask = parse_subtask(text)
     assert (subtask.action, subtask.object, subtask.target, subtask.done) == (
         action,
@@ -69,3 +76,56 @@ def test_validation_resolves_unique_labels_and_rejects_ambiguous_ones() -> None:
 def test_normalize_action() -> None:
     assert normalize_action("knock over") == "KNOCK_OVER"
     assert normalize_action("place-near") == "PLACE_NEAR"
+
+
+@pytest.mark.parametrize(
+    ("text", "action", "qualifier"),
+    [
+        ("grab(banana)", Action.PICK, None),
+        ("Take (banana)", Action.PICK, None),
+        ("bring(banana) TO (plate)", Action.MOVE, None),
+        ("tip over(bottle)", Action.KNOCK_OVER, None),
+        ("PUSH_LEFT(mug)", Action.PUSH, Direction.LEFT),
+        ("slide forward(sponge)", Action.SLIDE, Direction.FORWARD),
+        ("PLACE_NEAR(spoon) TO (plate)", Action.PLACE, Relation.NEAR),
+        ("place-left-of(spoon) TO (plate)", Action.PLACE, Relation.LEFT_OF),
+        ("DRAW_SQUARE(plate)", Action.DRAW, Shape.SQUARE),
+        ("KNOCK_OVER(bottle)", Action.KNOCK_OVER, None),
+    ],
+)
+def test_paraphrases_and_qualifiers_parse_to_typed_actions(
+    text: str, action: Action, qualifier: object
+) -> None:
+    subtask = parse_subtask(text)
+    assert subtask.action is action and subtask.qualifier is qualifier
+    assert parse_subtask(subtask.text) == subtask
+
+
+def test_directions_are_base_frame_unit_vectors() -> None:
+    assert Direction.LEFT.unit_xy.tolist() == [0.0, 1.0]
+    assert Direction.FORWARD.unit_xy.tolist() == [1.0, 0.0]
+    assert Relation.FRONT_OF.side is Direction.BACK and Relation.NEAR.side is None
+    assert parse_subtask("PUSH_BACK(mug)").direction is Direction.BACK
+
+
+@pytest.mark.parametrize(
+    ("text", "verb"), [("FLIP(cup)", "FLIP"), ("push sideways(cup)", "PUSH_SIDEWAYS")]
+)
+def test_unknown_verbs_are_kept_for_model_generators(text: str, verb: str) -> None:
+    subtask = parse_subtask(text)
+    assert subtask.action == UnknownVerb(verb) and subtask.qualifier is None
+    assert subtask.text == f"{verb}(cup)"
+
+
+def test_the_rule_based_generator_refuses_an_unknown_verb_by_name() -> None:
+    with pytest.raises(PlanningError, match=r"no motion for action 'FLIP'; it knows .*GRASP"):
+        builder_for(UnknownVerb("FLIP"))
+
+
+def test_ordinals_and_superlatives_are_typed() -> None:
+    reference = parse_reference("the second can")
+    assert reference.qualifiers == (Ordinal(2),) and reference.words == ("can",)
+    assert parse_reference("the last can").qualifiers == (Ordinal(-1),)
+    assert parse_reference("the leftmost fruit").qualifiers == (Superlative.LEFTMOST,)
+    left_of = parse_reference("the can left of the bowl").qualifiers
+    assert left_of == (Relative(Relation.LEFT_OF, parse_reference("the bowl")),)
