@@ -8,7 +8,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from records_check import assert_attempt_records, decisions
 
 from langmp.agent.records import load_trajectories
 from langmp.app import run_scene
@@ -16,6 +15,7 @@ from langmp.models.transcript import read_events
 from langmp.sim import SceneSpec
 from langmp.sim.builtin_scenes import get_scene
 from langmp.tasks import SCENE_TASKS
+from records_check import assert_attempt_records, decisions
 
 SCENES = ("pick-and-place", "banana-plate-obstacle", "wipe-plate")
 

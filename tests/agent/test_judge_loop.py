@@ -7,13 +7,13 @@ import json
 from pathlib import Path
 
 import numpy as np
-from records_check import assert_attempt_records, decisions
 from rich.console import Console
 
 from langmp.agent import AgentConfig, LMPAgent, RunFolder, RunSummary
 from langmp.policy import HumanJudge, PolicyCall, RuleBasedDecomposer, RuleBasedGenerator
 from langmp.sim import SimRobot
 from langmp.sim.builtin_scenes import get_scene
+from records_check import assert_attempt_records, decisions
 
 
 def _agent(

@@ -7,7 +7,6 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from records_check import assert_attempt_records
 
 from langmp.agent import LMPAgent, RunFolder, RunSummary
 from langmp.models.transcript import read_events
@@ -15,6 +14,7 @@ from langmp.policy import RuleBasedDecomposer, RuleBasedGenerator
 from langmp.policy.generator import GenerationRequest, MotionPlan, SequenceRequest
 from langmp.sim import SimRobot
 from langmp.sim.builtin_scenes import get_scene
+from records_check import assert_attempt_records
 
 TASK = "put the cube on the plate"
 

@@ -6,9 +6,9 @@ import json
 from pathlib import Path
 
 import pytest
-from records_check import decisions
 
 from langmp.app.cli import EXIT_UNCHECKED, main
+from records_check import decisions
 
 
 def _run(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str]:

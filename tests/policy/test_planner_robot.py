@@ -100,3 +100,16 @@ def test_a_dmp_too_weak_for_its_path_is_refused_with_the_waypoint_and_the_miss()
     subtask = parse_and_validate("PLACE(cup) TO (bowl)", state)
     with pytest.raises(PlanningError, match=r"misses its path: .*\d+ mm"):
         fit_motion(subtask, state, arm_state(state), weak)
+
+
+def test_the_default_description_is_the_simulated_tabletop() -> None:
+    """The planner's MuJoCo-free default must plan for the robot ``langmp run`` builds."""
+    from langmp.policy.rule_based.tabletop import TABLETOP_DESCRIPTION
+    from langmp.sim import SceneSpec, SimRobot
+
+    with SimRobot(SceneSpec(objects=())) as robot:
+        real = robot.description
+    assert TABLETOP_DESCRIPTION.name == real.name
+    assert TABLETOP_DESCRIPTION.tool == real.tool
+    assert TABLETOP_DESCRIPTION.table_height_m == real.table_height_m
+    assert TABLETOP_DESCRIPTION.envelope.floor_m == real.envelope.floor_m

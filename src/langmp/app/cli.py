@@ -192,7 +192,14 @@ def run_command(args: argparse.Namespace, console: Console) -> int:
     factory = load_robot_factory(spec.robot) if spec.robot is not None else None
     check_run_folder(spec.out, spec.overwrite)
     check_writable(spec.out)
-    policies = build_policies(spec.policies)
+    robot = make_robot(factory, scene, spec.robot) if factory and spec.robot else None
+    try:
+        policies = build_policies(
+            spec.policies, description=robot.description if robot is not None else None
+        )
+    except BaseException:
+        _close(robot)
+        raise
     p = spec.policies
     console.print(
         f"[bold]langmp run[/bold] {escape(repr(spec.instruction))} in scene "
@@ -220,7 +227,7 @@ def run_command(args: argparse.Namespace, console: Console) -> int:
     started = time.monotonic()
     checked = is_builtin(spec.scene)
     try:
-        if factory is None:
+        if robot is None:
             outcome = run_scene(
                 spec.instruction,
                 scene,
@@ -237,29 +244,30 @@ def run_command(args: argparse.Namespace, console: Console) -> int:
             from langmp.tasks import checker_for_scene
             from langmp.video import VideoRecorder
 
-            robot = make_robot(factory, scene, spec.robot)
-            try:
-                recorder = VideoRecorder(robot, "front", spec.video_fps) if spec.video_fps else None
-                outcome = run_agent(
-                    robot,
-                    spec.instruction,
-                    policies,
-                    out=spec.out,
-                    overwrite=spec.overwrite,
-                    checker=checker_for_scene(scene.name) if checked else None,
-                    recorder=recorder,
-                    scene=scene.name,
-                    seed=spec.seed,
-                    progress=progress,
-                    on_call=call,
-                )
-            finally:
-                close = getattr(robot, "close", None)
-                if callable(close):
-                    close()
+            recorder = VideoRecorder(robot, "front", spec.video_fps) if spec.video_fps else None
+            outcome = run_agent(
+                robot,
+                spec.instruction,
+                policies,
+                out=spec.out,
+                overwrite=spec.overwrite,
+                checker=checker_for_scene(scene.name) if checked else None,
+                recorder=recorder,
+                scene=scene.name,
+                seed=spec.seed,
+                progress=progress,
+                on_call=call,
+            )
     finally:
         policies.close()
+        _close(robot)
     return _report(console, outcome, time.monotonic() - started)
+
+
+def _close(robot: object) -> None:
+    close = getattr(robot, "close", None)
+    if callable(close):
+        close()
 
 
 def _report(console: Console, outcome: Any, wall_s: float) -> int:

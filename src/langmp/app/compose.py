@@ -28,6 +28,7 @@ from langmp.policy.human_judge import HumanJudge
 from langmp.policy.judge import Judge
 from langmp.policy.rule_based.decomposer import RuleBasedDecomposer
 from langmp.policy.rule_based.generator import RuleBasedGenerator
+from langmp.policy.rule_based.tabletop import TABLETOP_DESCRIPTION
 from langmp.policy.vlm_judge import VLMJudge
 from langmp.robot import RobotDescription
 
@@ -79,7 +80,8 @@ def build_policies(
     model_options: dict[str, Any] | None = None,
 ) -> Policies:
     """Decomposer, generator, judge and detector for ``spec``; models load through
-    ``langmp.models`` (one model per distinct string, shared between roles)."""
+    ``langmp.models`` (one model per distinct string, shared between roles). The rule-based
+    planner plans for ``description`` (default: the MuJoCo tabletop's)."""
     from langmp.models import load_model
 
     dmp = dmp or CartesianDMP()
@@ -97,7 +99,9 @@ def build_policies(
         policies.decomposer = _decomposer(spec.decomposer, model, on_call)
         generator_source: PolicySource = spec.generator
         if generator_source.model is None:
-            policies.generator = RuleBasedGenerator(dmp, on_call=on_call)
+            policies.generator = RuleBasedGenerator(
+                dmp, description=description or TABLETOP_DESCRIPTION, on_call=on_call
+            )
         else:
             policies.generator = VLMGenerator(model(generator_source.model), dmp, on_call=on_call)
         if spec.judge.kind == "human":

@@ -167,10 +167,12 @@ def run_scene(
         checked = True
     check_run_folder(out, overwrite)
     owned = policies is None
-    if policies is None:
-        policies = build_policies(spec or PolicySpec(), model_options=model_options)
-    try:
-        with SimRobot(scene) as robot:
+    with SimRobot(scene) as robot:
+        if policies is None:
+            policies = build_policies(
+                spec or PolicySpec(), description=robot.description, model_options=model_options
+            )
+        try:
             checker = checker_for_scene(scene.name) if checked else None
             camera = (config or AgentConfig()).camera
             recorder = VideoRecorder(robot, camera, video_fps) if video_fps else None
@@ -189,9 +191,9 @@ def run_scene(
                 on_call=on_call,
                 plots=plots,
             )
-    finally:
-        if owned:
-            policies.close()
+        finally:
+            if owned:
+                policies.close()
 
 
 def _timings(summary: RunSummary, total_s: float) -> dict[str, float]:
