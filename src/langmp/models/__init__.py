@@ -11,6 +11,7 @@ only when their model string is used.
 """
 
 from langmp.models.base import (
+    CheckedReply,
     ImagePart,
     ModelReply,
     ModelRequest,
@@ -21,15 +22,18 @@ from langmp.models.images import ImageOptions
 from langmp.models.model import StructuredModel
 from langmp.models.registry import PROVIDERS, load_model, parse_model_string
 from langmp.models.retry import RetryPolicy
+from langmp.models.structured import ReplyLimits
 from langmp.models.transcript import Transcript
 from langmp.models.usage import UsageSummary, UsageTracker
 
 __all__ = [
     "PROVIDERS",
+    "CheckedReply",
     "ImageOptions",
     "ImagePart",
     "ModelReply",
     "ModelRequest",
+    "ReplyLimits",
     "RetryPolicy",
     "StructuredModel",
     "TextPart",

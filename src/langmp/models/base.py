@@ -11,9 +11,9 @@ from __future__ import annotations
 import base64
 import hashlib
 import json
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import Any, Generic, Literal, Protocol, TypeVar, runtime_checkable
+from typing import Any, Generic, Literal, Protocol, TypeVar, overload, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -22,6 +22,7 @@ from pydantic import BaseModel
 from langmp.errors import InvalidInputError
 
 T = TypeVar("T", bound=BaseModel)
+R = TypeVar("R")
 
 Role = Literal["user", "assistant"]
 
@@ -85,7 +86,8 @@ class ModelReply(Generic[T]):
     """A validated answer plus where it came from and what it cost.
 
     ``attempts`` counts provider round trips (transport retries and corrective retries together);
-    ``corrections`` counts only the rounds where validation errors were sent back.
+    ``corrections`` counts only the rounds where validation errors were sent back, and
+    ``rejected`` holds those rounds' problems, one line per round, oldest first.
     Tokens and cost are None where the provider did not report them or the price is unknown.
     """
 
@@ -102,20 +104,46 @@ class ModelReply(Generic[T]):
     request_hash: str
     call_id: str
     cached: bool = False
+    rejected: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class CheckedReply(Generic[T, R]):
+    """A reply together with what the caller's ``validate`` made of it (e.g. a ``Subtask``)."""
+
+    reply: ModelReply[T]
+    result: R
 
 
 @runtime_checkable
 class VisionLanguageModel(Protocol):
-    """What the policy layer calls. Sync for the agent loop, async for benchmarks."""
+    """What the policy layer calls. Sync for the agent loop, async for benchmarks.
+
+    ``validate`` turns the schema-valid reply into the caller's domain object, or raises a
+    ``LangmpError`` whose message goes back to the model in the same bounded correction rounds
+    as schema problems (``max_corrections``); the result comes back as ``CheckedReply.result``.
+    """
 
     @property
     def name(self) -> str:
         """``provider:model``, as in the model string that built it."""
         ...
 
+    @overload
     def complete(self, request: ModelRequest[T]) -> ModelReply[T]: ...
 
+    @overload
+    def complete(
+        self, request: ModelRequest[T], validate: Callable[[T], R]
+    ) -> CheckedReply[T, R]: ...
+
+    @overload
     async def acomplete(self, request: ModelRequest[T]) -> ModelReply[T]: ...
+
+    @overload
+    async def acomplete(
+        self, request: ModelRequest[T], validate: Callable[[T], R]
+    ) -> CheckedReply[T, R]: ...
 
     def close(self) -> None: ...
 

@@ -2,8 +2,9 @@
 
 Every provider gets the same behaviour from here: images encoded once, each round trip written
 to the transcript before it is sent and after it returns, transport retries under one
-``RetryPolicy``, the reply validated against the request's schema, problems sent back to the
-model at most ``max_corrections`` times, and one ``CallRecord`` per call for usage accounting.
+``RetryPolicy``, the reply read within ``ReplyLimits`` and the call's time budget, validated
+against the request's schema and then by the caller's ``validate`` hook, problems of either
+sent back to the model at most ``max_corrections`` times, and one ``CallRecord`` per call.
 """
 
 from __future__ import annotations
@@ -12,15 +13,19 @@ import asyncio
 import random
 import time
 import uuid
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any, overload
 
-from langmp.errors import InvalidInputError, ReplyValidationError
+from langmp.errors import InvalidInputError, LangmpError, ReplyValidationError
 from langmp.models._loops import run_sync
 from langmp.models.base import (
     Backend,
+    CheckedReply,
     ImagePart,
     ModelReply,
     ModelRequest,
+    R,
     RawReply,
     T,
     TextPart,
@@ -32,7 +37,13 @@ from langmp.models.base import (
 from langmp.models.cache import ReplyCache
 from langmp.models.images import ImageOptions, encode_image
 from langmp.models.retry import Deadline, RetryPolicy, acall_with_retries
-from langmp.models.structured import correction_message, parse_reply, quote, schema_for
+from langmp.models.structured import (
+    ReplyLimits,
+    correction_message,
+    parse_reply,
+    quote,
+    schema_for,
+)
 from langmp.models.transcript import Transcript
 from langmp.models.usage import CallRecord, UsageTracker
 
@@ -60,6 +71,7 @@ class StructuredModel:
         usage: UsageTracker | None = None,
         seed: int | None = None,
         owns_transcript: bool = False,
+        limits: ReplyLimits | None = None,
     ) -> None:
         """``owns_transcript``: close the transcript with the model (set when built from a path)."""
         if max_corrections < 0:
@@ -67,6 +79,7 @@ class StructuredModel:
         self.backend = backend
         self.retry = retry or RetryPolicy()
         self.max_corrections = max_corrections
+        self.limits = limits or ReplyLimits()
         self.images = images or ImageOptions()
         self.transcript = transcript
         self.cache = cache
@@ -78,12 +91,43 @@ class StructuredModel:
     def name(self) -> str:
         return f"{self.backend.provider}:{self.backend.model}"
 
-    def complete(self, request: ModelRequest[T]) -> ModelReply[T]:
-        """Blocking call for sync code; runs on a private loop so limits are enforced hard."""
-        return run_sync(self.acomplete(request))
+    @overload
+    def complete(self, request: ModelRequest[T]) -> ModelReply[T]: ...
 
-    async def acomplete(self, request: ModelRequest[T]) -> ModelReply[T]:
+    @overload
+    def complete(
+        self, request: ModelRequest[T], validate: Callable[[T], R]
+    ) -> CheckedReply[T, R]: ...
+
+    def complete(
+        self, request: ModelRequest[T], validate: Callable[[T], R] | None = None
+    ) -> ModelReply[T] | CheckedReply[T, R]:
+        """Blocking call for sync code; runs on a private loop so limits are enforced hard."""
+        return run_sync(self._complete(request, validate))
+
+    @overload
+    async def acomplete(self, request: ModelRequest[T]) -> ModelReply[T]: ...
+
+    @overload
+    async def acomplete(
+        self, request: ModelRequest[T], validate: Callable[[T], R]
+    ) -> CheckedReply[T, R]: ...
+
+    async def acomplete(
+        self, request: ModelRequest[T], validate: Callable[[T], R] | None = None
+    ) -> ModelReply[T] | CheckedReply[T, R]:
         """Ask, validate, correct; raise ``ReplyValidationError`` when corrections run out."""
+        return await self._complete(request, validate)
+
+    async def _complete(
+        self, request: ModelRequest[T], validate: Callable[[T], R] | None
+    ) -> ModelReply[T] | CheckedReply[T, R]:
+        reply, result = await self._ask(request, validate)
+        return reply if validate is None else CheckedReply(reply, result)
+
+    async def _ask(
+        self, request: ModelRequest[T], validate: Callable[[T], Any] | None
+    ) -> tuple[ModelReply[T], Any]:
         call_id = uuid.uuid4().hex[:12]
         started = time.monotonic()
         deadline = Deadline(self.retry.total_timeout_s)
@@ -100,6 +144,7 @@ class StructuredModel:
         billed_in: int | None = None
         billed_out: int | None = None
         cached = True
+        rejected: list[str] = []
         try:
             for correction in range(self.max_corrections + 1):
                 wire = WireRequest(
@@ -118,8 +163,15 @@ class StructuredModel:
                 if not trip.cached:
                     billed_in = _add(billed_in, trip.raw.input_tokens)
                     billed_out = _add(billed_out, trip.raw.output_tokens)
-                outcome = parse_reply(trip.raw.text, request.output_schema)
-                if outcome.value is not None:
+                outcome = parse_reply(trip.raw.text, request.output_schema, self.limits, deadline)
+                problems, check = outcome.problems, "schema"
+                result: Any = None
+                if outcome.value is not None and validate is not None:
+                    try:
+                        result = validate(outcome.value)
+                    except LangmpError as error:
+                        problems, check = (str(error),), "validate"
+                if outcome.value is not None and not problems:
                     latency_s = time.monotonic() - started
                     cost = self._cost(cached, billed_in, billed_out)
                     self._write(
@@ -135,7 +187,7 @@ class StructuredModel:
                         cost_usd=cost,
                     )
                     self._record(request, True, latency_s, attempts, tokens_in, tokens_out, cost)
-                    return ModelReply(
+                    reply = ModelReply(
                         value=outcome.value,
                         provider=self.backend.provider,
                         model=trip.raw.model or self.backend.model,
@@ -149,19 +201,23 @@ class StructuredModel:
                         request_hash=trip.request_hash,
                         call_id=call_id,
                         cached=cached,
+                        rejected=tuple(rejected),
                     )
+                    return reply, result
                 self._write(
                     "invalid",
                     call_id=call_id,
                     request_hash=trip.request_hash,
-                    problems=list(outcome.problems),
+                    check=check,
+                    problems=list(problems),
                 )
+                rejected.append("; ".join(problems))
                 messages.append(WireMessage("assistant", (trip.raw.text,)))
-                messages.append(WireMessage("user", (correction_message(outcome.problems),)))
+                messages.append(WireMessage("user", (correction_message(problems),)))
             raise ReplyValidationError(
                 f"{self.name} reply for {request.output_schema.__name__} stayed invalid after "
                 f"{self.max_corrections} corrective retries (max_corrections). Problems:\n"
-                + "\n".join(f"  - {p}" for p in outcome.problems)
+                + "\n".join(f"  - {p}" for p in problems)
                 + "\nLast reply:\n"
                 + quote(trip.raw.text)
             )

@@ -28,6 +28,7 @@ from langmp.models.cache import ReplyCache
 from langmp.models.images import ImageOptions
 from langmp.models.model import StructuredModel
 from langmp.models.retry import RetryPolicy
+from langmp.models.structured import ReplyLimits
 from langmp.models.transcript import Transcript
 from langmp.models.usage import UsageTracker
 
@@ -109,6 +110,7 @@ def load_model(
     base_url: str | None = None,
     env: Mapping[str, str] | None = None,
     seed: int | None = None,
+    limits: ReplyLimits | None = None,
     **provider_options: Any,
 ) -> StructuredModel:
     """Build the model a string names.
@@ -146,6 +148,7 @@ def load_model(
         usage=usage,
         seed=seed,
         owns_transcript=owns_transcript,
+        limits=limits,
     )
 
 

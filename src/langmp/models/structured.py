@@ -1,9 +1,11 @@
 """From raw model text to a validated pydantic instance, or a list of problems to send back.
 
 Native JSON-schema modes usually give clean JSON, but local servers and text-only modes wrap it
-in code fences or prose, or leave trailing commas. ``extract_json`` finds the object; pydantic
-checks types and declared bounds (``Field(ge=..., le=...)``); ``non_finite_paths`` rejects NaN
-and infinities, which pydantic floats accept by default. The problems are phrased for the model.
+in code fences or prose, or leave trailing commas. ``extract_json`` finds the object in one
+linear pass, within ``ReplyLimits`` (size, nesting depth) and the call's deadline, so a
+degenerate reply fails typed and on time; pydantic checks types and declared bounds
+(``Field(ge=..., le=...)``); ``non_finite_paths`` rejects NaN and infinities, which pydantic
+floats accept by default. The problems are phrased for the model.
 """
 
 from __future__ import annotations
@@ -17,66 +19,139 @@ from typing import Any, Generic
 
 from pydantic import BaseModel, ValidationError
 
+from langmp.errors import InvalidInputError, ReplyValidationError
 from langmp.models.base import T
+from langmp.models.retry import Deadline
 
 _FENCE = re.compile(r"```(?:json|JSON)?\s*\n?(.*?)```", re.DOTALL)
 _TRAILING_COMMA = re.compile(r",(\s*[}\]])")
+_STRUCTURE = re.compile(r'[{}"\\]')
+_MAX_PROBLEMS = 20
+"""Problems listed per correction; a list of 10,000 bad items needs no 10,000 lines."""
+
+
+@dataclass(frozen=True)
+class ReplyLimits:
+    """Bounds on reading one reply, so that a degenerate answer costs little and fails typed.
+
+    ``max_reply_chars``: longer replies are refused outright (never parsed, never sent back);
+    ``max_depth``: JSON nested deeper is a problem sent back to the model.
+    """
+
+    max_reply_chars: int = 262_144
+    max_depth: int = 32
+
+    def __post_init__(self) -> None:
+        for name in ("max_reply_chars", "max_depth"):
+            if getattr(self, name) < 1:
+                raise InvalidInputError(f"{name}={getattr(self, name)}; must be >= 1")
 
 
 class JSONNotFoundError(ValueError):
     """No JSON object could be read from the text."""
 
 
-def extract_json(text: str) -> dict[str, Any]:
+class JSONTooDeepError(JSONNotFoundError):
+    """The only JSON in the text nests deeper than ``ReplyLimits.max_depth``."""
+
+
+def extract_json(
+    text: str, limits: ReplyLimits = ReplyLimits(), deadline: Deadline | None = None
+) -> dict[str, Any]:
     """The first JSON object in ``text``: whole text, then code fences, then balanced braces.
 
-    Each candidate is also tried with trailing commas removed. Raises ``JSONNotFoundError``.
+    Each candidate is also tried with trailing commas removed. Raises ``JSONNotFoundError``
+    (``JSONTooDeepError`` if only over-deep JSON was found), and ``ReplyValidationError`` when
+    the text is longer than ``limits.max_reply_chars`` or the deadline passes mid-search.
     """
-    for candidate in _candidates(text):
-        for variant in (candidate, _TRAILING_COMMA.sub(r"\1", candidate)):
+    if len(text) > limits.max_reply_chars:
+        raise ReplyValidationError(
+            f"reply is {len(text)} chars, over max_reply_chars={limits.max_reply_chars} "
+            "(ReplyLimits); not parsed"
+        )
+    too_deep = False
+    for candidate in _candidates(text, limits.max_depth):
+        for variant in _variants(candidate):
             try:
                 value = json.loads(variant)
-            except json.JSONDecodeError:
+            except RecursionError:
+                too_deep = True
                 continue
-            if isinstance(value, dict):
-                return value
+            except ValueError:  # JSONDecodeError, or an integer past Python's digit limit
+                continue
+            if not isinstance(value, dict):
+                continue
+            if _depth_exceeds(value, limits.max_depth):
+                too_deep = True
+                continue
+            return value
+        if deadline is not None and deadline.remaining_s() <= 0:
+            raise ReplyValidationError(
+                f"reading the {len(text)}-char reply ran past the call's time budget "
+                f"(total_timeout_s={deadline.total_s:g})"
+            )
+    if too_deep:
+        raise JSONTooDeepError(f"the reply's JSON nests deeper than max_depth={limits.max_depth}")
     raise JSONNotFoundError("no JSON object found in the reply")
 
 
-def _candidates(text: str) -> Iterator[str]:
+def _variants(candidate: str) -> Iterator[str]:
+    yield candidate
+    without = _TRAILING_COMMA.sub(r"\1", candidate)
+    if without != candidate:
+        yield without
+
+
+def _candidates(text: str, max_depth: int) -> Iterator[str]:
     stripped = text.strip()
     yield stripped
     for match in _FENCE.finditer(text):
-        yield match.group(1).strip()
-    for start in (i for i, ch in enumerate(text) if ch == "{"):
-        end = _matching_brace(text, start)
-        if end is not None:
-            yield text[start : end + 1]
+        fenced = match.group(1).strip()
+        if fenced != stripped:
+            yield fenced
+    for start, end in _balanced_braces(text, max_depth):
+        yield text[start : end + 1]
 
 
-def _matching_brace(text: str, start: int) -> int | None:
-    """Index of the brace closing ``text[start]``, skipping braces inside JSON strings."""
-    depth = 0
+def _balanced_braces(text: str, max_depth: int) -> list[tuple[int, int]]:
+    """(start, end) of each balanced ``{...}`` outside JSON strings, by start; one pass.
+
+    Braces opened inside ``max_depth`` others are left out: their candidates would add up to
+    quadratic work, and JSON that deep is refused anyway.
+    """
+    spans: list[tuple[int, int]] = []
+    opened: list[int] = []
     in_string = False
-    escaped = False
-    for i in range(start, len(text)):
-        ch = text[i]
+    escaped_at = -2
+    for match in _STRUCTURE.finditer(text):
+        i, ch = match.start(), match.group()
         if in_string:
-            if escaped:
-                escaped = False
-            elif ch == "\\":
-                escaped = True
-            elif ch == '"':
+            if ch == "\\" and escaped_at != i - 1:
+                escaped_at = i
+            elif ch == '"' and escaped_at != i - 1:
                 in_string = False
         elif ch == '"':
             in_string = True
         elif ch == "{":
-            depth += 1
-        elif ch == "}":
-            depth -= 1
-            if depth == 0:
-                return i
-    return None
+            opened.append(i)
+        elif ch == "}" and opened:
+            start = opened.pop()
+            if len(opened) < max_depth:
+                spans.append((start, i))
+    spans.sort()
+    return spans
+
+
+def _depth_exceeds(value: Any, max_depth: int) -> bool:
+    """Whether dicts/lists nest deeper than ``max_depth`` (iterative: no recursion limit)."""
+    stack: list[tuple[Any, int]] = [(value, 1)]
+    while stack:
+        node, depth = stack.pop()
+        if depth > max_depth:
+            return True
+        children = node.values() if isinstance(node, dict) else node
+        stack.extend((c, depth + 1) for c in children if isinstance(c, dict | list))
+    return False
 
 
 def non_finite_paths(value: Any, path: str = "") -> list[str]:
@@ -107,10 +182,21 @@ class ParseOutcome(Generic[T]):
         return self.value is not None
 
 
-def parse_reply(text: str, schema: type[T]) -> ParseOutcome[T]:
-    """Extract, validate against ``schema`` and check finiteness; never raises on bad input."""
+def parse_reply(
+    text: str,
+    schema: type[T],
+    limits: ReplyLimits = ReplyLimits(),
+    deadline: Deadline | None = None,
+) -> ParseOutcome[T]:
+    """Extract, validate against ``schema`` and check finiteness.
+
+    Problems the model can fix come back in the outcome; only a limit that makes reading the
+    reply pointless (size, deadline) raises, as ``ReplyValidationError``.
+    """
     try:
-        data = extract_json(text)
+        data = extract_json(text, limits, deadline)
+    except JSONTooDeepError as exc:
+        return ParseOutcome(None, (f"{exc}; reply with one flat JSON object.",), None)
     except JSONNotFoundError:
         return ParseOutcome(
             None, ("The reply contained no JSON object; reply with exactly one JSON object.",), None
@@ -118,13 +204,20 @@ def parse_reply(text: str, schema: type[T]) -> ParseOutcome[T]:
     try:
         value = schema.model_validate(data)
     except ValidationError as exc:
-        return ParseOutcome(None, tuple(_describe(e) for e in exc.errors()), data)
+        return ParseOutcome(None, _listed([_describe(e) for e in exc.errors()]), data)
     bad = non_finite_paths(value.model_dump(mode="python"))
     if bad:
         return ParseOutcome(
-            None, tuple(f"{p}: number must be finite (got NaN or infinity)" for p in bad), data
+            None, _listed([f"{p}: number must be finite (got NaN or infinity)" for p in bad]), data
         )
     return ParseOutcome(value, (), data)
+
+
+def _listed(problems: list[str]) -> tuple[str, ...]:
+    if len(problems) <= _MAX_PROBLEMS:
+        return tuple(problems)
+    more = f"... and {len(problems) - _MAX_PROBLEMS} more problems of the same kinds"
+    return (*problems[:_MAX_PROBLEMS], more)
 
 
 def _describe(error: Mapping[str, Any]) -> str:
