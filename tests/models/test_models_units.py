@@ -15,12 +15,13 @@ from model_cases import Grasp
 from PIL import Image
 from pydantic import BaseModel, Field
 
-from langmp.errors import InvalidInputError
-from langmp.models import ImageOptions, ModelRequest, RetryPolicy
+from langmp.errors import InvalidInputError, ReplyValidationError
+from langmp.models import ImageOptions, ModelRequest, ReplyLimits, RetryPolicy
 from langmp.models.images import capped_size, decode_image, encode_image
-from langmp.models.retry import backoff_delay_s, parse_retry_after_s
+from langmp.models.retry import Deadline, backoff_delay_s, parse_retry_after_s
 from langmp.models.structured import (
     JSONNotFoundError,
+    JSONTooDeepError,
     extract_json,
     non_finite_paths,
     parse_reply,
@@ -50,6 +51,48 @@ def test_extract_json_skips_braces_inside_strings() -> None:
 def test_extract_json_reports_absence(text: str) -> None:
     with pytest.raises(JSONNotFoundError):
         extract_json(text)
+
+
+def test_extract_json_tries_inner_objects_of_a_broken_outer_one() -> None:
+    assert extract_json('{ broken {"a": 1} and {"b": 2} }') == {"a": 1}
+
+
+@pytest.mark.parametrize(
+    "text", ["[" * 1000, '{"a": ' * 900 + "1" + "}" * 900, '{"a": ' + "[" * 40 + "]" * 40 + "}"]
+)
+def test_extract_json_refuses_deep_nesting(text: str) -> None:
+    with pytest.raises(JSONTooDeepError, match="max_depth=32"):
+        extract_json(text)
+
+
+def test_extract_json_accepts_nesting_up_to_the_limit() -> None:
+    text = '{"a": ' + "[" * 3 + "1" + "]" * 3 + "}"
+    assert extract_json(text, ReplyLimits(max_depth=4)) == {"a": [[[1]]]}
+    with pytest.raises(JSONTooDeepError, match="max_depth=3"):
+        extract_json(text, ReplyLimits(max_depth=3))
+
+
+def test_extract_json_refuses_long_replies_unread() -> None:
+    with pytest.raises(ReplyValidationError, match="101 chars, over max_reply_chars=100"):
+        extract_json('{"a": "' + "x" * 92 + '"}', ReplyLimits(max_reply_chars=100))
+
+
+def test_extract_json_stops_at_the_deadline() -> None:
+    spent = Deadline(0.0)
+    with pytest.raises(ReplyValidationError, match=r"time budget \(total_timeout_s=0\)"):
+        extract_json("{x}" * 1000, deadline=spent)
+    assert extract_json('{"a": 1}', deadline=spent) == {"a": 1}, "a clean reply is still read"
+
+
+def test_reply_limits_reject_non_positive_values() -> None:
+    with pytest.raises(InvalidInputError, match="max_depth=0"):
+        ReplyLimits(max_depth=0)
+
+
+def test_problems_are_capped_for_the_model() -> None:
+    outcome = parse_reply('{"inner": [' + ", ".join(["1"] * 50) + '], "gain": 1}', Nested)
+    assert len(outcome.problems) == 21
+    assert outcome.problems[-1] == "... and 30 more problems of the same kinds"
 
 
 def test_non_finite_paths() -> None:

@@ -28,7 +28,8 @@ class Step:
 
     ``text`` is the model's answer; ``status`` other than 200 sends an error body instead.
     ``delay_s`` waits before the headers; ``trickle_s`` waits between body bytes after them.
-    ``drop`` closes the connection without answering; ``raw_body`` replaces the JSON body.
+    ``drop`` closes the connection without answering; ``raw_body`` replaces the JSON body and
+    ``content_type`` its header.
     """
 
     text: str = ""
@@ -38,6 +39,7 @@ class Step:
     trickle_s: float = 0.0
     drop: bool = False
     raw_body: str | None = None
+    content_type: str = "application/json"
     input_tokens: int = 11
     output_tokens: int = 7
 
@@ -131,10 +133,10 @@ class VLMServer:
                 }
             )
         else:
-            payload = json.dumps(_success_body(handler.path, body, step))
+            payload = json.dumps(success_body(handler.path, body, step))
         data = payload.encode()
         handler.send_response(step.status)
-        handler.send_header("content-type", "application/json")
+        handler.send_header("content-type", step.content_type)
         handler.send_header("content-length", str(len(data)))
         for name, value in step.headers.items():
             handler.send_header(name, value)
@@ -152,7 +154,7 @@ class VLMServer:
                 return
 
 
-def _success_body(path: str, body: dict[str, Any], step: Step) -> dict[str, Any]:
+def success_body(path: str, body: dict[str, Any], step: Step) -> dict[str, Any]:
     if path.endswith("/chat/completions"):
         return {
             "id": "chatcmpl-test",
@@ -193,7 +195,7 @@ def _success_body(path: str, body: dict[str, Any], step: Step) -> dict[str, Any]
         tool = (body.get("tool_choice") or {}).get("name")
         try:
             parsed = json.loads(step.text)
-        except json.JSONDecodeError:
+        except (ValueError, RecursionError):  # not JSON, an over-long integer, too deep
             parsed = None
         if tool and isinstance(parsed, dict):
             content = [{"type": "tool_use", "id": "toolu_test", "name": tool, "input": parsed}]

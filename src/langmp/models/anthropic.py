@@ -12,8 +12,9 @@ from __future__ import annotations
 import json
 from typing import Any, Literal
 
-from langmp.errors import MissingExtraError
+from langmp.errors import MissingExtraError, ProviderError
 from langmp.models._loops import PerLoop
+from langmp.models._shape import MALFORMED_BODY_ERRORS, count, dig, shown, text_or
 from langmp.models.base import RawReply, WireRequest
 from langmp.models.retry import stainless_sdk_error
 from langmp.models.structured import safe_name, schema_instruction
@@ -24,6 +25,9 @@ except ImportError as exc:  # pragma: no cover - exercised by the registry test
     raise MissingExtraError(
         "the Anthropic provider needs the anthropic SDK: pip install 'langmp[anthropic]'"
     ) from exc
+
+
+_SDK_ERRORS: tuple[type[Exception], ...] = (anthropic.AnthropicError, *MALFORMED_BODY_ERRORS)
 
 
 class AnthropicBackend:
@@ -90,16 +94,21 @@ class AnthropicBackend:
         body = self.request_body(request)
         try:
             message = await client.messages.create(model=self.model, timeout=timeout_s, **body)
-        except (anthropic.AnthropicError, ValueError) as exc:  # ValueError: a non-JSON 200
+        except _SDK_ERRORS as exc:
             raise stainless_sdk_error(
                 exc, anthropic, f"anthropic:{self.model}", timeout_s, self.base_url or "default"
             ) from exc
+        return self.raw_reply(message)
+
+    def raw_reply(self, message: Any) -> RawReply:
+        """The forced tool's input as JSON, else the text blocks; ``ProviderError`` naming what
+        a malformed 200 lacks."""
         return RawReply(
-            text=_reply_text(message.content),
-            input_tokens=message.usage.input_tokens,
-            output_tokens=message.usage.output_tokens,
-            model=message.model or self.model,
-            finish_reason=message.stop_reason,
+            text=_reply_text(message, f"anthropic:{self.model}"),
+            input_tokens=count(dig(message, "usage", "input_tokens")),
+            output_tokens=count(dig(message, "usage", "output_tokens")),
+            model=text_or(dig(message, "model"), "") or self.model,
+            finish_reason=text_or(dig(message, "stop_reason"), "") or None,
         )
 
     def close(self) -> None:
@@ -110,9 +119,19 @@ class AnthropicBackend:
         self.close()
 
 
-def _reply_text(blocks: Any) -> str:
-    """The forced tool's input as JSON, else the concatenated text blocks."""
+def _reply_text(message: Any, label: str) -> str:
+    blocks = dig(message, "content")
+    if not isinstance(blocks, list):
+        raise ProviderError(f"{label} returned no content blocks: {shown(message)}")
     for block in blocks:
-        if getattr(block, "type", None) == "tool_use":
-            return json.dumps(block.input)
-    return "".join(getattr(b, "text", "") for b in blocks if getattr(b, "type", None) == "text")
+        if dig(block, "type") == "tool_use":
+            tool_input = dig(block, "input")
+            if not isinstance(tool_input, dict):
+                raise ProviderError(
+                    f"{label} returned a tool_use block without an input object: {shown(block)}"
+                )
+            try:
+                return json.dumps(tool_input)
+            except (ValueError, RecursionError) as exc:
+                raise ProviderError(f"{label} tool input cannot be read: {exc!r}") from exc
+    return "".join(text_or(dig(b, "text"), "") for b in blocks if dig(b, "type") == "text")

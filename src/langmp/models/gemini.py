@@ -13,6 +13,7 @@ from typing import Any, Literal
 
 from langmp.errors import MissingExtraError, ProviderError, ProviderTimeoutError
 from langmp.models._loops import PerLoop
+from langmp.models._shape import MALFORMED_BODY_ERRORS
 from langmp.models.base import RawReply, WireRequest
 from langmp.models.retry import RETRYABLE_STATUS, TransientProviderError, parse_retry_after_s
 from langmp.models.structured import schema_instruction
@@ -115,13 +116,18 @@ class GeminiBackend:
             raise TransientProviderError(
                 f"gemini:{self.model} connection failed ({self.base_url or 'default'}): {exc!r}"
             ) from exc
-        except ValueError as exc:  # e.g. a 200 whose body is not JSON
+        except MALFORMED_BODY_ERRORS as exc:  # a 200 whose body is not JSON of the right shape
             raise ProviderError(f"gemini:{self.model} failed: {exc!r}") from exc
+        if not response.candidates:
+            feedback = response.prompt_feedback
+            blocked = feedback.block_reason if feedback is not None else None
+            raise ProviderError(
+                f"gemini:{self.model} returned no candidates"
+                + (f" (prompt blocked: {blocked})" if blocked else "")
+            )
         usage = response.usage_metadata
-        finish = None
-        if response.candidates:
-            reason = response.candidates[0].finish_reason
-            finish = str(reason.value if hasattr(reason, "value") else reason) if reason else None
+        reason = response.candidates[0].finish_reason
+        finish = str(reason.value if hasattr(reason, "value") else reason) if reason else None
         return RawReply(
             text=_text_of(response),
             input_tokens=usage.prompt_token_count if usage is not None else None,
@@ -140,7 +146,7 @@ class GeminiBackend:
 
 def _text_of(response: types.GenerateContentResponse) -> str:
     """All text parts of the first candidate (``response.text`` warns on thought parts)."""
-    if not response.candidates or response.candidates[0].content is None:
+    if response.candidates is None or response.candidates[0].content is None:
         return ""
     parts = response.candidates[0].content.parts or []
     return "".join(p.text for p in parts if p.text and not p.thought)

@@ -12,8 +12,11 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any, Literal
 
+from pydantic import BaseModel
+
 from langmp.errors import MissingExtraError, ProviderError
 from langmp.models._loops import PerLoop
+from langmp.models._shape import MALFORMED_BODY_ERRORS, count, dig, shown, text_or
 from langmp.models.base import RawReply, WireRequest
 from langmp.models.retry import stainless_sdk_error
 from langmp.models.structured import safe_name, schema_instruction
@@ -26,6 +29,9 @@ except ImportError as exc:  # pragma: no cover - exercised by the registry test
     ) from exc
 
 SchemaMode = Literal["json_schema", "json_object", "text"]
+
+
+_SDK_ERRORS: tuple[type[Exception], ...] = (openai.OpenAIError, *MALFORMED_BODY_ERRORS)
 
 
 class OpenAICompatibleBackend:
@@ -102,24 +108,37 @@ class OpenAICompatibleBackend:
             completion = await client.chat.completions.create(
                 model=self.model, timeout=timeout_s, extra_body=self.extra_body or None, **body
             )
-        except (openai.OpenAIError, ValueError) as exc:  # ValueError: a non-JSON 200
+        except _SDK_ERRORS as exc:
             raise stainless_sdk_error(
                 exc, openai, f"{self.provider}:{self.model}", timeout_s, str(self.base_url)
             ) from exc
-        if not completion.choices:
-            raise ProviderError(f"{self.provider}:{self.model} returned no choices")
-        choice = completion.choices[0]
-        text = choice.message.content
-        if text is None:
-            refusal = getattr(choice.message, "refusal", None)
-            text = refusal or ""
-        usage = completion.usage
+        return self.raw_reply(completion)
+
+    def raw_reply(self, completion: Any) -> RawReply:
+        """The first choice's text; ``ProviderError`` naming what a malformed 200 lacks."""
+        label = f"{self.provider}:{self.model}"
+        choices = dig(completion, "choices")
+        if not isinstance(choices, list) or not choices:
+            raise ProviderError(f"{label} returned no choices: {shown(completion)}")
+        message = dig(choices, 0, "message")
+        if not isinstance(message, dict | BaseModel):
+            raise ProviderError(f"{label} returned a choice with no message: {shown(choices)}")
+        content = dig(message, "content")
+        if content is None:
+            content = text_or(dig(message, "refusal"), "")
+        elif isinstance(content, list):  # some compatible servers send content parts
+            content = "".join(text_or(dig(part, "text"), "") for part in content)
+        if not isinstance(content, str):
+            raise ProviderError(
+                f"{label} returned message content of type {type(content).__name__}, "
+                f"expected text: {shown(content)}"
+            )
         return RawReply(
-            text=text,
-            input_tokens=usage.prompt_tokens if usage is not None else None,
-            output_tokens=usage.completion_tokens if usage is not None else None,
-            model=completion.model or self.model,
-            finish_reason=choice.finish_reason,
+            text=content,
+            input_tokens=count(dig(completion, "usage", "prompt_tokens")),
+            output_tokens=count(dig(completion, "usage", "completion_tokens")),
+            model=text_or(dig(completion, "model"), "") or self.model,
+            finish_reason=text_or(dig(choices, 0, "finish_reason"), "") or None,
         )
 
     def close(self) -> None:
