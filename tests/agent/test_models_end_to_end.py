@@ -69,7 +69,7 @@ def test_model_backed_run_with_corrective_retries(tmp_path: Path) -> None:
     assert len(received) == 7
     # the decomposer's corrective retry names the bad object and the valid names
     retry_text = "\n".join(texts_sent(received[1]))
-    assert "'GRASP(mug)' was invalid" in retry_text and "box, plate" in retry_text
+    assert "invalid subtask 'GRASP(mug)'" in retry_text and "box, plate" in retry_text
     # the model layer's correction sends the schema problem back in the same conversation
     correction = "\n".join(texts_sent(received[3]))
     assert "x_weights" in correction
@@ -78,7 +78,8 @@ def test_model_backed_run_with_corrective_retries(tmp_path: Path) -> None:
         json.loads(line)["event"]
         for line in outcome.folder.transcript_path.read_text().splitlines()
     ]
-    assert events.count("invalid") == 1 and events.count("reply") == 6
+    # both corrections are rounds of one call each: the scene check and the schema check
+    assert events.count("invalid") == 2 and events.count("reply") == 5
     made = [
         json.loads(line)
         for line in outcome.folder.transcript_path.read_text().splitlines()
@@ -97,15 +98,16 @@ def test_model_backed_run_with_corrective_retries(tmp_path: Path) -> None:
     assert "GRASP(box)" in generator_request
     assert any("decomposer" in line and "invalid subtask" in line for line in outcome.summary.calls)
     usage = json.loads(outcome.folder.summary_path.read_text())["model_usage"]
-    assert usage["calls"] == 6  # the model layer's correction is an attempt of the same call
+    assert usage["calls"] == 5  # a correction is an attempt of the same call
     assert usage["attempts"] == len(received)
     assert usage["input_tokens"] > 0
 
 
-def test_decomposer_gives_up_after_one_corrective_retry(tmp_path: Path) -> None:
+def test_decomposer_gives_up_when_corrections_run_out(tmp_path: Path) -> None:
     with VLMServer() as server:
         server.script(
             Step(json.dumps({"reasoning": "?", "subtask": "GRASP(mug)"})),
+            Step(json.dumps({"reasoning": "?", "subtask": "GRASP(cup)"})),
             Step(json.dumps({"reasoning": "?", "subtask": "GRASP(teapot)"})),
         )
         model = f"openai-compatible:{server.url}/v1#test-vlm"
@@ -119,5 +121,5 @@ def test_decomposer_gives_up_after_one_corrective_retry(tmp_path: Path) -> None:
             plots=False,
         )
     assert outcome.result.error is not None
-    assert "teapot" in outcome.result.error and "twice" in outcome.result.error
+    assert "teapot" in outcome.result.error and "max_corrections" in outcome.result.error
     assert outcome.summary.success is False

@@ -38,10 +38,12 @@ CallListener = Callable[[PolicyCall], None]
 
 
 def call_from_reply(role: str, reply: ModelReply[Any], summary: str) -> PolicyCall:
+    """The call's line; the problems its corrected rounds had are kept, so a fix shows."""
+    corrected = "".join(f" (corrected: {problems})" for problems in reply.rejected)
     return PolicyCall(
         role=role,
         source=f"{reply.provider}:{reply.model}",
-        summary=summary,
+        summary=summary + corrected,
         latency_s=reply.latency_s,
         input_tokens=reply.input_tokens,
         output_tokens=reply.output_tokens,

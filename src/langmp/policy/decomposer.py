@@ -1,9 +1,10 @@
 """The decomposer pi_D: from the task, the scene and the subtasks done so far to the next subtask.
 
 ``VLMDecomposer`` asks a vision-language model for ``SubtaskReply`` and validates the subtask
-against the scene's object names. An unknown object or a malformed template gets exactly one
-corrective retry, with the problem and the valid names; a second bad answer is a
-``PlanningError`` that says what the model wrote.
+against the scene's object names through the model's ``validate`` hook, so an unknown object or
+a malformed template goes back to the model, with the valid names, in the same bounded
+correction rounds as schema problems; when they run out the call raises
+``ReplyValidationError`` quoting what the model wrote.
 """
 
 from __future__ import annotations
@@ -57,9 +58,6 @@ class SubtaskReply(BaseModel):
     )
 
 
-MAX_CORRECTIVE_RETRIES = 1
-
-
 def _feedback_text(feedback: Sequence[str]) -> str:
     return "\n".join(f"- {text}" for text in feedback) if feedback else "none"
 
@@ -95,37 +93,28 @@ class VLMDecomposer:
         parts: tuple[TextPart | ImagePart, ...] = (TextPart(text),)
         if request.image is not None:
             parts = (*parts, ImagePart(request.image, label="Camera image of the scene:"))
-        for attempt in range(MAX_CORRECTIVE_RETRIES + 1):
-            reply = self.model.complete(
-                ModelRequest(
-                    system=system,
-                    user=parts,
-                    output_schema=SubtaskReply,
-                    purpose="decomposer",
-                    temperature=self.temperature,
-                )
-            )
-            answer = reply.value.subtask
+        scene = request.scene
+
+        def subtask_of(value: SubtaskReply) -> Subtask:
             try:
-                subtask = parse_and_validate(answer, request.scene, reply.value.reasoning)
-            except (SubtaskFormatError, UnknownObjectError) as error:
-                notify(
-                    self.on_call,
-                    call_from_reply("decomposer", reply, f"invalid subtask {answer!r}: {error}"),
-                )
-                if attempt == MAX_CORRECTIVE_RETRIES:
-                    raise PlanningError(
-                        f"{self.name} proposed an invalid subtask twice; last answer "
-                        f"{answer!r}: {error}"
-                    ) from None
-                parts = (
-                    *parts,
-                    TextPart(
-                        f"Your previous answer {answer!r} was invalid: {error}. The scene's "
-                        f"objects are: {', '.join(request.scene.names)}. Answer again."
-                    ),
-                )
-                continue
-            notify(self.on_call, call_from_reply("decomposer", reply, subtask.text))
-            return subtask
-        raise AssertionError("unreachable")
+                return parse_and_validate(value.subtask, scene, value.reasoning)
+            except SubtaskFormatError as error:
+                raise PlanningError(
+                    f"invalid subtask {value.subtask!r}: {error}. The scene's objects are: "
+                    + ", ".join(scene.names)
+                ) from None
+            except UnknownObjectError as error:
+                raise PlanningError(f"invalid subtask {value.subtask!r}: {error}") from None
+
+        checked = self.model.complete(
+            ModelRequest(
+                system=system,
+                user=parts,
+                output_schema=SubtaskReply,
+                purpose="decomposer",
+                temperature=self.temperature,
+            ),
+            subtask_of,
+        )
+        notify(self.on_call, call_from_reply("decomposer", checked.reply, checked.result.text))
+        return checked.result

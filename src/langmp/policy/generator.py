@@ -234,19 +234,21 @@ class VLMGenerator:
             description=request.description,
             feedback=_feedback_text(request.feedback),
         )
-        reply = self.model.complete(
+        goal_object = subtask.goal_object
+        checked = self.model.complete(
             ModelRequest(
                 system=system,
                 user=_user_parts(user, request.image),
                 output_schema=schema_for_dmp(self.dmp),
                 purpose="generator",
                 temperature=self.temperature,
-            )
+            ),
+            lambda values: plan_from_values(values, goal_object, subtask.text),
         )
-        plan = plan_from_values(reply.value, subtask.goal_object, subtask.text)
+        plan = checked.result
         notify(
             self.on_call,
-            call_from_reply("generator", reply, f"{subtask.text}: {_plan_summary(plan)}"),
+            call_from_reply("generator", checked.reply, f"{subtask.text}: {_plan_summary(plan)}"),
         )
         return plan
 
@@ -261,48 +263,41 @@ class VLMGenerator:
             feedback=_feedback_text(request.feedback),
         )
         schema = dmp_sequence_schema(self.dmp.n_basis, tuple(self.dmp.weight_bounds))
-        parts = _user_parts(user, request.image)
-        for attempt in range(2):
-            reply = self.model.complete(
-                ModelRequest(
-                    system=system,
-                    user=parts,
-                    output_schema=schema,
-                    purpose="generator-sequence",
-                    temperature=self.temperature,
-                )
-            )
-            steps = reply.value.model_dump()["steps"]
-            try:
-                plans = tuple(
-                    plan_from_values(
-                        schema_step(reply.value, i),
-                        resolve_name(step["goal_object"], request.scene),
-                        step["label"],
-                    )
-                    for i, step in enumerate(steps)
-                )
-            except UnknownObjectError as error:
-                if attempt == 1:
-                    raise PlanningError(
-                        f"generator named an unknown goal object twice: {error}"
+        scene = request.scene
+
+        def plans_of(values: BaseModel) -> tuple[MotionPlan, ...]:
+            plans = []
+            for i, step in enumerate(values.model_dump()["steps"]):
+                try:
+                    goal = resolve_name(step["goal_object"], scene)
+                except UnknownObjectError as error:
+                    raise UnknownObjectError(
+                        f"steps.{i}.goal_object: {error}; goal_object must be one of: "
+                        + ", ".join(scene.names)
                     ) from None
-                parts = (
-                    *parts,
-                    TextPart(
-                        f"Your previous answer was invalid: {error}. goal_object must be one of: "
-                        f"{', '.join(request.scene.names)}. Answer again."
-                    ),
-                )
-                continue
-            notify(
-                self.on_call,
-                call_from_reply(
-                    "generator", reply, f"{len(plans)} DMPs: " + ", ".join(p.label for p in plans)
-                ),
-            )
-            return plans
-        raise AssertionError("unreachable")
+                plans.append(plan_from_values(schema_step(values, i), goal, step["label"]))
+            return tuple(plans)
+
+        checked = self.model.complete(
+            ModelRequest(
+                system=system,
+                user=_user_parts(user, request.image),
+                output_schema=schema,
+                purpose="generator-sequence",
+                temperature=self.temperature,
+            ),
+            plans_of,
+        )
+        plans = checked.result
+        notify(
+            self.on_call,
+            call_from_reply(
+                "generator",
+                checked.reply,
+                f"{len(plans)} DMPs: " + ", ".join(p.label for p in plans),
+            ),
+        )
+        return plans
 
 
 def schema_step(values: BaseModel, index: int) -> BaseModel:
