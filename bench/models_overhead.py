@@ -8,8 +8,9 @@ frame) to the same 127.0.0.1 chat-completions server (tests/models/vlm_servers.p
 - ``sdk``: ``AsyncOpenAI.chat.completions.create`` with a ready-made body (the floor);
 - ``layer``: ``StructuredModel.acomplete`` (encode, hash, retry wrapper, validate);
 - ``layer+transcript``: the same with a JSONL transcript (fsync per line, image files).
-Also: image encoding time per format, sync ``complete`` (background-loop hop), and wall time of
-64 concurrent calls to a server that takes 0.2 s each (they must overlap, not queue).
+Also: image encoding time per format, sync ``complete`` (background-loop hop), wall time of
+64 concurrent calls to a server that takes 0.2 s each (they must overlap, not queue), and the
+time ``parse_reply`` takes on degenerate replies at two sizes (it must grow linearly).
 """
 
 from __future__ import annotations
@@ -40,6 +41,7 @@ from langmp.models import (
     load_model,
 )
 from langmp.models.images import encode_image
+from langmp.models.structured import parse_reply
 
 ANSWER = '{"object_name": "red_cube", "height_m": 0.12, "weights": [0.1, -0.2, 0.3]}'
 
@@ -159,6 +161,30 @@ def encode_ms(frame: np.ndarray) -> dict[str, float]:
     return out
 
 
+DEGENERATE = {
+    "unmatched_braces": "{",
+    "brace_pairs_around_text": "{x}",
+    "nested_brackets_30": "[" * 30 + "]" * 30,
+    "prose": "the cube is left of the plate. ",
+}
+
+
+def parse_ms() -> dict[str, dict[str, float]]:
+    """Median ms of ``parse_reply`` per degenerate reply at 16k and 256k chars."""
+    out: dict[str, dict[str, float]] = {}
+    for name, unit in DEGENERATE.items():
+        out[name] = {}
+        for chars in (16_384, 262_144):
+            text = (unit * (chars // len(unit) + 1))[:chars]
+            samples = []
+            for _ in range(5):
+                start = time.perf_counter()
+                parse_reply(text, Grasp)
+                samples.append(time.perf_counter() - start)
+            out[name][f"{chars}_chars"] = round(1e3 * statistics.median(samples), 2)
+    return out
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--calls", type=int, default=200)
@@ -182,6 +208,7 @@ def main() -> None:
         "sync_complete_text_only": sync,
         "concurrent_64_calls_0.2s_each_wall_s": wall,
         "encode_640x480": encode_ms(frame),
+        "parse_degenerate_ms": parse_ms(),
     }
     print(json.dumps(results, indent=2))
     args.out.mkdir(parents=True, exist_ok=True)
