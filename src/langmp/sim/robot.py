@@ -101,7 +101,7 @@ class SimRobot:
         self._rate_hz = control_rate_hz
         self._substeps = substeps
         self._dt = 1.0 / control_rate_hz
-        model, data = self.world.model, self.world.data
+        model = self.world.model
         self.controller = CartesianController(model, self._dt)
         self._tcp = model.site(TCP_SITE).id
         self._fingers = [model.joint(j).qposadr[0] for j in FINGER_JOINTS]
@@ -110,21 +110,8 @@ class SimRobot:
         )
         self._listeners: list[tuple[FrameListener, str, int]] = []
         self._tick_listeners: list[tuple[TickListener, int]] = []
-        self._tick = 0
-        arm = model.joint("panda_joint1").qposadr[0]
-        data.qpos[arm : arm + 7] = HOME_QPOS
-        data.ctrl[:7] = HOME_QPOS
-        data.qpos[self._fingers] = 0.04
-        mujoco.mj_forward(model, data)
-        self.controller.reset(HOME_QPOS)
-        self._closure = 0.0
-        self._last_pose = self._measure(reference_yaw_rad=0.0)
-        self._last_velocity = np.zeros(5)
-        self._last_target = self.commanded_pose()
-        self._target_velocity = np.zeros(5)
-        """Finite difference of the last two targets: the reference's velocity within execute."""
         self._closed = False
-        self.hold(config.settle_s)
+        self._go_home()
 
     # --- Robot protocol -------------------------------------------------------------------
 
@@ -317,6 +304,34 @@ class SimRobot:
     def ground_truth_traces(self) -> dict[str, FloatArray]:
         """Where marker tips and the gripper pads touched the table. For task checkers only."""
         return self.world.traces()
+
+    # --- Episodes ---------------------------------------------------------------------------
+
+    def reset(self, scene: SceneSpec) -> None:
+        """Start a new episode in ``scene`` without recompiling: the state a new
+        ``SimRobot(scene)`` with the same config would have, bit for bit. ``scene`` may differ
+        from the current one only in object poses (else ``InvalidInputError``). Listeners stay
+        attached; cameras stay open."""
+        self.world.reset(scene)
+        self._go_home()
+
+    def _go_home(self) -> None:
+        """Arm at home, gripper open, controller at rest, then settle (construction and reset)."""
+        model, data = self.world.model, self.world.data
+        self._tick = 0
+        arm = model.joint("panda_joint1").qposadr[0]
+        data.qpos[arm : arm + 7] = HOME_QPOS
+        data.ctrl[:7] = HOME_QPOS
+        data.qpos[self._fingers] = 0.04
+        mujoco.mj_forward(model, data)
+        self.controller.reset(HOME_QPOS)
+        self._closure = 0.0
+        self._last_pose = self._measure(reference_yaw_rad=0.0)
+        self._last_velocity = np.zeros(5)
+        self._last_target = self.commanded_pose()
+        self._target_velocity = np.zeros(5)
+        """Finite difference of the last two targets: the reference's velocity within execute."""
+        self.hold(self.world.config.settle_s)
 
     # --- internals --------------------------------------------------------------------------
 

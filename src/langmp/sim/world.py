@@ -14,19 +14,20 @@ or a robot body name (all start with ``"panda_"``, e.g. ``"panda_hand"``,
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Final
 
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from langmp.errors import InvalidInputError
 from langmp.ground_truth import GroundTruthPose
 from langmp.robot import ContactEvent
 from langmp.sim.assets.panda import LINK_PREFIX, add_panda
 from langmp.sim.camera import FRONT_CAMERA, CameraSpec, add_camera
 from langmp.sim.objects import TIP_SUFFIX, build_object, get_kind
-from langmp.sim.scene_spec import SceneSpec
+from langmp.sim.scene_spec import ObjectSpec, SceneSpec
 
 FloatArray = NDArray[np.float64]
 
@@ -110,11 +111,8 @@ def build_spec(scene: SceneSpec, config: WorldConfig) -> mujoco.MjSpec:
     add_panda(spec)
     for obj in scene.objects:
         kind = get_kind(obj.kind)
-        yaw = obj.yaw_rad
         body = spec.worldbody.add_body(
-            name=obj.name,
-            pos=[obj.xy_m[0], obj.xy_m[1], 0.0],
-            quat=[np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)],
+            name=obj.name, pos=list(_resting_pos_m(obj)), quat=list(_yaw_quat(obj.yaw_rad))
         )
         if not kind.fixed:
             body.add_freejoint(name=f"{obj.name}/free")
@@ -124,6 +122,23 @@ def build_spec(scene: SceneSpec, config: WorldConfig) -> mujoco.MjSpec:
     for camera in config.cameras:
         add_camera(spec, camera)
     return spec
+
+
+def _resting_pos_m(obj: ObjectSpec) -> FloatArray:
+    """Root body position of an object resting on the table at its footprint centre."""
+    return np.array([obj.xy_m[0], obj.xy_m[1], 0.0])
+
+
+def _yaw_quat(yaw_rad: float) -> FloatArray:
+    """Unit quaternion (w, x, y, z) of a turn by ``yaw_rad`` about z."""
+    return np.array([np.cos(yaw_rad / 2), 0.0, 0.0, np.sin(yaw_rad / 2)])
+
+
+def same_objects(a: SceneSpec, b: SceneSpec) -> bool:
+    """Whether ``a`` and ``b`` compile to the same model: the same objects, poses aside."""
+    return tuple(replace(o, xy_m=(0.0, 0.0), yaw_rad=0.0) for o in a.objects) == tuple(
+        replace(o, xy_m=(0.0, 0.0), yaw_rad=0.0) for o in b.objects
+    )
 
 
 class ContactRecorder:
@@ -197,6 +212,13 @@ class ContactRecorder:
 
     def state(self) -> tuple[tuple[tuple[int, int], float, float], ...]:
         return tuple((k, s, p) for k, (s, p) in sorted(self._active.items()))
+
+    def reset(self) -> None:
+        """Forget everything, as if just constructed."""
+        self._active = {}
+        self._events = []
+        self._last_geoms = np.zeros((0, 2), dtype=np.int32)
+        self._quiet = False
 
     def set_state(self, state: tuple[tuple[tuple[int, int], float, float], ...]) -> None:
         self._active = {k: (s, p) for k, s, p in state}
@@ -313,3 +335,29 @@ class World:
         mujoco.mj_setState(self.model, self.data, snapshot.physics, STATE_SPEC)
         self.contacts.set_state(snapshot.active_contacts)
         self._traces = {k: list(v) for k, v in snapshot.traces}
+
+    def reset(self, scene: SceneSpec) -> None:
+        """Put the world back to its freshly compiled state with ``scene``'s poses, without
+        recompiling (Gymnasium's reset). ``scene`` must have the same objects as the compiled one
+        (``same_objects``); build a new ``World`` otherwise."""
+        if not same_objects(self.scene, scene):
+            raise InvalidInputError(
+                f"cannot reset a world of {[o.name for o in self.scene.objects]} to scene "
+                f"{scene.name!r} of {[o.name for o in scene.objects]}: only poses may change; "
+                "build a new World for other objects"
+            )
+        for obj in scene.objects:
+            # what the compiler writes: the root body's pose, a free joint's qpos0 and spring pose
+            pos, quat = _resting_pos_m(obj), _yaw_quat(obj.yaw_rad)
+            body = self._root_bodies[obj.name]
+            self.model.body_pos[body], self.model.body_quat[body] = pos, quat
+            if not get_kind(obj.kind).fixed:
+                adr = self.model.joint(f"{obj.name}/free").qposadr[0]
+                self.model.qpos0[adr : adr + 7] = np.concatenate((pos, quat))
+                self.model.qpos_spring[adr : adr + 7] = self.model.qpos0[adr : adr + 7]
+        mujoco.mj_setConst(self.model, self.data)  # e.g. the solver's inverse weights at qpos0
+        mujoco.mj_resetData(self.model, self.data)
+        self.scene = scene
+        self.contacts.reset()
+        self._traces.clear()
+        mujoco.mj_forward(self.model, self.data)
