@@ -366,6 +366,7 @@ class World:
                 f"{scene.name!r} of {[o.name for o in scene.objects]}: only poses may change; "
                 "build a new World for other objects"
             )
+        check_on_table(scene)
         for obj in scene.objects:
             # what the compiler writes: the root body's pose, a free joint's qpos0 and spring pose
             pos, quat = _resting_pos_m(obj), _yaw_quat(obj.yaw_rad)
