@@ -29,6 +29,14 @@ def _cases(tmp_path: Path) -> list[tuple[list[str], str]]:
     garbage.write_bytes(bytes(range(256)) * 4)
     unanswered = tmp_path / "unanswered.jsonl"
     unanswered.write_text('{"event": "request", "call_id": "1", "request_hash": "x"}\n')
+    other_task = tmp_path / "other-task.jsonl"
+    request = {"messages": [{"role": "user", "parts": [{"text": "wipe the plate"}]}]}
+    other_task.write_text(
+        json.dumps({"event": "request", "call_id": "1", "request_hash": "h", "request": request})
+        + "\n"
+        + json.dumps({"event": "response", "call_id": "1", "request_hash": "h", "raw_text": "{}"})
+        + "\n"
+    )
     not_json = tmp_path / "bad.json"
     not_json.write_text("{objects: [")
     a_file = tmp_path / "a-file"
@@ -121,6 +129,7 @@ def _cases(tmp_path: Path) -> list[tuple[list[str], str]]:
         (["run", TASK, "--generator", f"replay:{tmp_path / 'none.jsonl'}"], "does not exist"),
         (["run", TASK, "--generator", f"replay:{garbage}"], "replay transcript"),
         (["run", TASK, "--generator", f"replay:{unanswered}"], "no answered requests"),
+        (["run", TASK, "--generator", f"replay:{other_task}"], "was not recorded for"),
         (["run", TASK, "--detector", "yolo"], "--detector"),
         (["run", TASK, "--detector", "vlm:nope:model"], "unknown model provider"),
         (["run", TASK, "--robot", "no_such_module:factory"], "cannot import"),
@@ -137,7 +146,7 @@ def test_the_matrix_has_at_least_51_cases(tmp_path: Path) -> None:
     assert len(_cases(tmp_path)) >= 51
 
 
-@pytest.mark.parametrize("index", range(58))
+@pytest.mark.parametrize("index", range(59))
 def test_bad_input_exits_2_with_a_message_and_writes_nothing(
     index: int,
     tmp_path: Path,

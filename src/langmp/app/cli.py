@@ -200,6 +200,7 @@ def run_command(args: argparse.Namespace, console: Console) -> int:
     except BaseException:
         _close(robot)
         raise
+    _check_replays(policies, spec.instruction)
     p = spec.policies
     console.print(
         f"[bold]langmp run[/bold] {escape(repr(spec.instruction))} in scene "
@@ -262,6 +263,21 @@ def run_command(args: argparse.Namespace, console: Console) -> int:
         policies.close()
         _close(robot)
     return _report(console, outcome, time.monotonic() - started)
+
+
+def _check_replays(policies: Any, instruction: str) -> None:
+    """Refuse a ``replay:`` transcript recorded for another task (it could not answer)."""
+    from langmp.models.replay import ReplayBackend
+
+    roles = (policies.decomposer, policies.generator, policies.judge)
+    for model in {id(m): m for r in roles if (m := getattr(r, "model", None)) is not None}.values():
+        backend = model.backend
+        if isinstance(backend, ReplayBackend) and not backend.mentions(instruction):
+            policies.close()
+            raise InvalidInputError(
+                f"replay transcript {backend.path} was not recorded for {instruction!r}: none "
+                "of its requests holds this instruction; replay the run it came from"
+            )
 
 
 def _close(robot: object) -> None:

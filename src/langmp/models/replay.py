@@ -68,6 +68,12 @@ class ReplayBackend:
             raise InvalidInputError(f"replay transcript {self.path} holds no answered requests")
         self.model = models[0] if len(set(models)) == 1 else "mixed"
 
+    def mentions(self, text: str) -> bool:
+        """Whether any recorded request holds ``text`` (a quick check that a transcript was
+        recorded for this task before a run starts)."""
+        needle = json.dumps(text, ensure_ascii=False)[1:-1]
+        return any(needle in json.dumps(r.request, ensure_ascii=False) for r in self._order)
+
     def remaining(self) -> int:
         """Recorded replies not yet replayed."""
         with self._lock:
