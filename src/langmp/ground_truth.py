@@ -14,6 +14,8 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
+from langmp.robot import RobotDescription
+
 FloatArray = NDArray[np.float64]
 
 
@@ -63,7 +65,11 @@ TickListener = Callable[[Any], None]
 
 @runtime_checkable
 class GroundTruthRobot(Protocol):
-    """The checker's view of a simulated robot."""
+    """The checker's view of a simulated robot. Heights are judged from its table
+    (``description.table_height_m``)."""
+
+    @property
+    def description(self) -> RobotDescription: ...
 
     def ground_truth_object_poses(self) -> Mapping[str, GroundTruthPose]: ...
 

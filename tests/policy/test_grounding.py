@@ -106,3 +106,24 @@ def test_templates_ship_and_refuse_holes() -> None:
         PromptTemplate("t", "v1", "hello $name").render(name="a", other="b")
     with pytest.raises(UnknownNameError, match="available"):
         load_prompt("nope")
+
+
+def test_the_prompt_quotes_the_robots_table_and_fingers() -> None:
+    """The frame facts come from the robot's description, not from one simulator's constants."""
+    from dataclasses import replace
+
+    from langmp.policy.rule_based.tabletop import TABLETOP_DESCRIPTION
+    from langmp.robot import ToolGeometry
+    from langmp.safety import SafetyEnvelope
+
+    default = render_grounding()
+    assert "z = 0 is the\n  table top" in default and "about\n  1 cm below it" in default
+    lowered = replace(
+        TABLETOP_DESCRIPTION,
+        table_height_m=-0.2,
+        envelope=SafetyEnvelope(table_height_m=-0.2, min_height_m=0.02),
+        tool=ToolGeometry(finger_below_tcp_m=0.03),
+    )
+    text = render_grounding(description=lowered)
+    assert "z = -0.2 is the" in text
+    assert "3 cm below it, so keep it at least 0.025 m above the table" in " ".join(text.split())

@@ -133,7 +133,7 @@ class LMPAgent:
         self.progress = progress
         self.on_restore = on_restore
         self.on_subtask_done = on_subtask_done
-        self.grounding = render_grounding(self.dmp)
+        self.grounding = render_grounding(self.dmp, description=self.description)
         self.recorder = RunRecorder(
             folder, self.dmp, self.config.rollout_rate_hz, robot.control_rate_hz, plots
         )

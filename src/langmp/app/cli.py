@@ -15,13 +15,19 @@ import tempfile
 import time
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
 from langmp.errors import InvalidInputError, LangmpError
+
+if TYPE_CHECKING:
+    from langmp.app.compose import Policies
+    from langmp.app.run import RunOutcome
+    from langmp.app.spec import RunSpec
+    from langmp.policy.calls import PolicyCall
 
 DEFAULT_SCENE = "banana-plate-obstacle"
 
@@ -153,7 +159,7 @@ def check_writable(folder: Path) -> None:
         ) from None
 
 
-def parse_run_spec(args: argparse.Namespace) -> Any:
+def parse_run_spec(args: argparse.Namespace) -> RunSpec:
     """Every command-line input of ``langmp run``, validated, as a ``RunSpec``."""
     from langmp.app.spec import (
         PolicySpec,
@@ -222,7 +228,7 @@ def run_command(args: argparse.Namespace, console: Console) -> int:
         else:
             console.print(line)
 
-    def call(record: Any) -> None:
+    def call(record: PolicyCall) -> None:
         console.print(f"  [dim]{escape(record.line())}[/dim]")
 
     started = time.monotonic()
@@ -265,7 +271,7 @@ def run_command(args: argparse.Namespace, console: Console) -> int:
     return _report(console, outcome, time.monotonic() - started)
 
 
-def _check_replays(policies: Any, instruction: str) -> None:
+def _check_replays(policies: Policies, instruction: str) -> None:
     """Refuse a ``replay:`` transcript recorded for another task (it could not answer)."""
     from langmp.models.replay import ReplayBackend
 
@@ -286,7 +292,7 @@ def _close(robot: object) -> None:
         close()
 
 
-def _report(console: Console, outcome: Any, wall_s: float) -> int:
+def _report(console: Console, outcome: RunOutcome, wall_s: float) -> int:
     summary = outcome.summary
     console.print(
         f"run folder: [green]{outcome.folder.root}[/green] "

@@ -30,6 +30,7 @@ from langmp.dmp import (
     worst_case_final_error,
 )
 from langmp.policy.templates import DEFAULT_VERSION, load_prompt
+from langmp.robot import RobotDescription
 
 FloatArray = NDArray[np.float64]
 
@@ -243,11 +244,26 @@ def _example_text(example: WorkedExample) -> str:
     return "\n".join(lines)
 
 
-def render_grounding(dmp: CartesianDMP = CartesianDMP(), version: str = DEFAULT_VERSION) -> str:
-    """The grounding prompt s_G for ``dmp``."""
+GROUNDING_CLEARANCE_M = 0.005
+"""Margin the prompt asks for above the envelope's floor."""
+
+
+def render_grounding(
+    dmp: CartesianDMP = CartesianDMP(),
+    version: str = DEFAULT_VERSION,
+    description: RobotDescription | None = None,
+) -> str:
+    """The grounding prompt s_G for ``dmp`` on the robot ``description`` (default: the
+    simulated tabletop's): its table height and tool geometry are quoted, not assumed."""
+    from langmp.policy.rule_based.tabletop import TABLETOP_DESCRIPTION
+
+    robot = description or TABLETOP_DESCRIPTION
     facts = grounding_facts(dmp)
     template = load_prompt("grounding", version)
     return template.render(
+        table_z=f"{robot.table_height_m:g}",
+        finger_drop_cm=f"{robot.tool.finger_below_tcp_m * 100:.0f}",
+        min_clearance_m=f"{robot.envelope.min_height_m + GROUNDING_CLEARANCE_M:.3g}",
         n_basis=facts.n_basis,
         alpha=f"{facts.alpha:g}",
         beta=f"{facts.beta:g}",

@@ -45,6 +45,7 @@ from langmp.angles import unwrap_near
 from langmp.constants import GRIPPER, YAW
 from langmp.errors import InvalidInputError, UnknownNameError
 from langmp.ground_truth import GroundTruthContact, GroundTruthPose, TickListener
+from langmp.robot import RobotDescription
 from langmp.safety import clip_to_workspace
 from langmp.sim.assets.panda import PANDA_TABLETOP_ENVELOPE
 from langmp.sim.builtin_scenes import get_scene
@@ -93,6 +94,10 @@ class _EpisodeView:
     def __init__(self, robot: SimRobot) -> None:
         self._robot = robot
         self._listeners: list[TickListener] = []
+
+    @property
+    def description(self) -> RobotDescription:
+        return self._robot.description
 
     def ground_truth_object_poses(self) -> Mapping[str, GroundTruthPose]:
         return self._robot.ground_truth_object_poses()

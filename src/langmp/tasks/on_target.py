@@ -55,7 +55,7 @@ class ObjectOnTargetChecker:
         poses = robot.ground_truth_object_poses()
         moved, target = poses[self.obj], poses[self.target]
         offset = float(np.linalg.norm(moved.position_m[:2] - target.position_m[:2]))
-        height = float(moved.position_m[2])
+        height = float(moved.position_m[2]) - robot.description.table_height_m
         metrics = {"offset_m": offset, "height_m": height}
         problems = []
         if offset > self.target_radius_m:
@@ -65,7 +65,8 @@ class ObjectOnTargetChecker:
             )
         if height > self.max_height_m:
             problems.append(
-                f"{self.obj} is at z {height:.3f} m, not resting (<= {self.max_height_m})"
+                f"{self.obj} is {height:.3f} m above the table, not resting "
+                f"(<= {self.max_height_m})"
             )
         initial = self._initial
         for name in self.must_not_touch:

@@ -63,7 +63,7 @@ class WipeChecker:
     def _sample(self, robot: GroundTruthRobot) -> None:
         poses = robot.ground_truth_object_poses()
         tool, surface = poses[self.tool], poses[self.surface]
-        bottom = float(tool.position_m[2])
+        bottom = float(tool.position_m[2]) - robot.description.table_height_m
         offset = float(np.linalg.norm(tool.position_m[:2] - surface.position_m[:2]))
         touching = (
             bottom <= self.surface_top_m + self.contact_tol_m and offset <= self.surface_radius_m
