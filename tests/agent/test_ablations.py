@@ -10,10 +10,10 @@ import pytest
 from rich.console import Console
 
 from langmp.agent import LMPAgent, RunFolder, RunSummary, ablation_name
+from langmp.checkers import checker_for_scene
 from langmp.policy import HumanJudge, PolicyCall, RuleBasedDecomposer, RuleBasedGenerator
 from langmp.sim import SimRobot
 from langmp.sim.builtin_scenes import get_scene
-from langmp.tasks import checker_for_scene
 
 
 @pytest.mark.parametrize(

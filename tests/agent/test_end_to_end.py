@@ -11,10 +11,10 @@ import pytest
 
 from langmp.agent.records import load_trajectories
 from langmp.app import run_scene
+from langmp.checkers import SCENE_TASKS
 from langmp.models.transcript import read_events
 from langmp.sim import SceneSpec
 from langmp.sim.builtin_scenes import get_scene
-from langmp.tasks import SCENE_TASKS
 from records_check import assert_attempt_records, decisions
 
 SCENES = ("pick-and-place", "banana-plate-obstacle", "wipe-plate")

@@ -1,6 +1,6 @@
 """The same end-to-end tasks on both backends, through the one entry point ``run_agent``:
 Algorithm 1 with the rule-based planner, judged by the scene's own checker
-(``langmp.tasks.checker_for_scene``) through ``GroundTruthRobot``; and ``langmp run --robot``.
+(``langmp.checkers.checker_for_scene``) through ``GroundTruthRobot``; and ``langmp run --robot``.
 """
 
 from __future__ import annotations
@@ -15,10 +15,10 @@ import pytest
 
 from langmp.app import PolicySpec, build_policies, run_agent
 from langmp.app.cli import main
+from langmp.checkers import SCENE_TASKS, checker_for_scene
 from langmp.pybullet import PyBulletRobot
 from langmp.sim import SceneSpec, SimRobot
 from langmp.sim.builtin_scenes import get_scene
-from langmp.tasks import SCENE_TASKS, checker_for_scene
 from langmp.video import VideoRecorder
 
 BACKENDS: dict[str, Callable[[SceneSpec], Any]] = {"mujoco": SimRobot, "pybullet": PyBulletRobot}

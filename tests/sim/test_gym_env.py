@@ -10,13 +10,13 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import langmp.sim
+from langmp.checkers import default_task
 from langmp.errors import InvalidInputError, RendererClosedError, UnknownNameError
 from langmp.safety import wrist_reach_m
 from langmp.sim import SceneSpec, SimRobot, TabletopEnv, get_scene
 from langmp.sim.assets.panda import PANDA_ARM_REACH
 from langmp.sim.camera import intrinsics_from_fovy
 from langmp.sim.gym_env import CAMERAS, OBS_MODES
-from langmp.tasks import default_task
 
 
 def _object_positions(env: gym.Env) -> dict[str, np.ndarray]:

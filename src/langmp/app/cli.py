@@ -248,7 +248,7 @@ def run_command(args: argparse.Namespace, console: Console) -> int:
                 on_call=call,
             )
         else:
-            from langmp.tasks import checker_for_scene
+            from langmp.checkers import checker_for_scene
             from langmp.video import VideoRecorder
 
             recorder = VideoRecorder(robot, "front", spec.video_fps) if spec.video_fps else None
@@ -322,8 +322,8 @@ def _report(console: Console, outcome: RunOutcome, wall_s: float) -> int:
 
 
 def scenes_command(args: argparse.Namespace, console: Console) -> int:
+    from langmp.checkers import SCENE_TASKS
     from langmp.sim.builtin_scenes import builtin_scenes
-    from langmp.tasks import SCENE_TASKS
 
     table = Table(title="built-in scenes (langmp run ... --scene NAME)")
     table.add_column("name", style="cyan")

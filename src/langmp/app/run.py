@@ -19,12 +19,12 @@ from langmp.agent.loop import LMPAgent, RunResult
 from langmp.agent.run_folder import RunFolder, RunSummary, check_run_folder
 from langmp.app.compose import Policies, build_policies
 from langmp.app.spec import PolicySpec
+from langmp.checkers.base import TaskChecker
 from langmp.errors import InvalidInputError
 from langmp.ground_truth import GroundTruthRobot
 from langmp.policy.calls import PolicyCall
 from langmp.robot import Robot
 from langmp.sim.scene_spec import SceneSpec
-from langmp.tasks.base import TaskChecker
 from langmp.video import VideoRecorder
 
 
@@ -156,8 +156,8 @@ def run_scene(
     Give ``policies`` (closed by the caller) or a ``spec`` to build them from (closed here).
     """
     from langmp.app.scenes import is_builtin, load_scene
+    from langmp.checkers import checker_for_scene
     from langmp.sim import SimRobot
-    from langmp.tasks import checker_for_scene
 
     if isinstance(scene, str):
         if checked is None:

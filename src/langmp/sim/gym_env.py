@@ -25,7 +25,7 @@ Observation (``obs_mode``, as in ManiSkill; every mode includes the state):
 ``info``: ``instruction`` (None when neither given nor a default exists), ``scene``, ``seed``
 (``get_scene(scene, seed)`` is the episode's scene for built-in scenes); from ``step`` also
 ``contacts`` that began during the step and ``commanded_target``. With ``check_success=True``,
-``info["success"]`` comes from the scene's checker (``langmp.tasks.checker_for_scene``) after
+``info["success"]`` comes from the scene's checker (``langmp.checkers.checker_for_scene``) after
 every step, and success terminates the episode; its ground-truth sampling during the step costs
 time (``bench/gym_env.py``). Reward is 0, or 1 on success with ``sparse_reward=True``.
 """
@@ -42,6 +42,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from langmp.angles import unwrap_near
+from langmp.checkers.base import TaskChecker
+from langmp.checkers.registry import checker_for_scene, default_task
 from langmp.constants import GRIPPER, YAW
 from langmp.errors import InvalidInputError, UnknownNameError
 from langmp.ground_truth import GroundTruthContact, GroundTruthPose, TickListener
@@ -54,8 +56,6 @@ from langmp.sim.reference import min_jerk
 from langmp.sim.robot import SimRobot
 from langmp.sim.scene_spec import SceneSpec, randomize_poses
 from langmp.sim.world import WorldConfig, same_objects
-from langmp.tasks.base import TaskChecker
-from langmp.tasks.registry import checker_for_scene, default_task
 
 ENV_ID: Final = "langmp/Tabletop-v0"
 
@@ -177,7 +177,7 @@ class TabletopEnv(gym.Env):
         if check_success and checker_for_scene(self.scene_name) is None:
             raise InvalidInputError(
                 f"check_success=True, but scene {self.scene_name!r} has no checker; "
-                "see langmp.tasks.SCENE_TASKS for the scenes that have one"
+                "see langmp.checkers.SCENE_TASKS for the scenes that have one"
             )
         self._builtin = not isinstance(scene, SceneSpec)
         self.check_success = check_success

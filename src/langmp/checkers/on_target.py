@@ -12,8 +12,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from langmp.tasks.base import CheckResult
-from langmp.tasks.touch import TouchWatch
+from langmp.checkers.base import CheckResult
+from langmp.checkers.touch import TouchWatch
 
 if TYPE_CHECKING:
     from langmp.ground_truth import GroundTruthRobot

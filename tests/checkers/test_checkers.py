@@ -10,10 +10,10 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import numpy as np
 
 from langmp.app import run_scene
+from langmp.checkers import SCENE_TASKS, checker_for_scene, default_task
+from langmp.checkers.wipe import WipeChecker
 from langmp.sim import ObjectSpec, SceneSpec, SimRobot
 from langmp.sim.builtin_scenes import get_scene
-from langmp.tasks import SCENE_TASKS, checker_for_scene, default_task
-from langmp.tasks.wipe import WipeChecker
 
 
 def test_untouched_scenes_fail_their_checks() -> None:

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from langmp.tasks.base import CheckResult
+from langmp.checkers.base import CheckResult
 
 if TYPE_CHECKING:
     from langmp.ground_truth import GroundTruthRobot

@@ -10,12 +10,12 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import numpy as np
 
 from langmp.agent import LMPAgent
+from langmp.checkers import CheckResult, ObjectOnTargetChecker, checker_for_scene
 from langmp.perception import perceive
 from langmp.policy import RuleBasedDecomposer, RuleBasedGenerator
 from langmp.sim import SceneSpec, SimRobot
 from langmp.sim.builtin_scenes import get_scene
 from langmp.sim.scene_spec import ObjectSpec
-from langmp.tasks import CheckResult, ObjectOnTargetChecker, checker_for_scene
 
 SCENE = "banana-plate-obstacle"
 

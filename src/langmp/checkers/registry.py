@@ -5,9 +5,9 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from langmp.tasks.base import TaskChecker
-from langmp.tasks.on_target import ObjectOnTargetChecker
-from langmp.tasks.wipe import WipeChecker
+from langmp.checkers.base import TaskChecker
+from langmp.checkers.on_target import ObjectOnTargetChecker
+from langmp.checkers.wipe import WipeChecker
 
 
 @dataclass(frozen=True)
