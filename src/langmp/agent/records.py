@@ -161,7 +161,7 @@ def attempt_parameters(
     )
 
 
-def _replace_atomically(path: Path, data: bytes) -> None:
+def write_bytes_atomically(path: Path, data: bytes) -> None:
     temporary = path.with_name(path.name + ".tmp")
     with temporary.open("wb") as handle:
         handle.write(data)
@@ -172,7 +172,7 @@ def _replace_atomically(path: Path, data: bytes) -> None:
 
 def write_json_atomically(path: Path, text: str) -> None:
     """Write ``text`` to ``path`` so a reader sees the old file or the new one, never a part."""
-    _replace_atomically(Path(path), text.encode("utf-8"))
+    write_bytes_atomically(Path(path), text.encode("utf-8"))
 
 
 def save_parameters(path: Path, record: AttemptParameters) -> None:

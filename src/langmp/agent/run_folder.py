@@ -28,6 +28,7 @@ import json
 import re
 import shutil
 import time
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -159,7 +160,16 @@ class RunSummary:
     timings_s: dict[str, float] = field(default_factory=dict)
     model_usage: UsageSummary | None = None
     """Calls, tokens, latency percentiles and cost over every model call (None without models)."""
+    command: list[str] = field(default_factory=list)
+    """The ``langmp`` arguments that started the run, and the folder they were given in; what
+    ``langmp run --resume`` runs again."""
+    cwd: str = ""
+    replayed_calls: int = 0
+    """Model calls a resumed run answered from the earlier runs' transcript, not the provider."""
 
+
+RECORDED_TRANSCRIPT = "transcript.previous.jsonl"
+"""The model calls of the runs a resumed run continues (``langmp run --resume``)."""
 
 LANGMP_FILES = (
     "summary.json",
@@ -171,6 +181,7 @@ LANGMP_FILES = (
     "plots",
     "video.mp4",
     ".video.partial.mp4",
+    RECORDED_TRANSCRIPT,
 )
 """What langmp writes in a run folder; ``overwrite`` deletes these and nothing else."""
 
@@ -188,11 +199,12 @@ def check_run_folder(root: Path, overwrite: bool = False) -> None:
         )
 
 
-def prepare_run_folder(root: Path, overwrite: bool = False) -> None:
-    """Make ``root`` a run folder: new, empty, or (``overwrite``) emptied of langmp's files."""
+def prepare_run_folder(root: Path, overwrite: bool = False, keep: Sequence[str] = ()) -> None:
+    """Make ``root`` a run folder: new, empty, or (``overwrite``) emptied of langmp's files but
+    those named in ``keep``."""
     check_run_folder(root, overwrite)
     if overwrite and root.is_dir():
-        for name in LANGMP_FILES:
+        for name in (n for n in LANGMP_FILES if n not in keep):
             path = root / name
             if path.is_dir() and not path.is_symlink():
                 shutil.rmtree(path)
@@ -212,9 +224,11 @@ class RunFolder:
     model round trips and the agent's decisions interleave in one file in the order they happened.
     """
 
-    def __init__(self, root: Path, summary: RunSummary, *, overwrite: bool = False) -> None:
+    def __init__(
+        self, root: Path, summary: RunSummary, *, overwrite: bool = False, keep: Sequence[str] = ()
+    ) -> None:
         self.root = Path(root)
-        prepare_run_folder(self.root, overwrite)
+        prepare_run_folder(self.root, overwrite, keep)
         (self.root / "plots").mkdir(exist_ok=True)
         (self.root / "attempts").mkdir(exist_ok=True)
         self.summary = summary

@@ -8,6 +8,7 @@ message and leaves nothing behind.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import re
 import sys
@@ -71,7 +72,14 @@ def build_parser() -> argparse.ArgumentParser:
         epilog=EXIT_CODES_HELP,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    run.add_argument("task", help='the instruction, e.g. "put the banana on the plate"')
+    run.add_argument("task", nargs="?", help='the instruction, e.g. "put the banana on the plate"')
+    run.add_argument(
+        "--resume",
+        metavar="DIR",
+        default=None,
+        help="continue a run that stopped (killed, crashed or failed on an error): run its "
+        "command again in DIR; model calls it already made are answered from its transcript",
+    )
     run.add_argument(
         "--scene",
         default=DEFAULT_SCENE,
@@ -183,6 +191,47 @@ def parse_run_spec(args: argparse.Namespace) -> RunSpec:
     return RunSpec(instruction, args.scene, seed, policies, out, args.overwrite, fps, args.robot)
 
 
+def resume_arguments(folder: Path) -> tuple[argparse.Namespace, Path]:
+    """The arguments of the run in ``folder`` (to run again there) and the transcript that holds
+    every model call its earlier tries made (``RECORDED_TRANSCRIPT``, brought up to date)."""
+    from langmp.agent.records import write_bytes_atomically
+    from langmp.agent.run_folder import RECORDED_TRANSCRIPT
+    from langmp.models.transcript import read_events
+
+    summary_path = folder / "summary.json"
+    try:
+        summary = json.loads(summary_path.read_text("utf-8"))
+        command = [str(a) for a in summary["command"]]
+    except (OSError, ValueError, KeyError, TypeError):
+        raise InvalidInputError(
+            f"--resume {str(folder)!r}: no langmp run folder with a recorded command there "
+            f"({summary_path.name} missing or unreadable)"
+        ) from None
+    if summary.get("error") is None and summary.get("finished"):
+        raise InvalidInputError(
+            f"--resume {str(folder)!r}: that run finished; there is nothing to resume"
+        )
+    args = build_parser().parse_args(command)
+    if args.resume is not None or args.task is None:
+        raise InvalidInputError(f"--resume {str(folder)!r}: its recorded command is not a run")
+    args.out, args.overwrite, args.argv = str(folder), True, command
+    recorded, current = folder / RECORDED_TRANSCRIPT, folder / "transcript.jsonl"
+    if current.is_file():
+        answered = {e.get("request_hash") for e in read_events(current) if e["event"] == "response"}
+        known = (
+            {e.get("request_hash") for e in read_events(recorded) if e["event"] == "response"}
+            if recorded.is_file()
+            else set()
+        )
+        # A resumed run replays the recording before it asks anything new, so the newer
+        # transcript holds all of the older one once it holds a call the older one lacks.
+        if answered - known:
+            write_bytes_atomically(recorded, current.read_bytes())
+    if summary.get("cwd"):
+        os.chdir(summary["cwd"])
+    return args, recorded
+
+
 def run_command(args: argparse.Namespace, console: Console) -> int:
     from langmp.agent.run_folder import check_run_folder
     from langmp.app.compose import build_policies
@@ -191,6 +240,14 @@ def run_command(args: argparse.Namespace, console: Console) -> int:
     from langmp.app.scenes import is_builtin, load_scene
     from langmp.policy.rule_based.grammar import check_instruction
 
+    recorded: Path | None = None
+    if args.resume is not None:
+        if args.task is not None:
+            raise InvalidInputError("--resume DIR takes no instruction: it reruns the run in DIR")
+        args, recorded = resume_arguments(Path(args.resume).resolve())
+        console.print(f"[bold]resuming[/bold] {escape(args.out)}")
+    elif args.task is None:
+        raise InvalidInputError('say what the robot should do: langmp run "INSTRUCTION"')
     spec = parse_run_spec(args)
     scene = load_scene(spec.scene, spec.seed, randomize=args.randomize)
     if spec.policies.parses_instruction:
@@ -201,7 +258,9 @@ def run_command(args: argparse.Namespace, console: Console) -> int:
     robot = make_robot(factory, scene, spec.robot) if factory and spec.robot else None
     try:
         policies = build_policies(
-            spec.policies, description=robot.description if robot is not None else None
+            spec.policies,
+            description=robot.description if robot is not None else None,
+            recorded=recorded if recorded is not None and recorded.is_file() else None,
         )
     except BaseException:
         _close(robot)
@@ -246,6 +305,8 @@ def run_command(args: argparse.Namespace, console: Console) -> int:
                 video_fps=spec.video_fps,
                 progress=progress,
                 on_call=call,
+                command=args.argv,
+                resume=recorded is not None,
             )
         else:
             from langmp.checkers import checker_for_scene
@@ -264,6 +325,8 @@ def run_command(args: argparse.Namespace, console: Console) -> int:
                 seed=spec.seed,
                 progress=progress,
                 on_call=call,
+                command=args.argv,
+                resume=recorded is not None,
             )
     finally:
         policies.close()
@@ -364,6 +427,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     os.environ.setdefault("PYOPENGL_PLATFORM", os.environ["MUJOCO_GL"])
     console = Console(stderr=False)
     args = build_parser().parse_args(argv)
+    args.argv = list(sys.argv[1:] if argv is None else argv)
     try:
         code: int = args.handler(args, console)
     except LangmpError as error:

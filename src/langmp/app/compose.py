@@ -11,11 +11,13 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 from langmp.app.spec import PolicySource, PolicySpec
 from langmp.dmp import CartesianDMP
 from langmp.models.model import StructuredModel
+from langmp.models.replay import RecordedFirstBackend, ReplayBackend
 from langmp.models.transcript import Transcript
 from langmp.models.usage import UsageTracker
 from langmp.perception.detector import Detector
@@ -64,6 +66,13 @@ class Policies:
         for model in self.models:
             model.close()
 
+    @property
+    def replayed_calls(self) -> int:
+        """Model calls answered from a recording (``build_policies(recorded=...)``)."""
+        return sum(
+            m.backend.replayed for m in self.models if isinstance(m.backend, RecordedFirstBackend)
+        )
+
 
 def detector_vocabulary() -> tuple[str, ...]:
     """The VLM labeler's labels: every kind in the object library (not this scene's objects)."""
@@ -78,10 +87,13 @@ def build_policies(
     description: RobotDescription | None = None,
     dmp: CartesianDMP | None = None,
     model_options: dict[str, Any] | None = None,
+    recorded: Path | None = None,
 ) -> Policies:
     """Decomposer, generator, judge and detector for ``spec``; models load through
     ``langmp.models`` (one model per distinct string, shared between roles). The rule-based
-    planner plans for ``description`` (default: the MuJoCo tabletop's)."""
+    planner plans for ``description`` (default: the MuJoCo tabletop's). With ``recorded`` (a
+    transcript), every model answers from it first and asks its provider only for requests it
+    does not hold (resuming a run)."""
     from langmp.models import load_model
 
     dmp = dmp or CartesianDMP()
@@ -92,6 +104,10 @@ def build_policies(
     def model(name: str) -> StructuredModel:
         if name not in models:
             models[name] = load_model(name, **options)
+            if recorded is not None and not isinstance(models[name].backend, ReplayBackend):
+                models[name].backend = RecordedFirstBackend(
+                    models[name].backend, ReplayBackend(recorded)
+                )
         return models[name]
 
     try:

@@ -9,14 +9,19 @@ A run folder is created only once every input has been validated and every model
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from langmp.agent.config import AgentConfig
 from langmp.agent.loop import LMPAgent, RunResult
-from langmp.agent.run_folder import RunFolder, RunSummary, check_run_folder
+from langmp.agent.run_folder import (
+    RECORDED_TRANSCRIPT,
+    RunFolder,
+    RunSummary,
+    check_run_folder,
+)
 from langmp.app.compose import Policies, build_policies
 from langmp.app.spec import PolicySpec
 from langmp.checkers.base import TaskChecker
@@ -50,13 +55,17 @@ def run_agent(
     progress: Callable[[str], None] | None = None,
     on_call: Callable[[PolicyCall], None] | None = None,
     plots: bool = True,
+    command: Sequence[str] = (),
+    resume: bool = False,
 ) -> RunOutcome:
     """Run ``instruction`` on ``robot`` and write the run folder ``out``.
 
     ``checker`` (it needs a robot with ground truth, ``langmp.ground_truth.GroundTruthRobot``)
     decides success; without one success is unknown. ``recorder`` records video through the
     robot's frame hook into ``out/video.mp4``. ``scene`` and ``seed`` are recorded in the
-    summary. ``out`` must be new or empty unless ``overwrite``.
+    summary, and ``command`` (the ``langmp`` arguments, if any) so the run can be resumed.
+    ``out`` must be new or empty unless ``overwrite``; ``resume`` keeps its recorded
+    transcript (``RECORDED_TRANSCRIPT``).
     """
     if checker is not None and not isinstance(robot, GroundTruthRobot):
         raise InvalidInputError(
@@ -82,8 +91,11 @@ def run_agent(
         judge=spec.judge.describe(),
         ablation=spec.ablation,
         robot=robot.description.name,
+        command=list(command),
+        cwd=str(Path.cwd()) if command else "",
     )
-    folder = RunFolder(out, summary, overwrite=overwrite)
+    keep = (RECORDED_TRANSCRIPT,) if resume else ()
+    folder = RunFolder(out, summary, overwrite=overwrite, keep=keep)
     policies.attach(folder.transcript, folder.usage)
 
     def record_call(call: PolicyCall) -> None:
@@ -124,6 +136,7 @@ def run_agent(
             summary.success = None
             summary.check = "no checker for this scene; success is unknown"
         summary.timings_s = _timings(summary, time.monotonic() - started)
+        summary.replayed_calls = policies.replayed_calls
         folder.write_summary()
     finally:
         policies.listeners.remove(record_call)
@@ -147,6 +160,8 @@ def run_scene(
     on_call: Callable[[PolicyCall], None] | None = None,
     plots: bool = True,
     model_options: dict[str, Any] | None = None,
+    command: Sequence[str] = (),
+    resume: bool = False,
 ) -> RunOutcome:
     """``run_agent`` on the MuJoCo tabletop holding ``scene`` (a ``SceneSpec``, or a built-in
     scene's name or a scene file, loaded with ``seed``), with video at ``video_fps`` (None:
@@ -190,6 +205,8 @@ def run_scene(
                 progress=progress,
                 on_call=on_call,
                 plots=plots,
+                command=command,
+                resume=resume,
             )
         finally:
             if owned:

@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from langmp.errors import InvalidInputError, ReplayMismatchError
-from langmp.models.base import RawReply, WireRequest
+from langmp.models.base import Backend, RawReply, WireRequest
 from langmp.models.transcript import read_events
 
 _MAX_DIFF_LINES = 80
@@ -73,6 +73,12 @@ class ReplayBackend:
         recorded for this task before a run starts)."""
         needle = json.dumps(text, ensure_ascii=False)[1:-1]
         return any(needle in json.dumps(r.request, ensure_ascii=False) for r in self._order)
+
+    def take(self, request: WireRequest) -> RawReply | None:
+        """The next recorded reply to ``request``, or None when none is left for it."""
+        with self._lock:
+            queue = self._queues.get(request.content_hash())
+            return queue.popleft().reply if queue else None
 
     def remaining(self) -> int:
         """Recorded replies not yet replayed."""
@@ -146,3 +152,29 @@ def _drop_file(part: dict[str, Any]) -> dict[str, Any]:
 
 def _pretty(canonical: dict[str, Any]) -> str:
     return json.dumps(canonical, indent=1, sort_keys=True, ensure_ascii=False)
+
+
+class RecordedFirstBackend:
+    """A live backend that answers from a recording first: a request the recording holds gets
+    its recorded reply, any other goes to the provider. This is how a resumed run gets back to
+    where it stopped without paying for, or waiting on, the calls it already made."""
+
+    def __init__(self, live: Backend, recorded: ReplayBackend) -> None:
+        self.live = live
+        self.recorded = recorded
+        self.provider = live.provider
+        self.model = live.model
+        self.replayed = 0
+
+    async def asend(self, request: WireRequest, timeout_s: float) -> RawReply:
+        reply = self.recorded.take(request)
+        if reply is not None:
+            self.replayed += 1
+            return reply
+        return await self.live.asend(request, timeout_s)
+
+    def close(self) -> None:
+        self.live.close()
+
+    async def aclose(self) -> None:
+        await self.live.aclose()
