@@ -8,8 +8,7 @@ from pathlib import Path
 
 from vlm_servers import Step, VLMServer, images_sent, texts_sent
 
-from langmp.agent.config import AgentConfig
-from langmp.agent.session import PolicySpec, run_scene
+from langmp.app import PolicySpec, run_scene
 from langmp.constants import CARTESIAN_DOFS
 from langmp.perception import perceive
 from langmp.policy.generator import MotionPlan, SequenceRequest
@@ -55,10 +54,9 @@ def test_model_backed_run_with_corrective_retries(tmp_path: Path) -> None:
             "put the cube on the plate",
             "pick-and-place",
             seed=0,
-            spec=PolicySpec(model, model, "none"),
+            spec=PolicySpec.parse(model, model, "none"),
             out=tmp_path / "run",
-            config=AgentConfig(use_judge=False),
-            video=False,
+            video_fps=None,
             plots=False,
         )
         received = list(server.received)
@@ -69,7 +67,7 @@ def test_model_backed_run_with_corrective_retries(tmp_path: Path) -> None:
     assert len(received) == 7
     # the decomposer's corrective retry names the bad object and the valid names
     retry_text = "\n".join(texts_sent(received[1]))
-    assert "'GRASP(mug)' was invalid" in retry_text and "box, plate" in retry_text
+    assert "invalid subtask 'GRASP(mug)'" in retry_text and "box, plate" in retry_text
     # the model layer's correction sends the schema problem back in the same conversation
     correction = "\n".join(texts_sent(received[3]))
     assert "x_weights" in correction
@@ -78,7 +76,8 @@ def test_model_backed_run_with_corrective_retries(tmp_path: Path) -> None:
         json.loads(line)["event"]
         for line in outcome.folder.transcript_path.read_text().splitlines()
     ]
-    assert events.count("invalid") == 1 and events.count("reply") == 6
+    # both corrections are rounds of one call each: the scene check and the schema check
+    assert events.count("invalid") == 2 and events.count("reply") == 5
     made = [
         json.loads(line)
         for line in outcome.folder.transcript_path.read_text().splitlines()
@@ -97,15 +96,16 @@ def test_model_backed_run_with_corrective_retries(tmp_path: Path) -> None:
     assert "GRASP(box)" in generator_request
     assert any("decomposer" in line and "invalid subtask" in line for line in outcome.summary.calls)
     usage = json.loads(outcome.folder.summary_path.read_text())["model_usage"]
-    assert usage["calls"] == 6  # the model layer's correction is an attempt of the same call
+    assert usage["calls"] == 5  # a correction is an attempt of the same call
     assert usage["attempts"] == len(received)
     assert usage["input_tokens"] > 0
 
 
-def test_decomposer_gives_up_after_one_corrective_retry(tmp_path: Path) -> None:
+def test_decomposer_gives_up_when_corrections_run_out(tmp_path: Path) -> None:
     with VLMServer() as server:
         server.script(
             Step(json.dumps({"reasoning": "?", "subtask": "GRASP(mug)"})),
+            Step(json.dumps({"reasoning": "?", "subtask": "GRASP(cup)"})),
             Step(json.dumps({"reasoning": "?", "subtask": "GRASP(teapot)"})),
         )
         model = f"openai-compatible:{server.url}/v1#test-vlm"
@@ -113,11 +113,11 @@ def test_decomposer_gives_up_after_one_corrective_retry(tmp_path: Path) -> None:
             "put the cube on the plate",
             "pick-and-place",
             seed=0,
-            spec=PolicySpec(model, "rule-based"),
+            spec=PolicySpec.parse(model, "rule-based"),
             out=tmp_path / "run",
-            video=False,
+            video_fps=None,
             plots=False,
         )
     assert outcome.result.error is not None
-    assert "teapot" in outcome.result.error and "twice" in outcome.result.error
+    assert "teapot" in outcome.result.error and "max_corrections" in outcome.result.error
     assert outcome.summary.success is False

@@ -28,6 +28,7 @@ import json
 import re
 import shutil
 import time
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -46,6 +47,7 @@ from langmp.dmp.plot import plot_trajectories
 from langmp.errors import InvalidInputError
 from langmp.models.transcript import Transcript
 from langmp.models.usage import UsageSummary, UsageTracker
+from langmp.policy.generator import MotionPlan
 from langmp.robot import ExecutionResult
 from langmp.trajectory import CartesianTrajectory
 
@@ -75,6 +77,19 @@ class AttemptRecord:
     planning_s: float = 0.0
     execution_s: float = 0.0
     judge_s: float = 0.0
+
+    @classmethod
+    def for_plan(cls, attempt: int, subtask: str, plan: MotionPlan) -> AttemptRecord:
+        """The record of a generator's plan, before it is rolled out."""
+        return cls(
+            attempt=attempt,
+            subtask=subtask,
+            goal_object=plan.goal_object,
+            dz_m=plan.dz_m,
+            dyaw_rad=plan.dyaw_rad,
+            duration_s=plan.duration_s,
+            reason=plan.reason,
+        )
 
 
 SUBTASK_STATUSES = ("pending", "accepted", "unjudged", "exhausted", "unsafe", "replaced")
@@ -126,6 +141,8 @@ class RunSummary:
     generator: str
     judge: str
     ablation: str
+    robot: str = ""
+    """The robot's ``RobotDescription.name``."""
     detector: str = ""
     """pi_class: what labelled and segmented the camera frames (set by the agent)."""
     subtasks: list[SubtaskRecord] = field(default_factory=list)
@@ -143,7 +160,16 @@ class RunSummary:
     timings_s: dict[str, float] = field(default_factory=dict)
     model_usage: UsageSummary | None = None
     """Calls, tokens, latency percentiles and cost over every model call (None without models)."""
+    command: list[str] = field(default_factory=list)
+    """The ``langmp`` arguments that started the run, and the folder they were given in; what
+    ``langmp run --resume`` runs again."""
+    cwd: str = ""
+    replayed_calls: int = 0
+    """Model calls a resumed run answered from the earlier runs' transcript, not the provider."""
 
+
+RECORDED_TRANSCRIPT = "transcript.previous.jsonl"
+"""The model calls of the runs a resumed run continues (``langmp run --resume``)."""
 
 LANGMP_FILES = (
     "summary.json",
@@ -154,6 +180,8 @@ LANGMP_FILES = (
     "attempts",
     "plots",
     "video.mp4",
+    ".video.partial.mp4",
+    RECORDED_TRANSCRIPT,
 )
 """What langmp writes in a run folder; ``overwrite`` deletes these and nothing else."""
 
@@ -171,11 +199,12 @@ def check_run_folder(root: Path, overwrite: bool = False) -> None:
         )
 
 
-def prepare_run_folder(root: Path, overwrite: bool = False) -> None:
-    """Make ``root`` a run folder: new, empty, or (``overwrite``) emptied of langmp's files."""
+def prepare_run_folder(root: Path, overwrite: bool = False, keep: Sequence[str] = ()) -> None:
+    """Make ``root`` a run folder: new, empty, or (``overwrite``) emptied of langmp's files but
+    those named in ``keep``."""
     check_run_folder(root, overwrite)
     if overwrite and root.is_dir():
-        for name in LANGMP_FILES:
+        for name in (n for n in LANGMP_FILES if n not in keep):
             path = root / name
             if path.is_dir() and not path.is_symlink():
                 shutil.rmtree(path)
@@ -195,9 +224,11 @@ class RunFolder:
     model round trips and the agent's decisions interleave in one file in the order they happened.
     """
 
-    def __init__(self, root: Path, summary: RunSummary, *, overwrite: bool = False) -> None:
+    def __init__(
+        self, root: Path, summary: RunSummary, *, overwrite: bool = False, keep: Sequence[str] = ()
+    ) -> None:
         self.root = Path(root)
-        prepare_run_folder(self.root, overwrite)
+        prepare_run_folder(self.root, overwrite, keep)
         (self.root / "plots").mkdir(exist_ok=True)
         (self.root / "attempts").mkdir(exist_ok=True)
         self.summary = summary

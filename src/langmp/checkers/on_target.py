@@ -12,8 +12,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from langmp.tasks.base import CheckResult
-from langmp.tasks.touch import TouchWatch
+from langmp.checkers.base import CheckResult
+from langmp.checkers.touch import TouchWatch
 
 if TYPE_CHECKING:
     from langmp.ground_truth import GroundTruthRobot
@@ -55,7 +55,7 @@ class ObjectOnTargetChecker:
         poses = robot.ground_truth_object_poses()
         moved, target = poses[self.obj], poses[self.target]
         offset = float(np.linalg.norm(moved.position_m[:2] - target.position_m[:2]))
-        height = float(moved.position_m[2])
+        height = float(moved.position_m[2]) - robot.description.table_height_m
         metrics = {"offset_m": offset, "height_m": height}
         problems = []
         if offset > self.target_radius_m:
@@ -65,7 +65,8 @@ class ObjectOnTargetChecker:
             )
         if height > self.max_height_m:
             problems.append(
-                f"{self.obj} is at z {height:.3f} m, not resting (<= {self.max_height_m})"
+                f"{self.obj} is {height:.3f} m above the table, not resting "
+                f"(<= {self.max_height_m})"
             )
         initial = self._initial
         for name in self.must_not_touch:

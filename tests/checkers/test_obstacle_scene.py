@@ -9,13 +9,13 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np
 
-from langmp.agent import AgentConfig, LMPAgent, envelope_check
+from langmp.agent import LMPAgent
+from langmp.checkers import CheckResult, ObjectOnTargetChecker, checker_for_scene
 from langmp.perception import perceive
 from langmp.policy import RuleBasedDecomposer, RuleBasedGenerator
 from langmp.sim import SceneSpec, SimRobot
 from langmp.sim.builtin_scenes import get_scene
 from langmp.sim.scene_spec import ObjectSpec
-from langmp.tasks import CheckResult, ObjectOnTargetChecker, checker_for_scene
 
 SCENE = "banana-plate-obstacle"
 
@@ -26,8 +26,6 @@ def _agent(robot: SimRobot) -> LMPAgent:
         RuleBasedDecomposer(),
         RuleBasedGenerator(),
         None,
-        config=AgentConfig(use_judge=False),
-        safety=envelope_check(robot.envelope),
     )
 
 
