@@ -12,6 +12,7 @@ from rich.console import Console
 from vlm_servers import Step, VLMServer, texts_sent
 
 from langmp.agent import AgentConfig, LMPAgent, RunFolder, RunSummary
+from langmp.errors import PlanningError
 from langmp.models import load_model
 from langmp.policy import HumanJudge, RuleBasedDecomposer, RuleBasedGenerator
 from langmp.policy.decomposer import VLMDecomposer
@@ -107,3 +108,33 @@ def test_a_subtask_replaced_on_a_retry_gets_its_own_record(tmp_path: Path) -> No
     ]
     assert summary["subtasks"][0]["attempts"][0]["feedback"] == "you missed it"
     assert all(a["subtask"] == s["subtask"] for s in summary["subtasks"] for a in s["attempts"])
+
+
+class FailingSecondGenerator(DriftingGenerator):
+    """The real rule-based generator that gives up on the second subtask."""
+
+    def generate(self, request: GenerationRequest) -> MotionPlan:
+        self.calls += 1
+        if self.calls == 2:
+            raise PlanningError("no idea how to place it")
+        return self.inner.generate(request)
+
+
+def test_an_error_keeps_the_subtasks_finished_before_it(tmp_path: Path) -> None:
+    robot = SimRobot(get_scene("pick-and-place", 0))
+    folder = RunFolder(tmp_path, _summary("put the cube on the plate"))
+    agent = LMPAgent(
+        robot,  # type: ignore[arg-type]
+        RuleBasedDecomposer(),
+        FailingSecondGenerator(robot),
+        None,
+        folder=folder,
+        plots=False,
+    )
+    with folder:
+        result = agent.run("put the cube on the plate")
+    assert not result.finished and result.error == "no idea how to place it"
+    assert [s.text for s in result.completed] == ["GRASP(box)"]
+    summary = json.loads(folder.summary_path.read_text())
+    assert summary["error"] == "no idea how to place it"
+    assert [s["status"] for s in summary["subtasks"]] == ["unjudged", "pending"]

@@ -12,6 +12,7 @@ origin of the base frame (``langmp.robot``), measured in the table plane.
 
 from __future__ import annotations
 
+import functools
 import re
 from dataclasses import dataclass
 from enum import StrEnum
@@ -484,8 +485,12 @@ def parse_clause(clause: str) -> Intent:
     return Intent(verb, obj, destination, relation, tool, None, direction)
 
 
+@functools.lru_cache(maxsize=256)
 def parse_instruction(text: str) -> tuple[Intent, ...]:
-    """Every clause of ``text`` as an ``Intent``; raises ``InstructionParseError`` if none."""
+    """Every clause of ``text`` as an ``Intent``; raises ``InstructionParseError`` if none.
+
+    Cached: the command line checks the instruction before the run and the decomposer reads it
+    at every step, and the result (frozen data) is parsed once."""
     normalized = normalize(text)
     if not normalized:
         if text.strip():
