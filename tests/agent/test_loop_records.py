@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import io
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -138,3 +139,40 @@ def test_an_error_keeps_the_subtasks_finished_before_it(tmp_path: Path) -> None:
     summary = json.loads(folder.summary_path.read_text())
     assert summary["error"] == "no idea how to place it"
     assert [s["status"] for s in summary["subtasks"]] == ["unjudged", "pending"]
+
+
+class ThroughTheTableGenerator(DriftingGenerator):
+    """The real rule-based generator, whose first plan ends 30 cm lower: under the table."""
+
+    def __init__(self, robot: SimRobot) -> None:
+        super().__init__(robot)
+        self.feedback: list[tuple[str, ...]] = []
+
+    def generate(self, request: GenerationRequest) -> MotionPlan:
+        self.calls += 1
+        self.feedback.append(request.feedback)
+        plan = self.inner.generate(request)
+        return replace(plan, dz_m=plan.dz_m - 0.3) if self.calls == 1 else plan
+
+
+def test_a_refusal_tells_the_generator_what_it_can_change(tmp_path: Path) -> None:
+    robot = SimRobot(get_scene("pick-and-place", 0))
+    generator = ThroughTheTableGenerator(robot)
+    folder = RunFolder(tmp_path, _summary("pick up the cube"))
+    agent = LMPAgent(
+        robot,  # type: ignore[arg-type]
+        RuleBasedDecomposer(),
+        generator,
+        None,
+        folder=folder,
+        plots=False,
+    )
+    with folder:
+        result = agent.run("pick up the cube")
+    assert result.finished, result.error
+    assert generator.feedback[0] == ()
+    (sent,) = generator.feedback[1]
+    assert "too low" in sent and "dz" in sent and "z weights" in sent, sent
+    assert "sample" not in sent and "start offset" not in sent, sent
+    first = json.loads(folder.summary_path.read_text())["subtasks"][0]["attempts"][0]
+    assert "height above table" in first["safety"] and not first["executed"]

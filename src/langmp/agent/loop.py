@@ -41,7 +41,7 @@ from langmp.policy.grounding import render_grounding
 from langmp.policy.judge import Judge, JudgeRequest
 from langmp.policy.subtask import Subtask
 from langmp.robot import EndEffectorState, ExecutionResult, Observation, Robot
-from langmp.safety import check_trajectory
+from langmp.safety import EnvelopeViolationError, check_trajectory
 
 Progress = Callable[[str], None]
 FloatArray = NDArray[np.float64]
@@ -72,11 +72,13 @@ class RunResult:
 
 @dataclass(frozen=True)
 class AttemptOutcome:
-    """One DMP from plan to robot. ``unsafe`` is the refusal or abort to feed back, if any."""
+    """One DMP from plan to robot. ``unsafe`` is the full report of a refusal or an abort (for
+    the record), ``feedback`` what the generator can change about it (for the prompt)."""
 
     anchored: AnchoredPlan
     result: ExecutionResult | None
-    unsafe: str | None
+    unsafe: str | None = None
+    feedback: str | None = None
 
     @property
     def execution(self) -> str:
@@ -195,25 +197,28 @@ class LMPAgent:
         report = check_trajectory(
             anchored.trajectory, self.description.envelope, self._start_pose()
         )
-        unsafe = None if report.ok else report.summary()
+        unsafe, feedback = (None, None) if report.ok else (report.summary(), report.feedback())
         result: ExecutionResult | None = None
         if unsafe is None:
             t0 = time.monotonic()
             try:
                 result = self.robot.execute(anchored.trajectory)
+            except EnvelopeViolationError as error:
+                unsafe, feedback = str(error), error.report.feedback()
             except SafetyViolationError as error:
-                unsafe = str(error)
+                unsafe, feedback = str(error), str(error)
             attempt.execution_s = time.monotonic() - t0
         if result is not None:
             attempt.executed = True
             attempt.execution = describe_execution(result)
             if not result.completed:
                 unsafe = f"the robot stopped the motion: {result.aborted_reason}"
+                feedback = result.abort.feedback() if result.abort is not None else unsafe
         attempt.safety = unsafe
         self.recorder.outcome(stem, index, attempt, label, anchored, result, unsafe)
         if unsafe is not None:
             self._say(f"  [safety] {unsafe.splitlines()[0]}")
-        return AttemptOutcome(anchored, result, unsafe)
+        return AttemptOutcome(anchored, result, unsafe, feedback)
 
     def _start_pose(self) -> FloatArray:
         return self._policy_view(self.robot.end_effector_state()).pose
@@ -238,13 +243,6 @@ class LMPAgent:
         )
         self.recorder.judge(self.judge.name, label, attempt, verdict)
         return verdict.refinement
-
-    @staticmethod
-    def _unsafe_feedback(unsafe: str) -> str:
-        return (
-            "The last motion was unsafe, so it was refused or stopped: "
-            f"{unsafe}. Change the weights, the goal offsets or the duration to stay inside."
-        )
 
     # --- Algorithm 1 --------------------------------------------------------------------------
 
@@ -422,7 +420,7 @@ class LMPAgent:
     ) -> str | None:
         """The feedback for an attempt: the unsafe motion's, else the judge's (None: done)."""
         if outcome.unsafe is not None:
-            return self._unsafe_feedback(outcome.unsafe)
+            return f"The last motion was unsafe, so it was refused or stopped: {outcome.feedback}"
         t0 = time.monotonic()
         execution = " | ".join(executions) if executions is not None else outcome.execution
         refinement = self._judge(task, label, attempts[0].attempt, before, execution)
