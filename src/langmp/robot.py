@@ -40,8 +40,9 @@ from typing import Final, Protocol, TypeVar, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
+from langmp.angles import unwrap_near
 from langmp.camera import RGBDFrame
-from langmp.constants import GRIPPER_MAX_OPENING_M
+from langmp.constants import GRIPPER_MAX_OPENING_M, YAW
 from langmp.errors import InvalidInputError
 from langmp.safety import SafetyEnvelope
 from langmp.trajectory import CartesianTrajectory
@@ -217,6 +218,76 @@ class AbortReport:
             "the corrected motion sent while the arm moved left the safety envelope, so the "
             "arm stopped; keep corrections small and slow."
         )
+
+
+def tracking_error(pose: FloatArray, reference: FloatArray) -> tuple[float, float]:
+    """|pose - reference| in position (m) and yaw (rad, either way round) of two (5,) poses."""
+    yaw_ref = float(reference[YAW])
+    return (
+        float(np.linalg.norm(pose[:3] - reference[:3])),
+        abs(unwrap_near(float(pose[YAW]), yaw_ref) - yaw_ref),
+    )
+
+
+def within_tracking_bounds(error_m: float, yaw_error_rad: float) -> bool:
+    """Whether a tracking error is one the watchdog lets run."""
+    return error_m <= TRACKING_POSITION_BOUND_M and yaw_error_rad <= TRACKING_YAW_BOUND_RAD
+
+
+def held_start(
+    first: FloatArray, commanded: FloatArray, held: FloatArray, envelope: SafetyEnvelope
+) -> FloatArray | None:
+    """``held`` (the measured pose with the commanded closure) when a trajectory whose first
+    sample is ``first`` starts there rather than at ``commanded``, and the arm is held off
+    ``commanded`` within the watchdog's bounds: the backend then settles its reference onto the
+    arm before moving (the held-arm rule). Else None. "Starts at" means within the envelope's
+    start offsets."""
+
+    def near(pose: FloatArray, reference: FloatArray) -> bool:
+        error_m, yaw_error = tracking_error(pose, reference)
+        return (
+            error_m <= envelope.max_start_offset_m
+            and yaw_error <= envelope.max_start_yaw_offset_rad
+        )
+
+    if near(first, commanded) or not near(first, held):
+        return None
+    return held if within_tracking_bounds(*tracking_error(held, commanded)) else None
+
+
+def tracking_abort(
+    measured: FloatArray, reference: FloatArray, time_s: float
+) -> AbortReport | None:
+    """A ``WATCHDOG`` abort when ``measured`` is off this tick's ``reference`` by more than the
+    tracking bounds, else None."""
+    error_m, yaw_error = tracking_error(measured, reference)
+    if within_tracking_bounds(error_m, yaw_error):
+        return None
+    return AbortReport(
+        AbortKind.WATCHDOG,
+        time_s,
+        f"tracking lost at t = {time_s:.3f} s: measured TCP {error_m:.4f} m and "
+        f"{yaw_error:.3f} rad off the reference (bounds {TRACKING_POSITION_BOUND_M} m, "
+        f"{TRACKING_YAW_BOUND_RAD} rad)",
+        position_error_m=error_m,
+        yaw_error_rad=yaw_error,
+    )
+
+
+def collision_abort(
+    bodies: tuple[str, str], measured: FloatArray, reference: FloatArray, time_s: float
+) -> AbortReport:
+    """A ``COLLISION`` abort: ``bodies[0]``, a part of the arm, touched ``bodies[1]``."""
+    error_m, yaw_error = tracking_error(measured, reference)
+    return AbortReport(
+        AbortKind.COLLISION,
+        time_s,
+        f"collision at t = {time_s:.3f} s: {bodies[0]} touched {bodies[1]} (only the fingers "
+        "may touch the table, only the hand and fingers may touch objects)",
+        position_error_m=error_m,
+        yaw_error_rad=yaw_error,
+        bodies=bodies,
+    )
 
 
 @dataclass(frozen=True)

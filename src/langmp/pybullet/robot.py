@@ -6,7 +6,9 @@ turns the reference pose (x, y, z, yaw, gripper) into joint targets with
 solution (a smooth kinematic reference, as mink's is for ``SimRobot``) and sends them to the
 joints' position motors with the finite-difference joint velocity as feed-forward; the fingers
 follow the closure with the URDF's 20 N. Every trajectory is checked against the envelope from the
-commanded pose before anything moves. ``snapshot`` is ``saveState`` plus the controller's state
+commanded pose (or, for an arm held off it by contact, the measured one) before anything moves;
+while it runs, the tracking watchdog and forbidden contacts stop it smoothly, as on ``SimRobot``
+(the contract is in ``langmp.robot``). ``snapshot`` is ``saveState`` plus the controller's state
 (motor targets, which ``restoreState`` does not hold). Ground truth is read only through
 ``ground_truth_*`` methods, for checkers. Entities in contacts are scene objects by name,
 ``"table"`` and the URDF's link names (``panda_hand``, ``panda_leftfinger``, ...).
@@ -32,9 +34,12 @@ from langmp.pybullet.contacts import ContactLog, ContactState, Pair
 from langmp.pybullet.panda import (
     ARM_FORCES_NM,
     ARM_JOINTS,
+    BASE_LINK,
     FINGER_FORCE_N,
     FINGER_JOINTS,
+    FINGER_LINKS,
     FINGER_TRAVEL_M,
+    HAND_LINK,
     HOME_JOINTS_RAD,
     PYBULLET_PANDA_ENVELOPE,
     PYBULLET_PANDA_TOOL,
@@ -44,23 +49,23 @@ from langmp.pybullet.panda import (
 )
 from langmp.pybullet.scene import BuiltObject, build_object, build_table
 from langmp.robot import (
+    AbortKind,
+    AbortReport,
     EndEffectorState,
     ExecutionResult,
     FrameListener,
     Observation,
     RobotDescription,
     StepCallback,
+    collision_abort,
+    held_start,
+    tracking_abort,
 )
 from langmp.safety import EnvelopeViolationError, SafetyEnvelope, check_trajectory, clamp_trajectory
 from langmp.sim.camera import FRONT_CAMERA, CameraSpec
 from langmp.sim.controller import yaw_from_rotation
-from langmp.sim.reference import (
-    min_jerk,
-    min_jerk_duration,
-    sample_at,
-    stop_along_path,
-    stop_trajectory,
-)
+from langmp.sim.reference import envelope_stop, min_jerk, min_jerk_duration, sample_at
+from langmp.sim.robot import REST_AFTER_ABORT_S, REST_SPEED_M_S, on_yaw_branch
 from langmp.sim.scene_spec import SceneSpec
 from langmp.sim.world import TABLE, TABLE_CENTER_XY_M, TABLE_HALF_SIZE_M
 from langmp.trajectory import CartesianTrajectory
@@ -73,8 +78,6 @@ VELOCITY_GAIN: Final = 1.0
 """PyBullet's position-motor gains (its ERP-like formulation, dimensionless)."""
 IK_ITERATIONS: Final = 100
 IK_RESIDUAL_M: Final = 1e-6
-STOP_ACCEL_FRACTIONS: Final = (0.5, 1.0)
-"""As ``SimRobot``: stop at half the envelope's acceleration limits, else at the full limits."""
 FINGER_FRICTION: Final = 1.5
 
 
@@ -133,10 +136,19 @@ class PyBulletRobot:
         self._objects: dict[str, BuiltObject] = {o.name: build_object(c, o) for o in scene.objects}
         self._entity = {self._table: TABLE}
         self._entity.update({b.body_id: name for name, b in self._objects.items()})
-        self._links = {-1: "panda_link0"} | {
+        self._links = {-1: BASE_LINK} | {
             j: pb.getJointInfo(self._arm, j, physicsClientId=c)[12].decode()
             for j in range(pb.getNumJoints(self._arm, physicsClientId=c))
         }
+        self._forbidden_links = frozenset(
+            j
+            for j, name in self._links.items()
+            if name not in (BASE_LINK, HAND_LINK, *FINGER_LINKS)
+        )
+        """Links that must touch nothing (the hand may touch objects, the fingers anything)."""
+        self._hand_link = next(j for j, name in self._links.items() if name == HAND_LINK)
+        self._forbidden: tuple[str, str] | None = None
+        """The first forbidden contact (arm part, other) of the last control tick."""
         self._cameras = {
             spec.name: PyBulletCamera(
                 c, spec, {b.body_id: i for i, b in enumerate(self._objects.values())}
@@ -219,39 +231,56 @@ class PyBulletRobot:
         """Track ``trajectory``; refuse (``EnvelopeViolationError``) if it leaves the envelope,
         or, with ``clamp=True``, run the clamped version instead (the result's ``commanded``).
 
-        A replacement from ``on_step`` passes the same check; if refused, the reference comes to
-        rest within the envelope and ``aborted_reason`` says why.
+        As ``SimRobot.execute``: it may start at the measured pose while contact holds the arm
+        off its reference within the watchdog's bounds (the reference settles onto the arm
+        first); the tracking watchdog and forbidden contacts (a link touching anything, the hand
+        touching the table) stop it smoothly and it rests where the arm is; a replacement from
+        ``on_step`` passes the same check, and a refused one stops it. ``abort`` says why.
         """
-        trajectory = self._checked(trajectory, clamp)
+        held = self._held_start(trajectory)
+        trajectory = self._checked(trajectory, clamp, start=held)
+        if held is not None:
+            self._settle_onto_arm(held)
         commanded = trajectory
         reference = self._resample(trajectory)
         measured: list[FloatArray] = []
         self._contacts.begin()
         self._target_velocity = np.zeros(5)
-        aborted: str | None = None
+        abort: AbortReport | None = None
         k = 0
         while k < len(reference):
             self._control_tick(reference[k])
             state = self.end_effector_state()
             measured.append(state.pose)
-            if on_step is not None:
+            abort = self._watchdog(reference[k])
+            if abort is None and on_step is not None:
                 replacement = on_step(len(measured) - 1, state)
                 if replacement is not None:
                     try:
                         replacement = self._checked(replacement, clamp)
                     except EnvelopeViolationError as error:
-                        aborted = "replacement trajectory refused: " + error.report.summary()
-                        measured.extend(self._stop(reference[k:]))
-                        break
-                    reference = self._resample(replacement)
-                    k = 0
-                    continue
+                        abort = AbortReport(
+                            AbortKind.REPLACEMENT_REFUSED,
+                            self.ground_truth_time_s(),
+                            "replacement trajectory refused: " + error.report.summary(),
+                        )
+                    else:
+                        reference = self._resample(replacement)
+                        k = 0
+                        continue
+            if abort is not None:
+                tracking = abort.kind is AbortKind.REPLACEMENT_REFUSED
+                stopped, lost = self._stop(reference[k:], watch=tracking)
+                measured.extend(stopped)
+                if not tracking or lost:
+                    measured.extend(self._rest_where_the_arm_is())
+                break
             k += 1
         return ExecutionResult(
             commanded=commanded,
             measured_poses=np.array(measured).reshape(-1, 5),
             contacts=self._contacts.end(),
-            aborted_reason=aborted,
+            abort=abort,
         )
 
     def snapshot(self) -> PyBulletSnapshot:
@@ -380,8 +409,14 @@ class PyBulletRobot:
                 f"camera {name!r} is not on this robot; cameras: {', '.join(self._cameras)}"
             ) from None
 
-    def _checked(self, trajectory: CartesianTrajectory, clamp: bool) -> CartesianTrajectory:
-        start = self.commanded_pose()
+    def _checked(
+        self, trajectory: CartesianTrajectory, clamp: bool, start: FloatArray | None = None
+    ) -> CartesianTrajectory:
+        """``trajectory`` (on the wrist's yaw branch) if it passes the envelope from ``start``
+        (default: the commanded pose), else (``clamp``) its clamped version if that passes;
+        otherwise ``EnvelopeViolationError``."""
+        start = self.commanded_pose() if start is None else start
+        trajectory = on_yaw_branch(trajectory, float(start[YAW]))
         report = check_trajectory(trajectory, self.envelope, start)
         if report.ok:
             return trajectory
@@ -393,44 +428,78 @@ class PyBulletRobot:
             raise EnvelopeViolationError(clamped_report)
         return clamped
 
-    def _stop(self, path: FloatArray) -> list[FloatArray]:
-        """Bring the reference to rest inside the envelope as ``SimRobot._stop`` does; hold if
-        no stop fits."""
-        pose, velocity = self._last_target.copy(), self._target_velocity.copy()
-        start = self.commanded_pose()
-        e = self.envelope
-        duration_s = 0.0
-        for fraction in STOP_ACCEL_FRACTIONS:
-            accel, yaw_accel = fraction * e.max_accel_m_s2, fraction * e.max_yaw_accel_rad_s2
-            for stop in (
-                stop_trajectory(pose, velocity, accel, yaw_accel, self._dt),
-                stop_along_path(path, self._dt, velocity, accel, yaw_accel),
-            ):
-                if stop is None:
-                    continue
-                duration_s = max(duration_s, stop.duration_s)
-                if check_trajectory(stop, e, start).ok:
-                    measured = []
-                    for target in self._resample(stop):
-                        self._control_tick(target)
-                        measured.append(self._last_pose.copy())
-                    return measured
+    def _held_start(self, trajectory: CartesianTrajectory) -> FloatArray | None:
+        """The measured pose when ``trajectory`` starts there while contact holds the arm off
+        its reference (``langmp.robot.held_start``), else None."""
+        held = np.array([*self._last_pose[:4], self._closure])
+        return held_start(trajectory.positions[0], self.commanded_pose(), held, self.envelope)
+
+    def _settle_onto_arm(self, pose: FloatArray) -> None:
+        """Make the measured configuration (at ``pose``) the commanded one, without moving."""
+        self._q_command = self._joint_positions()[:7]
+        self._qd_command = np.zeros(7)
+        self._last_target = np.array(pose, dtype=np.float64)
+        self._target_velocity = np.zeros(5)
+
+    def _watchdog(self, target: FloatArray) -> AbortReport | None:
+        """An abort when the measured pose is off ``target`` (this tick's reference) by more
+        than the tracking bounds, or a part of the arm touched what it must not this tick."""
+        now = self.ground_truth_time_s()
+        abort = tracking_abort(self._last_pose, target, now)
+        if abort is None and self._forbidden is not None:
+            return collision_abort(self._forbidden, self._last_pose, target, now)
+        return abort
+
+    def _stop(self, path: FloatArray, *, watch: bool) -> tuple[list[FloatArray], bool]:
+        """Bring the reference to rest inside the envelope (``envelope_stop``, ``path`` the rest
+        of the reference); hold if no stop fits. With ``watch`` (the arm was tracking), the
+        watchdog runs on every tick and ends the stop when it fires. Returns the measured poses
+        and whether it fired."""
+        stop, duration_s = envelope_stop(
+            self._last_target,
+            self._target_velocity,
+            path,
+            self.envelope,
+            self.commanded_pose(),
+            self._dt,
+        )
         measured = []
+        if stop is not None:
+            for target in self._resample(stop):
+                self._control_tick(target)
+                measured.append(self._last_pose.copy())
+                if watch and self._watchdog(target) is not None:
+                    return measured, True
+            return measured, False
         self._qd_command = np.zeros(7)
         for _ in range(round(duration_s / self._dt)):
             self._step_physics()
             self._after_tick()
             measured.append(self._last_pose.copy())
+        self._target_velocity = np.zeros(5)
+        return measured, False
+
+    def _rest_where_the_arm_is(self) -> list[FloatArray]:
+        """After a watchdog abort the reference is one the arm could not follow: command the
+        measured joints, and hold until the arm is at rest (at most ``REST_AFTER_ABORT_S``);
+        the reference is then the measured pose. Returns the measured poses."""
+        measured = []
+        for _ in range(round(REST_AFTER_ABORT_S / self._dt)):
+            self._q_command = self._joint_positions()[:7]
+            self._qd_command = np.zeros(7)
+            self._step_physics()
+            self._after_tick()
+            measured.append(self._last_pose.copy())
+            if np.linalg.norm(self._last_velocity[:3]) < REST_SPEED_M_S:
+                break
+        self._settle_onto_arm(np.array([*self._last_pose[:4], self._closure]))
         return measured
 
     def _resample(self, trajectory: CartesianTrajectory) -> FloatArray:
         n = max(1, round(trajectory.duration_s / self._dt))
         times = trajectory.times_s[0] + self._dt * np.arange(1, n + 1)
-        reference = sample_at(trajectory, times)
-        first = float(reference[0, YAW])
-        turns = round((unwrap_near(first, float(self._last_target[YAW])) - first) / np.pi / 2)
-        reference[:, YAW] += 2 * np.pi * turns
-        return reference
+        # Whole turns only: the reference keeps its shape, starting near the commanded yaw.
+        return sample_at(on_yaw_branch(trajectory, float(self._last_target[YAW])), times)
 
     def _inverse_kinematics(self, target: FloatArray) -> FloatArray:
         """Arm joints (7,) for the TCP at ``target``, from the last command.
@@ -487,19 +556,37 @@ class PyBulletRobot:
 
     def _step_physics(self) -> None:
         self._send_motor_commands()
+        self._forbidden = None
         for _ in range(self._substeps):
             pb.stepSimulation(physicsClientId=self._client)
             self._steps += 1
-            self._contacts.update(self._contact_forces(), self.ground_truth_time_s())
+            points = pb.getContactPoints(physicsClientId=self._client)
+            self._contacts.update(self._contact_forces(points), self.ground_truth_time_s())
+            self._forbidden = self._forbidden or self._forbidden_contact(points)
 
     def _entity_name(self, body: int, link: int) -> str:
         if body == self._arm:
             return self._links[link]
         return self._entity.get(body, f"body {body}")
 
-    def _contact_forces(self) -> dict[Pair, float]:
+    def _forbidden_contact(self, points: tuple[tuple, ...]) -> tuple[str, str] | None:
+        """The first (arm part, other entity) among ``points`` that must not touch: a link
+        (not the base, hand or fingers) touching anything, or the hand touching the table."""
+        for point in points:
+            for own, other in ((1, 2), (2, 1)):
+                body, link = point[own], point[own + 2]
+                other_body = point[other]
+                if body != self._arm or other_body == self._arm:
+                    continue
+                if link in self._forbidden_links or (
+                    link == self._hand_link and other_body == self._table
+                ):
+                    return self._links[link], self._entity_name(other_body, point[other + 2])
+        return None
+
+    def _contact_forces(self, points: tuple[tuple, ...]) -> dict[Pair, float]:
         forces: dict[Pair, float] = {}
-        for point in pb.getContactPoints(physicsClientId=self._client):
+        for point in points:
             a = self._entity_name(point[1], point[3])
             b = self._entity_name(point[2], point[4])
             if a == b:

@@ -10,6 +10,7 @@ from numpy.typing import NDArray
 
 from langmp.angles import min_jerk_blend
 from langmp.constants import GRIPPER, YAW
+from langmp.safety import SafetyEnvelope, check_trajectory
 from langmp.trajectory import CartesianTrajectory
 
 FloatArray = NDArray[np.float64]
@@ -128,6 +129,40 @@ def stop_along_path(
     velocities[0, GRIPPER] = 0.0
     velocities[-1] = 0.0
     return CartesianTrajectory(times, positions, velocities, np.gradient(velocities, times, axis=0))
+
+
+STOP_ACCEL_FRACTIONS: Final = (0.5, 1.0)
+"""Fractions of the envelope's acceleration limits tried, in order, to stop after an abort: half
+leaves room for the tracking error, the full limit is the last stop still inside the envelope."""
+
+
+def envelope_stop(
+    pose: FloatArray,
+    velocity: FloatArray,
+    path: FloatArray,
+    envelope: SafetyEnvelope,
+    start: FloatArray,
+    dt_s: float,
+) -> tuple[CartesianTrajectory | None, float]:
+    """The stop an aborting backend runs: a reference at ``pose`` moving at ``velocity`` (5,)
+    comes to rest along its direction (``stop_trajectory``), else along ``path`` (the rest of
+    the reference, ``stop_along_path``), each at the ``STOP_ACCEL_FRACTIONS`` of the envelope's
+    acceleration limits in turn; the first that passes ``envelope`` from ``start``. None when
+    none fits (or nothing moves), with the longest stop tried (s): how long to hold instead."""
+    duration_s = 0.0
+    for fraction in STOP_ACCEL_FRACTIONS:
+        accel = fraction * envelope.max_accel_m_s2
+        yaw_accel = fraction * envelope.max_yaw_accel_rad_s2
+        for stop in (
+            stop_trajectory(pose, velocity, accel, yaw_accel, dt_s),
+            stop_along_path(path, dt_s, velocity, accel, yaw_accel),
+        ):
+            if stop is None:
+                continue
+            duration_s = max(duration_s, stop.duration_s)
+            if check_trajectory(stop, envelope, start).ok:
+                return stop, duration_s
+    return None, duration_s
 
 
 def min_jerk_duration(start: FloatArray, goal: FloatArray, speed_m_s: float = 0.25) -> float:

@@ -26,8 +26,6 @@ from langmp.constants import GRIPPER, YAW
 from langmp.errors import InvalidInputError
 from langmp.ground_truth import GroundTruthContact, GroundTruthPose, TickListener
 from langmp.robot import (
-    TRACKING_POSITION_BOUND_M,
-    TRACKING_YAW_BOUND_RAD,
     AbortKind,
     AbortReport,
     EndEffectorState,
@@ -37,6 +35,9 @@ from langmp.robot import (
     RobotDescription,
     StepCallback,
     ToolGeometry,
+    collision_abort,
+    held_start,
+    tracking_abort,
 )
 from langmp.safety import (
     EnvelopeViolationError,
@@ -56,23 +57,12 @@ from langmp.sim.assets.panda import (
 )
 from langmp.sim.camera import CameraRenderer
 from langmp.sim.controller import CartesianController, ControllerState, yaw_from_rotation
-from langmp.sim.reference import (
-    min_jerk,
-    min_jerk_duration,
-    sample_at,
-    stop_along_path,
-    stop_trajectory,
-)
+from langmp.sim.reference import envelope_stop, min_jerk, min_jerk_duration, sample_at
 from langmp.sim.scene_spec import SceneSpec
 from langmp.sim.world import TABLE, World, WorldConfig, WorldSnapshot
 from langmp.trajectory import CartesianTrajectory
 
 FloatArray = NDArray[np.float64]
-
-STOP_ACCEL_FRACTIONS: Final = (0.5, 1.0)
-"""Fractions of the envelope's acceleration limits tried, in order, to stop after an abort: half
-leaves room for the tracking error, the full limit is the last stop still inside the envelope."""
-
 
 REST_AFTER_ABORT_S: Final = 0.5
 """Longest hold after a watchdog abort while the arm comes to rest where it is."""
@@ -432,49 +422,18 @@ class SimRobot:
         return clamped
 
     def _held_start(self, trajectory: CartesianTrajectory) -> FloatArray | None:
-        """The measured pose, when ``trajectory`` starts there rather than at the commanded pose
-        and the arm is held off within the watchdog's bounds (pressed on something): the
-        reference then settles onto the arm before it moves. Else None."""
-        commanded = self.commanded_pose()
+        """The measured pose when ``trajectory`` starts there while contact holds the arm off
+        its reference (``langmp.robot.held_start``), else None."""
         held = np.array([*self._last_pose[:4], self._closure])
-        first = trajectory.positions[0]
-        if self._near(first, commanded) or not self._near(first, held):
-            return None
-        error_m, yaw_error = self._tracking_error(held, commanded)
-        if error_m <= TRACKING_POSITION_BOUND_M and yaw_error <= TRACKING_YAW_BOUND_RAD:
-            return held
-        return None
-
-    def _near(self, pose: FloatArray, reference: FloatArray) -> bool:
-        """Within the envelope's start offsets of ``reference``."""
-        error_m, yaw_error = self._tracking_error(pose, reference)
-        e = self.envelope
-        return error_m <= e.max_start_offset_m and yaw_error <= e.max_start_yaw_offset_rad
-
-    @staticmethod
-    def _tracking_error(pose: FloatArray, reference: FloatArray) -> tuple[float, float]:
-        """|pose - reference| in position (m) and yaw (rad, either way round)."""
-        yaw_ref = float(reference[YAW])
-        return (
-            float(np.linalg.norm(pose[:3] - reference[:3])),
-            abs(unwrap_near(float(pose[YAW]), yaw_ref) - yaw_ref),
-        )
+        return held_start(trajectory.positions[0], self.commanded_pose(), held, self.envelope)
 
     def _watchdog(self, target: FloatArray) -> AbortReport | None:
         """An abort when the measured pose is off ``target`` (this tick's reference) by more
         than the tracking bounds, or a part of the arm touches what it must not."""
-        error_m, yaw_error = self._tracking_error(self._last_pose, target)
         now = self.world.time_s
-        if error_m > TRACKING_POSITION_BOUND_M or yaw_error > TRACKING_YAW_BOUND_RAD:
-            return AbortReport(
-                AbortKind.WATCHDOG,
-                now,
-                f"tracking lost at t = {now:.3f} s: measured TCP {error_m:.4f} m and "
-                f"{yaw_error:.3f} rad off the reference (bounds {TRACKING_POSITION_BOUND_M} m, "
-                f"{TRACKING_YAW_BOUND_RAD} rad)",
-                position_error_m=error_m,
-                yaw_error_rad=yaw_error,
-            )
+        abort = tracking_abort(self._last_pose, target, now)
+        if abort is not None:
+            return abort
         data = self.world.data
         geoms = data.contact.geom[: data.ncon]
         if not len(geoms):
@@ -489,16 +448,8 @@ class SimRobot:
         hits = np.flatnonzero(bad)
         if not len(hits):
             return None
-        model = (self._entity(int(a[hits[0]])), self._entity(int(b[hits[0]])))
-        return AbortReport(
-            AbortKind.COLLISION,
-            now,
-            f"collision at t = {now:.3f} s: {model[0]} touched {model[1]} (only the fingers "
-            "may touch the table, only the hand and fingers may touch objects)",
-            position_error_m=error_m,
-            yaw_error_rad=yaw_error,
-            bodies=model,
-        )
+        bodies = (self._entity(int(a[hits[0]])), self._entity(int(b[hits[0]])))
+        return collision_abort(bodies, self._last_pose, target, now)
 
     def _entity(self, geom: int) -> str:
         """A geom's arm link (``panda_*``), else its root body (object, ``table``, ``world``)."""
@@ -525,25 +476,20 @@ class SimRobot:
         return measured
 
     def _stop(self, path: FloatArray) -> list[FloatArray]:
-        """Decelerate the reference from its current velocity to rest inside the envelope: along
-        its current direction, else along ``path`` (the rest of the reference, from the current
-        target), each at half the envelope's acceleration limits, then at the full limits; if none
-        fits, hold (no feed-forward) for as long. Returns the measured poses."""
-        pose, velocity = self._last_target.copy(), self._target_velocity.copy()
-        start = self.commanded_pose()
-        e = self.envelope
-        duration_s = 0.0
-        for fraction in STOP_ACCEL_FRACTIONS:
-            accel, yaw_accel = fraction * e.max_accel_m_s2, fraction * e.max_yaw_accel_rad_s2
-            for stop in (
-                stop_trajectory(pose, velocity, accel, yaw_accel, self._dt),
-                stop_along_path(path, self._dt, velocity, accel, yaw_accel),
-            ):
-                if stop is None:
-                    continue
-                duration_s = max(duration_s, stop.duration_s)
-                if check_trajectory(stop, e, start).ok:
-                    return self._track(self._resample(stop))
+        """Decelerate the reference from its current velocity to rest inside the envelope
+        (``langmp.sim.reference.envelope_stop``, ``path`` the rest of the reference from the
+        current target); if no stop fits, hold (no feed-forward) for as long. Returns the
+        measured poses."""
+        stop, duration_s = envelope_stop(
+            self._last_target,
+            self._target_velocity,
+            path,
+            self.envelope,
+            self.commanded_pose(),
+            self._dt,
+        )
+        if stop is not None:
+            return self._track(self._resample(stop))
         measured = []
         for _ in range(round(duration_s / self._dt)):
             self._hold_tick()
