@@ -66,6 +66,7 @@ def test_tracks_the_circle_within_a_few_millimetres() -> None:
         trajectory, _ = circle_trajectory((0.45, 0.0, 0.3), 0.08, 0.4, laps=1)
         robot.move_to(trajectory.positions[0], 1.5)
         result = robot.execute(trajectory)
+        assert result.completed and result.abort is None  # the watchdog never trips
         times = trajectory.times_s[0] + np.arange(1, len(result.measured_poses) + 1) / 240.0
         error = np.linalg.norm(
             result.measured_poses[:, :3] - sample_at(trajectory, times)[:, :3], axis=1

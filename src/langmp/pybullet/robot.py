@@ -94,6 +94,7 @@ class PyBulletSnapshot:
     last_velocity: FloatArray = field(repr=False)
     last_target: FloatArray = field(repr=False)
     contacts: ContactState
+    forbidden: frozenset[Pair]
 
 
 class PyBulletRobot:
@@ -147,8 +148,11 @@ class PyBulletRobot:
         )
         """Links that must touch nothing (the hand may touch objects, the fingers anything)."""
         self._hand_link = next(j for j, name in self._links.items() if name == HAND_LINK)
-        self._forbidden: tuple[str, str] | None = None
-        """The first forbidden contact (arm part, other) of the last control tick."""
+        self._forbidden: frozenset[Pair] = frozenset()
+        """The forbidden contacts (arm part, other) of the last control tick."""
+        self._way_out: frozenset[Pair] = frozenset()
+        """Forbidden contacts already there when this motion began, while they last: the motion
+        that backs away from a collision must not abort on it (the tracking bound still holds)."""
         self._cameras = {
             spec.name: PyBulletCamera(
                 c, spec, {b.body_id: i for i, b in enumerate(self._objects.values())}
@@ -245,6 +249,7 @@ class PyBulletRobot:
         reference = self._resample(trajectory)
         measured: list[FloatArray] = []
         self._contacts.begin()
+        self._way_out = self._forbidden
         self._target_velocity = np.zeros(5)
         abort: AbortReport | None = None
         k = 0
@@ -294,6 +299,7 @@ class PyBulletRobot:
             last_velocity=self._last_velocity.copy(),
             last_target=self._last_target.copy(),
             contacts=self._contacts.state(),
+            forbidden=self._forbidden,
         )
 
     def restore(self, snapshot: PyBulletSnapshot) -> None:
@@ -307,6 +313,7 @@ class PyBulletRobot:
         self._last_target = snapshot.last_target.copy()
         self._target_velocity = np.zeros(5)
         self._contacts.set_state(snapshot.contacts)
+        self._forbidden = snapshot.forbidden
         self._send_motor_commands()
 
     def add_frame_listener(
@@ -446,8 +453,10 @@ class PyBulletRobot:
         than the tracking bounds, or a part of the arm touched what it must not this tick."""
         now = self.ground_truth_time_s()
         abort = tracking_abort(self._last_pose, target, now)
-        if abort is None and self._forbidden is not None:
-            return collision_abort(self._forbidden, self._last_pose, target, now)
+        self._way_out &= self._forbidden
+        new = sorted(self._forbidden - self._way_out)
+        if abort is None and new:
+            return collision_abort(new[0], self._last_pose, target, now)
         return abort
 
     def _stop(self, path: FloatArray, *, watch: bool) -> tuple[list[FloatArray], bool]:
@@ -556,33 +565,34 @@ class PyBulletRobot:
 
     def _step_physics(self) -> None:
         self._send_motor_commands()
-        self._forbidden = None
+        forbidden: set[Pair] = set()
         for _ in range(self._substeps):
             pb.stepSimulation(physicsClientId=self._client)
             self._steps += 1
             points = pb.getContactPoints(physicsClientId=self._client)
             self._contacts.update(self._contact_forces(points), self.ground_truth_time_s())
-            self._forbidden = self._forbidden or self._forbidden_contact(points)
+            forbidden.update(self._forbidden_contacts(points))
+        self._forbidden = frozenset(forbidden)
 
     def _entity_name(self, body: int, link: int) -> str:
         if body == self._arm:
             return self._links[link]
         return self._entity.get(body, f"body {body}")
 
-    def _forbidden_contact(self, points: tuple[tuple, ...]) -> tuple[str, str] | None:
-        """The first (arm part, other entity) among ``points`` that must not touch: a link
-        (not the base, hand or fingers) touching anything, or the hand touching the table."""
+    def _forbidden_contacts(self, points: tuple[tuple, ...]) -> set[Pair]:
+        """The (arm part, other entity) pairs among ``points`` that must not touch: a link (not
+        the base, hand or fingers) touching anything, or the hand touching the table."""
+        pairs = set()
         for point in points:
             for own, other in ((1, 2), (2, 1)):
-                body, link = point[own], point[own + 2]
-                other_body = point[other]
+                body, link, other_body = point[own], point[own + 2], point[other]
                 if body != self._arm or other_body == self._arm:
                     continue
                 if link in self._forbidden_links or (
                     link == self._hand_link and other_body == self._table
                 ):
-                    return self._links[link], self._entity_name(other_body, point[other + 2])
-        return None
+                    pairs.add((self._links[link], self._entity_name(other_body, point[other + 2])))
+        return pairs
 
     def _contact_forces(self, points: tuple[tuple, ...]) -> dict[Pair, float]:
         forces: dict[Pair, float] = {}
