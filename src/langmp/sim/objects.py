@@ -6,14 +6,26 @@ bounding box (length along the object's x, width along y, height) in metres; bui
 parts to it. Containers (cup, mug, bowl, pan, toaster slot, tissue box) are assembled from wall
 parts so their cavity is really open and holds what falls in.
 
-Approximations, by kind: the chip bag is a rigid box with a rounded top; the towel and shirt are
-rigid thin slabs (no cloth); the banana is an arc of capsules; fruits are slightly flattened
-ellipsoids on a small flat disc so they rest without rolling; the bottle cap turns on a hinge
-with friction; the charger is a plug on a vertical slide joint in a fixed socket (unplugged once
-lifted by 2.5 cm);
-the tissue is a rigid sheet standing in the dispenser's slot; the hanger is a fixed stand with a
-bar; the marker stands on its tip, and contacts of its tip (and of the gripper pads) with the
-table are recorded as trace points by the world, which is how drawing is observed.
+Modelling choices (real reference values; approximation):
+- chip bag: 16 x 11 x 4.5 cm, 50 g; a lens-shaped pillow wider than the 8 cm opening, with its
+  fin seal standing 12 mm up along the length: the gripper pinches the seal (rigid, 2 mm).
+- bowl: 16 cm, 6 cm tall, 300 g (ceramic); a flared wall under a 2 cm upright rim band, 6 mm
+  thick, pinched with one finger inside and one outside; it hangs tilted from a one-point pinch.
+- pan: 20 cm pan with a 16 cm, 2.4 cm wide handle, 600 g; lifted by the handle, it tilts.
+- can: 330 ml, 66 mm x 115 mm, 350 g full (15 g empty), centre of mass at mid height; bottle:
+  500 ml PET, 65 mm x 200 mm, 520 g full. Dry friction on the table 0.35 (``CAN_FRICTION``,
+  ``BOTTLE_FRICTION``), which also applies against the pads (priority 1).
+- capped bottle: fixed to the table (the other hand holds it); the 30 mm cap sits on a hinge
+  and a slide coupled by a thread equality (3 mm per turn) that lets go after one turn.
+- toaster: slots 4 cm wide for a 2.5 cm slice: 7.5 mm clearance a side, so the slice must be
+  turned to within about 9 degrees of the slot to drop in.
+- towel and shirt are rigid thin slabs (no cloth); the banana is an arc of capsules; fruits
+  are slightly flattened ellipsoids on a small flat disc so they rest without rolling; the
+  charger is a plug on a vertical slide joint in a fixed socket (unplugged once lifted by
+  2.5 cm); the tissue is a rigid sheet; the hanger is a fixed stand with a bar; the marker
+  stands on its tip, and contacts of its tip (and of the gripper pads) with the table are
+  recorded as ink by the world (``SimRobot.ground_truth_traces``), compared with shapes by
+  ``langmp.checkers.shapes``.
 """
 
 from __future__ import annotations
@@ -48,6 +60,8 @@ class _Parts:
     name: str
     rgba: RGBA
     geoms: list[tuple[mujoco.MjsGeom, float]]
+    spec: mujoco.MjSpec | None = None
+    """The model being built, for kinds that add constraints (the bottle cap's thread)."""
 
     def add(
         self,
@@ -134,9 +148,17 @@ def _box(p: _Parts, s: Size) -> None:
     p.add(_G.mjGEOM_BOX, (s[0] / 2, s[1] / 2, s[2] / 2), (0, 0, s[2] / 2))
 
 
+CHIP_BAG_FIN_M: Final = 0.012
+"""Height of the chip bag's fin seal above its puffed body: the part a gripper pinches."""
+
+
 def _chip_bag(p: _Parts, s: Size) -> None:
-    p.add(_G.mjGEOM_BOX, (s[0] / 2, s[1] / 2, s[2] / 4), (0, 0, s[2] / 4))
-    p.add(_G.mjGEOM_ELLIPSOID, (s[0] / 2, s[1] / 2, s[2] / 2), (0, 0, s[2] / 2))
+    """A pillow bag (lens-shaped body) with the fin seal standing up along its length."""
+    body_h = s[2] - CHIP_BAG_FIN_M
+    p.add(_G.mjGEOM_BOX, (0.45 * s[0], 0.45 * s[1], body_h / 4), (0, 0, body_h / 4))
+    p.add(_G.mjGEOM_ELLIPSOID, (s[0] / 2, s[1] / 2, body_h / 2), (0, 0, body_h / 2))
+    fin_h = CHIP_BAG_FIN_M + 0.004
+    p.add(_G.mjGEOM_BOX, (0.42 * s[0], 0.001, fin_h / 2), (0, 0, s[2] - fin_h / 2), part="fin")
 
 
 def _cylinder(p: _Parts, s: Size) -> None:
@@ -147,14 +169,24 @@ def _bottle_body(p: _Parts, s: Size) -> float:
     """Bottle without cap; returns the height of the neck top."""
     body_h, neck_h = 0.72 * s[2], 0.2 * s[2]
     p.add(_G.mjGEOM_CYLINDER, (s[0] / 2, body_h / 2), (0, 0, body_h / 2))
-    p.add(_G.mjGEOM_CYLINDER, (0.3 * s[0], neck_h / 2), (0, 0, body_h + neck_h / 2))
+    p.add(_G.mjGEOM_CYLINDER, (0.21 * s[0], neck_h / 2), (0, 0, body_h + neck_h / 2))
     return body_h + neck_h
 
 
 def _bottle(p: _Parts, s: Size) -> None:
     top = _bottle_body(p, s)
     cap_h = s[2] - top
-    p.add(_G.mjGEOM_CYLINDER, (0.33 * s[0], cap_h / 2), (0, 0, top + cap_h / 2), (1, 0, 0, 0))
+    p.add(_G.mjGEOM_CYLINDER, (0.23 * s[0], cap_h / 2), (0, 0, top + cap_h / 2), (1, 0, 0, 0))
+
+
+CAP_RADIUS_M: Final = 0.015
+"""A 30 mm PET bottle cap (28 mm PCO neck)."""
+CAP_UNSCREW_RAD: Final = 2 * np.pi
+"""Turn (counter-clockwise seen from above, +yaw) after which the thread lets the cap go."""
+CAP_PITCH_M: Final = 0.003
+"""Rise of the cap per turn while the thread is engaged."""
+THREAD_SUFFIX: Final = "/thread"
+"""Equality constraints named so couple a cap's rise to its turn until it has turned free."""
 
 
 def _capped_bottle(p: _Parts, s: Size) -> None:
@@ -165,20 +197,38 @@ def _capped_bottle(p: _Parts, s: Size) -> None:
         name=f"{p.name}/cap_hinge",
         type=mujoco.mjtJoint.mjJNT_HINGE,
         axis=[0, 0, 1],
-        frictionloss=0.02,
+        frictionloss=0.05,
         damping=0.002,
+    )
+    cap.add_joint(
+        name=f"{p.name}/cap_slide",
+        type=mujoco.mjtJoint.mjJNT_SLIDE,
+        axis=[0, 0, 1],
+        range=[0.0, 0.3],
+        damping=0.01,
     )
     geom = cap.add_geom(
         name=f"{p.name}/cap",
         type=_G.mjGEOM_CYLINDER,
-        size=[0.36 * s[0], cap_h / 2, 0],
+        size=[CAP_RADIUS_M, cap_h / 2, 0],
         pos=[0, 0, cap_h / 2],
         rgba=[0.9, 0.9, 0.9, 1.0],
         contype=OBJECT_CONTYPE,
         conaffinity=OBJECT_CONAFFINITY,
-        mass=0.01,
+        mass=0.003,
     )
     geom.condim = 4
+    if p.spec is not None:
+        thread = p.spec.add_equality(
+            type=mujoco.mjtEq.mjEQ_JOINT,
+            name=f"{p.name}{THREAD_SUFFIX}",
+            name1=f"{p.name}/cap_slide",
+            name2=f"{p.name}/cap_hinge",
+        )
+        coefficients = np.zeros(len(thread.data))
+        coefficients[1] = CAP_PITCH_M / (2 * np.pi)
+        thread.data = coefficients
+        thread.solref = [-5.0e4, -50.0]
 
 
 def _flat_base(p: _Parts, radius_m: float) -> None:
@@ -244,12 +294,22 @@ def _mug(p: _Parts, s: Size) -> None:
     )
 
 
+BOWL_RIM_M: Final = 0.02
+"""Height of the bowl's upright rim band, which the fingers pinch (one inside, one outside)."""
+BOWL_WALL_M: Final = 0.006
+BOWL_SEGMENTS: Final = 16
+"""Wall segments around the bowl; a grasp centred on one (azimuth 2 pi k / 16) meets a flat face."""
+
+
 def _bowl(p: _Parts, s: Size) -> None:
     bottom_r = 0.28 * s[0]
+    wall = BOWL_WALL_M
     p.add(_G.mjGEOM_CYLINDER, (bottom_r + 0.01, 0.005), (0, 0, 0.005))
-    tilt = float(np.arctan2(s[0] / 2 - bottom_r - 0.006, s[2]))
-    length = float(np.hypot(s[0] / 2 - bottom_r - 0.006, s[2]))
-    p.ring(bottom_r, 0.006, 0.0, length, n=16, tilt_rad=tilt)
+    flare_h = s[2] - BOWL_RIM_M
+    tilt = float(np.arctan2(s[0] / 2 - bottom_r - wall, flare_h))
+    length = float(np.hypot(s[0] / 2 - bottom_r - wall, flare_h))
+    p.ring(bottom_r, wall, 0.0, length, n=BOWL_SEGMENTS, tilt_rad=tilt)
+    p.ring(s[0] / 2 - wall, wall, flare_h, BOWL_RIM_M, n=BOWL_SEGMENTS)
 
 
 def _plate(p: _Parts, s: Size) -> None:
@@ -380,6 +440,12 @@ def _marker(p: _Parts, s: Size) -> None:
     p.add(_G.mjGEOM_CYLINDER, (0.6 * r, 0.004), (0, 0, 0.004 + 0.0))
 
 
+CAN_FRICTION: Final = 0.35
+"""Aluminium on a wooden or laminate table top, dry (0.3 to 0.45)."""
+BOTTLE_FRICTION: Final = 0.35
+"""PET on a wooden or laminate table top, dry (0.3 to 0.4)."""
+
+
 @dataclass(frozen=True)
 class ObjectKind:
     """A library entry: how to build one kind and its defaults."""
@@ -394,6 +460,9 @@ class ObjectKind:
     container: bool = False
     round: bool = False
     """Round kinds have no defined yaw."""
+    friction: float | None = None
+    """Sliding friction of the kind's surface; it wins over the table's and the pads' (priority 1).
+    None keeps MuJoCo's default (1.0, the table's 0.8 or the pads' 1.5, whichever is larger)."""
 
 
 LIBRARY: Final[dict[str, ObjectKind]] = {
@@ -401,9 +470,25 @@ LIBRARY: Final[dict[str, ObjectKind]] = {
     for k in (
         ObjectKind("box", _box, (0.05, 0.05, 0.05), (0.85, 0.2, 0.2, 1), 0.1),
         ObjectKind("cube", _box, (0.05, 0.05, 0.05), (0.2, 0.4, 0.85, 1), 0.1),
-        ObjectKind("chip bag", _chip_bag, (0.16, 0.11, 0.045), (0.95, 0.75, 0.1, 1), 0.08),
-        ObjectKind("can", _cylinder, (0.066, 0.066, 0.12), (0.8, 0.1, 0.1, 1), 0.2, round=True),
-        ObjectKind("bottle", _bottle, (0.065, 0.065, 0.2), (0.3, 0.7, 0.9, 1), 0.25, round=True),
+        ObjectKind("chip bag", _chip_bag, (0.16, 0.11, 0.045), (0.95, 0.75, 0.1, 1), 0.05),
+        ObjectKind(
+            "can",
+            _cylinder,
+            (0.066, 0.066, 0.115),
+            (0.8, 0.1, 0.1, 1),
+            0.35,
+            round=True,
+            friction=CAN_FRICTION,
+        ),
+        ObjectKind(
+            "bottle",
+            _bottle,
+            (0.065, 0.065, 0.2),
+            (0.3, 0.7, 0.9, 1),
+            0.52,
+            round=True,
+            friction=BOTTLE_FRICTION,
+        ),
         ObjectKind("sponge", _box, (0.09, 0.06, 0.03), (0.95, 0.9, 0.2, 1), 0.03),
         ObjectKind("towel", _box, (0.24, 0.15, 0.008), (0.4, 0.6, 0.9, 1), 0.1),
         ObjectKind("ball", _sphere, (0.04, 0.04, 0.04), (0.9, 0.3, 0.6, 1), 0.03, round=True),
@@ -452,7 +537,8 @@ LIBRARY: Final[dict[str, ObjectKind]] = {
             _capped_bottle,
             (0.065, 0.065, 0.2),
             (0.3, 0.8, 0.5, 1),
-            0.25,
+            0.52,
+            fixed=True,
             round=True,
         ),
         ObjectKind("marker", _marker, (0.018, 0.018, 0.13), (0.1, 0.1, 0.6, 1), 0.02, round=True),
@@ -472,9 +558,22 @@ def get_kind(name: str) -> ObjectKind:
 
 
 def build_object(
-    body: mujoco.MjsBody, name: str, kind: ObjectKind, size: Size, rgba: RGBA, mass_kg: float
+    body: mujoco.MjsBody,
+    name: str,
+    kind: ObjectKind,
+    size: Size,
+    rgba: RGBA,
+    mass_kg: float,
+    spec: mujoco.MjSpec | None = None,
 ) -> None:
-    """Add the geoms of ``kind`` scaled to ``size`` to ``body`` and spread ``mass_kg`` over them."""
-    parts = _Parts(body=body, name=name, rgba=rgba, geoms=[])
+    """Add the geoms of ``kind`` scaled to ``size`` to ``body`` and spread ``mass_kg`` over them.
+
+    ``spec`` (the model ``body`` belongs to) lets a kind add its constraints (the cap's thread).
+    """
+    parts = _Parts(body=body, name=name, rgba=rgba, geoms=[], spec=spec)
     kind.builder(parts, size)
     parts.distribute_mass(mass_kg)
+    if kind.friction is not None:
+        for geom, _ in parts.geoms:
+            geom.friction = [kind.friction, *geom.friction[1:]]
+            geom.priority = 1

@@ -26,7 +26,7 @@ from langmp.ground_truth import GroundTruthPose
 from langmp.robot import ContactEvent
 from langmp.sim.assets.panda import LINK_PREFIX, add_panda
 from langmp.sim.camera import FRONT_CAMERA, CameraSpec, add_camera
-from langmp.sim.objects import TIP_SUFFIX, build_object, get_kind
+from langmp.sim.objects import CAP_UNSCREW_RAD, THREAD_SUFFIX, TIP_SUFFIX, build_object, get_kind
 from langmp.sim.scene_spec import ObjectSpec, SceneSpec
 
 FloatArray = NDArray[np.float64]
@@ -137,7 +137,13 @@ def build_spec(scene: SceneSpec, config: WorldConfig) -> mujoco.MjSpec:
         if not kind.fixed:
             body.add_freejoint(name=f"{obj.name}/free")
         build_object(
-            body, obj.name, kind, obj.resolved_size_m, obj.resolved_rgba, obj.resolved_mass_kg
+            body,
+            obj.name,
+            kind,
+            obj.resolved_size_m,
+            obj.resolved_rgba,
+            obj.resolved_mass_kg,
+            spec=spec,
         )
     for camera in config.cameras:
         add_camera(spec, camera)
@@ -285,6 +291,12 @@ class World:
         self._is_trace_geom = np.zeros(self.model.ngeom, dtype=bool)
         self._is_trace_geom[list(self._trace_geoms)] = True
         self._traces: dict[str, list[FloatArray]] = {}
+        self._threads = [
+            (e, int(self.model.jnt_qposadr[self.model.eq_obj2id[e]]))
+            for e in range(self.model.neq)
+            if self.model.eq(e).name.endswith(THREAD_SUFFIX)
+        ]
+        """(equality, hinge qpos address) of each screwed cap: released once turned free."""
         self._state = np.zeros(mujoco.mj_stateSize(self.model, STATE_SPEC))
         mujoco.mj_forward(self.model, self.data)
 
@@ -303,6 +315,9 @@ class World:
     def after_step(self) -> None:
         """Bookkeeping after a physics step (for callers that run mj_step1/2 themselves)."""
         self.contacts.update(self.data)
+        for eq, hinge in self._threads:
+            if self.data.eq_active[eq] and self.data.qpos[hinge] >= CAP_UNSCREW_RAD:
+                self.data.eq_active[eq] = 0
         if self._trace_geoms:
             self._record_traces()
 
