@@ -51,6 +51,7 @@ def test_contacts_name_the_bodies_that_touched() -> None:
     assert robot_hits, pairs
     assert all(c.max_force_n > 0 for c in robot_hits)
     assert robot.ground_truth_object_poses()["can"].position_m[0] > 0.57  # it was pushed
+    robot.move_to(np.array([0.55, 0.0, 0.06, 0.0, 1.0]), 1.0)  # back off: the can settles
     quiet = robot.move_to(np.array([0.45, 0.2, 0.3, 0.0, 1.0]), 1.0)
     assert not [c for c in quiet.contacts if c.body_b.startswith("panda_") and c.body_a == "can"]
 
