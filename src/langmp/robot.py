@@ -23,7 +23,8 @@ Execution contract, the same for every backend:
   ``AbortReport`` (``ExecutionResult.abort``) when the measured TCP is more than
   ``TRACKING_POSITION_BOUND_M`` or ``TRACKING_YAW_BOUND_RAD`` from the reference at that tick
   (kind ``WATCHDOG``), or when a part of the arm other than the fingers touches something it
-  must not: the links anything, the hand the table (kind ``COLLISION``).
+  must not: the links anything, the hand (with the wrist flange that carries it) the table
+  (kind ``COLLISION``).
 - *Held arm*: contact may hold the arm off its reference within the watchdog's bounds (a hand
   pressed on an object's top). The next ``execute`` may start at the *measured* pose: the robot
   then first settles its reference onto where the arm is (no motion, the pressing force is

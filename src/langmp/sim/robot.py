@@ -94,18 +94,23 @@ class SimSnapshot:
 def _contact_classes(
     model: mujoco.MjModel,
 ) -> tuple[NDArray[np.bool_], NDArray[np.bool_], NDArray[np.bool_]]:
-    """Per geom: on a moving arm link (the fixed base and the hand excluded), on the hand
-    itself (not the fingers), and on the world or the table (static)."""
+    """Per geom: on a moving arm link (the fixed base and the hand excluded), on the hand (with
+    the wrist flange, link 7, that carries it; not the fingers), and on the world or the table
+    (static). The hand and its flange may push objects; a low push of a tall object (a can)
+    touches the flange's loose capsule too."""
     hand = model.body(HAND_BODY).id
+    flange = model.body(f"{LINK_PREFIX}link7").id
     body = model.geom_bodyid
+    bodies = np.arange(model.nbody)
     names = [model.body(b).name for b in range(model.nbody)]
     robot = np.array([n.startswith(LINK_PREFIX) for n in names])
     base = np.array([n == f"{LINK_PREFIX}link0" for n in names])
-    in_hand = (np.arange(model.nbody) == hand) | (model.body_parentid == hand)
+    hand_body = (bodies == hand) | (bodies == flange)
+    in_hand = hand_body | (model.body_parentid == hand)
     link = robot & ~base & ~in_hand
     root_names = np.array([names[r] for r in model.body_rootid])
-    static = (np.arange(model.nbody) == 0) | (root_names == TABLE)
-    return link[body], (np.arange(model.nbody) == hand)[body], static[body]
+    static = (bodies == 0) | (root_names == TABLE)
+    return link[body], hand_body[body], static[body]
 
 
 def wrist_yaw_rad(xy_m: FloatArray, q7_rad: float) -> float:
