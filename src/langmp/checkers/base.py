@@ -1,21 +1,57 @@
-"""The task checker protocol: attach to a simulated robot before a run, check after it."""
+"""The task checker protocol: attach to a simulated robot before a run, check after it.
+
+``CheckResult.problems`` says what failed as data (``CheckProblem``), for a consumer that words
+it its own way: the simulator judge turns it into what a person watching would say.
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from enum import StrEnum
 from typing import TYPE_CHECKING, Protocol
 
 if TYPE_CHECKING:
     from langmp.ground_truth import GroundTruthRobot
 
 
+class ProblemKind(StrEnum):
+    """What a checker found wrong."""
+
+    OFF_TARGET = "off target"
+    """``obj`` rests away from ``other`` (the target); ``offset_xy_m`` from its center."""
+    NOT_RESTING = "not resting"
+    """``obj`` is ``amount_m`` above the table: held or lying on something."""
+    TOUCHED = "touched"
+    """``obj`` was touched by each of ``others`` (scene objects or robot links)."""
+    KNOCKED_OVER = "knocked over"
+    MOVED = "moved"
+    """``obj`` was pushed ``offset_xy_m`` from where it stood."""
+    TOO_LITTLE_WIPING = "too little wiping"
+    """``obj`` (the tool) slid only ``amount_m`` over ``other`` (the surface)."""
+
+
+@dataclass(frozen=True)
+class CheckProblem:
+    """One reason a check failed, by the simulator's object names; lengths in meters, (x, y) in
+    the robot base frame."""
+
+    kind: ProblemKind
+    obj: str
+    other: str | None = None
+    others: tuple[str, ...] = ()
+    amount_m: float | None = None
+    offset_xy_m: tuple[float, float] | None = None
+
+
 @dataclass(frozen=True)
 class CheckResult:
-    """Whether the task succeeded, a sentence saying why, and the numbers behind it."""
+    """Whether the task succeeded, a sentence saying why, the numbers behind it, and (when it
+    failed) each problem as data."""
 
     success: bool
     details: str
     metrics: dict[str, float] = field(default_factory=dict)
+    problems: tuple[CheckProblem, ...] = ()
 
 
 class TaskChecker(Protocol):

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from langmp.checkers.base import CheckResult
+from langmp.checkers.base import CheckProblem, CheckResult, ProblemKind
 from langmp.checkers.touch import TouchWatch
 
 if TYPE_CHECKING:
@@ -57,36 +57,54 @@ class ObjectOnTargetChecker:
         offset = float(np.linalg.norm(moved.position_m[:2] - target.position_m[:2]))
         height = float(moved.position_m[2]) - robot.description.table_height_m
         metrics = {"offset_m": offset, "height_m": height}
-        problems = []
+        problems: list[str] = []
+        found: list[CheckProblem] = []
         if offset > self.target_radius_m:
             problems.append(
                 f"{self.obj} is {offset:.3f} m from the {self.target}'s center "
                 f"(needs <= {self.target_radius_m:.3f})"
+            )
+            dx, dy = (float(v) for v in moved.position_m[:2] - target.position_m[:2])
+            found.append(
+                CheckProblem(ProblemKind.OFF_TARGET, self.obj, self.target, offset_xy_m=(dx, dy))
             )
         if height > self.max_height_m:
             problems.append(
                 f"{self.obj} is {height:.3f} m above the table, not resting "
                 f"(<= {self.max_height_m})"
             )
+            found.append(CheckProblem(ProblemKind.NOT_RESTING, self.obj, amount_m=height))
         initial = self._initial
         for name in self.must_not_touch:
             touched = self._touches.summary(name) if self._touches is not None else None
             metrics[f"{name}_touches"] = float(
                 sum(t.watched == name for t in self._touches.touches) if self._touches else 0
             )
-            if touched:
+            if touched and self._touches is not None:
                 problems.append(touched)
+                found.append(
+                    CheckProblem(ProblemKind.TOUCHED, name, others=self._touches.touched_by(name))
+                )
         for name in self.must_stay:
             pose = poses[name]
             if float(pose.up_axis[2]) < 0.9:
                 problems.append(f"{name} was knocked over")
+                found.append(CheckProblem(ProblemKind.KNOCKED_OVER, name))
             if name in initial:
-                shift = float(np.linalg.norm(pose.position_m[:2] - initial[name][:2]))
+                shift_xy = pose.position_m[:2] - initial[name][:2]
+                shift = float(np.linalg.norm(shift_xy))
                 metrics[f"{name}_shift_m"] = shift
                 if shift > self.max_obstacle_shift_m:
                     problems.append(f"{name} was pushed {shift:.3f} m")
+                    found.append(
+                        CheckProblem(
+                            ProblemKind.MOVED,
+                            name,
+                            offset_xy_m=(float(shift_xy[0]), float(shift_xy[1])),
+                        )
+                    )
         if problems:
-            return CheckResult(False, "; ".join(problems), metrics)
+            return CheckResult(False, "; ".join(problems), metrics, tuple(found))
         return CheckResult(
             True, f"{self.obj} rests on the {self.target} ({offset:.3f} m from its center)", metrics
         )

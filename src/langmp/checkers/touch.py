@@ -60,9 +60,13 @@ class TouchWatch:
         self.touches = [t for t in self.touches if t.time_s <= now]
         self._seen = {k for k in self._seen if k[2] <= now}
 
+    def touched_by(self, watched: str) -> tuple[str, ...]:
+        """Every entity that touched ``watched``, sorted."""
+        return tuple(sorted({t.other for t in self.touches if t.watched == watched}))
+
     def summary(self, watched: str) -> str | None:
         """ "the bottle was touched by panda_hand, banana", or None if nothing touched it."""
-        others = sorted({t.other for t in self.touches if t.watched == watched})
+        others = self.touched_by(watched)
         if not others:
             return None
         return f"the {watched} was touched by {', '.join(others)} (no collisions allowed)"

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from langmp.checkers.base import CheckResult
+from langmp.checkers.base import CheckProblem, CheckResult, ProblemKind
 
 if TYPE_CHECKING:
     from langmp.ground_truth import GroundTruthRobot
@@ -102,6 +102,11 @@ class WipeChecker:
                 f"the {self.tool} slid {path:.3f} m over the {self.surface} "
                 f"(needs {self.min_path_m} m)",
                 metrics,
+                (
+                    CheckProblem(
+                        ProblemKind.TOO_LITTLE_WIPING, self.tool, self.surface, amount_m=path
+                    ),
+                ),
             )
         return CheckResult(
             True, f"the {self.tool} wiped {path:.3f} m over the {self.surface}", metrics
