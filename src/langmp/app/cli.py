@@ -105,8 +105,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument(
         "--judge",
         default="none",
-        help="none or off (judge-free, J/F), human (console), human:DIR (manual provider) or "
-        "vlm:MODEL",
+        help="none or off (judge-free, J/F), human (console), human:DIR (manual provider), "
+        "vlm:MODEL, or sim (the simulator judge, scripted: feedback from ground truth)",
     )
     run.add_argument(
         "--detector",
@@ -234,7 +234,7 @@ def resume_arguments(folder: Path) -> tuple[argparse.Namespace, Path]:
 
 def run_command(args: argparse.Namespace, console: Console) -> int:
     from langmp.agent.run_folder import check_run_folder
-    from langmp.app.compose import build_policies
+    from langmp.app.compose import build_policies, check_sim_judge
     from langmp.app.robots import load_robot_factory, make_robot
     from langmp.app.run import run_agent, run_scene
     from langmp.app.scenes import is_builtin, load_scene
@@ -257,6 +257,8 @@ def run_command(args: argparse.Namespace, console: Console) -> int:
     check_writable(spec.out)
     robot = make_robot(factory, scene, spec.robot) if factory and spec.robot else None
     try:
+        if robot is not None:
+            check_sim_judge(spec.policies, robot, scene)
         policies = build_policies(
             spec.policies,
             description=robot.description if robot is not None else None,
@@ -321,7 +323,7 @@ def run_command(args: argparse.Namespace, console: Console) -> int:
                 overwrite=spec.overwrite,
                 checker=checker_for_scene(scene.name) if checked else None,
                 recorder=recorder,
-                scene=scene.name,
+                scene=scene,
                 seed=spec.seed,
                 progress=progress,
                 on_call=call,

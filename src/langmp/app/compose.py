@@ -5,6 +5,8 @@ missing key or an unreadable ``replay:`` file fails with nothing written; ``Poli
 then points the models at the run's transcript and usage tracker. The VLM labeler's vocabulary
 is the object library's kinds (``langmp.sim.objects.LIBRARY``): every label a built-in object
 can have, the same for every scene, so the detector is not told which objects this scene holds.
+The simulator judge (``--judge sim``) watches one robot, so ``sim_judge`` builds it per run
+(``run_agent`` does), from the robot, its scene and its checker.
 """
 
 from __future__ import annotations
@@ -12,10 +14,12 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from langmp.app.spec import PolicySource, PolicySpec
+from langmp.checkers.base import TaskChecker
 from langmp.dmp import CartesianDMP
+from langmp.errors import InvalidInputError
 from langmp.models.model import StructuredModel
 from langmp.models.replay import RecordedFirstBackend, ReplayBackend
 from langmp.models.transcript import Transcript
@@ -31,16 +35,21 @@ from langmp.policy.judge import Judge
 from langmp.policy.rule_based.decomposer import RuleBasedDecomposer
 from langmp.policy.rule_based.generator import RuleBasedGenerator
 from langmp.policy.rule_based.tabletop import TABLETOP_DESCRIPTION
+from langmp.policy.sim_judge import ObservedRobot, SimJudge
 from langmp.policy.vlm_judge import VLMJudge
-from langmp.robot import RobotDescription
+from langmp.robot import Robot, RobotDescription
+
+if TYPE_CHECKING:
+    from langmp.sim.scene_spec import SceneSpec
 
 
 @dataclass
 class Policies:
     """The policy roles of one run and the models behind them (closed with ``close``).
 
-    ``decomposer`` None is the D/F ablation, ``judge`` None is J/F. Every policy decision is
-    sent to the ``listeners`` (the run folder registers one).
+    ``decomposer`` None is the D/F ablation, ``judge`` None is J/F (or, for ``--judge sim``,
+    a judge ``sim_judge`` builds per run). Every policy decision is sent to the ``listeners``
+    (the run folder registers one).
     """
 
     spec: PolicySpec
@@ -134,6 +143,37 @@ def build_policies(
         raise
     policies.models = tuple(models.values())
     return policies
+
+
+def check_sim_judge(spec: PolicySpec, robot: Robot[Any], scene: SceneSpec | None) -> None:
+    """Refuse ``--judge sim`` without ground truth to judge from (before anything runs)."""
+    if spec.judge.kind != "sim":
+        return
+    if not isinstance(robot, ObservedRobot):
+        raise InvalidInputError(
+            f"--judge sim needs a simulated robot with ground truth; {type(robot).__name__} has "
+            "none (use --judge human or vlm:MODEL)"
+        )
+    if scene is None:
+        raise InvalidInputError(
+            "--judge sim needs the scene (its objects' labels and sizes): pass the SceneSpec as "
+            "run_agent's scene"
+        )
+
+
+def sim_judge(
+    policies: Policies,
+    robot: Robot[Any],
+    scene: SceneSpec | None,
+    checker: TaskChecker | None,
+) -> Judge | None:
+    """The run's judge: the simulator judge for ``--judge sim`` (watching ``robot``, reporting to
+    the policies' listeners), else ``policies.judge``."""
+    if policies.spec.judge.kind != "sim":
+        return policies.judge
+    check_sim_judge(policies.spec, robot, scene)
+    assert isinstance(robot, ObservedRobot) and scene is not None
+    return SimJudge(robot, scene, checker, on_call=policies.notify)
 
 
 def _decomposer(

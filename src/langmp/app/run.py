@@ -22,12 +22,13 @@ from langmp.agent.run_folder import (
     RunSummary,
     check_run_folder,
 )
-from langmp.app.compose import Policies, build_policies
+from langmp.app.compose import Policies, build_policies, check_sim_judge, sim_judge
 from langmp.app.spec import PolicySpec
 from langmp.checkers.base import TaskChecker
 from langmp.errors import InvalidInputError
 from langmp.ground_truth import GroundTruthRobot
 from langmp.policy.calls import PolicyCall
+from langmp.policy.sim_judge import SimJudge
 from langmp.robot import Robot
 from langmp.sim.scene_spec import SceneSpec
 from langmp.video import VideoRecorder
@@ -50,7 +51,7 @@ def run_agent(
     config: AgentConfig | None = None,
     checker: TaskChecker | None = None,
     recorder: VideoRecorder | None = None,
-    scene: str = "",
+    scene: SceneSpec | str = "",
     seed: int | None = None,
     progress: Callable[[str], None] | None = None,
     on_call: Callable[[PolicyCall], None] | None = None,
@@ -62,16 +63,20 @@ def run_agent(
 
     ``checker`` (it needs a robot with ground truth, ``langmp.ground_truth.GroundTruthRobot``)
     decides success; without one success is unknown. ``recorder`` records video through the
-    robot's frame hook into ``out/video.mp4``. ``scene`` and ``seed`` are recorded in the
-    summary, and ``command`` (the ``langmp`` arguments, if any) so the run can be resumed.
+    robot's frame hook into ``out/video.mp4``. ``scene`` (a ``SceneSpec`` or its name) and
+    ``seed`` are recorded in the summary, and ``command`` (the ``langmp`` arguments, if any) so
+    the run can be resumed.
     ``out`` must be new or empty unless ``overwrite``; ``resume`` keeps its recorded
-    transcript (``RECORDED_TRANSCRIPT``).
+    transcript (``RECORDED_TRANSCRIPT``). ``--judge sim`` (``policies.spec``) builds the
+    simulator judge here, from ``robot``, ``checker`` and ``scene`` (a ``SceneSpec`` then).
     """
     if checker is not None and not isinstance(robot, GroundTruthRobot):
         raise InvalidInputError(
             f"a checker needs a simulated robot with ground truth; {type(robot).__name__} has "
             "none (use a judge instead)"
         )
+    scene_spec = scene if isinstance(scene, SceneSpec) else None
+    check_sim_judge(policies.spec, robot, scene_spec)
     config = config or AgentConfig()
     config = AgentConfig(
         max_refinements=config.max_refinements,
@@ -84,7 +89,7 @@ def run_agent(
     spec = policies.spec
     summary = RunSummary(
         task=instruction,
-        scene=scene,
+        scene=scene_spec.name if scene_spec is not None else str(scene),
         seed=seed,
         decomposer=spec.decomposer.describe() if spec.decomposer is not None else "none (D/F)",
         generator=spec.generator.describe(),
@@ -105,14 +110,16 @@ def run_agent(
 
     policies.listeners.append(record_call)
     started = time.monotonic()
+    judge = None
     try:
         if checker is not None:
             checker.attach(robot)  # type: ignore[arg-type]
+        judge = sim_judge(policies, robot, scene_spec, checker)
         agent = LMPAgent(
             robot,
             policies.decomposer,
             policies.generator,
-            policies.judge,
+            judge,
             config=config,
             dmp=policies.dmp,
             folder=folder,
@@ -139,6 +146,8 @@ def run_agent(
         summary.replayed_calls = policies.replayed_calls
         folder.write_summary()
     finally:
+        if isinstance(judge, SimJudge):
+            judge.close()
         policies.listeners.remove(record_call)
         folder.close()
     return RunOutcome(result, summary, folder)
@@ -200,7 +209,7 @@ def run_scene(
                 config=config,
                 checker=checker,
                 recorder=recorder,
-                scene=scene.name,
+                scene=scene,
                 seed=seed,
                 progress=progress,
                 on_call=on_call,

@@ -2,7 +2,8 @@
 
 ``--decomposer`` / ``--generator``: "rule-based" (the rule-based planner) or a model string
 (``langmp.models`` syntax, checked here). ``--judge``: "none" (also "off": judge-free, J/F),
-"human", "human:DIR" (the manual provider) or "vlm:MODEL". ``--detector``: "sim" (labels and
+"human", "human:DIR" (the manual provider), "vlm:MODEL" or "sim" (the simulator judge, scripted,
+on a robot with ground truth). ``--detector``: "sim" (labels and
 masks from the simulator's segmentation render) or "vlm:MODEL" (``VLMLabelerDetector``).
 Everything below this module receives these objects, never the strings.
 """
@@ -18,6 +19,7 @@ from typing import Final, Literal
 from langmp.agent.config import ablation_name
 from langmp.errors import InvalidInputError
 from langmp.models.registry import parse_model_string
+from langmp.policy.sim_judge import SIM_JUDGE_NAME
 
 RULE_BASED: Final = "rule-based"
 """What the command line calls the rule-based planner; summary.json calls it by its full name."""
@@ -30,7 +32,7 @@ MAX_SEED: Final = 2**32 - 1
 """Seeds are NumPy's 32-bit range, so a seed names the same scene everywhere."""
 MAX_VIDEO_FPS: Final = 120.0
 
-JudgeKind = Literal["none", "human", "manual", "vlm"]
+JudgeKind = Literal["none", "human", "manual", "vlm", "sim"]
 _NO_JUDGE: Final = frozenset({"none", "off", ""})
 
 
@@ -74,6 +76,8 @@ class JudgeSpec:
     def describe(self) -> str:
         if self.kind == "none":
             return "none (J/F)"
+        if self.kind == "sim":
+            return SIM_JUDGE_NAME
         return self.kind if self.model is None else f"{self.kind}:{self.model}"
 
 
@@ -85,6 +89,8 @@ def parse_judge(text: str) -> JudgeSpec:
         return JudgeSpec("none")
     if lowered == "human":
         return JudgeSpec("human")
+    if lowered == "sim":
+        return JudgeSpec("sim")
     kind, _, rest = stripped.partition(":")
     if kind.lower() in ("human", "vlm") and rest.strip():
         if kind.lower() == "human":
@@ -92,8 +98,8 @@ def parse_judge(text: str) -> JudgeSpec:
         model = parse_policy(rest, "--judge vlm:MODEL").model
         return JudgeSpec("vlm", model)
     raise InvalidInputError(
-        f"--judge {text!r} is not valid; use none (or off), human, human:DIR (manual provider) "
-        "or vlm:MODEL (for example vlm:openai:gpt-5.2)"
+        f"--judge {text!r} is not valid; use none (or off), human, human:DIR (manual provider), "
+        "vlm:MODEL (for example vlm:openai:gpt-5.2) or sim (the simulator judge, scripted)"
     )
 
 
