@@ -7,6 +7,13 @@ time, the DoF or limit and by how much it is exceeded. ``clamp_trajectory`` clip
 into the workspace and slows the whole trajectory down uniformly until speed and acceleration
 fit; its report lists what changed.
 
+Position limits are checked on the path a robot tracks, not only at the samples: the cubic
+Hermite interpolant of positions and velocities (``hermite_critical_poses``), whose extremum in
+each coordinate on each segment is found in closed form. ``clamp_trajectory`` picks velocities
+that keep that path inside (monotone tangents, then straight segments where needed). The box
+and the floor are exact this way; curved limits (reach, wrist reach, wrist yaw) are checked where
+a coordinate peaks and at the 500 Hz ticks between 100 Hz samples (``BETWEEN_FRACTIONS``).
+
 Speed and acceleration are checked on the given derivatives *and* on the positions themselves,
 because the robot tracks the positions (``SimRobot`` interpolates positions with the given
 velocities; it never reads the accelerations):
@@ -24,9 +31,11 @@ velocities; it never reads the accelerations):
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Final
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.interpolate import PchipInterpolator
 
 from langmp.angles import unwrap_near
 from langmp.constants import GRIPPER, TCP_MIN_HEIGHT_M, YAW
@@ -61,8 +70,10 @@ class SafetyEnvelope:
     linear velocity and on |yaw rate|. ``max_reach_m`` bounds the TCP's horizontal distance from
     the base axis; ``arm_reach``, when given, also bounds the wrist centre's distance from the
     shoulder (``wrist_reach_m``), which the box alone cannot: it lets through poses the arm
-    cannot reach. ``max_start_offset_m`` is how far the first sample may be from the robot's
-    commanded pose.
+    cannot reach. ``yaw_from_azimuth_range_rad``, when given, bounds ``yaw - atan2(y, x)``:
+    for an arm whose last joint turns the hand, the joint's range seen from the base (the yaw is
+    the continuous one the wrist turns through, not wrapped). ``max_start_offset_m`` is how far
+    the first sample may be from the robot's commanded pose.
     """
 
     x_range_m: tuple[float, float] = (0.15, 0.85)
@@ -72,6 +83,7 @@ class SafetyEnvelope:
     min_height_m: float = TCP_MIN_HEIGHT_M
     max_reach_m: float = 0.86
     arm_reach: ArmReach | None = None
+    yaw_from_azimuth_range_rad: tuple[float, float] | None = None
     max_speed_m_s: float = 1.0
     max_yaw_rate_rad_s: float = 3.0
     max_accel_m_s2: float = 12.0
@@ -103,6 +115,92 @@ def wrist_reach_m(positions: FloatArray, reach: ArmReach) -> FloatArray:
     return np.asarray(np.linalg.norm(wrist_centers(positions, reach) - shoulder, axis=1))
 
 
+def yaw_from_azimuth_rad(positions: FloatArray) -> FloatArray:
+    """``yaw - atan2(y, x)`` (N,) of poses (N, 5): what a wrist-yaw range bounds."""
+    p = np.asarray(positions, dtype=np.float64)
+    return np.asarray(p[:, YAW] - np.arctan2(p[:, 1], p[:, 0]))
+
+
+def hermite_critical_poses(
+    trajectory: CartesianTrajectory,
+) -> tuple[NDArray[np.int64], FloatArray, FloatArray]:
+    """Where the tracked path (the cubic Hermite interpolant of positions and velocities, as
+    ``langmp.sim.reference.sample_at`` evaluates it) turns inside a segment.
+
+    Returns ``(segment, times_s, poses)``: for every interior extremum of any coordinate, the
+    segment index (M,), its time (M,) and the whole pose there (M, 5). With the samples, these
+    hold the path's extremes in each coordinate exactly: per segment, the cubic
+    ``p(s) = d + c s + b s^2 + a s^3`` has its extrema where ``3 a s^2 + 2 b s + c = 0``.
+    """
+    t, p, v = trajectory.times_s, trajectory.positions, trajectory.velocities
+    h = np.diff(t)[:, None]
+    p0, p1, m0, m1 = p[:-1], p[1:], v[:-1] * h, v[1:] * h
+    a = 2 * p0 + m0 - 2 * p1 + m1
+    b = -3 * p0 - 2 * m0 + 3 * p1 - m1
+    c = m0
+    disc = np.maximum(b * b - 3 * a * c, 0.0)
+    cubic = np.abs(a) > 1e-12
+    safe_a = np.where(cubic, a, 1.0)
+    safe_b = np.where(np.abs(b) > 1e-12, b, 1.0)
+    roots = np.stack(
+        (
+            np.where(cubic, (-b + np.sqrt(disc)) / (3 * safe_a), -c / (2 * safe_b)),
+            np.where(cubic, (-b - np.sqrt(disc)) / (3 * safe_a), np.nan),
+        )
+    )  # (2, N-1, 5)
+    valid = np.isfinite(roots) & (roots > 0.0) & (roots < 1.0)
+    valid &= cubic | (np.abs(b) > 1e-12)
+    _, segment, _ = np.nonzero(valid)
+    s = roots[valid][:, None]
+    h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
+    h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
+    poses = h00 * p0[segment] + h10 * m0[segment] + h01 * p1[segment] + h11 * m1[segment]
+    times = t[segment] + s[:, 0] * h[segment, 0]
+    return (
+        segment.astype(np.int64),
+        np.asarray(times, dtype=np.float64),
+        np.asarray(poses, dtype=np.float64).reshape(-1, 5),
+    )
+
+
+YAW_CLIP_INSET_RAD: Final = 0.01
+"""``clip_to_workspace`` puts a clipped wrist yaw this far inside its range: the azimuth bends
+along the path between samples (about 1 mrad over a 3 cm segment at 0.3 m from the base)."""
+
+BETWEEN_FRACTIONS: Final = (0.2, 0.4, 0.6, 0.8)
+"""Points inside each segment where curved limits are also checked: the 500 Hz ticks a robot
+tracks between 100 Hz samples."""
+
+
+def _between_poses(
+    trajectory: CartesianTrajectory,
+) -> tuple[NDArray[np.int64], FloatArray, FloatArray]:
+    """``hermite_critical_poses`` plus the path at ``BETWEEN_FRACTIONS`` of every segment."""
+    segment, times, poses = hermite_critical_poses(trajectory)
+    t = trajectory.times_s
+    h = np.diff(t)
+    inner = (t[:-1, None] + np.asarray(BETWEEN_FRACTIONS)[None] * h[:, None]).ravel()
+    index = np.repeat(np.arange(len(h)), len(BETWEEN_FRACTIONS))
+    return (
+        np.concatenate((segment, index)),
+        np.concatenate((times, inner)),
+        np.vstack((poses, _hermite_at(trajectory, index, inner))),
+    )
+
+
+def _hermite_at(
+    trajectory: CartesianTrajectory, segment: NDArray[np.int64], times_s: FloatArray
+) -> FloatArray:
+    """The tracked path at ``times_s`` (M,), each inside its ``segment``."""
+    t, p, v = trajectory.times_s, trajectory.positions, trajectory.velocities
+    h = (t[segment + 1] - t[segment])[:, None]
+    s = (times_s - t[segment])[:, None] / h
+    h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
+    h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
+    out = h00 * p[segment] + h10 * v[segment] * h + h01 * p[segment + 1] + h11 * v[segment + 1] * h
+    return np.asarray(out, dtype=np.float64)
+
+
 @dataclass(frozen=True)
 class Violation:
     """One broken limit at one sample: ``value`` exceeds ``limit`` by ``excess`` (same units)."""
@@ -112,23 +210,28 @@ class Violation:
     limit: str
     value: float
     bound: float
+    between: bool = False
+    """True when found on the tracked path inside segment ``sample_index``, not at a sample."""
 
     @property
     def excess(self) -> float:
         return abs(self.value - self.bound)
 
     def describe(self) -> str:
+        where = "after sample" if self.between else "at sample"
         return (
-            f"{self.limit} at sample {self.sample_index} (t = {self.time_s:.3f} s): "
+            f"{self.limit} {where} {self.sample_index} (t = {self.time_s:.3f} s): "
             f"{self.value:.4f} vs limit {self.bound:.4f} (off by {self.excess:.4f})"
         )
 
 
 @dataclass(frozen=True)
 class SafetyReport:
-    """All violations of one trajectory, worst per limit first in ``summary``."""
+    """All violations of one trajectory, worst per limit first in ``summary``; ``span_s`` is the
+    trajectory's (first, last) time, so ``feedback`` can say how far into the motion."""
 
     violations: tuple[Violation, ...]
+    span_s: tuple[float, float] = (0.0, 0.0)
 
     @property
     def ok(self) -> bool:
@@ -150,6 +253,94 @@ class SafetyReport:
             *(f"- {v.describe()}" for v in worst.values()),
         ]
         return "\n".join(lines)
+
+    def feedback(self) -> str:
+        """What a generator can change to pass, per violated limit, in plain words: the goal
+        offsets (dz, dyaw), the weights of a named DoF early, midway or late in the motion, or
+        the duration. Limits a plan cannot change (where the motion starts) are left out."""
+        if self.ok:
+            return "The motion is inside the safety envelope."
+        advice: dict[str, str] = {}
+        worst_first = sorted(self.worst().values(), key=_ratio, reverse=True)
+        for v in worst_first:
+            found = _advice(v, self._phase(v.time_s))
+            if found is not None:
+                advice.setdefault(*found)
+        if not advice:
+            return "The robot could not start this motion where it is now; send it again."
+        return "The motion was refused by the safety envelope. " + " ".join(advice.values())
+
+    def _phase(self, time_s: float) -> tuple[str, float]:
+        start, end = self.span_s
+        fraction = (time_s - start) / (end - start) if end > start else 1.0
+        word = "early" if fraction < 1 / 3 else "midway" if fraction < 2 / 3 else "late"
+        return word, fraction
+
+
+def _ratio(v: Violation) -> float:
+    return abs(v.value / v.bound) if v.bound else v.excess
+
+
+def _advice(v: Violation, phase: tuple[str, float]) -> tuple[str, str] | None:
+    """(kind, one sentence) for one violated limit, or None for limits the plan cannot change;
+    one sentence per kind goes back, the worst."""
+    word, fraction = phase
+    when = f"{word} in the motion (about {fraction:.0%} of the way)"
+    at_goal = fraction > 0.9
+    cm = max(1, int(np.ceil(v.excess * 100)))
+    limit = v.limit
+    if limit.startswith("start"):
+        return None
+    if limit.startswith("height above table"):
+        if at_goal:
+            return "low", f"The goal is {cm} cm too low: increase dz by at least {cm / 100:.2f} m."
+        return "low", (
+            f"The hand dips {cm} cm too low {when}: make the z weights there less negative "
+            "(or larger), or increase dz."
+        )
+    if limit.startswith("z max"):
+        return (
+            "high",
+            f"The hand rises {cm} cm too high {when}: smaller z weights there, or a lower dz.",
+        )
+    if limit[:2] in ("x ", "y "):
+        dof = limit[0]
+        return (
+            dof,
+            f"The hand leaves the workspace in {dof} by {cm} cm {when}: smaller {dof} weights.",
+        )
+    if "reach" in limit:
+        return "reach", (
+            f"The hand goes {cm} cm beyond the arm's reach {when}: smaller x and y weights "
+            "that push away from the robot base; a lower dz helps far from the base."
+        )
+    if limit.startswith("wrist yaw"):
+        return "wrist", (
+            f"The wrist would turn {v.excess:.1f} rad past its joint limit {when}: use smaller "
+            "yaw weights (they turn the wrist on top of the goal's yaw), or a dyaw that turns "
+            "less far from the gripper's yaw now."
+        )
+    if limit.startswith("gripper"):
+        return "gripper", "The gripper weights add up beyond fully open or closed: smaller steps."
+    if limit.startswith("yaw"):
+        factor = _slower_by(v)
+        return "turn", (
+            f"The wrist turns too fast {when}: increase duration_s about {factor:.1f} times, or "
+            "smaller yaw weights and dyaw."
+        )
+    factor = _slower_by(v)
+    return "speed", (
+        f"The hand moves too fast {when}: increase duration_s about {factor:.1f} times, or "
+        "smaller x, y and z weights."
+    )
+
+
+def _slower_by(v: Violation) -> float:
+    """How much longer the motion must take: speed scales with 1/T, acceleration with 1/T^2,
+    a velocity mismatch with 1/T against a bound growing with T."""
+    ratio = v.value / v.bound if v.bound > 0 else 2.0
+    root = "accel" in v.limit or "mismatch" in v.limit
+    return float(np.ceil(10 * max(1.1, np.sqrt(ratio) if root else ratio)) / 10)
 
 
 class EnvelopeViolationError(SafetyViolationError):
@@ -212,6 +403,28 @@ def sampled_rates(trajectory: CartesianTrajectory) -> SampledRates:
     )
 
 
+def _position_limits(out: list[Violation], t: FloatArray, p: FloatArray, e: SafetyEnvelope) -> None:
+    """Workspace, reach, wrist and gripper limits of poses ``p`` (N, 5) at times ``t``."""
+    _exceed(out, t, p[:, 0], e.x_range_m[0], "x min (m)", upper=False)
+    _exceed(out, t, p[:, 0], e.x_range_m[1], "x max (m)", upper=True)
+    _exceed(out, t, p[:, 1], e.y_range_m[0], "y min (m)", upper=False)
+    _exceed(out, t, p[:, 1], e.y_range_m[1], "y max (m)", upper=True)
+    _exceed(out, t, p[:, 2] - e.table_height_m, e.min_height_m, "height above table (m)", False)
+    _exceed(out, t, p[:, 2], e.z_max_m, "z max (m)", upper=True)
+    _exceed(out, t, np.linalg.norm(p[:, :2], axis=1), e.max_reach_m, "reach (m)", True)
+    if e.arm_reach is not None:
+        reach = wrist_reach_m(p, e.arm_reach)
+        bound = e.arm_reach.max_wrist_reach_m
+        _exceed(out, t, reach, bound, "wrist reach from shoulder (m)", upper=True)
+    if e.yaw_from_azimuth_range_rad is not None:
+        low, high = e.yaw_from_azimuth_range_rad
+        relative = yaw_from_azimuth_rad(p)
+        _exceed(out, t, relative, low, "wrist yaw from azimuth (rad)", upper=False)
+        _exceed(out, t, relative, high, "wrist yaw from azimuth (rad)", upper=True)
+    _exceed(out, t, p[:, GRIPPER], 0.0, "gripper closure", upper=False)
+    _exceed(out, t, p[:, GRIPPER], 1.0, "gripper closure", upper=True)
+
+
 def check_trajectory(
     trajectory: CartesianTrajectory,
     envelope: SafetyEnvelope,
@@ -227,19 +440,17 @@ def check_trajectory(
     v, a = trajectory.velocities, trajectory.accelerations
     e = envelope
     out: list[Violation] = []
-    _exceed(out, t, p[:, 0], e.x_range_m[0], "x min (m)", upper=False)
-    _exceed(out, t, p[:, 0], e.x_range_m[1], "x max (m)", upper=True)
-    _exceed(out, t, p[:, 1], e.y_range_m[0], "y min (m)", upper=False)
-    _exceed(out, t, p[:, 1], e.y_range_m[1], "y max (m)", upper=True)
-    _exceed(out, t, p[:, 2] - e.table_height_m, e.min_height_m, "height above table (m)", False)
-    _exceed(out, t, p[:, 2], e.z_max_m, "z max (m)", upper=True)
-    _exceed(out, t, np.linalg.norm(p[:, :2], axis=1), e.max_reach_m, "reach (m)", True)
-    if e.arm_reach is not None:
-        reach = wrist_reach_m(p, e.arm_reach)
-        bound = e.arm_reach.max_wrist_reach_m
-        _exceed(out, t, reach, bound, "wrist reach from shoulder (m)", upper=True)
-    _exceed(out, t, p[:, GRIPPER], 0.0, "gripper closure", upper=False)
-    _exceed(out, t, p[:, GRIPPER], 1.0, "gripper closure", upper=True)
+    _position_limits(out, t, p, e)
+    segment, between_t, between = _between_poses(trajectory)
+    if len(segment):
+        inner: list[Violation] = []
+        _position_limits(inner, between_t, between, e)
+        out.extend(
+            Violation(
+                int(segment[x.sample_index]), x.time_s, x.limit, x.value, x.bound, between=True
+            )
+            for x in inner
+        )
     speed = np.linalg.norm(v[:, :3], axis=1)
     _exceed(out, t, speed, e.max_speed_m_s, "speed (m/s)", upper=True)
     _exceed(out, t, np.abs(v[:, YAW]), e.max_yaw_rate_rad_s, "yaw rate (rad/s)", True)
@@ -310,12 +521,15 @@ def check_trajectory(
                     e.max_start_yaw_offset_rad,
                 )
             )
-    return SafetyReport(tuple(sorted(out, key=lambda x: (x.sample_index, x.limit))))
+    return SafetyReport(
+        tuple(sorted(out, key=lambda x: (x.sample_index, x.limit))), (float(t[0]), float(t[-1]))
+    )
 
 
 def clip_to_workspace(positions: FloatArray, envelope: SafetyEnvelope) -> FloatArray:
     """Poses (N, 5) moved into the workspace: the box, the horizontal reach, the wrist reach,
-    and gripper closure in [0, 1]. One place for every caller that clips a target."""
+    the wrist's yaw range and gripper closure in [0, 1]. One place for every caller that clips
+    a target."""
     p = np.array(positions, dtype=np.float64, ndmin=2, copy=True)
     e = envelope
     for _ in range(4):  # box and reach sphere alternate; a few rounds settle any corner
@@ -340,8 +554,51 @@ def clip_to_workspace(positions: FloatArray, envelope: SafetyEnvelope) -> FloatA
         new_radius = np.linalg.norm(wrist[:, :2], axis=1) + arm.wrist_offset_m
         p[far, :2] *= (new_radius / np.maximum(radius, 1e-9))[:, None]
         p[far, 2] = wrist[:, 2] + arm.shoulder_height_m - arm.wrist_lift_m
+    if e.yaw_from_azimuth_range_rad is not None:
+        azimuth = np.arctan2(p[:, 1], p[:, 0])
+        low, high = e.yaw_from_azimuth_range_rad
+        inset = YAW_CLIP_INSET_RAD
+        p[:, YAW] = azimuth + np.clip(p[:, YAW] - azimuth, low + inset, high - inset)
     p[:, GRIPPER] = np.clip(p[:, GRIPPER], 0.0, 1.0)
     return p
+
+
+def _contained_tangents(
+    t: FloatArray, p: FloatArray, given: FloatArray, envelope: SafetyEnvelope
+) -> FloatArray:
+    """Velocities at the samples ``p`` (N, 5) whose Hermite path stays inside ``envelope``.
+
+    Monotone (PCHIP) tangents keep each coordinate of each segment between its two samples, so
+    inside the box; the first and last velocities are the given ones where that keeps their
+    segment inside. A segment whose path still leaves a curved limit (reach, wrist) gets zero
+    tangents at both ends: every coordinate then follows one smoothstep, a straight chord.
+    Stretching time later does not change the path's shape.
+    """
+    v = np.asarray(PchipInterpolator(t, p, axis=0).derivative()(t), dtype=np.float64)
+    ends = v.copy()
+    ends[[0, -1]] = given[[0, -1]]
+    if not _leaving_segments(t, p, ends, envelope)[[0, -1]].any():
+        v = ends
+    for _ in range(len(t)):
+        bad = _leaving_segments(t, p, v, envelope)
+        if not bad.any():
+            break
+        v[np.flatnonzero(bad)] = 0.0
+        v[np.flatnonzero(bad) + 1] = 0.0
+    return v
+
+
+def _leaving_segments(
+    t: FloatArray, p: FloatArray, v: FloatArray, envelope: SafetyEnvelope
+) -> NDArray[np.bool_]:
+    """Per segment (N-1,): does the Hermite path through ``p`` with ``v`` leave a position limit
+    between the samples?"""
+    segment, times, poses = _between_poses(CartesianTrajectory(t, p, v, np.zeros_like(v)))
+    out: list[Violation] = []
+    _position_limits(out, times, poses, envelope)
+    bad = np.zeros(len(t) - 1, dtype=bool)
+    bad[segment[[x.sample_index for x in out]]] = True
+    return bad
 
 
 def clamp_trajectory(
@@ -349,11 +606,12 @@ def clamp_trajectory(
 ) -> tuple[CartesianTrajectory, SafetyReport]:
     """A trajectory inside ``envelope`` and the report of what the original violated.
 
-    Positions are clipped into the workspace (``clip_to_workspace``). Where they changed, or where
-    the given velocities do not match them, derivatives are recomputed by finite differences of
-    the positions. Time is then stretched uniformly until speed and acceleration fit, both the
-    given ones and those between samples. The start offset cannot be fixed here and stays in
-    the report if present.
+    Positions are clipped into the workspace (``clip_to_workspace``). Where they changed, where
+    the given velocities do not match them, or where the tracked path leaves the workspace
+    between samples, velocities are chosen so that path stays inside (``_contained_tangents``)
+    and accelerations are their finite differences. Time is then stretched uniformly until
+    speed and acceleration fit, both the given ones and those between samples. The start offset
+    cannot be fixed here and stays in the report if present.
     """
     report = check_trajectory(trajectory, envelope)
     if report.ok:
@@ -362,10 +620,11 @@ def clamp_trajectory(
     p = clip_to_workspace(trajectory.positions, e)
     t = trajectory.times_s - trajectory.times_s[0]
     mismatch = any("mismatch" in v.limit for v in report.violations)
-    if np.array_equal(p, trajectory.positions) and not mismatch:
+    between = any(v.between for v in report.violations)
+    if np.array_equal(p, trajectory.positions) and not (mismatch or between):
         v, a = trajectory.velocities, trajectory.accelerations
     else:
-        v = np.gradient(p, t, axis=0)
+        v = _contained_tangents(t, p, trajectory.velocities, e)
         a = np.gradient(v, t, axis=0)
     rates = sampled_rates(CartesianTrajectory(t, p, v, a))
     h = rates.segment_s
