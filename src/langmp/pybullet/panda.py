@@ -32,8 +32,9 @@ TCP_LINK: Final = 11
 """``panda_grasptarget``, the point between the finger pads."""
 BASE_LINK: Final = "panda_link0"
 """Fixed on the table: its contact with the table is not a collision."""
-HAND_LINK: Final = "panda_hand"
-"""May touch objects, not the table."""
+HAND_LINKS: Final = ("panda_link7", "panda_hand")
+"""May touch objects, not the table: the hand and the wrist flange that carries it (the
+contract in ``langmp.robot``)."""
 FINGER_LINKS: Final = ("panda_leftfinger", "panda_rightfinger")
 """May touch anything."""
 HOME_JOINTS_RAD: Final = HOME_QPOS

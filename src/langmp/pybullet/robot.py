@@ -39,7 +39,7 @@ from langmp.pybullet.panda import (
     FINGER_JOINTS,
     FINGER_LINKS,
     FINGER_TRAVEL_M,
-    HAND_LINK,
+    HAND_LINKS,
     HOME_JOINTS_RAD,
     PYBULLET_PANDA_ENVELOPE,
     PYBULLET_PANDA_TOOL,
@@ -144,10 +144,10 @@ class PyBulletRobot:
         self._forbidden_links = frozenset(
             j
             for j, name in self._links.items()
-            if name not in (BASE_LINK, HAND_LINK, *FINGER_LINKS)
+            if name not in (BASE_LINK, *HAND_LINKS, *FINGER_LINKS)
         )
-        """Links that must touch nothing (the hand may touch objects, the fingers anything)."""
-        self._hand_link = next(j for j, name in self._links.items() if name == HAND_LINK)
+        """Links that must touch nothing (hand and flange may touch objects, fingers anything)."""
+        self._hand_links = frozenset(j for j, name in self._links.items() if name in HAND_LINKS)
         self._forbidden: frozenset[Pair] = frozenset()
         """The forbidden contacts (arm part, other) of the last control tick."""
         self._way_out: frozenset[Pair] = frozenset()
@@ -238,8 +238,9 @@ class PyBulletRobot:
         As ``SimRobot.execute``: it may start at the measured pose while contact holds the arm
         off its reference within the watchdog's bounds (the reference settles onto the arm
         first); the tracking watchdog and forbidden contacts (a link touching anything, the hand
-        touching the table) stop it smoothly and it rests where the arm is; a replacement from
-        ``on_step`` passes the same check, and a refused one stops it. ``abort`` says why.
+        or its flange touching the table) stop it smoothly and it rests where the arm is; a
+        replacement from ``on_step`` passes the same check, and a refused one stops it.
+        ``abort`` says why.
         """
         held = self._held_start(trajectory)
         trajectory = self._checked(trajectory, clamp, start=held)
@@ -581,7 +582,8 @@ class PyBulletRobot:
 
     def _forbidden_contacts(self, points: tuple[tuple, ...]) -> set[Pair]:
         """The (arm part, other entity) pairs among ``points`` that must not touch: a link (not
-        the base, hand or fingers) touching anything, or the hand touching the table."""
+        the base, hand, flange or fingers) touching anything, or the hand or flange touching the
+        table."""
         pairs = set()
         for point in points:
             for own, other in ((1, 2), (2, 1)):
@@ -589,7 +591,7 @@ class PyBulletRobot:
                 if body != self._arm or other_body == self._arm:
                     continue
                 if link in self._forbidden_links or (
-                    link == self._hand_link and other_body == self._table
+                    link in self._hand_links and other_body == self._table
                 ):
                     pairs.add((self._links[link], self._entity_name(other_body, point[other + 2])))
         return pairs
