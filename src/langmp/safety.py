@@ -650,3 +650,25 @@ def clamp_trajectory(
         accelerations=a / stretch**2,
     )
     return clamped, report
+
+
+def admit_trajectory(
+    trajectory: CartesianTrajectory,
+    envelope: SafetyEnvelope,
+    start_pose: FloatArray,
+    *,
+    clamp: bool,
+) -> CartesianTrajectory:
+    """What a robot may track: ``trajectory`` if it passes ``envelope`` from ``start_pose``, else
+    (``clamp``) its clamped version if that passes; otherwise ``EnvelopeViolationError``. Every
+    backend admits trajectories through this one function."""
+    report = check_trajectory(trajectory, envelope, start_pose)
+    if report.ok:
+        return trajectory
+    if not clamp:
+        raise EnvelopeViolationError(report)
+    clamped, _ = clamp_trajectory(trajectory, envelope)
+    clamped_report = check_trajectory(clamped, envelope, start_pose)
+    if not clamped_report.ok:
+        raise EnvelopeViolationError(clamped_report)
+    return clamped

@@ -61,7 +61,7 @@ from langmp.robot import (
     held_start,
     tracking_abort,
 )
-from langmp.safety import EnvelopeViolationError, SafetyEnvelope, check_trajectory, clamp_trajectory
+from langmp.safety import EnvelopeViolationError, SafetyEnvelope, admit_trajectory
 from langmp.sim.camera import FRONT_CAMERA, CameraSpec
 from langmp.sim.controller import yaw_from_rotation
 from langmp.sim.reference import envelope_stop, min_jerk, min_jerk_duration, sample_at
@@ -425,16 +425,7 @@ class PyBulletRobot:
         otherwise ``EnvelopeViolationError``."""
         start = self.commanded_pose() if start is None else start
         trajectory = on_yaw_branch(trajectory, float(start[YAW]))
-        report = check_trajectory(trajectory, self.envelope, start)
-        if report.ok:
-            return trajectory
-        if not clamp:
-            raise EnvelopeViolationError(report)
-        clamped, _ = clamp_trajectory(trajectory, self.envelope)
-        clamped_report = check_trajectory(clamped, self.envelope, start)
-        if not clamped_report.ok:
-            raise EnvelopeViolationError(clamped_report)
-        return clamped
+        return admit_trajectory(trajectory, self.envelope, start, clamp=clamp)
 
     def _held_start(self, trajectory: CartesianTrajectory) -> FloatArray | None:
         """The measured pose when ``trajectory`` starts there while contact holds the arm off

@@ -42,8 +42,7 @@ from langmp.robot import (
 from langmp.safety import (
     EnvelopeViolationError,
     SafetyEnvelope,
-    check_trajectory,
-    clamp_trajectory,
+    admit_trajectory,
 )
 from langmp.sim.assets.panda import (
     FINGER_BELOW_TCP_M,
@@ -415,16 +414,7 @@ class SimRobot:
         # while measured and commanded differ when the arm is pressed on something.
         start = self.commanded_pose() if start is None else start
         trajectory = on_yaw_branch(trajectory, float(start[YAW]))
-        report = check_trajectory(trajectory, self.envelope, start)
-        if report.ok:
-            return trajectory
-        if not clamp:
-            raise EnvelopeViolationError(report)
-        clamped, _ = clamp_trajectory(trajectory, self.envelope)
-        clamped_report = check_trajectory(clamped, self.envelope, start)
-        if not clamped_report.ok:
-            raise EnvelopeViolationError(clamped_report)
-        return clamped
+        return admit_trajectory(trajectory, self.envelope, start, clamp=clamp)
 
     def _held_start(self, trajectory: CartesianTrajectory) -> FloatArray | None:
         """The measured pose when ``trajectory`` starts there while contact holds the arm off
