@@ -161,8 +161,9 @@ class ContactEvent:
 
 TRACKING_POSITION_BOUND_M: Final = 0.03
 """Largest distance of the measured TCP from the reference before the watchdog stops the arm.
-Free-space tracking stays under 1 mm; a hand pressed on an object's top is held about 1 cm off;
-a wrist at its joint limit leaves the reference by tens of centimetres."""
+Free-space tracking stays under 1 mm; a hand pressed on an object's top is held 1-2.2 cm off; a
+sponge wiped over a plate lags 3-6 mm, but 6 cm when the finger pads drag on the plate; a wrist
+at its joint limit leaves the reference by tens of centimetres."""
 
 ENVELOPE_TOLERANCE_M: Final = 0.005
 """How far a *measured* TCP may be outside the envelope's workspace (box, floor, reach) while

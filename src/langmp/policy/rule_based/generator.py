@@ -74,6 +74,10 @@ BESIDE_RELEASE_ABOVE_TABLE_M = 0.012
 """Where a held object's bottom is let go when placed beside something, above the table."""
 TRAVEL_SPEED_M_S = 0.3
 APPROACH_SPEED_M_S = 0.12
+WIPE_SPEED_M_S: Final = 0.1
+"""Path speed of a wipe or stir stroke (the tool, pressed 4 mm on the surface, lags about 5 mm)."""
+FINGERTIP_GAP_M: Final = 0.003
+"""Least height of the fingertips above a surface a held tool is wiped over."""
 
 
 def min_safe_height_m(envelope: SafetyEnvelope) -> float:
@@ -357,7 +361,10 @@ def _circles(ctx: _Context, *, stir: bool) -> _Built:
         radius = max(0.008, 0.2 * float(min(surface.extent_m[:2])) / 2)
     else:
         center = _xy(surface)
-        contact = float(surface.top_height_m) + hang - 0.004
+        # Press the tool 4 mm, but keep the fingertips off the surface: high-friction pads
+        # dragged over it stop the hand (a sponge grasped low leaves them below its bottom).
+        top = float(surface.top_height_m)
+        contact = max(top + hang - 0.004, top + ctx.finger_m + FINGERTIP_GAP_M)
         radius = max(0.015, 0.4 * float(min(surface.extent_m[:2])) / 2)
     contact = max(ctx.min_z, contact + ctx.dz_m)
     center = center + ctx.shift
@@ -367,7 +374,7 @@ def _circles(ctx: _Context, *, stir: bool) -> _Built:
     builder.move_to([center[0] + radius, center[1], contact, yaw], speed_m_s=0.06)
     loop = smooth_loop_samples(center, radius, 1.5 if not stir else 2.0, 31)
     points = np.column_stack((loop, np.full(len(loop), contact), np.full(len(loop), yaw)))
-    builder.curve(points, speed_m_s=0.1)
+    builder.curve(points, speed_m_s=WIPE_SPEED_M_S)
     end_z = contact + 0.03
     goal = anchor_goal(surface, end_z - float(surface.position_m[2]), ctx.keep_yaw(surface), yaw)
     builder.move_to(goal, speed_m_s=0.06)
