@@ -1,4 +1,4 @@
-"""The ``langmp`` command line: ``run``, ``scenes`` and ``dmp-demo``.
+"""The ``langmp`` command line: ``run``, ``eval``, ``tasks``, ``scenes`` and ``dmp-demo``.
 
 Every input is parsed and validated into a ``RunSpec`` (``langmp.app.spec``), the scene is
 loaded and every model is built before the run folder is made, so bad input exits 2 with a
@@ -28,6 +28,7 @@ if TYPE_CHECKING:
     from langmp.app.compose import Policies
     from langmp.app.run import RunOutcome
     from langmp.app.spec import RunSpec
+    from langmp.eval.suite import Task
     from langmp.policy.calls import PolicyCall
 
 DEFAULT_SCENE = "banana-plate-obstacle"
@@ -81,8 +82,16 @@ def build_parser() -> argparse.ArgumentParser:
         "command again in DIR; model calls it already made are answered from its transcript",
     )
     run.add_argument(
+        "--task",
+        dest="task_name",
+        metavar="NAME",
+        default=None,
+        help="run a task of the evaluation suite (see `langmp tasks`) on its scene drawn from "
+        "--seed, judged by its checker; takes no instruction and no --scene",
+    )
+    run.add_argument(
         "--scene",
-        default=DEFAULT_SCENE,
+        default=None,
         help="built-in scene name (see `langmp scenes`) or a scene JSON file, whose poses are "
         f"used as written; default {DEFAULT_SCENE}",
     )
@@ -142,6 +151,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     scenes = commands.add_parser("scenes", help="list the built-in scenes")
     scenes.set_defaults(handler=scenes_command)
+
+    from langmp.eval.command import add_eval_parsers, eval_command, tasks_command
+
+    add_eval_parsers(commands, eval_command, tasks_command)
     return parser
 
 
@@ -188,7 +201,8 @@ def parse_run_spec(args: argparse.Namespace) -> RunSpec:
         decomposer_free=args.decomposer_free,
     )
     out = Path(args.out) if args.out else _default_out(instruction)
-    return RunSpec(instruction, args.scene, seed, policies, out, args.overwrite, fps, args.robot)
+    scene = args.scene or DEFAULT_SCENE
+    return RunSpec(instruction, scene, seed, policies, out, args.overwrite, fps, args.robot)
 
 
 def resume_arguments(folder: Path) -> tuple[argparse.Namespace, Path]:
@@ -212,7 +226,7 @@ def resume_arguments(folder: Path) -> tuple[argparse.Namespace, Path]:
             f"--resume {str(folder)!r}: that run finished; there is nothing to resume"
         )
     args = build_parser().parse_args(command)
-    if args.resume is not None or args.task is None:
+    if args.resume is not None or (args.task is None and args.task_name is None):
         raise InvalidInputError(f"--resume {str(folder)!r}: its recorded command is not a run")
     args.out, args.overwrite, args.argv = str(folder), True, command
     recorded, current = folder / RECORDED_TRANSCRIPT, folder / "transcript.jsonl"
@@ -246,10 +260,14 @@ def run_command(args: argparse.Namespace, console: Console) -> int:
             raise InvalidInputError("--resume DIR takes no instruction: it reruns the run in DIR")
         args, recorded = resume_arguments(Path(args.resume).resolve())
         console.print(f"[bold]resuming[/bold] {escape(args.out)}")
-    elif args.task is None:
+    task = _suite_task(args)
+    if task is None and args.task is None:
         raise InvalidInputError('say what the robot should do: langmp run "INSTRUCTION"')
     spec = parse_run_spec(args)
-    scene = load_scene(spec.scene, spec.seed, randomize=args.randomize)
+    if task is not None:
+        scene = task.scene(spec.seed)
+    else:
+        scene = load_scene(spec.scene, spec.seed, randomize=args.randomize)
     if spec.policies.parses_instruction:
         check_instruction(spec.instruction, scene.labels, tuple(o.name for o in scene.objects))
     factory = load_robot_factory(spec.robot) if spec.robot is not None else None
@@ -293,7 +311,23 @@ def run_command(args: argparse.Namespace, console: Console) -> int:
     started = time.monotonic()
     checked = is_builtin(spec.scene)
     try:
-        if robot is None:
+        if task is not None:
+            from langmp.eval.episode import run_task_episode
+
+            outcome, _ = run_task_episode(
+                task,
+                spec.policies,
+                spec.seed,
+                spec.out,
+                video_fps=spec.video_fps,
+                command=args.argv,
+                overwrite=spec.overwrite,
+                progress=progress,
+                on_call=call,
+                resume=recorded is not None,
+                policies=policies,
+            )
+        elif robot is None:
             outcome = run_scene(
                 spec.instruction,
                 scene,
@@ -332,6 +366,32 @@ def run_command(args: argparse.Namespace, console: Console) -> int:
         policies.close()
         _close(robot)
     return _report(console, outcome, time.monotonic() - started)
+
+
+def _suite_task(args: argparse.Namespace) -> Task | None:
+    """The suite task of ``--task`` (its instruction becomes the run's), or None."""
+    if args.task_name is None:
+        return None
+    from langmp.eval.suite import get_task
+
+    clashes = [
+        flag
+        for flag, given in (
+            ("an instruction", args.task is not None),
+            ("--scene", args.scene is not None),
+            ("--randomize", args.randomize),
+            ("--robot", args.robot is not None),
+        )
+        if given
+    ]
+    if clashes:
+        raise InvalidInputError(
+            f"--task {args.task_name!r} sets the instruction, the scene and the checker; drop "
+            + ", ".join(clashes)
+        )
+    task = get_task(args.task_name)
+    args.task, args.scene = task.instruction, task.scene_name
+    return task
 
 
 def _check_replays(policies: Policies, instruction: str) -> None:

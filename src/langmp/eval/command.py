@@ -1,0 +1,176 @@
+"""``langmp eval`` and ``langmp tasks``: the harness and the task suite on the command line.
+
+Inputs are parsed into an ``EvalSpec`` before anything runs, so bad input exits 2 with a
+message; the progress bar shows episodes done of the total, the success rate so far and the
+time left.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from rich.console import Console
+from rich.markup import escape
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
+from rich.table import Table as RichTable
+
+from langmp.errors import InvalidInputError
+
+EXIT_OK = 0
+EXIT_CRASHED = 1
+"""Some episode's worker raised (a bug): it has no result and runs again on the next resume."""
+
+
+def add_eval_parsers(commands: Any, eval_handler: Any, tasks_handler: Any) -> None:
+    """Add ``eval`` and ``tasks`` to the ``langmp`` sub-command parsers."""
+    from langmp.eval.backends import BACKENDS
+    from langmp.eval.methods import methods
+
+    names = ", ".join(m.name for m in methods())
+    evaluate = commands.add_parser(
+        "eval",
+        help="run tasks x methods x seeds and write Table I, the failure modes and a report",
+        description="The evaluation harness: every task of --tasks, for every method of "
+        "--methods, on seeds 0..trials-1, one run folder per episode under --out. A rerun "
+        "with the same --out skips the finished episodes.",
+    )
+    evaluate.add_argument(
+        "--methods", default="rule-based", help=f"methods joined by ',' ({names})"
+    )
+    evaluate.add_argument(
+        "--model",
+        default=None,
+        help="the model string of the lmp methods (any provider, replay: and manual:DIR too)",
+    )
+    evaluate.add_argument(
+        "--judge",
+        default="none",
+        help="judge of the methods that take one: vlm:MODEL, human (console), human:DIR; "
+        "sim comes with the task suite (issue 11)",
+    )
+    evaluate.add_argument("--detector", default="sim", help="sim or vlm:MODEL (as langmp run)")
+    evaluate.add_argument(
+        "--tasks",
+        default="all",
+        help="all, a tag (semantic, obstacle, spatial) or names joined by ',' (see langmp tasks)",
+    )
+    evaluate.add_argument("--trials", type=int, default=5, help="seeds 0..trials-1 (default 5)")
+    evaluate.add_argument("--workers", type=int, default=1, help="parallel episodes (default 1)")
+    evaluate.add_argument("--backend", choices=BACKENDS, default="process")
+    evaluate.add_argument(
+        "--ray-address",
+        default=None,
+        help="address of a running Ray cluster (e.g. ray://head:10001); default: a local "
+        "instance of --workers CPUs",
+    )
+    evaluate.add_argument("--out", required=True, help="evaluation folder (rerun it to resume)")
+    evaluate.add_argument("--no-video", action="store_true", help="no videos (faster)")
+    evaluate.add_argument("--fps", type=float, default=12.0, help="video frames per second")
+    evaluate.add_argument(
+        "--no-progress", action="store_true", help="one line per episode instead of a bar"
+    )
+    evaluate.set_defaults(handler=eval_handler)
+
+    listing = commands.add_parser("tasks", help="list the evaluation tasks")
+    listing.set_defaults(handler=tasks_handler)
+
+
+def parse_eval_spec(args: argparse.Namespace) -> Any:
+    from langmp.app.spec import validate_fps
+    from langmp.eval.harness import EvalSpec
+    from langmp.eval.methods import MethodOptions, parse_methods
+    from langmp.eval.suite import select_tasks
+
+    if args.ray_address and args.backend != "ray":
+        raise InvalidInputError("--ray-address needs --backend ray")
+    return EvalSpec(
+        tasks=select_tasks(args.tasks),
+        methods=parse_methods(args.methods),
+        options=MethodOptions(args.model, args.judge, args.detector),
+        trials=args.trials,
+        out=Path(args.out),
+        workers=args.workers,
+        backend=args.backend,
+        ray_address=args.ray_address,
+        video_fps=None if args.no_video else validate_fps(args.fps),
+    )
+
+
+def eval_command(args: argparse.Namespace, console: Console) -> int:
+    from langmp.eval.harness import run_eval
+
+    spec = parse_eval_spec(args)
+    total = len(spec.tasks) * len(spec.methods) * spec.trials
+    console.print(
+        f"[bold]langmp eval[/bold]: {len(spec.tasks)} tasks x {len(spec.methods)} methods x "
+        f"{spec.trials} seeds = {total} episodes, {spec.workers} workers ({spec.backend}) "
+        f"into [green]{escape(str(spec.out))}[/green]"
+    )
+    successes = finished = 0
+    progress = Progress(
+        TextColumn("[bold]episodes"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("success so far {task.fields[rate]}"),
+        TimeElapsedColumn(),
+        TextColumn("left"),
+        TimeRemainingColumn(),
+        console=console,
+        disable=args.no_progress,
+    )
+    bar = progress.add_task("eval", total=total, rate="-")
+
+    def on_progress(record: Any, done: int, total: int) -> None:
+        nonlocal successes, finished
+        if record is None:
+            progress.update(bar, completed=done, total=total)
+            return
+        finished += 1
+        successes += record.success is True
+        rate = f"{100 * successes / finished:.0f}% ({successes}/{finished})"
+        progress.update(bar, completed=done, rate=rate)
+        if args.no_progress:
+            verdict = "success" if record.success else f"failed ({record.failure_mode})"
+            console.print(
+                f"[{done}/{total}] {record.method} {record.task} seed {record.seed}: {verdict}"
+            )
+
+    with progress:
+        outcome = run_eval(spec, on_progress=on_progress)
+    console.print(
+        f"ran {outcome.ran} episodes, skipped {outcome.skipped} finished earlier; "
+        f"[green]{escape(str(spec.out / 'table.md'))}[/green], report.html"
+    )
+    console.print(outcome.table.markdown(), markup=False, highlight=False)
+    for line in outcome.crashed:
+        console.print(f"[red]crashed:[/red] {escape(line)}")
+    return EXIT_CRASHED if outcome.crashed else EXIT_OK
+
+
+def tasks_command(args: argparse.Namespace, console: Console) -> int:
+    from langmp.eval.suite import tasks
+
+    table = RichTable(title="evaluation tasks (langmp run --task NAME, langmp eval --tasks ...)")
+    for column in ("name", "instruction", "tags", "scene", "checker", "approximations"):
+        table.add_column(column, style="cyan" if column == "name" else None)
+    for task in tasks():
+        table.add_row(
+            task.name,
+            task.instruction,
+            ", ".join(task.tag_names),
+            task.scene_name,
+            task.checker_line,
+            task.approximations or "-",
+        )
+    console.print(table)
+    console.print(f"{len(tasks())} tasks")
+    return EXIT_OK

@@ -1,0 +1,160 @@
+"""Methods: what runs each episode. A method turns ``--model`` and ``--judge`` into the
+``PolicySpec`` of one run; the harness never looks inside.
+
+The built-in methods are LMP and its ablations (J/F: judge-free, D/F: decomposer-free) and the
+rule-based planner. A new method (a baseline, LMP-Adapt) is a ``Method`` passed to
+``register_method``, or listed under the ``langmp.methods`` entry-point group of its package so
+that ``langmp eval --methods NAME`` finds it. The ``Method`` object itself travels to the worker
+process, so its ``make_spec`` must be importable (a module-level function, not a lambda).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import partial
+from importlib.metadata import entry_points
+
+from langmp.app.spec import RULE_BASED, PolicySpec
+from langmp.errors import InvalidInputError, UnknownNameError
+
+ENTRY_POINT_GROUP = "langmp.methods"
+
+
+@dataclass(frozen=True)
+class MethodOptions:
+    """What the command line gives every method: ``model`` (a model string, or None),
+    ``judge`` (a ``--judge`` string), ``detector`` (a ``--detector`` string)."""
+
+    model: str | None = None
+    judge: str = "none"
+    detector: str = "sim"
+
+
+@dataclass(frozen=True)
+class Method:
+    """A named way to run an episode.
+
+    ``uses_model``: it needs ``--model``; ``uses_judge``: it refines from ``--judge`` feedback
+    (judge-free methods ignore ``--judge``). ``make_spec`` builds the run's policies from the
+    options; ``column`` is its Table I header.
+    """
+
+    name: str
+    column: str
+    description: str
+    uses_model: bool
+    uses_judge: bool
+    make_spec: Callable[[MethodOptions], PolicySpec]
+
+    def spec(self, options: MethodOptions) -> PolicySpec:
+        """The run's policies, after checking that the options give what this method needs."""
+        if self.uses_model and options.model is None:
+            raise InvalidInputError(
+                f"method {self.name!r} needs a model: pass --model PROVIDER:MODEL (or replay:, "
+                "manual:DIR)"
+            )
+        if self.uses_judge and not PolicySpec.parse(judge=options.judge).judge.enabled:
+            raise InvalidInputError(
+                f"method {self.name!r} refines from a judge's feedback: pass --judge vlm:MODEL "
+                f"or human (got {options.judge!r}); its judge-free ablation is "
+                f"{self.name + '-jf'!r}"
+            )
+        return self.make_spec(options)
+
+
+def lmp_spec(options: MethodOptions, *, decomposer: bool, judge: bool) -> PolicySpec:
+    """LMP with its ablation switches: the model decomposes (unless D/F) and generates."""
+    model = options.model or RULE_BASED
+    return PolicySpec.parse(
+        model,
+        model,
+        options.judge if judge else "none",
+        options.detector,
+        decomposer_free=not decomposer,
+    )
+
+
+def rule_based_spec(options: MethodOptions) -> PolicySpec:
+    """The rule-based planner decomposes and generates; it does not take a judge."""
+    return PolicySpec.parse(RULE_BASED, RULE_BASED, "none", options.detector)
+
+
+_REGISTRY: dict[str, Method] = {}
+
+
+def register_method(method: Method) -> Method:
+    """Add ``method`` (its name must be new)."""
+    if method.name in _REGISTRY:
+        raise InvalidInputError(f"method {method.name!r} is already registered")
+    _REGISTRY[method.name] = method
+    return method
+
+
+def _load_entry_points() -> None:
+    for entry in entry_points(group=ENTRY_POINT_GROUP):
+        if entry.name not in _REGISTRY:
+            loaded = entry.load()
+            method = loaded() if callable(loaded) and not isinstance(loaded, Method) else loaded
+            if not isinstance(method, Method):
+                raise InvalidInputError(
+                    f"entry point {entry.name!r} of {ENTRY_POINT_GROUP!r} gives "
+                    f"{type(method).__name__}, not a langmp.eval.Method"
+                )
+            register_method(method)
+
+
+def methods() -> tuple[Method, ...]:
+    """Every registered method, built-in ones first."""
+    _load_entry_points()
+    return tuple(_REGISTRY.values())
+
+
+def get_method(name: str) -> Method:
+    key = name.strip().lower()
+    if key not in _REGISTRY:
+        _load_entry_points()
+    try:
+        return _REGISTRY[key]
+    except KeyError:
+        raise UnknownNameError(
+            f"unknown method {name!r}; methods: {', '.join(_REGISTRY)}"
+        ) from None
+
+
+def parse_methods(text: str) -> tuple[Method, ...]:
+    """``--methods``: names joined by commas, each once."""
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    if not names:
+        raise InvalidInputError(
+            f"--methods is empty; pass names joined by ',' from: {', '.join(_REGISTRY)}"
+        )
+    return tuple(dict.fromkeys(get_method(n) for n in names))
+
+
+for _name, _column, _decomposer, _judge, _text in (
+    ("lmp", "LMP", True, True, "the model decomposes and generates; the judge refines"),
+    ("lmp-jf", "LMP J/F", True, False, "LMP without the judge"),
+    ("lmp-df", "LMP D/F", False, True, "the model generates the whole task; the judge refines"),
+    ("lmp-jf-df", "LMP J/F D/F", False, False, "LMP without the judge and the decomposer"),
+):
+    register_method(
+        Method(
+            _name,
+            _column,
+            _text,
+            uses_model=True,
+            uses_judge=_judge,
+            make_spec=partial(lmp_spec, decomposer=_decomposer, judge=_judge),
+        )
+    )
+register_method(
+    Method(
+        "rule-based",
+        "rule-based",
+        "the rule-based planner (no model, no judge)",
+        uses_model=False,
+        uses_judge=False,
+        make_spec=rule_based_spec,
+    )
+)
