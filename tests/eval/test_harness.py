@@ -1,0 +1,159 @@
+"""``langmp eval`` on real MuJoCo episodes with the rule-based planner: killed with SIGKILL and
+resumed, the same results on 1 and 2 worker processes and on a local Ray instance, and the
+report rendered by a real headless Chromium."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from langmp.eval.harness import EvalSpec, run_eval
+from langmp.eval.methods import MethodOptions, parse_methods
+from langmp.eval.suite import select_tasks
+
+SRC = Path(__file__).resolve().parents[2] / "src"
+TIMES = ("episode_s", "worker_s")
+ARGS = ["--methods", "rule-based", "--tasks", "pick-and-place", "--trials", "2", "--fps", "2"]
+
+
+def _spec(out: Path, **changes: Any) -> EvalSpec:
+    return EvalSpec(
+        select_tasks("pick-and-place"),
+        parse_methods("rule-based"),
+        MethodOptions(),
+        trials=2,
+        out=out,
+        video_fps=2.0,
+        **changes,
+    )
+
+
+def _lines(out: Path) -> list[dict[str, Any]]:
+    rows = [json.loads(line) for line in (out / "results.jsonl").read_text().splitlines()]
+    for row in rows:
+        for key in TIMES:
+            row.pop(key)
+    return rows
+
+
+def _eval(out: Path) -> subprocess.Popen[str]:
+    env = dict(os.environ, PYTHONPATH=str(SRC), MUJOCO_GL="egl")
+    return subprocess.Popen(
+        [sys.executable, "-m", "langmp.app.cli", "eval", *ARGS, "--out", str(out), "--no-progress"],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        start_new_session=True,
+    )
+
+
+@pytest.fixture(scope="module")
+def resumed(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str, str]:
+    """One worker, SIGKILLed (with its worker process) once the first episode is recorded,
+    then run again on the same --out."""
+    out = tmp_path_factory.mktemp("killed") / "eval"
+    first = _eval(out)
+    results = out / "results.jsonl"
+    deadline = time.monotonic() + 240
+    while not (results.is_file() and results.read_text().count("\n") >= 1):
+        assert first.poll() is None, first.communicate()[0]
+        assert time.monotonic() < deadline, "no episode finished in 240 s"
+        time.sleep(0.2)
+    os.killpg(first.pid, signal.SIGKILL)
+    first.wait()
+    kept = results.read_text()
+    second = _eval(out)
+    text, _ = second.communicate(timeout=300)
+    assert second.returncode == 0, text
+    return out, kept, text
+
+
+@pytest.fixture(scope="module")
+def parallel(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("parallel") / "eval"
+    run_eval(_spec(out, workers=2))
+    return out
+
+
+def test_a_killed_eval_resumes_and_keeps_its_finished_episodes(
+    resumed: tuple[Path, str, str],
+) -> None:
+    out, kept, text = resumed
+    assert kept.count("\n") == 1
+    assert (out / "results.jsonl").read_text().startswith(kept.split("\n")[0])
+    assert "ran 1 episodes, skipped 1 finished earlier" in " ".join(text.split())
+    rows = _lines(out)
+    assert [(r["task"], r["method"], r["seed"]) for r in rows] == [
+        ("pick-and-place", "rule-based", 0),
+        ("pick-and-place", "rule-based", 1),
+    ]
+    for row in rows:
+        folder = out / row["run_folder"]
+        summary = json.loads((folder / "summary.json").read_text())
+        assert summary["finished"] and summary["success"] == row["success"]
+        assert summary["command"][:3] == ["run", "--task", "pick-and-place"]
+        assert (folder / "video.mp4").stat().st_size > 0
+    for name in ("table.md", "table.csv", "summary.json", "failures.png", "report.html"):
+        assert (out / name).stat().st_size > 0
+
+
+def test_the_same_results_on_one_and_two_workers(
+    resumed: tuple[Path, str, str], parallel: Path
+) -> None:
+    assert _lines(parallel) == _lines(resumed[0])
+    assert all(row["success"] for row in _lines(parallel))
+
+
+def test_ray_backend_gives_the_results_of_the_process_backend(
+    parallel: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    pytest.importorskip("ray", reason="ray is not installed (pip install 'langmp[ray]')")
+    monkeypatch.setenv("PYTHONPATH", os.pathsep.join([str(SRC), os.environ.get("PYTHONPATH", "")]))
+    out = tmp_path / "ray"
+    outcome = run_eval(_spec(out, workers=2, backend="ray"))
+    assert outcome.ran == 2 and not outcome.crashed
+    assert _lines(out) == _lines(parallel)
+
+
+def _chromium() -> str:
+    found = shutil.which("chromium") or shutil.which("chromium-browser")
+    if found is None:
+        pytest.skip("Debian's chromium is not installed (apt-get install chromium; .ci/run does)")
+    return found
+
+
+def test_report_renders_its_table_and_thumbnails_in_chromium(parallel: Path) -> None:
+    with tempfile.TemporaryDirectory() as profile:
+        dom = subprocess.run(
+            [
+                _chromium(),
+                "--headless",
+                "--no-sandbox",
+                "--disable-gpu",
+                "--disable-background-networking",
+                "--disable-component-update",
+                "--no-first-run",
+                f"--user-data-dir={profile}",
+                "--virtual-time-budget=10000",
+                "--dump-dom",
+                (parallel / "report.html").as_uri(),
+            ],
+            capture_output=True,
+            text=True,
+            timeout=120,
+        ).stdout
+    assert 'data-thumbnails-loaded="2"' in dom, dom[-2000:]
+    assert '<table class="results" id="results">' in dom
+    assert "<td>pick-and-place</td>" in dom and "<td>overall</td>" in dom
+    assert dom.count('class="thumbnail"') == 2 and 'href="runs/rule-based/pick-and-place/' in dom

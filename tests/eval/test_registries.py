@@ -1,0 +1,150 @@
+"""The task suite, the methods registry and Table I's layout, on crafted records."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+from pathlib import Path
+
+import pytest
+
+from langmp.errors import InvalidInputError, UnknownNameError
+from langmp.eval.episode import EpisodeJob, EpisodeRecord, episode_options
+from langmp.eval.harness import EvalSpec
+from langmp.eval.methods import Method, MethodOptions, get_method, parse_methods, rule_based_spec
+from langmp.eval.suite import Tag, get_task, select_tasks, tasks
+from langmp.eval.tables import Provenance, Table, write_tables
+
+
+def test_the_suite_holds_the_checked_builtin_scenes() -> None:
+    assert [t.name for t in tasks()] == ["pick-and-place", "banana-plate-obstacle", "wipe-plate"]
+    banana = get_task("banana-plate-obstacle")
+    assert banana.instruction == "put the banana on the plate"
+    assert banana.tags == {Tag.OBSTACLE, Tag.SPATIAL}
+    assert banana.scene(3) == banana.scene(3) != banana.scene(4)
+    assert banana.make_checker() is not banana.make_checker()
+
+
+@pytest.mark.parametrize(
+    ("selection", "names"),
+    [
+        ("all", ["pick-and-place", "banana-plate-obstacle", "wipe-plate"]),
+        ("obstacle", ["banana-plate-obstacle"]),
+        ("obstacle awareness", ["banana-plate-obstacle"]),
+        ("semantic", []),
+        ("wipe-plate, pick-and-place,wipe-plate", ["wipe-plate", "pick-and-place"]),
+    ],
+)
+def test_task_selection(selection: str, names: list[str]) -> None:
+    assert [t.name for t in select_tasks(selection)] == names
+
+
+def test_an_unknown_task_names_the_known_ones() -> None:
+    with pytest.raises(UnknownNameError, match=r"'pick-and-plce'.*pick-and-place"):
+        select_tasks("pick-and-plce,wipe-plate")
+
+
+def test_methods_and_what_they_need() -> None:
+    assert [m.name for m in parse_methods("lmp,lmp-jf,lmp-df,lmp-jf-df,rule-based")] == [
+        "lmp",
+        "lmp-jf",
+        "lmp-df",
+        "lmp-jf-df",
+        "rule-based",
+    ]
+    with pytest.raises(InvalidInputError, match="needs a model"):
+        get_method("lmp-jf").spec(MethodOptions())
+    with pytest.raises(InvalidInputError, match="lmp-jf"):
+        get_method("lmp").spec(MethodOptions("openai:gpt-5"))
+    spec = get_method("lmp-df").spec(MethodOptions("openai:gpt-5", "vlm:openai:gpt-5"))
+    assert spec.decomposer is None and spec.generator.model == "openai:gpt-5"
+    assert spec.judge.model == "openai:gpt-5" and spec.ablation == "D/F"
+    jf = get_method("lmp-jf").spec(MethodOptions("openai:gpt-5", "vlm:openai:gpt-5"))
+    assert not jf.judge.enabled and jf.decomposer is not None
+    with pytest.raises(UnknownNameError, match="rule-based"):
+        parse_methods("lmp,trajgen")
+
+
+def test_manual_models_get_one_request_folder_per_episode(tmp_path: Path) -> None:
+    method = get_method("lmp")
+    options = MethodOptions("manual:/answers", "human:/judging")
+    folders = set()
+    for task in ("pick-and-place", "wipe-plate"):
+        for seed in (0, 1):
+            job = EpisodeJob(task, method, seed, options, tmp_path)
+            o = episode_options(job)
+            assert o.model == f"manual:/answers/{job.folder}"
+            assert o.judge == f"human:/judging/{job.folder}"
+            folders.add(o.model)
+    assert len(folders) == 4
+    with pytest.raises(InvalidInputError, match="console"):
+        EvalSpec(tasks(), (method,), MethodOptions("manual:-", "human"), 1, tmp_path, workers=2)
+
+
+def test_the_simulator_judge_is_refused_until_it_exists(tmp_path: Path) -> None:
+    with pytest.raises(InvalidInputError, match="issue 11"):
+        EvalSpec(tasks(), (get_method("lmp"),), MethodOptions("openai:x", "sim"), 1, tmp_path)
+
+
+def _record(task: str, method: str, seed: int, success: bool, rounds: int) -> EpisodeRecord:
+    return EpisodeRecord(
+        task=task,
+        tags=get_task(task).tag_names,
+        method=method,
+        seed=seed,
+        success=success,
+        feedback_rounds=rounds,
+        failure_mode=None if success else "perception",
+        failure_rule=None if success else "perception",
+        failure_reason=None if success else "the banana was not seen",
+        episode_s=1.0,
+        worker_s=1.0,
+        sim_s=5.0,
+        cost_usd=None,
+        model_usage=None,
+        run_folder=f"runs/{method}/{task}/seed-{seed}",
+        thumbnail=None,
+        check="",
+        error=None,
+    )
+
+
+def test_table_one_layout_and_numbers_agree_across_files(tmp_path: Path) -> None:
+    lmp = Method("lmp-test", "LMP", "", True, True, rule_based_spec)
+    planner = get_method("rule-based")
+    records = (
+        _record("pick-and-place", "lmp-test", 0, True, 0),
+        _record("pick-and-place", "lmp-test", 1, False, 2),
+        _record("banana-plate-obstacle", "lmp-test", 0, True, 1),
+        _record("banana-plate-obstacle", "lmp-test", 1, True, 0),
+        _record("pick-and-place", "rule-based", 0, True, 0),
+        _record("pick-and-place", "rule-based", 1, True, 0),
+        _record("banana-plate-obstacle", "rule-based", 0, False, 0),
+        _record("banana-plate-obstacle", "rule-based", 1, False, 0),
+    )
+    provenance = Provenance(
+        ("lmp-test", "rule-based"), "m", "vlm:m", 2, "0..1", "abc123", True, "grounding.v1", "today"
+    )
+    chosen = (get_task("pick-and-place"), get_task("banana-plate-obstacle"))
+    table = Table(chosen, (lmp, planner), records, provenance)
+    write_tables(table, tmp_path)
+    markdown = (tmp_path / "table.md").read_text()
+    rows = [line for line in markdown.splitlines() if line.startswith("| ")]
+    assert rows[0].split(" | ")[-2:] == ["LMP", "rule-based |"]
+    assert rows[1] == "| pick-and-place |  |  | ✓ | 50 (1.0) | 100 (-) |"
+    assert rows[2] == "| banana-plate-obstacle |  | ✓ | ✓ | 100 (0.5) | 0 (-) |"
+    assert rows[3] == "| **overall** |  |  |  | 75 (0.8) | 50 (-) |"
+    assert rows[4].startswith("| **obstacle awareness (1 tasks)** |") and "100 (0.5)" in rows[4]
+    assert "git abc123 (dirty" in markdown and "grounding.v1" in markdown
+    assert "seeds 0..1" in markdown and "judge: vlm:m" in markdown
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    overall = next(r for r in summary["table"] if r["row"] == "overall")
+    assert overall["methods"]["lmp-test"]["success_rate_pct"] == 75.0
+    assert summary["failure_modes"]["rule-based"]["perception"] == 2
+    assert summary["failure_assignments"][0]["reason"] == "the banana was not seen"
+    lines = (tmp_path / "table.csv").read_text().splitlines()
+    assert lines[0].startswith("# methods:")
+    rows_csv = list(csv.DictReader(io.StringIO("\n".join(x for x in lines if x[0] != "#"))))
+    row = next(r for r in rows_csv if r["row"] == "overall" and r["method"] == "rule-based")
+    assert (row["episodes"], row["successes"], row["success_rate_pct"]) == ("4", "2", "50.0")
