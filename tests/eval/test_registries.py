@@ -8,9 +8,10 @@ import json
 from pathlib import Path
 
 import pytest
+from eval_records import episode_record
 
 from langmp.errors import InvalidInputError, UnknownNameError
-from langmp.eval.episode import EpisodeJob, EpisodeRecord, episode_options
+from langmp.eval.episode import EpisodeJob, episode_options
 from langmp.eval.harness import EvalSpec
 from langmp.eval.methods import Method, MethodOptions, get_method, parse_methods, rule_based_spec
 from langmp.eval.suite import Tag, get_task, select_tasks, tasks
@@ -87,41 +88,18 @@ def test_the_simulator_judge_is_refused_until_it_exists(tmp_path: Path) -> None:
         EvalSpec(tasks(), (get_method("lmp"),), MethodOptions("openai:x", "sim"), 1, tmp_path)
 
 
-def _record(task: str, method: str, seed: int, success: bool, rounds: int) -> EpisodeRecord:
-    return EpisodeRecord(
-        task=task,
-        tags=get_task(task).tag_names,
-        method=method,
-        seed=seed,
-        success=success,
-        feedback_rounds=rounds,
-        failure_mode=None if success else "perception",
-        failure_rule=None if success else "perception",
-        failure_reason=None if success else "the banana was not seen",
-        episode_s=1.0,
-        worker_s=1.0,
-        sim_s=5.0,
-        cost_usd=None,
-        model_usage=None,
-        run_folder=f"runs/{method}/{task}/seed-{seed}",
-        thumbnail=None,
-        check="",
-        error=None,
-    )
-
-
 def test_table_one_layout_and_numbers_agree_across_files(tmp_path: Path) -> None:
     lmp = Method("lmp-test", "LMP", "", True, True, rule_based_spec)
     planner = get_method("rule-based")
     records = (
-        _record("pick-and-place", "lmp-test", 0, True, 0),
-        _record("pick-and-place", "lmp-test", 1, False, 2),
-        _record("banana-plate-obstacle", "lmp-test", 0, True, 1),
-        _record("banana-plate-obstacle", "lmp-test", 1, True, 0),
-        _record("pick-and-place", "rule-based", 0, True, 0),
-        _record("pick-and-place", "rule-based", 1, True, 0),
-        _record("banana-plate-obstacle", "rule-based", 0, False, 0),
-        _record("banana-plate-obstacle", "rule-based", 1, False, 0),
+        episode_record("pick-and-place", "lmp-test", 0, True, 0),
+        episode_record("pick-and-place", "lmp-test", 1, False, 2),
+        episode_record("banana-plate-obstacle", "lmp-test", 0, True, 1),
+        episode_record("banana-plate-obstacle", "lmp-test", 1, True, 0),
+        episode_record("pick-and-place", "rule-based", 0, True, 0),
+        episode_record("pick-and-place", "rule-based", 1, True, 0),
+        episode_record("banana-plate-obstacle", "rule-based", 0, False, 0),
+        episode_record("banana-plate-obstacle", "rule-based", 1, False, 0),
     )
     provenance = Provenance(
         ("lmp-test", "rule-based"), "m", "vlm:m", 2, "0..1", "abc123", True, "grounding.v1", "today"

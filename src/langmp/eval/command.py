@@ -21,7 +21,6 @@ from rich.progress import (
     TimeElapsedColumn,
     TimeRemainingColumn,
 )
-from rich.table import Table as RichTable
 
 from langmp.errors import InvalidInputError
 
@@ -157,20 +156,20 @@ def eval_command(args: argparse.Namespace, console: Console) -> int:
 
 
 def tasks_command(args: argparse.Namespace, console: Console) -> int:
+    """One block per task (readable at any terminal width)."""
     from langmp.eval.suite import tasks
 
-    table = RichTable(title="evaluation tasks (langmp run --task NAME, langmp eval --tasks ...)")
-    for column in ("name", "instruction", "tags", "scene", "checker", "approximations"):
-        table.add_column(column, style="cyan" if column == "name" else None)
     for task in tasks():
-        table.add_row(
-            task.name,
-            task.instruction,
-            ", ".join(task.tag_names),
-            task.scene_name,
-            task.checker_line,
-            task.approximations or "-",
+        console.print(
+            f"[bold cyan]{escape(task.name)}[/bold cyan]  tags: "
+            f"{escape(', '.join(task.tag_names))}; scene {escape(task.scene_name)}"
         )
-    console.print(table)
-    console.print(f"{len(tasks())} tasks")
+        console.print(f"  instruction: {escape(task.instruction)!r}", soft_wrap=True)
+        if task.paper_row:
+            console.print(f"  Table I row: {escape(task.paper_row)}", soft_wrap=True)
+        console.print(f"  checker: {escape(task.checker_line)}", soft_wrap=True)
+        console.print(f"  approximations: {escape(task.approximations or 'none')}", soft_wrap=True)
+    console.print(
+        f"{len(tasks())} tasks (langmp run --task NAME --seed N; langmp eval --tasks ...)"
+    )
     return EXIT_OK

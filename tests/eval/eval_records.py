@@ -1,0 +1,29 @@
+"""Crafted ``results.jsonl`` records for the table and results tests."""
+
+from __future__ import annotations
+
+from langmp.eval.episode import EpisodeRecord
+from langmp.eval.suite import get_task
+
+
+def episode_record(task: str, method: str, seed: int, success: bool, rounds: int) -> EpisodeRecord:
+    return EpisodeRecord(
+        task=task,
+        tags=get_task(task).tag_names,
+        method=method,
+        seed=seed,
+        success=success,
+        feedback_rounds=rounds,
+        failure_mode=None if success else "perception",
+        failure_rule=None if success else "perception",
+        failure_reason=None if success else "the banana was not seen",
+        episode_s=1.0,
+        worker_s=1.0,
+        sim_s=5.0,
+        cost_usd=None,
+        model_usage=None,
+        run_folder=f"runs/{method}/{task}/seed-{seed}",
+        thumbnail=None,
+        check="",
+        error=None,
+    )
