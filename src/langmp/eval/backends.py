@@ -32,10 +32,14 @@ class Backend(Protocol):
 
 
 class ProcessBackend:
-    """``workers`` processes (started fresh, "spawn": no GL or model state is inherited)."""
+    """``workers`` processes (started fresh, "spawn": no GL or model state is inherited), each
+    running ``worker`` (an importable function; the benchmark passes a profiling one)."""
 
-    def __init__(self, workers: int) -> None:
+    def __init__(
+        self, workers: int, worker: Callable[[EpisodeJob], EpisodeRecord] = run_episode
+    ) -> None:
         self.workers = workers
+        self.worker = worker
 
     def run(self, jobs: Sequence[EpisodeJob], on_result: OnResult, on_crash: OnCrash) -> None:
         if not jobs:
@@ -43,7 +47,7 @@ class ProcessBackend:
         context = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(max_workers=self.workers, mp_context=context) as pool:
             pending: dict[Future[EpisodeRecord], EpisodeJob] = {
-                pool.submit(run_episode, job): job for job in jobs
+                pool.submit(self.worker, job): job for job in jobs
             }
             try:
                 while pending:

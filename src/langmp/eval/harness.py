@@ -23,7 +23,7 @@ from typing import Any
 from langmp.agent.records import write_json_atomically
 from langmp.app.compose import build_policies
 from langmp.errors import InvalidInputError
-from langmp.eval.backends import BackendName, make_backend
+from langmp.eval.backends import Backend, BackendName, make_backend
 from langmp.eval.episode import EpisodeJob, EpisodeRecord, episode_options
 from langmp.eval.methods import Method, MethodOptions
 from langmp.eval.report import write_report
@@ -125,11 +125,16 @@ def check_methods(spec: EvalSpec) -> None:
 ProgressCallback = Callable[[EpisodeRecord | None, int, int], None]
 
 
-def run_eval(spec: EvalSpec, *, on_progress: ProgressCallback | None = None) -> EvalOutcome:
+def run_eval(
+    spec: EvalSpec,
+    *,
+    on_progress: ProgressCallback | None = None,
+    backend: Backend | None = None,
+) -> EvalOutcome:
     """Run every unfinished episode of ``spec`` and write the tables and the report.
 
     ``on_progress(record, done, total)`` is called once before the first episode (record None)
-    and after each one.
+    and after each one. ``backend`` replaces the one ``spec`` names.
     """
     for method in spec.methods:
         method.spec(spec.options)
@@ -155,7 +160,8 @@ def run_eval(spec: EvalSpec, *, on_progress: ProgressCallback | None = None) -> 
         outcome_crashed.append(f"{job.folder}: {type(error).__name__}: {error}")
 
     try:
-        make_backend(spec.backend, spec.workers, spec.ray_address).run(todo, on_result, on_crash)
+        runner = backend or make_backend(spec.backend, spec.workers, spec.ray_address)
+        runner.run(todo, on_result, on_crash)
         results.rewrite_sorted([j.key for j in jobs])
     finally:
         results.close()
