@@ -7,7 +7,7 @@ Pass 1 (unprofiled) gives the wall time, the episodes per core-hour and the harn
 overhead per episode: the time outside the episodes' own work (dispatch, evidence, records,
 tables and report), as a share of the mean episode. Pass 2 runs the same episodes under
 cProfile in each worker and splits the workers' time into physics (``mj_step1/2``), IK
-(``mink.solve_ik``), rendering (``Renderer.render/update_scene``), perception
+(``mink.solve_ik``), rendering (every camera frame: video and perception), perception
 (``perceive``, which includes its segmentation render), DMP plots and video encoding.
 Floors (issue 12): 31 x 5 episodes under 20 minutes on 2 cores; overhead under 2%.
 """
@@ -40,7 +40,7 @@ STAGES = {
         ("~", "<built-in method mujoco._functions.mj_step2>"),
     ],
     "IK": [("mink/solve_ik.py", "solve_ik")],
-    "rendering": [("mujoco/renderer.py", "render"), ("mujoco/renderer.py", "update_scene")],
+    "rendering": [("langmp/sim/camera.py", "render")],
     "perception": [("langmp/perception/pipeline.py", "perceive")],
     "DMP plots": [("langmp/dmp/plot.py", "plot_trajectories")],
     "video encoding": [("langmp/video.py", "write_mp4")],

@@ -104,7 +104,14 @@ def test_a_killed_eval_resumes_and_keeps_its_finished_episodes(
         assert summary["finished"] and summary["success"] == row["success"]
         assert summary["command"][:3] == ["run", "--task", "pick-and-place"]
         assert (folder / "video.mp4").stat().st_size > 0
-    for name in ("table.md", "table.csv", "summary.json", "failures.png", "report.html"):
+    for name in (
+        "table.md",
+        "table.csv",
+        "summary.json",
+        "failures.png",
+        "success.png",
+        "report.html",
+    ):
         assert (out / name).stat().st_size > 0
 
 

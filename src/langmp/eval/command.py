@@ -130,8 +130,8 @@ def eval_command(args: argparse.Namespace, console: Console) -> int:
 
     def on_progress(record: Any, done: int, total: int) -> None:
         nonlocal successes, finished
-        if record is None:
-            progress.update(bar, completed=done, total=total)
+        if record is None:  # skipped episodes must not count toward the speed behind the ETA
+            progress.reset(bar, total=total, completed=done)
             return
         finished += 1
         successes += record.success is True

@@ -1,5 +1,5 @@
-"""``failures.png`` and ``report.html``: the charts, and one self-contained page with the
-table, the charts and a thumbnail per episode linked to its run folder.
+"""``success.png``, ``failures.png`` and ``report.html``: the charts, and one self-contained
+page with the table, the charts and a thumbnail per episode linked to its run folder.
 
 Everything the page shows is inlined (images as data URIs), so it can be mailed or archived
 alone; only the links to the run folders are relative to the evaluation folder. Once every
@@ -12,6 +12,7 @@ from __future__ import annotations
 import base64
 import html
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -40,7 +41,37 @@ def plot_failures(table: Table, path: Path) -> Path:
     axes.set_ylabel("failed episodes")
     axes.set_title("Failure modes per method")
     axes.yaxis.set_major_locator(MaxNLocator(integer=True))
+    top = max((max(c.values(), default=0) for c in counts.values()), default=0)
+    axes.set_ylim(0, max(1, top) * 1.15)
     axes.legend(fontsize=7)
+    return _save(figure, path)
+
+
+def plot_success(table: Table, path: Path) -> Path:
+    """Grouped bars: each task's success rate, for each method (Table I as a chart)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    x = np.arange(len(table.tasks), dtype=np.float64)
+    width = 0.8 / len(table.methods)
+    figure, axes = plt.subplots(figsize=(max(5.0, 0.9 * len(table.tasks) + 2), 3.6))
+    cells = {label: c for label, _, c in table.rows()}
+    for i, method in enumerate(table.methods):
+        rates = [cells[t.name][method.name].rate_pct or 0.0 for t in table.tasks]
+        axes.bar(x + (i - (len(table.methods) - 1) / 2) * width, rates, width, label=method.column)
+    axes.set_xticks(x, [t.name for t in table.tasks], rotation=30, ha="right", fontsize=7)
+    axes.set_ylim(0, 105)
+    axes.set_ylabel("success rate (%)")
+    axes.set_title("Success per task")
+    axes.legend(fontsize=7)
+    return _save(figure, path)
+
+
+def _save(figure: Any, path: Path) -> Path:
+    import matplotlib.pyplot as plt
+
     figure.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     temporary = path.with_name(path.name + ".tmp.png")
@@ -129,8 +160,11 @@ def render_html(table: Table, out: Path, charts: dict[str, Path]) -> str:
 
 
 def write_report(table: Table, out: Path) -> Path:
-    """``failures.png`` and ``report.html`` in ``out``."""
-    charts = {"failure modes per method": plot_failures(table, out / "failures.png")}
+    """``success.png``, ``failures.png`` and ``report.html`` in ``out``."""
+    charts = {
+        "success per task": plot_success(table, out / "success.png"),
+        "failure modes per method": plot_failures(table, out / "failures.png"),
+    }
     path = out / "report.html"
     write_json_atomically(path, render_html(table, out, charts))
     return path
