@@ -5,8 +5,9 @@ the trajectory's own rate), after checking it against the safety envelope; it ob
 its cameras; it snapshots and restores bit-for-bit. Ground-truth object state is available only
 through methods named ``ground_truth_*``, which are for task checkers, never for the policy.
 A replacement trajectory from ``on_step`` passes the same checks as the first one; if it is
-refused, the reference comes smoothly to rest within the envelope instead of stopping dead at
-speed (``SimRobot._stop``).
+refused, or the tracking watchdog fires (``langmp.robot.TRACKING_POSITION_BOUND_M``, a link
+touching something), the reference comes smoothly to rest within the envelope instead of
+stopping dead at speed (``SimRobot._stop``), and the result's ``abort`` says why.
 ``close()`` (or ``with SimRobot(...) as robot``) releases the cameras' GL contexts.
 """
 
@@ -25,6 +26,10 @@ from langmp.constants import GRIPPER, YAW
 from langmp.errors import InvalidInputError
 from langmp.ground_truth import GroundTruthContact, GroundTruthPose, TickListener
 from langmp.robot import (
+    TRACKING_POSITION_BOUND_M,
+    TRACKING_YAW_BOUND_RAD,
+    AbortKind,
+    AbortReport,
     EndEffectorState,
     ExecutionResult,
     FrameListener,
@@ -42,7 +47,9 @@ from langmp.safety import (
 from langmp.sim.assets.panda import (
     FINGER_BELOW_TCP_M,
     FINGER_JOINTS,
+    HAND_BODY,
     HOME_QPOS,
+    LINK_PREFIX,
     MAX_GRIPPER_WIDTH_M,
     PANDA_TABLETOP_ENVELOPE,
     TCP_SITE,
@@ -57,7 +64,7 @@ from langmp.sim.reference import (
     stop_trajectory,
 )
 from langmp.sim.scene_spec import SceneSpec
-from langmp.sim.world import World, WorldConfig, WorldSnapshot
+from langmp.sim.world import TABLE, World, WorldConfig, WorldSnapshot
 from langmp.trajectory import CartesianTrajectory
 
 FloatArray = NDArray[np.float64]
@@ -65,6 +72,12 @@ FloatArray = NDArray[np.float64]
 STOP_ACCEL_FRACTIONS: Final = (0.5, 1.0)
 """Fractions of the envelope's acceleration limits tried, in order, to stop after an abort: half
 leaves room for the tracking error, the full limit is the last stop still inside the envelope."""
+
+
+REST_AFTER_ABORT_S: Final = 0.5
+"""Longest hold after a watchdog abort while the arm comes to rest where it is."""
+REST_SPEED_M_S: Final = 0.002
+"""The TCP speed below which the arm counts as at rest."""
 
 
 @dataclass(frozen=True)
@@ -76,6 +89,48 @@ class SimSnapshot:
     gripper_closure: float
     last_pose: FloatArray
     last_velocity: FloatArray
+
+
+def _contact_classes(
+    model: mujoco.MjModel,
+) -> tuple[NDArray[np.bool_], NDArray[np.bool_], NDArray[np.bool_]]:
+    """Per geom: on a moving arm link (the fixed base and the hand excluded), on the hand (with
+    the wrist flange, link 7, that carries it; not the fingers), and on the world or the table
+    (static). The hand and its flange may push objects; a low push of a tall object (a can)
+    touches the flange's loose capsule too."""
+    hand = model.body(HAND_BODY).id
+    flange = model.body(f"{LINK_PREFIX}link7").id
+    body = model.geom_bodyid
+    bodies = np.arange(model.nbody)
+    names = [model.body(b).name for b in range(model.nbody)]
+    robot = np.array([n.startswith(LINK_PREFIX) for n in names])
+    base = np.array([n == f"{LINK_PREFIX}link0" for n in names])
+    hand_body = (bodies == hand) | (bodies == flange)
+    in_hand = hand_body | (model.body_parentid == hand)
+    link = robot & ~base & ~in_hand
+    root_names = np.array([names[r] for r in model.body_rootid])
+    static = (bodies == 0) | (root_names == TABLE)
+    return link[body], hand_body[body], static[body]
+
+
+def wrist_yaw_rad(xy_m: FloatArray, q7_rad: float) -> float:
+    """The yaw that joint 7 at ``q7_rad`` gives a downward gripper at ``xy_m``, on the branch
+    the arm turns through: ``yaw - atan2(y, x) = q7_home - q7`` (to about 0.02 rad over the
+    workspace). The wrapped yaw is unwrapped near it."""
+    return float(HOME_QPOS[6] - q7_rad + np.arctan2(xy_m[1], xy_m[0]))
+
+
+def on_yaw_branch(trajectory: CartesianTrajectory, yaw_rad: float) -> CartesianTrajectory:
+    """``trajectory`` turned by whole turns so that its first yaw is nearest ``yaw_rad``."""
+    first = float(trajectory.positions[0, YAW])
+    turns = round((unwrap_near(first, yaw_rad) - first) / (2 * np.pi))
+    if turns == 0:
+        return trajectory
+    positions = trajectory.positions.copy()
+    positions[:, YAW] += 2 * np.pi * turns
+    return CartesianTrajectory(
+        trajectory.times_s, positions, trajectory.velocities, trajectory.accelerations
+    )
 
 
 class SimRobot:
@@ -110,6 +165,7 @@ class SimRobot:
         )
         self._listeners: list[tuple[FrameListener, str, int]] = []
         self._tick_listeners: list[tuple[TickListener, int]] = []
+        self._link_geom, self._hand_geom, self._static_geom = _contact_classes(model)
         self._closed = False
         self._go_home()
 
@@ -149,41 +205,58 @@ class SimRobot:
         """Track ``trajectory``; refuse (``EnvelopeViolationError``) if it leaves the envelope,
         or, with ``clamp=True``, run the clamped version instead (the result's ``commanded``).
 
+        It may start at the commanded or, when contact holds the arm off its reference within
+        the watchdog's bounds, at the measured pose: the reference is then settled onto the arm
+        first (see ``langmp.robot``). While it runs, the tracking watchdog stops the arm when it
+        leaves the reference by more than ``TRACKING_POSITION_BOUND_M`` or
+        ``TRACKING_YAW_BOUND_RAD``, or when a link (or the hand, on the table) touches something.
         A replacement returned by ``on_step`` must start at the commanded pose and fit the
-        envelope (clamped first with ``clamp=True``); otherwise the run is aborted: the reference
-        decelerates to rest within the envelope, and ``aborted_reason`` says why.
+        envelope (clamped first with ``clamp=True``). Either abort decelerates the reference to
+        rest within the envelope, and the result's ``abort`` says why.
         """
-        trajectory = self._checked(trajectory, clamp)
+        held = self._held_start(trajectory)
+        trajectory = self._checked(trajectory, clamp, start=held)
+        if held is not None:
+            self.controller.reset(self.controller.arm_qpos(self.world.data))
         commanded = trajectory
         reference = self._resample(trajectory)
         measured: list[FloatArray] = []
         self.world.contacts.begin()
         self._last_target = self.commanded_pose()
         self._target_velocity = np.zeros(5)
-        aborted: str | None = None
+        abort: AbortReport | None = None
         k = 0
         while k < len(reference):
             self._control_tick(reference[k])
             state = self.end_effector_state()
             measured.append(state.pose)
-            if on_step is not None:
+            abort = self._watchdog(reference[k])
+            if abort is None and on_step is not None:
                 replacement = on_step(len(measured) - 1, state)
                 if replacement is not None:
                     try:
                         replacement = self._checked(replacement, clamp)
                     except EnvelopeViolationError as error:
-                        aborted = "replacement trajectory refused: " + error.report.summary()
-                        measured.extend(self._stop(reference[k:]))
-                        break
-                    reference = self._resample(replacement)
-                    k = 0
-                    continue
+                        abort = AbortReport(
+                            AbortKind.REPLACEMENT_REFUSED,
+                            self.world.time_s,
+                            "replacement trajectory refused: " + error.report.summary(),
+                        )
+                    else:
+                        reference = self._resample(replacement)
+                        k = 0
+                        continue
+            if abort is not None:
+                measured.extend(self._stop(reference[k:]))
+                if abort.kind is not AbortKind.REPLACEMENT_REFUSED:
+                    measured.extend(self._rest_where_the_arm_is())
+                break
             k += 1
         return ExecutionResult(
             commanded=commanded,
             measured_poses=np.array(measured).reshape(-1, 5),
             contacts=self.world.contacts.end(),
-            aborted_reason=aborted,
+            abort=abort,
         )
 
     def snapshot(self) -> SimSnapshot:
@@ -221,8 +294,15 @@ class SimRobot:
         self._target_velocity = np.zeros(5)
 
     def commanded_pose(self) -> FloatArray:
-        """Where the controller is currently commanding the TCP (x, y, z, yaw, gripper)."""
-        return np.array([*self.controller.commanded_pose(), self._closure])
+        """Where the controller is currently commanding the TCP (x, y, z, yaw, gripper).
+
+        Its yaw is on the wrist's own branch (``wrist_yaw_rad``), so the envelope's
+        ``yaw_from_azimuth_range_rad`` sees the turn joint 7 will really make.
+        """
+        pose = self.controller.commanded_pose()
+        q7 = float(self.controller.state.q_ik[6])
+        pose[YAW] = unwrap_near(float(pose[YAW]), wrist_yaw_rad(pose[:2], q7))
+        return np.array([*pose, self._closure])
 
     def end_effector_state(self) -> EndEffectorState:
         return EndEffectorState(
@@ -326,7 +406,7 @@ class SimRobot:
         mujoco.mj_forward(model, data)
         self.controller.reset(HOME_QPOS)
         self._closure = 0.0
-        self._last_pose = self._measure(reference_yaw_rad=0.0)
+        self._last_pose = self._measure()
         self._last_velocity = np.zeros(5)
         self._last_target = self.commanded_pose()
         self._target_velocity = np.zeros(5)
@@ -335,12 +415,16 @@ class SimRobot:
 
     # --- internals --------------------------------------------------------------------------
 
-    def _checked(self, trajectory: CartesianTrajectory, clamp: bool) -> CartesianTrajectory:
-        """``trajectory`` if it passes the envelope from the commanded pose, else (``clamp``) its
-        clamped version if that passes; otherwise ``EnvelopeViolationError``."""
-        # Continuity is checked against the commanded pose: a jump in the reference would mean
-        # unbounded speed, while measured and commanded differ when the arm is pressed on something.
-        start = self.commanded_pose()
+    def _checked(
+        self, trajectory: CartesianTrajectory, clamp: bool, start: FloatArray | None = None
+    ) -> CartesianTrajectory:
+        """``trajectory`` if it passes the envelope from ``start`` (default: the commanded pose),
+        else (``clamp``) its clamped version if that passes; otherwise ``EnvelopeViolationError``.
+        """
+        # Continuity is checked against the reference: a jump in it would mean unbounded speed,
+        # while measured and commanded differ when the arm is pressed on something.
+        start = self.commanded_pose() if start is None else start
+        trajectory = on_yaw_branch(trajectory, float(start[YAW]))
         report = check_trajectory(trajectory, self.envelope, start)
         if report.ok:
             return trajectory
@@ -351,6 +435,99 @@ class SimRobot:
         if not clamped_report.ok:
             raise EnvelopeViolationError(clamped_report)
         return clamped
+
+    def _held_start(self, trajectory: CartesianTrajectory) -> FloatArray | None:
+        """The measured pose, when ``trajectory`` starts there rather than at the commanded pose
+        and the arm is held off within the watchdog's bounds (pressed on something): the
+        reference then settles onto the arm before it moves. Else None."""
+        commanded = self.commanded_pose()
+        held = np.array([*self._last_pose[:4], self._closure])
+        first = trajectory.positions[0]
+        if self._near(first, commanded) or not self._near(first, held):
+            return None
+        error_m, yaw_error = self._tracking_error(held, commanded)
+        if error_m <= TRACKING_POSITION_BOUND_M and yaw_error <= TRACKING_YAW_BOUND_RAD:
+            return held
+        return None
+
+    def _near(self, pose: FloatArray, reference: FloatArray) -> bool:
+        """Within the envelope's start offsets of ``reference``."""
+        error_m, yaw_error = self._tracking_error(pose, reference)
+        e = self.envelope
+        return error_m <= e.max_start_offset_m and yaw_error <= e.max_start_yaw_offset_rad
+
+    @staticmethod
+    def _tracking_error(pose: FloatArray, reference: FloatArray) -> tuple[float, float]:
+        """|pose - reference| in position (m) and yaw (rad, either way round)."""
+        yaw_ref = float(reference[YAW])
+        return (
+            float(np.linalg.norm(pose[:3] - reference[:3])),
+            abs(unwrap_near(float(pose[YAW]), yaw_ref) - yaw_ref),
+        )
+
+    def _watchdog(self, target: FloatArray) -> AbortReport | None:
+        """An abort when the measured pose is off ``target`` (this tick's reference) by more
+        than the tracking bounds, or a part of the arm touches what it must not."""
+        error_m, yaw_error = self._tracking_error(self._last_pose, target)
+        now = self.world.time_s
+        if error_m > TRACKING_POSITION_BOUND_M or yaw_error > TRACKING_YAW_BOUND_RAD:
+            return AbortReport(
+                AbortKind.WATCHDOG,
+                now,
+                f"tracking lost at t = {now:.3f} s: measured TCP {error_m:.4f} m and "
+                f"{yaw_error:.3f} rad off the reference (bounds {TRACKING_POSITION_BOUND_M} m, "
+                f"{TRACKING_YAW_BOUND_RAD} rad)",
+                position_error_m=error_m,
+                yaw_error_rad=yaw_error,
+            )
+        data = self.world.data
+        geoms = data.contact.geom[: data.ncon]
+        if not len(geoms):
+            return None
+        a, b = geoms[:, 0], geoms[:, 1]
+        bad = (
+            self._link_geom[a]
+            | self._link_geom[b]
+            | (self._hand_geom[a] & self._static_geom[b])
+            | (self._hand_geom[b] & self._static_geom[a])
+        )
+        hits = np.flatnonzero(bad)
+        if not len(hits):
+            return None
+        model = (self._entity(int(a[hits[0]])), self._entity(int(b[hits[0]])))
+        return AbortReport(
+            AbortKind.COLLISION,
+            now,
+            f"collision at t = {now:.3f} s: {model[0]} touched {model[1]} (only the fingers "
+            "may touch the table, only the hand and fingers may touch objects)",
+            position_error_m=error_m,
+            yaw_error_rad=yaw_error,
+            bodies=model,
+        )
+
+    def _entity(self, geom: int) -> str:
+        """A geom's arm link (``panda_*``), else its root body (object, ``table``, ``world``)."""
+        model = self.world.model
+        body = int(model.geom_bodyid[geom])
+        name = model.body(body).name
+        if name.startswith(LINK_PREFIX):
+            return str(name)
+        return str(model.body(int(model.body_rootid[body])).name) or "world"
+
+    def _rest_where_the_arm_is(self) -> list[FloatArray]:
+        """After a watchdog abort the reference is one the arm could not follow: make the
+        commanded configuration the measured one, and hold until the arm is at rest (at most
+        ``REST_AFTER_ABORT_S``). Returns the measured poses."""
+        measured = []
+        for _ in range(round(REST_AFTER_ABORT_S / self._dt)):
+            self.controller.reset(self.controller.arm_qpos(self.world.data))
+            self._hold_tick()
+            measured.append(self._last_pose.copy())
+            if np.linalg.norm(self._last_velocity[:3]) < REST_SPEED_M_S:
+                break
+        self.controller.reset(self.controller.arm_qpos(self.world.data))
+        self._target_velocity = np.zeros(5)
+        return measured
 
     def _stop(self, path: FloatArray) -> list[FloatArray]:
         """Decelerate the reference from its current velocity to rest inside the envelope: along
@@ -389,12 +566,8 @@ class SimRobot:
     def _resample(self, trajectory: CartesianTrajectory) -> FloatArray:
         n = max(1, round(trajectory.duration_s / self._dt))
         times = trajectory.times_s[0] + self._dt * np.arange(1, n + 1)
-        reference = sample_at(trajectory, times)
         # Whole turns only: the reference keeps its shape, starting near the commanded yaw.
-        first = float(reference[0, YAW])
-        turns = round((unwrap_near(first, self.controller.commanded_pose()[3]) - first) / np.pi / 2)
-        reference[:, YAW] += 2 * np.pi * turns
-        return reference
+        return sample_at(on_yaw_branch(trajectory, float(self.commanded_pose()[YAW])), times)
 
     def _hold_tick(self) -> None:
         for _ in range(self._substeps):
@@ -416,7 +589,7 @@ class SimRobot:
 
     def _after_tick(self) -> None:
         self._tick += 1
-        pose = self._measure(reference_yaw_rad=float(self._last_pose[YAW]))
+        pose = self._measure()
         self._last_velocity = (pose - self._last_pose) / self._dt
         self._last_pose = pose
         for listener, camera, every in self._listeners:
@@ -426,12 +599,14 @@ class SimRobot:
             if self._tick % every == 0:
                 tick_listener(self)
 
-    def _measure(self, reference_yaw_rad: float) -> FloatArray:
-        """The TCP pose now, its yaw unwrapped near ``reference_yaw_rad`` (the last measured)."""
+    def _measure(self) -> FloatArray:
+        """The TCP pose now, its yaw on the wrist's branch (``wrist_yaw_rad``)."""
         model, data = self.world.model, self.world.data
         mujoco.mj_kinematics(model, data)
         rotation = data.site_xmat[self._tcp].reshape(3, 3)
-        yaw = unwrap_near(yaw_from_rotation(rotation), reference_yaw_rad)
+        xy = data.site_xpos[self._tcp][:2]
+        q7 = float(self.controller.arm_qpos(data)[6])
+        yaw = unwrap_near(yaw_from_rotation(rotation), wrist_yaw_rad(xy, q7))
         width = float(sum(data.qpos[self._fingers]))
-        closure = 1.0 - width / MAX_GRIPPER_WIDTH_M
+        closure = float(np.clip(1.0 - width / MAX_GRIPPER_WIDTH_M, 0.0, 1.0))
         return np.array([*data.site_xpos[self._tcp], yaw, closure])
