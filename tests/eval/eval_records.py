@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+from langmp.app.spec import RULE_BASED, PolicySpec
 from langmp.eval.episode import EpisodeRecord
+from langmp.eval.methods import MethodOptions
 from langmp.eval.suite import get_task
 
 
@@ -27,3 +29,8 @@ def episode_record(task: str, method: str, seed: int, success: bool, rounds: int
         check="",
         error=None,
     )
+
+
+def rule_based_judged_spec(options: MethodOptions) -> PolicySpec:
+    """A method from outside the harness: the rule-based planner refined by ``--judge``."""
+    return PolicySpec.parse(RULE_BASED, RULE_BASED, options.judge, options.detector)

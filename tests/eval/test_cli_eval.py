@@ -36,7 +36,7 @@ def test_tasks_lists_every_task_with_its_tags_scene_and_checker(
         (["--methods", "lmp,trajgen"], "unknown method 'trajgen'"),
         (["--methods", "lmp-jf"], "needs a model"),
         (["--methods", "lmp", "--model", "openai:gpt-5"], "refines from a judge"),
-        (["--methods", "lmp", "--model", "openai:gpt-5", "--judge", "sim"], "issue 11"),
+        (["--methods", "lmp", "--model", "openai:gpt-5", "--judge", "oracle"], "--judge"),
         (["--tasks", "laundry"], "unknown task(s) 'laundry'"),
         (["--trials", "0"], "--trials must be in 1..1000"),
         (["--workers", "0"], "--workers must be at least 1"),

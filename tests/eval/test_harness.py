@@ -133,6 +133,34 @@ def test_ray_backend_gives_the_results_of_the_process_backend(
     assert _lines(out) == _lines(parallel)
 
 
+def test_a_registered_method_runs_with_the_simulator_judge(tmp_path: Path) -> None:
+    """A method registered from outside the harness, judged by ``--judge sim``."""
+    from eval_records import rule_based_judged_spec
+
+    from langmp.eval.methods import Method, register_method
+
+    method = register_method(
+        Method("planner-sim-judged", "planner+judge", "", False, True, rule_based_judged_spec)
+    )
+    spec = EvalSpec(
+        select_tasks("banana-plate-obstacle"),
+        (method,),
+        MethodOptions(judge="sim"),
+        trials=1,
+        out=tmp_path / "eval",
+        video_fps=None,
+    )
+    outcome = run_eval(spec)
+    assert outcome.ran == 1 and not outcome.crashed
+    (row,) = _lines(spec.out)
+    summary = json.loads((spec.out / row["run_folder"] / "summary.json").read_text())
+    assert "scripted" in summary["judge"] and row["method"] == "planner-sim-judged"
+    assert row["success"] is True
+    statuses = {s["status"] for s in summary["subtasks"]}
+    assert statuses == {"accepted"}, summary["subtasks"]
+    assert "scripted" in (spec.out / "table.md").read_text()
+
+
 def _chromium() -> str:
     found = shutil.which("chromium") or shutil.which("chromium-browser")
     if found is None:

@@ -83,9 +83,12 @@ def test_manual_models_get_one_request_folder_per_episode(tmp_path: Path) -> Non
         EvalSpec(tasks(), (method,), MethodOptions("manual:-", "human"), 1, tmp_path, workers=2)
 
 
-def test_the_simulator_judge_is_refused_until_it_exists(tmp_path: Path) -> None:
-    with pytest.raises(InvalidInputError, match="issue 11"):
-        EvalSpec(tasks(), (get_method("lmp"),), MethodOptions("openai:x", "sim"), 1, tmp_path)
+def test_the_simulator_judge_serves_the_judged_methods_only() -> None:
+    options = MethodOptions("openai:gpt-5", "sim")
+    assert get_method("lmp").spec(options).judge.kind == "sim"
+    assert get_method("lmp-df").spec(options).judge.kind == "sim"
+    assert not get_method("lmp-jf").spec(options).judge.enabled
+    assert not get_method("rule-based").spec(options).judge.enabled
 
 
 def test_table_one_layout_and_numbers_agree_across_files(tmp_path: Path) -> None:

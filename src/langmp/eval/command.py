@@ -53,8 +53,8 @@ def add_eval_parsers(commands: Any, eval_handler: Any, tasks_handler: Any) -> No
     evaluate.add_argument(
         "--judge",
         default="none",
-        help="judge of the methods that take one: vlm:MODEL, human (console), human:DIR; "
-        "sim comes with the task suite (issue 11)",
+        help="judge of the methods that take one: sim (the simulator judge, scripted), "
+        "vlm:MODEL, human (console) or human:DIR",
     )
     evaluate.add_argument("--detector", default="sim", help="sim or vlm:MODEL (as langmp run)")
     evaluate.add_argument(

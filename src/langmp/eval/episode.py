@@ -125,7 +125,7 @@ def episode_options(job: EpisodeJob) -> MethodOptions:
 def run_command(task: str, seed: int, spec: PolicySpec, out: Path, fps: float | None) -> list[str]:
     """The ``langmp run`` arguments that run this episode again (``langmp run --resume``)."""
     judge = spec.judge
-    judge_text = {"none": "none", "human": "human"}.get(judge.kind) or (
+    judge_text = {"none": "none", "human": "human", "sim": "sim"}.get(judge.kind) or (
         f"human:{(judge.model or '').removeprefix('manual:')}"
         if judge.kind == "manual"
         else f"vlm:{judge.model}"
@@ -244,7 +244,7 @@ def run_task_episode(
                 overwrite=overwrite,
                 checker=checker,
                 recorder=recorder,
-                scene=scene.name,
+                scene=scene,
                 seed=seed,
                 progress=progress,
                 on_call=on_call,

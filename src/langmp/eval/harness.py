@@ -55,11 +55,6 @@ class EvalSpec:
             raise InvalidInputError(f"--trials must be in 1..{MAX_TRIALS}, got {self.trials}")
         if self.workers < 1:
             raise InvalidInputError(f"--workers must be at least 1, got {self.workers}")
-        if self.options.judge.strip().lower() == "sim":
-            raise InvalidInputError(
-                "--judge sim (the simulator judge) is not available yet: it comes with the task "
-                "suite of issue 11; use vlm:MODEL, human or human:DIR"
-            )
         console = [
             text
             for text in (self.options.model, self.options.judge)

@@ -56,8 +56,8 @@ class Method:
             )
         if self.uses_judge and not PolicySpec.parse(judge=options.judge).judge.enabled:
             raise InvalidInputError(
-                f"method {self.name!r} refines from a judge's feedback: pass --judge vlm:MODEL "
-                f"or human (got {options.judge!r}); its judge-free ablation is "
+                f"method {self.name!r} refines from a judge's feedback: pass --judge sim, "
+                f"vlm:MODEL or human (got {options.judge!r}); its judge-free ablation is "
                 f"{self.name + '-jf'!r}"
             )
         return self.make_spec(options)

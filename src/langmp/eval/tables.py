@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from langmp.agent.records import write_json_atomically
+from langmp.app.spec import PolicySpec
 from langmp.eval.episode import EpisodeRecord
 from langmp.eval.failures import RULES, FailureMode
 from langmp.eval.methods import Method
@@ -83,7 +84,8 @@ def make_provenance(
     if planners:
         model_text += f" ({', '.join(planners)}: the rule-based planner)"
     judged = [m.name for m in methods if m.uses_judge]
-    judge_text = f"{judge} ({', '.join(judged)})" if judged else "none (judge-free methods)"
+    described = PolicySpec.parse(judge=judge).judge.describe()
+    judge_text = f"{described} ({', '.join(judged)})" if judged else "none (judge-free methods)"
     return Provenance(
         methods=tuple(m.name for m in methods),
         model=model_text,
