@@ -191,3 +191,23 @@ def test_unparsable_numbers_are_usage_errors(
         main(argv)
     assert stopped.value.code == EXIT_BAD_INPUT
     assert "invalid" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("spec", "message"),
+    [
+        ({"xy_m": (5.0, 5.0)}, "off the table"),
+        ({"xy_m": (float("nan"), 0.0)}, "finite"),
+        ({"yaw_rad": float("inf")}, "finite"),
+        ({"mass_kg": -5.0}, "mass_kg"),
+    ],
+)
+def test_the_simulator_refuses_impossible_poses_through_the_api(
+    spec: dict[str, object], message: str
+) -> None:
+    """With no seed nothing re-draws a pose, so ``SimRobot`` itself must refuse it."""
+    from langmp.errors import InvalidInputError
+    from langmp.sim import ObjectSpec, SceneSpec, SimRobot
+
+    with pytest.raises(InvalidInputError, match=message):
+        SimRobot(SceneSpec(objects=(ObjectSpec("cube", "cube", **spec),)))  # type: ignore[arg-type]
