@@ -3,21 +3,21 @@
 Public API (stable; other subpackages build on it):
 
 - ``SimRobot(scene, config=None, envelope=None)``: implements ``langmp.robot.Robot``
-  (its envelope defaults to ``PANDA_TABLETOP_ENVELOPE``)
-  (``observe``, ``execute(trajectory, on_step=None, clamp=False)``, ``snapshot``, ``restore``),
-  plus ``move_to``, ``hold``, ``render``, ``commanded_pose``, ``close`` (also a context
-  manager) and checker-only ``ground_truth_object_poses``, ``ground_truth_joint_value``,
-  ``ground_truth_traces``.
+  (``description``, ``observe``, ``execute(trajectory, on_step=None, clamp=False)``,
+  ``snapshot``, ``restore``, the frame hook) and ``langmp.ground_truth.GroundTruthRobot``
+  (checker-only ``ground_truth_*`` and tick listeners), plus ``reset(scene)`` (new poses
+  without recompiling), ``move_to``, ``hold``, ``render``, ``commanded_pose``, ``close`` (also a
+  context manager). Its envelope defaults to ``PANDA_TABLETOP_ENVELOPE``.
 - Scenes: ``SceneSpec``, ``ObjectSpec``, ``randomize_poses``, the object ``LIBRARY``, and the
   registry ``builtin_scenes()`` / ``get_scene(name, seed)``.
-- Safety: ``SafetyEnvelope``, ``check_trajectory``, ``clamp_trajectory``, ``clip_to_workspace``,
-  ``SafetyReport``, ``EnvelopeViolationError`` (a ``langmp.errors.SafetyViolationError`` with a
-  ``report``).
+- Safety, re-exported from ``langmp.safety``: ``SafetyEnvelope``, ``check_trajectory``,
+  ``clamp_trajectory``, ``clip_to_workspace``, ``SafetyReport``, ``EnvelopeViolationError``.
 - Cameras: ``CameraSpec``, ``FRONT_CAMERA``, ``WRIST_CAMERA``; frames are
   ``langmp.camera.RGBDFrame``.
 - ``WorldConfig`` (timestep, cameras, shadows off by default), ``min_jerk`` moves.
 - Gymnasium: importing ``langmp.sim`` registers ``langmp/Tabletop-v0`` (``TabletopEnv``).
-- Video: ``VideoRecorder(robot)`` as a context manager, ``write_mp4``/``write_gif``/``write_png``.
+- Video, re-exported from ``langmp.video``: ``VideoRecorder(robot)`` as a context manager,
+  ``write_mp4``/``write_gif``/``write_png``.
 """
 
 from langmp.safety import (
