@@ -12,6 +12,7 @@ import imageio.v3 as iio
 import numpy as np
 from numpy.typing import NDArray
 
+from langmp.errors import InvalidInputError
 from langmp.robot import Robot
 
 Image = NDArray[np.uint8]
@@ -72,7 +73,12 @@ class VideoRecorder:
         self.frames.append(rgb)
 
     def __enter__(self) -> VideoRecorder:
-        self._grab(self.robot.observe().frames[self.camera].rgb)
+        frames = self.robot.observe().frames
+        if self.camera not in frames:
+            raise InvalidInputError(
+                f"no camera {self.camera!r} to record on this robot; cameras: {', '.join(frames)}"
+            )
+        self._grab(frames[self.camera].rgb)
         self.robot.add_frame_listener(self._grab, camera=self.camera, every_s=1.0 / self.fps)
         return self
 

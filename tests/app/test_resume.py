@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 from vlm_servers import Step, VLMServer
 
-from langmp.app.cli import EXIT_BAD_INPUT, EXIT_SUCCESS, EXIT_TASK_FAILED, main
+from langmp.app.cli import EXIT_BAD_INPUT, EXIT_SUCCESS, EXIT_TASK_FAILED, main, merge_recordings
 
 TASK = "put the cube on the plate"
 
@@ -68,6 +68,15 @@ def test_a_stopped_run_resumes_without_asking_again(
         (lambda d: None, "no langmp run folder"),
         (lambda d: (d / "summary.json").write_text("{not json"), "no langmp run folder"),
         (lambda d: (d / "summary.json").write_text('{"task": "x"}'), "no langmp run folder"),
+        (lambda d: (d / "summary.json").write_text('{"command": ["tasks"]}'), "not a run"),
+        (lambda d: (d / "summary.json").write_text('{"command": []}'), "not a run"),
+        (lambda d: (d / "summary.json").write_text('{"command": ["run", "--bogus"]}'), "not a run"),
+        (
+            lambda d: (d / "summary.json").write_text(
+                '{"command": ["run", "pick up the cube"], "cwd": "/no/such/folder"}'
+            ),
+            "which is gone",
+        ),
     ],
 )
 def test_resume_needs_a_run_folder(
@@ -76,7 +85,9 @@ def test_resume_needs_a_run_folder(
     folder = tmp_path / "run"
     folder.mkdir()
     make(folder)  # type: ignore[operator]
+    here = Path.cwd()
     assert main(["run", "--resume", str(folder)]) == EXIT_BAD_INPUT
+    assert Path.cwd() == here
     assert message in " ".join(capsys.readouterr().err.split())
     assert main(["run", TASK, "--resume", str(folder)]) == EXIT_BAD_INPUT
     assert "takes no instruction" in " ".join(capsys.readouterr().err.split())
@@ -119,3 +130,25 @@ def test_a_killed_run_resumes_to_success(tmp_path: Path) -> None:
     summary = json.loads((out / "summary.json").read_text())
     assert summary["success"] is True and summary["finished"]
     assert [s["status"] for s in summary["subtasks"]] == ["unjudged", "unjudged"]
+
+
+def _call(call_id: str, request_hash: str, answer: str) -> list[dict[str, object]]:
+    return [
+        {"event": "request", "call_id": call_id, "request_hash": request_hash, "request": {}},
+        {"event": "response", "call_id": call_id, "request_hash": request_hash, "raw_text": answer},
+    ]
+
+
+def test_merged_recordings_keep_every_answered_call() -> None:
+    """A resumed run's transcript repeats what it replayed and adds new calls; a divergent one
+    may replay only part of the recording. Nothing recorded is lost either way."""
+    recorded = [*_call("1", "a", "A"), *_call("2", "b", "B"), *_call("3", "a", "A2")]
+    partial = _call("1", "a", "A")  # killed after replaying one call
+    assert merge_recordings(recorded, partial) == recorded
+    grown = [*_call("1", "a", "A"), *_call("2", "b", "B"), *_call("3", "a", "A2")]
+    grown += [*_call("4", "c", "C"), *_call("5", "a", "A3")]  # new calls, one repeating "a"
+    merged = merge_recordings(recorded, grown)
+    answers = [e["raw_text"] for e in merged if e["event"] == "response"]
+    assert answers == ["A", "B", "A2", "C", "A3"]
+    unanswered = [{"event": "request", "call_id": "9", "request_hash": "z", "request": {}}]
+    assert merge_recordings([], unanswered) == []

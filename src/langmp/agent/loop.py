@@ -364,6 +364,7 @@ class LMPAgent:
             before = self.perceive("before the task" + (f", retry {retry}" if retry else ""))
             snapshot = self.robot.snapshot()
             self._say("[sequence] planning the whole task" + (f" (retry {retry})" if retry else ""))
+            started = time.monotonic()
             plans = self.generator.generate_sequence(
                 SequenceRequest(
                     task,
@@ -378,11 +379,13 @@ class LMPAgent:
             records.append(record)
             self.recorder.generator(self.generator.name, record.subtask, retry, plans, retry)
             self._update()
+            planning_s = time.monotonic() - started
             outcome: AttemptOutcome | None = None
             executions: list[str] = []
             for index, plan in enumerate(plans):
                 start = before.scene.end_effector.pose if index == 0 else self._start_pose()
                 attempt = AttemptRecord.for_plan(retry, plan.label or f"DMP {index + 1}", plan)
+                attempt.planning_s = planning_s if index == 0 else 0.0
                 record.attempts.append(attempt)
                 self._say(f"  [DMP {index + 1}/{len(plans)}] {plan.label}")
                 label = f"{index + 1}-{plan.label}"
@@ -424,8 +427,8 @@ class LMPAgent:
         t0 = time.monotonic()
         execution = " | ".join(executions) if executions is not None else outcome.execution
         refinement = self._judge(task, label, attempts[0].attempt, before, execution)
+        attempts[0].judge_s = time.monotonic() - t0  # one verdict, timed once
         for attempt in attempts:
-            attempt.judge_s = time.monotonic() - t0
             attempt.verdict = (
                 "not judged"
                 if self.judge is None

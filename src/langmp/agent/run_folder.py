@@ -102,7 +102,9 @@ SUBTASK_STATUSES = ("pending", "accepted", "unjudged", "exhausted", "unsafe", "r
   (Pi <- Pi u phi_i) but the feedback is outstanding, so it is *not* accepted;
 - ``unsafe``: the safety check still refused it after the last refinement; the run stopped;
 - ``replaced``: on a retry the decomposer proposed a different subtask (D/F: the generator a
-  new sequence), recorded as a new ``SubtaskRecord``; this one's attempts got feedback.
+  new sequence), recorded as a new ``SubtaskRecord``; this one's attempts got feedback. Also
+  when a retry's decomposer said ``done`` instead: then no record follows, and the feedback of
+  the last attempt stays in its record.
 """
 
 

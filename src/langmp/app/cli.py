@@ -16,7 +16,7 @@ import tempfile
 import time
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from rich.console import Console
 from rich.markup import escape
@@ -225,25 +225,61 @@ def resume_arguments(folder: Path) -> tuple[argparse.Namespace, Path]:
         raise InvalidInputError(
             f"--resume {str(folder)!r}: that run finished; there is nothing to resume"
         )
-    args = build_parser().parse_args(command)
+    not_a_run = InvalidInputError(f"--resume {str(folder)!r}: its recorded command is not a run")
+    if command[:1] != ["run"]:
+        raise not_a_run
+    try:
+        args = build_parser().parse_args(command)
+    except SystemExit:
+        raise not_a_run from None
     if args.resume is not None or (args.task is None and args.task_name is None):
-        raise InvalidInputError(f"--resume {str(folder)!r}: its recorded command is not a run")
+        raise not_a_run
     args.out, args.overwrite, args.argv = str(folder), True, command
     recorded, current = folder / RECORDED_TRANSCRIPT, folder / "transcript.jsonl"
     if current.is_file():
-        answered = {e.get("request_hash") for e in read_events(current) if e["event"] == "response"}
-        known = (
-            {e.get("request_hash") for e in read_events(recorded) if e["event"] == "response"}
-            if recorded.is_file()
-            else set()
+        merged = merge_recordings(
+            list(read_events(recorded)) if recorded.is_file() else [], list(read_events(current))
         )
-        # A resumed run replays the recording before it asks anything new, so the newer
-        # transcript holds all of the older one once it holds a call the older one lacks.
-        if answered - known:
-            write_bytes_atomically(recorded, current.read_bytes())
-    if summary.get("cwd"):
-        os.chdir(summary["cwd"])
+        text = "".join(json.dumps(e) + "\n" for e in merged)
+        write_bytes_atomically(recorded, text.encode("utf-8"))
+    cwd = summary.get("cwd")
+    if cwd:
+        if not Path(cwd).is_dir():
+            raise InvalidInputError(
+                f"--resume {str(folder)!r}: the run was started in {cwd!r}, which is gone; its "
+                "relative paths cannot be resolved"
+            )
+        os.chdir(cwd)
     return args, recorded
+
+
+def merge_recordings(
+    recorded: list[dict[str, Any]], current: list[dict[str, Any]]
+) -> list[dict[str, Any]]:
+    """Every answered model call of both transcripts, each as often as the more frequent of
+    the two holds it: a resumed run replays the recording first, so its own transcript repeats
+    the calls it replayed, then adds new ones (which may repeat an earlier request)."""
+    from collections import Counter
+
+    def calls(events: list[dict[str, Any]]) -> list[tuple[str, list[dict[str, Any]]]]:
+        requests: dict[tuple[object, object], dict[str, Any]] = {}
+        pairs = []
+        for event in events:
+            key = (event.get("call_id"), event.get("request_hash"))
+            if event.get("event") == "request":
+                requests[key] = event
+            elif event.get("event") == "response" and key in requests:
+                pairs.append((str(key[1]), [requests.pop(key), event]))
+        return pairs
+
+    merged = calls(recorded)
+    seen = Counter(h for h, _ in merged)
+    for request_hash, pair in calls(current):
+        if seen[request_hash] > 0:
+            seen[request_hash] -= 1
+        else:
+            merged.append((request_hash, pair))
+    return [event for _, pair in merged for event in pair]
 
 
 def run_command(args: argparse.Namespace, console: Console) -> int:
@@ -282,10 +318,12 @@ def run_command(args: argparse.Namespace, console: Console) -> int:
             description=robot.description if robot is not None else None,
             recorded=recorded if recorded is not None and recorded.is_file() else None,
         )
+        _check_replays(policies, spec.instruction)
+        if robot is not None:
+            _check_cameras(robot, spec.video_fps)
     except BaseException:
         _close(robot)
         raise
-    _check_replays(policies, spec.instruction)
     p = spec.policies
     console.print(
         f"[bold]langmp run[/bold] {escape(repr(spec.instruction))} in scene "
@@ -345,10 +383,12 @@ def run_command(args: argparse.Namespace, console: Console) -> int:
                 resume=recorded is not None,
             )
         else:
+            from langmp.agent.config import AgentConfig
             from langmp.checkers import checker_for_scene
             from langmp.video import VideoRecorder
 
-            recorder = VideoRecorder(robot, "front", spec.video_fps) if spec.video_fps else None
+            camera = AgentConfig().camera
+            recorder = VideoRecorder(robot, camera, spec.video_fps) if spec.video_fps else None
             outcome = run_agent(
                 robot,
                 spec.instruction,
@@ -394,6 +434,20 @@ def _suite_task(args: argparse.Namespace) -> Task | None:
     task = get_task(args.task_name)
     args.task, args.scene = task.instruction, task.scene_name
     return task
+
+
+def _check_cameras(robot: Any, video_fps: float | None) -> None:
+    """Refuse a robot without the camera the agent perceives with (and the video records)."""
+    from langmp.agent.config import AgentConfig
+
+    camera = AgentConfig().camera
+    cameras = tuple(robot.observe().frames)
+    if camera not in cameras:
+        raise InvalidInputError(
+            f"--robot has no {camera!r} camera, which the agent perceives with"
+            + (" and the video records" if video_fps else "")
+            + f"; its cameras: {', '.join(cameras) or 'none'}"
+        )
 
 
 def _check_replays(policies: Policies, instruction: str) -> None:
@@ -490,11 +544,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     console = Console(stderr=False)
     args = build_parser().parse_args(argv)
     args.argv = list(sys.argv[1:] if argv is None else argv)
+    cwd = Path.cwd()
     try:
         code: int = args.handler(args, console)
     except LangmpError as error:
         Console(stderr=True).print(f"[red]error:[/red] {escape(str(error))}")
         return EXIT_BAD_INPUT
+    finally:
+        os.chdir(cwd)  # --resume runs in the folder the run was started in
     return code
 
 

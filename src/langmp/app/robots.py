@@ -61,6 +61,9 @@ def make_robot(factory: RobotFactory, scene: SceneSpec, text: str) -> Robot[Any]
         if not hasattr(robot, name)
     ]
     if missing:
+        close = getattr(robot, "close", None)
+        if callable(close):
+            close()
         raise InvalidInputError(
             f"--robot {text!r} returned a {type(robot).__name__}, which lacks "
             f"{', '.join(missing)} of langmp.robot.Robot"

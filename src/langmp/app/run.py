@@ -25,7 +25,7 @@ from langmp.agent.run_folder import (
 from langmp.app.compose import Policies, build_policies, check_sim_judge, sim_judge
 from langmp.app.spec import PolicySpec
 from langmp.checkers.base import TaskChecker
-from langmp.errors import InvalidInputError
+from langmp.errors import InvalidInputError, LangmpError
 from langmp.ground_truth import GroundTruthRobot
 from langmp.policy.calls import PolicyCall
 from langmp.policy.sim_judge import SimJudge
@@ -101,7 +101,6 @@ def run_agent(
     )
     keep = (RECORDED_TRANSCRIPT,) if resume else ()
     folder = RunFolder(out, summary, overwrite=overwrite, keep=keep)
-    policies.attach(folder.transcript, folder.usage)
 
     def record_call(call: PolicyCall) -> None:
         folder.add_call(call.line())
@@ -111,7 +110,9 @@ def run_agent(
     policies.listeners.append(record_call)
     started = time.monotonic()
     judge = None
+    result = RunResult((), False, 0)
     try:
+        policies.attach(folder.transcript, folder.usage)
         if checker is not None:
             checker.attach(robot)  # type: ignore[arg-type]
         judge = sim_judge(policies, robot, scene_spec, checker)
@@ -145,6 +146,11 @@ def run_agent(
         summary.timings_s = _timings(summary, time.monotonic() - started)
         summary.replayed_calls = policies.replayed_calls
         folder.write_summary()
+    except LangmpError as error:  # after the folder exists: a failed run, not bad input
+        summary.error = str(error)
+        summary.success = False if checker is not None else None
+        folder.write_summary()
+        result = RunResult(result.completed, False, result.feedback_rounds, str(error))
     finally:
         if isinstance(judge, SimJudge):
             judge.close()
