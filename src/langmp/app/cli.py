@@ -286,9 +286,10 @@ def run_command(args: argparse.Namespace, console: Console) -> int:
     from langmp.agent.run_folder import check_run_folder
     from langmp.app.compose import build_policies, check_sim_judge
     from langmp.app.robots import load_robot_factory, make_robot
-    from langmp.app.run import run_agent, run_scene
+    from langmp.app.run import run_agent
     from langmp.app.scenes import is_builtin, load_scene
     from langmp.policy.rule_based.grammar import check_instruction
+    from langmp.sim import SimRobot
 
     recorded: Path | None = None
     if args.resume is not None:
@@ -306,10 +307,13 @@ def run_command(args: argparse.Namespace, console: Console) -> int:
         scene = load_scene(spec.scene, spec.seed, randomize=args.randomize)
     if spec.policies.parses_instruction:
         check_instruction(spec.instruction, scene.labels, tuple(o.name for o in scene.objects))
-    factory = load_robot_factory(spec.robot) if spec.robot is not None else None
+    factory = load_robot_factory(spec.robot) if spec.robot is not None else SimRobot
     check_run_folder(spec.out, spec.overwrite)
     check_writable(spec.out)
-    robot = make_robot(factory, scene, spec.robot) if factory and spec.robot else None
+    # A suite task's episode builds its own simulated robot from the task's scene.
+    robot = (
+        make_robot(factory, scene, spec.robot or "the MuJoCo tabletop") if task is None else None
+    )
     try:
         if robot is not None:
             check_sim_judge(spec.policies, robot, scene)
@@ -367,22 +371,8 @@ def run_command(args: argparse.Namespace, console: Console) -> int:
                 resume=recorded is not None,
                 policies=policies,
             )
-        elif robot is None:
-            outcome = run_scene(
-                spec.instruction,
-                scene,
-                policies=policies,
-                out=spec.out,
-                seed=spec.seed,
-                overwrite=spec.overwrite,
-                checked=checked,
-                video_fps=spec.video_fps,
-                progress=progress,
-                on_call=call,
-                command=args.argv,
-                resume=recorded is not None,
-            )
         else:
+            assert robot is not None
             from langmp.agent.config import AgentConfig
             from langmp.checkers import checker_for_scene
             from langmp.video import VideoRecorder
