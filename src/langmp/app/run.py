@@ -24,7 +24,7 @@ from langmp.agent.run_folder import (
 )
 from langmp.app.compose import Policies, build_policies, check_sim_judge, sim_judge
 from langmp.app.spec import PolicySpec
-from langmp.checkers.base import TaskChecker
+from langmp.checkers.base import CheckResult, TaskChecker
 from langmp.errors import InvalidInputError, LangmpError
 from langmp.ground_truth import GroundTruthRobot
 from langmp.policy.calls import PolicyCall
@@ -36,9 +36,13 @@ from langmp.video import VideoRecorder
 
 @dataclass(frozen=True)
 class RunOutcome:
+    """The run's result, its summary and folder, and the checker's verdict (None without one,
+    or when the run failed before it was checked)."""
+
     result: RunResult
     summary: RunSummary
     folder: RunFolder
+    check: CheckResult | None = None
 
 
 def run_agent(
@@ -111,6 +115,7 @@ def run_agent(
     started = time.monotonic()
     judge = None
     result = RunResult((), False, 0)
+    check: CheckResult | None = None
     try:
         policies.attach(folder.transcript, folder.usage)
         if checker is not None:
@@ -156,7 +161,7 @@ def run_agent(
             judge.close()
         policies.listeners.remove(record_call)
         folder.close()
-    return RunOutcome(result, summary, folder)
+    return RunOutcome(result, summary, folder, check)
 
 
 def run_scene(

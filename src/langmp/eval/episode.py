@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any, Final
 
 import numpy as np
 
+from langmp.agent.run_folder import RECORDED_TRANSCRIPT
 from langmp.app.spec import PolicySpec
 
 if TYPE_CHECKING:
@@ -219,7 +220,7 @@ def run_task_episode(
     from langmp.video import VideoRecorder
 
     scene = task.scene(seed)
-    recorded = out / "transcript.previous.jsonl" if resume else None
+    recorded = out / RECORDED_TRANSCRIPT if resume else None
     with SimRobot(scene) as robot:
         true_xy = {
             n: (float(p.position_m[0]), float(p.position_m[1]))
@@ -251,7 +252,6 @@ def run_task_episode(
                 command=command,
                 resume=resume,
             )
-            check = checker.check(robot)
             if thumbnail is not None:
                 frames = recorder.frames if recorder is not None else []
                 rgb = frames[-1] if frames else robot.observe().frames[camera].rgb
@@ -272,7 +272,9 @@ def run_task_episode(
         finished=bool(outcome.result.finished),
         success=summary.success,
         check=summary.check,
-        check_metrics={k: float(v) for k, v in check.metrics.items()},
+        check_metrics={k: float(v) for k, v in outcome.check.metrics.items()}
+        if outcome.check is not None
+        else {},
         error=summary.error,
     )
     return outcome, evidence
