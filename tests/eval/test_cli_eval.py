@@ -68,8 +68,8 @@ def test_a_rerun_with_other_settings_is_refused(
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
-        (["run", "put the cube on the plate", "--task", "pick-and-place"], "an instruction"),
-        (["run", "--task", "pick-and-place", "--scene", "wipe-plate"], "--scene"),
+        (["run", "put the cube on the plate", "--task", "banana-on-plate"], "an instruction"),
+        (["run", "--task", "banana-on-plate", "--scene", "wipe-plate"], "--scene"),
         (["run", "--task", "laundry"], "unknown task 'laundry'"),
     ],
 )
@@ -86,7 +86,7 @@ def test_run_task_runs_one_episode_judged_by_its_checker(
 ) -> None:
     out = tmp_path / "run"
     code, text = _run(
-        ["run", "--task", "pick-and-place", "--seed", "1", "--no-video", "--out", str(out)], capsys
+        ["run", "--task", "banana-on-plate", "--seed", "1", "--no-video", "--out", str(out)], capsys
     )
     assert code == 0, text
     summary = json.loads((out / "summary.json").read_text())
@@ -96,13 +96,13 @@ def test_run_task_runs_one_episode_judged_by_its_checker(
 
 def test_a_torn_last_line_is_dropped_and_the_file_stays_appendable(tmp_path: Path) -> None:
     path = tmp_path / "results.jsonl"
-    whole = episode_record("pick-and-place", "rule-based", 0, True, 0)
+    whole = episode_record("banana-on-plate", "rule-based", 0, True, 0)
     path.write_text(json.dumps(whole.to_json()) + "\n" + '{"task": "wipe-pl')
     results = ResultsFile(path)
-    assert ("pick-and-place", "rule-based", 0) in results
+    assert ("banana-on-plate", "rule-based", 0) in results
     results.add(episode_record("wipe-plate", "rule-based", 0, False, 0))
     results.close()
     assert [(r.task, r.success) for r in read_results(path)] == [
-        ("pick-and-place", True),
+        ("banana-on-plate", True),
         ("wipe-plate", False),
     ]

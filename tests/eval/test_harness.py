@@ -23,12 +23,12 @@ from langmp.eval.suite import select_tasks
 
 SRC = Path(__file__).resolve().parents[2] / "src"
 TIMES = ("episode_s", "worker_s")
-ARGS = ["--methods", "rule-based", "--tasks", "pick-and-place", "--trials", "2", "--fps", "2"]
+ARGS = ["--methods", "rule-based", "--tasks", "banana-on-plate", "--trials", "2", "--fps", "2"]
 
 
 def _spec(out: Path, **changes: Any) -> EvalSpec:
     return EvalSpec(
-        select_tasks("pick-and-place"),
+        select_tasks("banana-on-plate"),
         parse_methods("rule-based"),
         MethodOptions(),
         trials=2,
@@ -95,14 +95,14 @@ def test_a_killed_eval_resumes_and_keeps_its_finished_episodes(
     assert "ran 1 episodes, skipped 1 finished earlier" in " ".join(text.split())
     rows = _lines(out)
     assert [(r["task"], r["method"], r["seed"]) for r in rows] == [
-        ("pick-and-place", "rule-based", 0),
-        ("pick-and-place", "rule-based", 1),
+        ("banana-on-plate", "rule-based", 0),
+        ("banana-on-plate", "rule-based", 1),
     ]
     for row in rows:
         folder = out / row["run_folder"]
         summary = json.loads((folder / "summary.json").read_text())
         assert summary["finished"] and summary["success"] == row["success"]
-        assert summary["command"][:3] == ["run", "--task", "pick-and-place"]
+        assert summary["command"][:3] == ["run", "--task", "banana-on-plate"]
         assert (folder / "video.mp4").stat().st_size > 0
     for name in (
         "table.md",

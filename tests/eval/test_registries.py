@@ -15,35 +15,50 @@ from langmp.eval.episode import EpisodeJob, episode_options
 from langmp.eval.harness import EvalSpec
 from langmp.eval.methods import Method, MethodOptions, get_method, parse_methods, rule_based_spec
 from langmp.eval.suite import Tag, get_task, select_tasks, tasks
+from langmp.eval.table_one import ROWS
 from langmp.eval.tables import Provenance, Table, write_tables
 
 
-def test_the_suite_holds_the_checked_builtin_scenes() -> None:
-    assert [t.name for t in tasks()] == ["pick-and-place", "banana-plate-obstacle", "wipe-plate"]
+def test_the_suite_holds_table_one_in_the_papers_order() -> None:
+    assert [t.paper_row for t in tasks()] == list(ROWS)
+    assert len({t.name for t in tasks()}) == len(ROWS) == 31
+    for task in tasks():
+        assert task.instruction == task.paper_row.removesuffix(" (obstacles included)")
+        assert (Tag.OBSTACLE in task.tags) == task.paper_row.endswith("(obstacles included)")
+        assert task.checker_line
     banana = get_task("banana-plate-obstacle")
-    assert banana.instruction == "put the banana on the plate"
     assert banana.tags == {Tag.OBSTACLE, Tag.SPATIAL}
     assert banana.scene(3) == banana.scene(3) != banana.scene(4)
-    assert banana.make_checker() is not banana.make_checker()
+    scene = banana.scene(3)
+    assert banana.make_checker(scene) is not banana.make_checker(scene)
+
+
+def test_every_task_draws_a_different_scene_per_seed_with_its_objects_in_it() -> None:
+    for task in tasks():
+        scenes = [task.scene(seed) for seed in range(5)]
+        assert len({s for s in scenes}) == 5, task.name
+        for scene in scenes:
+            names = {o.name for o in scene.objects}
+            assert set(task.objects(scene)) <= names, task.name
 
 
 @pytest.mark.parametrize(
     ("selection", "names"),
     [
-        ("all", ["pick-and-place", "banana-plate-obstacle", "wipe-plate"]),
-        ("obstacle", ["banana-plate-obstacle"]),
-        ("obstacle awareness", ["banana-plate-obstacle"]),
-        ("semantic", []),
-        ("wipe-plate, pick-and-place,wipe-plate", ["wipe-plate", "pick-and-place"]),
+        ("obstacle", [t.name for t in tasks() if Tag.OBSTACLE in t.tags]),
+        ("obstacle awareness", [t.name for t in tasks() if Tag.OBSTACLE in t.tags]),
+        ("semantic", [t.name for t in tasks() if Tag.SEMANTIC in t.tags]),
+        ("wipe-plate, banana-on-plate,wipe-plate", ["wipe-plate", "banana-on-plate"]),
     ],
 )
 def test_task_selection(selection: str, names: list[str]) -> None:
     assert [t.name for t in select_tasks(selection)] == names
+    assert select_tasks("all") == tasks()
 
 
 def test_an_unknown_task_names_the_known_ones() -> None:
-    with pytest.raises(UnknownNameError, match=r"'pick-and-plce'.*pick-and-place"):
-        select_tasks("pick-and-plce,wipe-plate")
+    with pytest.raises(UnknownNameError, match=r"'banana-on-plat'.*banana-on-plate"):
+        select_tasks("banana-on-plat,wipe-plate")
 
 
 def test_methods_and_what_they_need() -> None:
@@ -71,7 +86,7 @@ def test_manual_models_get_one_request_folder_per_episode(tmp_path: Path) -> Non
     method = get_method("lmp")
     options = MethodOptions("manual:/answers", "human:/judging")
     folders = set()
-    for task in ("pick-and-place", "wipe-plate"):
+    for task in ("banana-on-plate", "wipe-plate"):
         for seed in (0, 1):
             job = EpisodeJob(task, method, seed, options, tmp_path)
             o = episode_options(job)
@@ -95,19 +110,19 @@ def test_table_one_layout_and_numbers_agree_across_files(tmp_path: Path) -> None
     lmp = Method("lmp-test", "LMP", "", True, True, rule_based_spec)
     planner = get_method("rule-based")
     records = (
-        episode_record("pick-and-place", "lmp-test", 0, True, 0),
-        episode_record("pick-and-place", "lmp-test", 1, False, 2),
+        episode_record("banana-on-plate", "lmp-test", 0, True, 0),
+        episode_record("banana-on-plate", "lmp-test", 1, False, 2),
         episode_record("banana-plate-obstacle", "lmp-test", 0, True, 1),
         episode_record("banana-plate-obstacle", "lmp-test", 1, True, 0),
-        episode_record("pick-and-place", "rule-based", 0, True, 0),
-        episode_record("pick-and-place", "rule-based", 1, True, 0),
+        episode_record("banana-on-plate", "rule-based", 0, True, 0),
+        episode_record("banana-on-plate", "rule-based", 1, True, 0),
         episode_record("banana-plate-obstacle", "rule-based", 0, False, 0),
         episode_record("banana-plate-obstacle", "rule-based", 1, False, 0),
     )
     provenance = Provenance(
         ("lmp-test", "rule-based"), "m", "vlm:m", 2, "0..1", "abc123", True, "grounding.v1", "today"
     )
-    chosen = (get_task("pick-and-place"), get_task("banana-plate-obstacle"))
+    chosen = (get_task("banana-on-plate"), get_task("banana-plate-obstacle"))
     table = Table(chosen, (lmp, planner), records, provenance)
     write_tables(table, tmp_path)
     markdown = (tmp_path / "table.md").read_text()

@@ -28,12 +28,27 @@ class ProblemKind(StrEnum):
     """``obj`` was pushed ``offset_xy_m`` from where it stood."""
     TOO_LITTLE_WIPING = "too little wiping"
     """``obj`` (the tool) slid only ``amount_m`` over ``other`` (the surface)."""
+    NOT_LIFTED = "not lifted"
+    """``obj`` is only ``amount_m`` above the table, not held up."""
+    WRONG_OBJECT_LIFTED = "wrong object lifted"
+    """``obj`` is held up, though the task is about another object."""
+    SHORT_MOVE = "short move"
+    """``obj`` moved only ``amount_m`` the way it should (``offset_xy_m``: how it did move)."""
+    STILL_STANDING = "still standing"
+    """``obj`` should have been knocked over and still stands."""
+    NOT_DONE = "not done"
+    """``obj``'s mechanism (a plug, a cap, a tissue) is ``amount_m`` (or rad) short of done."""
+    WRONG_SHAPE = "wrong shape"
+    """The trace (ink of ``obj``) does not match the shape ``other``."""
+    TOO_LITTLE_STIRRING = "too little stirring"
+    """``obj`` (the tool) went only ``amount_m`` (turns) around inside ``other``."""
 
 
 @dataclass(frozen=True)
 class CheckProblem:
     """One reason a check failed, by the simulator's object names; lengths in meters, (x, y) in
-    the robot base frame."""
+    the robot base frame. ``other`` is a scene object or, for a place that is no object, its
+    words ("the center of the table", "the others")."""
 
     kind: ProblemKind
     obj: str

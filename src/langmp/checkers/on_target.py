@@ -1,8 +1,5 @@
-"""Pick and place checks: an object rests on a target, released, and obstacles stayed put.
-
-Obstacles in ``must_not_touch`` must also never be touched, by the arm or by anything it
-carries: the paper's "no collisions occur". A bump too light to move the obstacle still fails.
-"""
+"""Pick and place checks: an object rests on (or in) a target, released, and obstacles stayed
+put and untouched (``Undisturbed``)."""
 
 from __future__ import annotations
 
@@ -10,10 +7,9 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
-from numpy.typing import NDArray
 
 from langmp.checkers.base import CheckProblem, CheckResult, ProblemKind
-from langmp.checkers.touch import TouchWatch
+from langmp.checkers.undisturbed import Undisturbed
 
 if TYPE_CHECKING:
     from langmp.ground_truth import GroundTruthRobot
@@ -21,10 +17,10 @@ if TYPE_CHECKING:
 
 @dataclass
 class ObjectOnTargetChecker:
-    """``obj`` rests on ``target``: its center within ``target_radius_m`` of the target's center
-    horizontally, no higher than ``max_height_m`` above the table (resting, not held), every
-    object in ``must_stay`` upright and moved less than ``max_obstacle_shift_m``, and nothing but
-    the table ever touched an object in ``must_not_touch``."""
+    """``obj`` rests on (or in) ``target``: its center within ``target_radius_m`` of the
+    target's center horizontally, no higher than ``max_height_m`` above the table (resting, not
+    held), and, through ``Undisturbed``, every object in ``must_stay`` upright and moved less
+    than ``max_obstacle_shift_m`` and nothing but the table ever touched ``must_not_touch``."""
 
     obj: str
     target: str
@@ -33,23 +29,23 @@ class ObjectOnTargetChecker:
     must_stay: tuple[str, ...] = ()
     max_obstacle_shift_m: float = 0.03
     must_not_touch: tuple[str, ...] = ()
-    _initial: dict[str, NDArray[np.float64]] = field(default_factory=dict, repr=False)
-    _touches: TouchWatch | None = field(default=None, repr=False)
+    _undisturbed: Undisturbed = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        self._undisturbed = Undisturbed(
+            self.must_stay, self.must_not_touch, self.max_obstacle_shift_m
+        )
 
     @property
     def name(self) -> str:
         return f"{self.obj} on {self.target}"
 
     def attach(self, robot: GroundTruthRobot) -> None:
-        poses = robot.ground_truth_object_poses()
-        self._initial = {n: poses[n].position_m.copy() for n in self.must_stay}
-        self._touches = TouchWatch(self.must_not_touch)
-        self._touches.attach(robot)
+        self._undisturbed.attach(robot)
 
     def restart(self) -> None:
         """The scene was restored to an earlier snapshot: forget touches it undid."""
-        if self._touches is not None:
-            self._touches.forget_after_now()
+        self._undisturbed.restart()
 
     def check(self, robot: GroundTruthRobot) -> CheckResult:
         poses = robot.ground_truth_object_poses()
@@ -74,35 +70,11 @@ class ObjectOnTargetChecker:
                 f"(<= {self.max_height_m})"
             )
             found.append(CheckProblem(ProblemKind.NOT_RESTING, self.obj, amount_m=height))
-        initial = self._initial
-        for name in self.must_not_touch:
-            touched = self._touches.summary(name) if self._touches is not None else None
-            metrics[f"{name}_touches"] = float(
-                sum(t.watched == name for t in self._touches.touches) if self._touches else 0
-            )
-            if touched and self._touches is not None:
-                problems.append(touched)
-                found.append(
-                    CheckProblem(ProblemKind.TOUCHED, name, others=self._touches.touched_by(name))
-                )
-        for name in self.must_stay:
-            pose = poses[name]
-            if float(pose.up_axis[2]) < 0.9:
-                problems.append(f"{name} was knocked over")
-                found.append(CheckProblem(ProblemKind.KNOCKED_OVER, name))
-            if name in initial:
-                shift_xy = pose.position_m[:2] - initial[name][:2]
-                shift = float(np.linalg.norm(shift_xy))
-                metrics[f"{name}_shift_m"] = shift
-                if shift > self.max_obstacle_shift_m:
-                    problems.append(f"{name} was pushed {shift:.3f} m")
-                    found.append(
-                        CheckProblem(
-                            ProblemKind.MOVED,
-                            name,
-                            offset_xy_m=(float(shift_xy[0]), float(shift_xy[1])),
-                        )
-                    )
+        undisturbed = self._undisturbed.check(robot)
+        metrics.update(undisturbed.metrics)
+        if not undisturbed.success:
+            problems.append(undisturbed.details)
+            found.extend(undisturbed.problems)
         if problems:
             return CheckResult(False, "; ".join(problems), metrics, tuple(found))
         return CheckResult(

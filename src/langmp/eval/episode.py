@@ -234,7 +234,7 @@ def run_task_episode(
                 recorded=recorded if recorded is not None and recorded.is_file() else None,
             )
         try:
-            checker = task.make_checker()
+            checker = task.make_checker(scene)
             camera = AgentConfig().camera
             recorder = VideoRecorder(robot, camera, video_fps) if video_fps else None
             outcome = run_agent(
@@ -262,7 +262,7 @@ def run_task_episode(
     summary = outcome.summary
     labels = {o.name: o.resolved_label for o in scene.objects}
     evidence = EpisodeEvidence(
-        task_objects=task.objects,
+        task_objects=task.objects(scene),
         scene_objects=tuple(labels),
         labels=labels,
         true_xy_m=true_xy,

@@ -1,0 +1,51 @@
+"""One task's check from its parts: every constituent condition holds, and nothing was disturbed.
+
+A Table I task is several conditions (the banana rests on the plate; the bottle stayed standing
+and untouched); ``AllOf`` runs them side by side and fails with every reason that applies.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from langmp.checkers.base import CheckResult, TaskChecker
+
+if TYPE_CHECKING:
+    from langmp.ground_truth import GroundTruthRobot
+
+
+@dataclass(frozen=True)
+class AllOf:
+    """Succeeds when every part does; details and problems are those of the failing parts."""
+
+    parts: tuple[TaskChecker, ...]
+    label: str
+
+    @property
+    def name(self) -> str:
+        return self.label
+
+    def attach(self, robot: GroundTruthRobot) -> None:
+        for part in self.parts:
+            part.attach(robot)
+
+    def restart(self) -> None:
+        """Forward the scene restore (Algorithm 1's reset) to every part that watches the run."""
+        for part in self.parts:
+            restart = getattr(part, "restart", None)
+            if restart is not None:
+                restart()
+
+    def check(self, robot: GroundTruthRobot) -> CheckResult:
+        results = [part.check(robot) for part in self.parts]
+        metrics = {k: v for r in results for k, v in r.metrics.items()}
+        failed = [r for r in results if not r.success]
+        if failed:
+            return CheckResult(
+                False,
+                "; ".join(r.details for r in failed),
+                metrics,
+                tuple(p for r in failed for p in r.problems),
+            )
+        return CheckResult(True, "; ".join(r.details for r in results), metrics)
