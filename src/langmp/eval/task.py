@@ -11,7 +11,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from langmp.checkers.base import TaskChecker
-from langmp.errors import InvalidInputError, UnknownNameError
+from langmp.errors import UnknownNameError
 from langmp.sim.scene_spec import SceneSpec
 
 
@@ -43,7 +43,8 @@ class Task:
     are the scene objects the instruction is about (the failure-mode rules compare perception
     and subtasks against them); ``paper_row`` is the Table I row it stands for, as the paper
     words it (None: not a row of the paper); ``approximations`` says what the simulation
-    simplifies, or is empty.
+    simplifies, or is empty. ``tags`` are the row's ticks in Table I's category columns; some
+    rows (place the apple in the bowl) have none.
     """
 
     name: str
@@ -56,10 +57,6 @@ class Task:
     objects: Callable[[SceneSpec], tuple[str, ...]]
     paper_row: str | None = None
     approximations: str = ""
-
-    def __post_init__(self) -> None:
-        if not self.tags:
-            raise InvalidInputError(f"task {self.name!r} needs at least one tag")
 
     @property
     def tag_names(self) -> tuple[str, ...]:
