@@ -30,10 +30,10 @@ browser:
 	@command -v chromium >/dev/null 2>&1 || { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium; }
 
 test: lint
-	$(BIN)/pytest -m "not slow" -q
+	$(BIN)/pytest -m "not slow" -q -n 2
 
 test-slow: $(BIN)/.installed
-	$(BIN)/pytest -m slow -q
+	$(BIN)/pytest -m slow -q -n 2
 
 bench: $(BIN)/.installed
 	$(BIN)/python bench/run_all.py

@@ -268,3 +268,35 @@ def test_the_sim_judge_on_a_robot_without_ground_truth_is_refused_before_the_run
     assert code == EXIT_BAD_INPUT
     assert "--judge sim needs a simulated robot with ground truth" in text
     assert "CameraOnlyRobot" in text and not out.exists()
+
+
+def _suite_robot(task_name: str, seed: int) -> tuple[Robot, list[str]]:
+    from langmp.eval.suite import get_task
+
+    task = get_task(task_name)
+    scene = task.scene(seed)
+    return Robot(scene, task.make_checker(scene)), list(task.objects(scene))
+
+
+def test_picking_the_look_alike_is_called_the_wrong_one() -> None:
+    robot, (left_bag,) = _suite_robot("pick-left-chip-bag", 1)
+    names = robot.judge._names(dict(robot.robot.ground_truth_object_poses()))
+    other = next(n for n in names if n.startswith("chip bag") and n != left_bag)
+    xy, bag_yaw = robot.xy(other), robot.robot.ground_truth_object_poses()[other].yaw_rad
+    from langmp.angles import half_turn_near
+
+    yaw = half_turn_near(bag_yaw, float(np.arctan2(xy[1], xy[0])))
+    for z, grip in ((0.2, 0.0), (0.043, 0.0), (0.043, 1.0), (0.2, 1.0)):
+        robot.robot.move_to(np.array([xy[0], xy[1], z, yaw, grip]), 1.2)
+    verdict = judge_subtask(robot.judge, f"PICK({names[other]})")
+    assert not verdict.success
+    assert f"The {names[other]} is not the one the instruction asks for." in (
+        verdict.feedback or ""
+    )
+
+
+def test_a_can_left_short_of_the_table_center_is_told_where_it_landed() -> None:
+    robot, _ = _suite_robot("can-to-table-center", 0)
+    verdict = judge_subtask(robot.judge, "PLACE(can) TO (table)")
+    assert not verdict.success
+    assert "the center of the table" in (verdict.feedback or ""), verdict.feedback

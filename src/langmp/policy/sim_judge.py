@@ -65,8 +65,30 @@ PLACING: Final = frozenset(
 GRASPING: Final = frozenset({Action.GRASP, Action.PICK})
 PUSHING: Final = frozenset({Action.PUSH, Action.SLIDE, Action.PULL})
 _GOAL_PROBLEMS: Final = frozenset(
-    {ProblemKind.OFF_TARGET, ProblemKind.NOT_RESTING, ProblemKind.TOO_LITTLE_WIPING}
+    {
+        ProblemKind.OFF_TARGET,
+        ProblemKind.NOT_RESTING,
+        ProblemKind.TOO_LITTLE_WIPING,
+        ProblemKind.NOT_LIFTED,
+        ProblemKind.WRONG_OBJECT_LIFTED,
+        ProblemKind.SHORT_MOVE,
+        ProblemKind.STILL_STANDING,
+        ProblemKind.NOT_DONE,
+        ProblemKind.WRONG_SHAPE,
+        ProblemKind.TOO_LITTLE_STIRRING,
+    }
 )
+_CONCERNED_ACTIONS: Final[Mapping[ProblemKind, frozenset[Action]]] = {
+    ProblemKind.TOO_LITTLE_WIPING: frozenset({Action.WIPE}),
+    ProblemKind.NOT_LIFTED: GRASPING | {Action.LIFT},
+    ProblemKind.WRONG_OBJECT_LIFTED: GRASPING | {Action.LIFT},
+    ProblemKind.SHORT_MOVE: PLACING | PUSHING,
+    ProblemKind.STILL_STANDING: frozenset({Action.KNOCK_OVER, *PUSHING}),
+    ProblemKind.NOT_DONE: frozenset({Action.OPEN, Action.PULL, Action.ROTATE, *GRASPING}),
+    ProblemKind.WRONG_SHAPE: frozenset({Action.DRAW}),
+    ProblemKind.TOO_LITTLE_STIRRING: frozenset({Action.STIR}),
+}
+"""Which subtasks a goal problem of the checker is about (placing problems: see ``_concerns``)."""
 _SIDE_WORDS: Final = {
     Direction.LEFT: "left of",
     Direction.RIGHT: "right of",
@@ -513,17 +535,41 @@ class SimJudge:
 
     def _problem_finding(self, problem: CheckProblem, names: Mapping[str, str]) -> _Finding:
         said = names.get(problem.obj, "object")
-        other = names.get(problem.other or "", "target")
+        # a place that is no scene object keeps its words ("the center of the table")
+        other = names.get(problem.other or "", problem.other or "target")
+        spot = f"the {other}'s center" if problem.other in names else other
         kind = problem.kind
+        goal = ("goal", problem.obj)
         if kind is ProblemKind.OFF_TARGET and problem.offset_xy_m is not None:
             offset = np.asarray(problem.offset_xy_m)
             text = " ".join(
                 [
-                    f"The {said} landed {offset_words(offset)} the {other}'s center.",
+                    f"The {said} landed {offset_words(offset)} {spot}.",
                     *_corrections(offset, "Release it"),
                 ]
             )
-            return _Finding(("goal", problem.obj), text)
+            return _Finding(goal, text)
+        if kind is ProblemKind.NOT_LIFTED:
+            return _Finding(goal, f"The {said} is not held up; it is still on the table.")
+        if kind is ProblemKind.WRONG_OBJECT_LIFTED:
+            return _Finding(goal, f"The {said} is not the one the instruction asks for.")
+        if kind is ProblemKind.SHORT_MOVE:
+            moved = np.asarray(problem.offset_xy_m or (0.0, 0.0))
+            if float(np.linalg.norm(moved)) < MIN_MOVE_M:
+                return _Finding(goal, f"The {said} hardly moved.")
+            return _Finding(
+                goal,
+                f"The {said} moved about {cm(float(np.linalg.norm(moved)))} cm "
+                f"{_DIRECTION_WORDS[_direction_of(moved)]}, not far enough the way it should go.",
+            )
+        if kind is ProblemKind.STILL_STANDING:
+            return _Finding(goal, f"The {said} is still standing.")
+        if kind is ProblemKind.NOT_DONE:
+            return _Finding(goal, f"The {said} is not done yet: it has not come free.")
+        if kind is ProblemKind.WRONG_SHAPE:
+            return _Finding(goal, f"What was drawn does not look like a {other}.")
+        if kind is ProblemKind.TOO_LITTLE_STIRRING:
+            return _Finding(goal, f"The {said} did not go around inside the {other} enough.")
         if kind is ProblemKind.NOT_RESTING:
             return _Finding(("goal", problem.obj), f"The {said} is not resting on the table.")
         if kind is ProblemKind.TOO_LITTLE_WIPING:
@@ -565,12 +611,17 @@ def _concerns(problem: CheckProblem, subtask: Subtask, names: Mapping[str, str])
     """Whether a goal problem of the checker is this subtask's business."""
     said = names.get(problem.obj)
     other = names.get(problem.other or "")
-    if problem.kind is ProblemKind.TOO_LITTLE_WIPING:
-        return subtask.action is Action.WIPE and subtask.object in (said, other)
+    concerned = _CONCERNED_ACTIONS.get(problem.kind)
+    if concerned is not None:
+        if problem.kind is ProblemKind.WRONG_SHAPE:
+            return subtask.action in concerned
+        return subtask.action in concerned and subtask.object in (said, other)
     if subtask.action not in PLACING or subtask.action is Action.CARRY:
         return False
     return subtask.object == said and (
-        problem.kind is ProblemKind.NOT_RESTING or subtask.target == other
+        problem.kind is ProblemKind.NOT_RESTING
+        or other is None  # a place that is no object: any placement of the object aims there
+        or subtask.target == other
     )
 
 
