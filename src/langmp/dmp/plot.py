@@ -1,14 +1,16 @@
-"""Figures of DMP trajectories with their basis activations (matplotlib, written to PNG)."""
+"""Figures of DMP trajectories with their basis activations (matplotlib, written to PNG).
+
+Every attempt of every run writes one, so the figure is built without pyplot's global state and
+with a fixed layout: ``tight_layout`` measured every tick label and took a third of the time.
+"""
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
 
 from langmp.constants import CARTESIAN_DOFS, DOF_UNITS, GRIPPER
 from langmp.dmp.basis import BasisKind, forcing_matrix, gated_phase, gaussian_activations
@@ -25,12 +27,10 @@ def plot_trajectories(
     title: str = "",
 ) -> Path:
     """One column per DoF: the trajectories on top, the basis activations below."""
-    figure, axes = plt.subplots(
-        2,
-        len(CARTESIAN_DOFS),
-        figsize=(4 * len(CARTESIAN_DOFS), 6),
-        gridspec_kw={"height_ratios": [3, 1]},
-        sharex=True,
+    figure = Figure(figsize=(4 * len(CARTESIAN_DOFS), 6))
+    FigureCanvasAgg(figure)
+    axes = figure.subplots(
+        2, len(CARTESIAN_DOFS), gridspec_kw={"height_ratios": [3, 1]}, sharex=True, squeeze=False
     )
     for dof, (name, unit) in enumerate(zip(CARTESIAN_DOFS, DOF_UNITS, strict=True)):
         top, bottom = axes[0, dof], axes[1, dof]
@@ -54,8 +54,9 @@ def plot_trajectories(
     axes[0, 0].legend(fontsize=7)
     if title:
         figure.suptitle(title)
-    figure.tight_layout()
+    figure.subplots_adjust(
+        left=0.04, right=0.99, bottom=0.09, top=0.88 if title else 0.94, wspace=0.28, hspace=0.06
+    )
     path.parent.mkdir(parents=True, exist_ok=True)
     figure.savefig(path, dpi=90)
-    plt.close(figure)
     return path

@@ -162,7 +162,8 @@ def tasks_command(args: argparse.Namespace, console: Console) -> int:
     for task in tasks():
         console.print(
             f"[bold cyan]{escape(task.name)}[/bold cyan]  tags: "
-            f"{escape(', '.join(task.tag_names))}; scene {escape(task.scene_name)}"
+            f"{escape(', '.join(task.tag_names) or 'none (Table I ticks no category)')}; "
+            f"scene {escape(task.scene_name)}"
         )
         console.print(f"  instruction: {escape(task.instruction)!r}", soft_wrap=True)
         if task.paper_row:
