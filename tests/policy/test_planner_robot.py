@@ -112,4 +112,6 @@ def test_the_default_description_is_the_simulated_tabletop() -> None:
     assert TABLETOP_DESCRIPTION.name == real.name
     assert TABLETOP_DESCRIPTION.tool == real.tool
     assert TABLETOP_DESCRIPTION.table_height_m == real.table_height_m
+    assert TABLETOP_DESCRIPTION.table_center_xy_m == real.table_center_xy_m
+    assert TABLETOP_DESCRIPTION.table_size_xy_m == real.table_size_xy_m
     assert TABLETOP_DESCRIPTION.envelope.floor_m == real.envelope.floor_m

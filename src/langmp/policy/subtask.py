@@ -22,6 +22,9 @@ from langmp.errors import PlanningError, UnknownObjectError
 from langmp.perception.scene import SceneState
 
 DONE: Final = "done"
+TABLE: Final = "table"
+"""The target that is the robot's table, not a scene object: ``PLACE(can) TO (table)`` sets the
+can down at the table's center, ``PLACE_LEFT_OF(can) TO (table)`` on the table's left half."""
 
 _TEMPLATE = re.compile(
     r"^\s*(?P<action>[A-Za-z][A-Za-z _-]*?)\s*\(\s*(?P<object>[^()]+?)\s*\)"
@@ -163,8 +166,9 @@ class Subtask:
 
     @property
     def goal_object(self) -> str | None:
-        """The object whose pose anchors the DMP goal: the ``TO`` target if any, else the object."""
-        return self.target if self.target is not None else self.object
+        """The object whose pose anchors the DMP goal: the ``TO`` target if any, else the object
+        (also for the table, which has no pose of its own)."""
+        return self.target if self.target not in (None, TABLE) else self.object
 
     @property
     def direction(self) -> Direction | None:
@@ -273,14 +277,17 @@ def resolve_name(name: str, scene: SceneState) -> str:
 
 
 def validate_subtask(subtask: Subtask, scene: SceneState) -> Subtask:
-    """Use the scene's names; raise ``UnknownObjectError`` listing the valid ones if unknown."""
+    """Use the scene's names (or ``TABLE``); raise ``UnknownObjectError`` listing the valid ones
+    if unknown."""
     if subtask.done:
         return subtask
     if subtask.object is None:
         raise SubtaskFormatError(f"subtask {subtask.text!r} has no object")
     try:
         obj = resolve_name(subtask.object, scene)
-        target = resolve_name(subtask.target, scene) if subtask.target is not None else None
+        target = subtask.target
+        if target is not None and not (target.lower() == TABLE and TABLE not in scene.names):
+            target = resolve_name(target, scene)
     except UnknownObjectError as error:
         raise UnknownObjectError(
             f"subtask {subtask.text!r}: {error}. Use one of these names exactly: "

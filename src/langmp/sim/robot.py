@@ -58,7 +58,14 @@ from langmp.sim.camera import CameraRenderer
 from langmp.sim.controller import CartesianController, ControllerState, yaw_from_rotation
 from langmp.sim.reference import envelope_stop, min_jerk, min_jerk_duration, sample_at
 from langmp.sim.scene_spec import SceneSpec
-from langmp.sim.world import TABLE, World, WorldConfig, WorldSnapshot
+from langmp.sim.world import (
+    TABLE,
+    TABLE_CENTER_XY_M,
+    TABLE_HALF_SIZE_M,
+    World,
+    WorldConfig,
+    WorldSnapshot,
+)
 from langmp.trajectory import CartesianTrajectory
 
 FloatArray = NDArray[np.float64]
@@ -173,6 +180,8 @@ class SimRobot:
                 max_opening_m=MAX_GRIPPER_WIDTH_M, finger_below_tcp_m=FINGER_BELOW_TCP_M
             ),
             table_height_m=self.envelope.table_height_m,
+            table_center_xy_m=TABLE_CENTER_XY_M,
+            table_size_xy_m=(2 * TABLE_HALF_SIZE_M[0], 2 * TABLE_HALF_SIZE_M[1]),
         )
 
     def observe(self) -> Observation:

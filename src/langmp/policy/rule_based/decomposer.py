@@ -10,6 +10,9 @@ per call, like a model would, and says ``done`` after the last.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Final
+
+import numpy as np
 
 from langmp.errors import PlanningError
 from langmp.perception.scene import SceneObject, SceneState
@@ -21,15 +24,20 @@ from langmp.policy.rule_based.grammar import (
     WIPING_TOOLS,
     Intent,
     Reference,
+    Superlative,
     UnresolvedReferenceError,
     find_tool,
+    is_group,
+    is_table,
     parse_instruction,
     resolve,
 )
 from langmp.policy.subtask import (
+    TABLE,
     Action,
     Direction,
     Qualifier,
+    Relation,
     Shape,
     Subtask,
     done_subtask,
@@ -49,6 +57,14 @@ _VERB_ACTIONS = {
     "stir": Action.STIR,
 }
 _SURFACES = frozenset({"table", "surface", "counter", "desk", "tabletop", "paper"})
+_TABLE_SIDES: Final[dict[Superlative, Relation]] = {
+    Superlative.LEFTMOST: Relation.LEFT_OF,
+    Superlative.RIGHTMOST: Relation.RIGHT_OF,
+    Superlative.NEAREST: Relation.FRONT_OF,
+    Superlative.FARTHEST: Relation.BEHIND,
+}
+"""The part of the table a destination names ("the left of the table"), as the relation of
+``PLACE_LEFT_OF(x) TO (table)``; the middle (or no part) is its center."""
 
 
 @dataclass
@@ -118,15 +134,13 @@ class _Compiler:
             self.ensure_held(obj)
             self.add(Action.LIFT, obj.name, reason=f"lift the {obj.name} off the table")
         elif verb in _PLACE_ACTIONS:
-            assert intent.destination is not None
-            target = self.resolve(intent.destination, "destination", exclude=(obj.name,))
+            place, relation = self.destination(intent, obj)
             self.ensure_held(obj)
-            relation = intent.relation.relation if intent.relation is not None else None
             self.add(
                 Action.PLACE if relation is not None else _PLACE_ACTIONS[verb],
                 obj.name,
-                target.name,
-                f"carry the {obj.name} over to the {target.name}",
+                place,
+                f"carry the {obj.name} over to the {place}",
                 relation,
             )
             self.held = None
@@ -168,6 +182,24 @@ class _Compiler:
             self.add(Action.PRESS, obj.name, reason=f"press down on the {obj.name}")
         else:  # pragma: no cover - every verb of the grammar is handled above
             raise PlanningError(f"the rule-based planner cannot {verb} yet")
+
+    def destination(self, intent: Intent, obj: SceneObject) -> tuple[str, Relation | None]:
+        """Where a put or move takes ``obj``: an object (beside it, for a relation), a part of
+        the table (``TABLE``), or beside the nearest of the others ("to the others")."""
+        reference = intent.destination
+        if is_table(reference):
+            assert reference is not None
+            sides = [_TABLE_SIDES[q] for q in reference.qualifiers if q in _TABLE_SIDES]
+            return TABLE, sides[0] if sides else None
+        if is_group(reference):
+            here = obj.position_m[:2]
+            others = [o for o in self.scene.objects if o.name != obj.name]
+            if not others:
+                raise PlanningError(f"there are no other objects to bring the {obj.name} to")
+            nearest = min(others, key=lambda o: float(np.linalg.norm(o.position_m[:2] - here)))
+            return nearest.name, Relation.NEAR
+        target = self.resolve(reference, "destination", exclude=(obj.name,))
+        return target.name, intent.relation.relation if intent.relation is not None else None
 
     def draw(self, intent: Intent) -> None:
         tool = self.tool(intent.tool, DRAWING_TOOLS, "")
@@ -249,7 +281,9 @@ class RuleBasedDecomposer:
         else:
             subtask = self._plan[len(done)]
             missing = [
-                n for n in (subtask.object, subtask.target) if n and n not in request.scene.names
+                n
+                for n in (subtask.object, subtask.target)
+                if n and n != TABLE and n not in request.scene.names
             ]
             if missing:
                 raise PlanningError(

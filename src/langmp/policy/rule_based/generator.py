@@ -56,7 +56,7 @@ from langmp.policy.rule_based.paths import (
     smooth_loop_samples,
 )
 from langmp.policy.rule_based.tabletop import TABLETOP_DESCRIPTION
-from langmp.policy.subtask import Action, Direction, Shape, Subtask, UnknownVerb
+from langmp.policy.subtask import TABLE, Action, Direction, Relation, Shape, Subtask, UnknownVerb
 from langmp.robot import RobotDescription
 from langmp.safety import SafetyEnvelope
 
@@ -299,6 +299,8 @@ def _lift(ctx: _Context) -> _Built:
 def _place(ctx: _Context) -> _Built:
     """PLACE / PUT / MOVE / DROP / INSERT / HANG / CARRY (CARRY keeps holding) of object TO
     target; with a relation, beside the target on the table."""
+    if ctx.subtask.target == TABLE:
+        return _place_on_table(ctx)
     action = ctx.subtask.action
     relation = ctx.subtask.relation
     held = ctx.obj(ctx.subtask.object)
@@ -308,9 +310,7 @@ def _place(ctx: _Context) -> _Built:
     release_xy = _xy(target)
     bottom = float(target.top_height_m) + 0.01
     if relation is not None:
-        side = relation.side
-        direction = side.unit_xy if side is not None else _away_from(ctx, target)
-        release_xy = release_xy + direction * (_radius(target) + _radius(held) + 0.03)
+        release_xy = _beside_xy(ctx, held, target, relation.side)
         bottom = ctx.table_z + BESIDE_RELEASE_ABOVE_TABLE_M
     elif action is Action.DROP:
         bottom = float(target.top_height_m) + 0.06
@@ -340,6 +340,84 @@ def _away_from(ctx: _Context, target: SceneObject) -> FloatArray:
     offset = ctx.arm.pose[:2] - _xy(target)
     norm = float(np.linalg.norm(offset))
     return offset / norm if norm > 1e-6 else np.array([-1.0, 0.0])
+
+
+BESIDE_GAP_M: Final = 0.03
+"""Free table left between a placed object's footprint and the one it is set beside."""
+NEAR_TURNS_RAD: Final = tuple(
+    sign * k * np.pi / 6 for k in range(7) for sign in ((1.0,) if k in (0, 6) else (1.0, -1.0))
+)
+"""Sides tried for "near", from the one facing the gripper round to the far one."""
+
+
+def _half_width_m(obj: SceneObject, direction: FloatArray) -> float:
+    """How far ``obj``'s footprint reaches from its center along the unit ``direction``."""
+    if obj.yaw_rad is None:
+        return float(max(obj.extent_m[0], obj.extent_m[1]) / 2)
+    c, s = np.cos(obj.yaw_rad), np.sin(obj.yaw_rad)
+    along_x = abs(float(direction @ np.array([c, s])))
+    along_y = abs(float(direction @ np.array([-s, c])))
+    return float(along_x * obj.extent_m[0] / 2 + along_y * obj.extent_m[1] / 2)
+
+
+def _beside_xy(
+    ctx: _Context, held: SceneObject, target: SceneObject, side: Direction | None
+) -> FloatArray:
+    """Where ``held`` is let go beside ``target``, ``BESIDE_GAP_M`` between their footprints:
+    on ``side``, or for "near" the side facing the gripper, turned until ``held`` lands clear
+    of every other object (a bottle standing on the way there)."""
+    facing = _away_from(ctx, target)
+    turns = (0.0,) if side is not None else NEAR_TURNS_RAD
+    others = ctx.obstacles(skip=(held.name, target.name))
+    spots = []
+    for turn in turns:
+        c, s = np.cos(turn), np.sin(turn)
+        way = side.unit_xy if side is not None else np.array([[c, -s], [s, c]]) @ facing
+        reach = _half_width_m(target, way) + _half_width_m(held, way) + BESIDE_GAP_M
+        spots.append(_xy(target) + way * reach)
+    for spot in spots:
+        if all(
+            float(np.linalg.norm(spot - o.center_xy)) >= o.radius_m + _radius(held) for o in others
+        ):
+            return spot
+    return spots[0]
+
+
+TABLE_SIDE_FRACTION: Final = 0.25
+"""A side of the table ("the left of the table") is this fraction of its size off its center."""
+
+
+def _table_xy(robot: RobotDescription, relation: Relation | None) -> FloatArray:
+    """The table's center, or the middle of the half that ``relation`` names."""
+    center = np.asarray(robot.table_center_xy_m, dtype=np.float64)
+    side = relation.side if relation is not None else None
+    if side is None:
+        return center
+    return center + side.unit_xy * np.asarray(robot.table_size_xy_m) * TABLE_SIDE_FRACTION
+
+
+def _place_on_table(ctx: _Context) -> _Built:
+    """PLACE(x) TO (table): set the held object down on a part of the table, which has no pose
+    to anchor the goal to; the path ends back above where the object was picked up, so the
+    goal is anchored to the held object as perceived in the hand at the start."""
+    held = ctx.obj(ctx.subtask.object)
+    start = ctx.arm.pose
+    yaw = float(start[YAW])
+    release_xy = _table_xy(ctx.robot, ctx.subtask.relation) + ctx.shift
+    bottom = ctx.table_z + BESIDE_RELEASE_ABOVE_TABLE_M
+    release_z = max(ctx.min_z, bottom + ctx.hang_m + ctx.dz_m)
+    builder = PathBuilder(start)
+    _travel(builder, ctx, release_xy, yaw, ctx.table_z)
+    builder.move_to([release_xy[0], release_xy[1], release_z, yaw], speed_m_s=APPROACH_SPEED_M_S)
+    builder.mark("the release pose on the table", WORK_TOLERANCE_M)
+    builder.gripper(0.0)
+    builder.move_to(
+        [release_xy[0], release_xy[1], release_z + 0.08, yaw], speed_m_s=APPROACH_SPEED_M_S
+    )
+    back_z = _travel(builder, ctx, _xy(held), yaw, ctx.table_z)
+    goal = anchor_goal(held, back_z - float(held.position_m[2]), ctx.keep_yaw(held), yaw)
+    builder.move_to(goal, speed_m_s=APPROACH_SPEED_M_S)
+    return _Built(builder.build(), held, f"release on the table at z {release_z:.3f} m")
 
 
 def _circles(ctx: _Context, *, stir: bool) -> _Built:

@@ -184,6 +184,7 @@ class Preposition(StrEnum):
     """How a destination phrase relates the object to the destination."""
 
     ON = "on"
+    CENTER = "center"
     IN = "in"
     TO = "to"
     TOWARDS = "towards"
@@ -195,16 +196,21 @@ class Preposition(StrEnum):
 
     @property
     def relation(self) -> Relation | None:
-        """The placement beside the destination this means, None for on/in/to/towards."""
+        """The placement beside the destination this means, None for on/in/to: "towards" is
+        near it (carried that way and set down short of it)."""
+        if self is Preposition.TOWARDS:
+            return Relation.NEAR
         return Relation.__members__.get(self.name)
 
 
 # Destination phrases, longest first: phrase -> preposition.
 DESTINATIONS: Final[tuple[tuple[str, str], ...]] = (
-    ("to the center of", "on"),
-    ("to the centre of", "on"),
-    ("in the center of", "on"),
-    ("in the middle of", "on"),
+    ("to the center of", "center"),
+    ("to the centre of", "center"),
+    ("to the middle of", "center"),
+    ("in the center of", "center"),
+    ("in the centre of", "center"),
+    ("in the middle of", "center"),
     ("on top of", "on"),
     ("to the left of", "left_of"),
     ("to the right of", "right_of"),
@@ -225,6 +231,12 @@ DESTINATIONS: Final[tuple[tuple[str, str], ...]] = (
     ("behind", "behind"),
     ("at", "on"),
 )
+
+TABLE_WORDS: Final = frozenset({"table", "tabletop", "surface", "counter", "desk"})
+"""Words naming the table itself: a place to set things down, or to say where on it an object
+is ("the chip bag on the left of the table"), never an object to find."""
+GROUP_WORDS: Final = frozenset({"other", "others", "rest", "group", "remaining"})
+"""Words naming the scene's other objects as a group ("move the lonely object to the others")."""
 
 DIRECTIONS: Final[dict[str, Direction]] = {
     "left": Direction.LEFT,
@@ -302,7 +314,11 @@ def normalize(text: str) -> str:
     )
     text = re.sub(r"^(?:please |robot |can you |could you |would you |will you )+", "", text)
     # "the bag on the left" / "the fruit in the middle": a qualifier, not a destination
-    text = re.sub(r"\b(?:on|at|in) the (far )?(left|right)\b(?! of)", r"\2most", text)
+    text = re.sub(
+        r"\b(?:on|at|in) the (far )?(left|right)\b(?!(?: side| part| half| end)? of)",
+        r"\2most",
+        text,
+    )
     text = re.sub(r"\b(?:in|at) the (middle|center|centre)\b(?! of)", "middle", text)
     return re.sub(r"\s+", " ", text).strip()
 
@@ -380,25 +396,60 @@ def _qualifiers(words: list[str]) -> tuple[list[str], list[Qualifier]]:
 
 _RELATIVE = re.compile(
     r"\b(?:which|that|who)?\s*(?:is|are|sits|stands|lies)?\s*"
-    r"(?P<rel>(?:to the )?(?:left|right) of|next to|near|nearest to|closest to|close to|"
+    r"(?P<rel>(?:(?:to|on|at|in) the )?(?:left|right)(?: side| part| half| end)? of|next to|near|"
+    r"nearest to|closest to|close to|"
     r"in front of|behind)\s+(?P<anchor>.+)$"
 )
+
+
+_RELATIVE_WORDS: Final = (
+    ("left", Relation.LEFT_OF),
+    ("right", Relation.RIGHT_OF),
+    ("front", Relation.FRONT_OF),
+    ("behind", Relation.BEHIND),
+)
+_TABLE_PARTS: Final[dict[Relation, Superlative]] = {
+    Relation.LEFT_OF: Superlative.LEFTMOST,
+    Relation.RIGHT_OF: Superlative.RIGHTMOST,
+    Relation.FRONT_OF: Superlative.NEAREST,
+    Relation.BEHIND: Superlative.FARTHEST,
+    Relation.NEAR: Superlative.MIDDLE,
+}
+"""The part of the table a relation to the table names, as the object's qualifier."""
+
+
+def is_table(reference: Reference | None) -> bool:
+    """Whether ``reference`` is the table itself ("the table", "the left of the table")."""
+    return reference is not None and bool(reference.words) and set(reference.words) <= TABLE_WORDS
+
+
+def is_group(reference: Reference | None) -> bool:
+    """Whether ``reference`` names the other objects as a group ("the others", "the rest")."""
+    return (
+        reference is not None
+        and bool(reference.words)
+        and {_singular(w) for w in reference.words} <= GROUP_WORDS | {"object"}
+    )
 
 
 def parse_reference(text: str) -> Reference:
     """Words and qualifiers of one noun phrase ("the can which is to the right of the bowl")."""
     text = text.strip()
     qualifiers: list[Qualifier] = []
+    table: tuple[str, ...] = ()
     relative = _RELATIVE.search(text)
     if relative is not None and relative.start() > 0:
-        relation = relative.group("rel").replace("to the ", "")
-        kind = {
-            "left of": Relation.LEFT_OF,
-            "right of": Relation.RIGHT_OF,
-            "in front of": Relation.FRONT_OF,
-            "behind": Relation.BEHIND,
-        }.get(relation, Relation.NEAR)
-        qualifiers.append(Relative(kind, parse_reference(relative.group("anchor"))))
+        relation = relative.group("rel")
+        kind = next(
+            (r for word, r in _RELATIVE_WORDS if re.search(rf"\b{word}\b", relation)),
+            Relation.NEAR,
+        )
+        anchor = parse_reference(relative.group("anchor"))
+        if is_table(anchor):  # "on the left of the table": a part of it, not beside it
+            qualifiers.append(_TABLE_PARTS[kind])
+            table = anchor.words
+        else:
+            qualifiers.append(Relative(kind, anchor))
         text = text[: relative.start()].strip()
     words = [w for w in text.split() if w]
     pronoun = (
@@ -408,7 +459,8 @@ def parse_reference(text: str) -> Reference:
     words, ordinal = _qualifiers(words)
     qualifiers = ordinal + qualifiers
     content = tuple(w.rstrip("'s") if w.endswith("'s") else w for w in words if w not in STOP_WORDS)
-    return Reference(content, tuple(qualifiers), pronoun)
+    # "the left of the table" names that part of the table
+    return Reference(content or table, tuple(qualifiers), pronoun)
 
 
 def _split_destination(rest: str) -> tuple[str, Preposition | None, str | None]:
@@ -477,7 +529,19 @@ def parse_clause(clause: str) -> Intent:
         if obj is not None:
             obj = Reference(obj.words, obj.qualifiers + destination.qualifiers, obj.pronoun)
         destination, relation = None, None
-    placing = (Preposition.ON, Preposition.IN, Preposition.TO, Preposition.NEAR)
+    if verb == "pick" and obj is not None and is_table(destination):
+        # "pick the can in the center of the table": where it is, not where it goes
+        assert destination is not None
+        middle = (Superlative.MIDDLE,) if relation is Preposition.CENTER else ()
+        obj = Reference(obj.words, obj.qualifiers + middle + destination.qualifiers, obj.pronoun)
+        destination, relation = None, None
+    placing = (
+        Preposition.ON,
+        Preposition.CENTER,
+        Preposition.IN,
+        Preposition.TO,
+        Preposition.NEAR,
+    )
     if verb == "pick" and destination is not None and relation in placing:
         verb = "place"
     if verb == "press" and obj is None:
@@ -674,6 +738,8 @@ def check_instruction(text: str, labels: tuple[str, ...], names: tuple[str, ...]
     for intent in parse_instruction(text):
         for reference in (intent.obj, intent.destination, intent.tool):
             if reference is None or not reference.words:
+                continue
+            if reference is intent.destination and (is_table(reference) or is_group(reference)):
                 continue
             if not any(
                 _name_score(reference.words, name, label) > 0

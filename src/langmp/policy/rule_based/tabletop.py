@@ -16,4 +16,6 @@ TABLETOP_DESCRIPTION: Final = RobotDescription(
     envelope=SafetyEnvelope(),
     tool=ToolGeometry(),
     table_height_m=0.0,
+    table_center_xy_m=(0.4, 0.0),
+    table_size_xy_m=(1.2, 1.5),
 )
