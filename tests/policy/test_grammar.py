@@ -108,3 +108,37 @@ def test_unparseable_instructions_say_what_is_known(text: str) -> None:
 def test_unknown_object_lists_the_scene() -> None:
     with pytest.raises(Exception, match="objects are: banana, bottle, plate"):
         compile_task("put the kiwi on the plate", banana_scene())
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        ("move the banana to the center of the table", "PLACE(banana) TO (table)"),
+        ("put the pear in the middle of the table", "PLACE(pear) TO (table)"),
+        ("put the pear on the left side of the table", "PLACE_LEFT_OF(pear) TO (table)"),
+        ("set the apple on the right of the table", "PLACE_RIGHT_OF(apple) TO (table)"),
+        ("move the apple to the others", "PLACE_NEAR(apple) TO (banana)"),
+        ("bring the lonely object to the rest", "PLACE_NEAR(plate) TO (banana)"),
+        ("move the banana towards the plate", "PLACE_NEAR(banana) TO (plate)"),
+    ],
+)
+def test_places_that_are_not_objects_are_destinations(text: str, expected: str) -> None:
+    """The table (its center or a side) and "the others" as a group are places to go, not
+    objects to find; "towards" ends beside the target, not on it."""
+    assert compile_task(text, fruit_scene())[-1].text == expected
+
+
+@pytest.mark.parametrize(
+    ("text", "grasped"),
+    [
+        ("pick the can on the right of the table", "can 2"),
+        ("pick the fruit on the left side of the table", "apple"),
+        ("pick the can which is on the left of the table", "can 1"),
+        ("pick up the fruit in the middle of the table", "banana"),
+    ],
+)
+def test_a_part_of_the_table_says_which_object_to_pick(text: str, grasped: str) -> None:
+    assert [s.text for s in compile_task(text, fruit_scene())] == [
+        f"GRASP({grasped})",
+        f"LIFT({grasped})",
+    ]

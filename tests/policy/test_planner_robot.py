@@ -115,3 +115,27 @@ def test_the_default_description_is_the_simulated_tabletop() -> None:
     assert TABLETOP_DESCRIPTION.table_center_xy_m == real.table_center_xy_m
     assert TABLETOP_DESCRIPTION.table_size_xy_m == real.table_size_xy_m
     assert TABLETOP_DESCRIPTION.envelope.floor_m == real.envelope.floor_m
+
+
+@pytest.mark.parametrize(
+    ("text", "release_xy"),
+    [("PLACE(cup) TO (table)", (0.4, 0.0)), ("PLACE_LEFT_OF(cup) TO (table)", (0.4, 0.375))],
+)
+def test_a_place_on_the_table_is_released_at_the_described_tables_center_or_side(
+    text: str, release_xy: tuple[float, float]
+) -> None:
+    """The table is no object: the release point comes from the robot's description, and the
+    goal is anchored to the held object (the path ends back above where it was lifted)."""
+    state = scene(
+        obj("cup", (0.5, 0.15), (0.06, 0.06, 0.08), None),
+        pose=(0.5, 0.15, 0.05, 0.0, 1.0),
+        held="cup",
+    )
+    motion = fit_motion(parse_and_validate(text, state), state, arm_state(state), DMP)
+    assert motion.check.ok
+    assert motion.plan.goal_object == "cup"
+    (opened,) = motion.path.events
+    assert opened.closure < 0.5
+    at = motion.path.poses[np.searchsorted(motion.path.times_s, opened.time_s, "right") - 1]
+    assert np.linalg.norm(at[:2] - release_xy) < 0.01
+    assert at[Z] < 0.08

@@ -115,16 +115,13 @@ def test_the_right_fruit_goes_towards_the_bottle_and_not_the_other_or_away() -> 
     _fails_with(episode(task, seed, away), ProblemKind.SHORT_MOVE)
 
 
-def _near_pear(robot: SimRobot, scene: SceneSpec, via_z_m: float = 0.22) -> None:
-    pear = xy(robot, "pear")
-    way = xy(robot, "banana") - pear
+def _near_pear(robot: SimRobot, scene: SceneSpec, via_z_m: float = 0.22, far: bool = False) -> None:
+    """The banana set down end-on to the pear, 14 cm from it: on the near side, or (``far``)
+    beyond it, where no bottle stands in the way."""
+    banana, pear = xy(robot, "banana"), xy(robot, "pear")
+    side = 2 * pear - banana if far else banana
     _carry(
-        robot,
-        scene,
-        "banana",
-        _toward(xy(robot, "banana"), pear, 0.14),
-        via_z_m=via_z_m,
-        lie_along=way,
+        robot, scene, "banana", _toward(side, pear, 0.14), via_z_m=via_z_m, lie_along=pear - banana
     )
 
 
@@ -147,10 +144,10 @@ def test_the_banana_goes_near_the_pear_not_the_apple_nor_halfway() -> None:
 def test_the_banana_goes_over_the_bottle_to_the_pear_not_through_it() -> None:
     task, seed = "banana-near-pear-obstacle", 1
 
-    result = episode(task, seed, lambda r, s: _near_pear(r, s, via_z_m=OVER_BOTTLE_Z_M))
+    result = episode(task, seed, lambda r, s: _near_pear(r, s, OVER_BOTTLE_Z_M, far=True))
     assert result.success, result.details
     assert result.metrics["bottle_touches"] == 0
-    through = episode(task, seed, lambda r, s: _near_pear(r, s, via_z_m=THROUGH_Z_M))
+    through = episode(task, seed, lambda r, s: _near_pear(r, s, THROUGH_Z_M, far=True))
     _fails_with(through, ProblemKind.TOUCHED)
     assert any(p.obj == "bottle" for p in through.problems if p.kind is ProblemKind.TOUCHED)
 
