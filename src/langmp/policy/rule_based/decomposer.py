@@ -114,7 +114,16 @@ class _Compiler:
             return
         obj = self.resolve(intent.obj, "object")
         self.previous = obj
-        if verb == "pick" or (verb in _PLACE_ACTIONS and intent.destination is None):
+        moves_a_way = verb in _PLACE_ACTIONS and intent.destination is None
+        if moves_a_way and intent.direction is not None:
+            # "move the pan to the left": along the table that way, not up
+            self.add(
+                Action.PUSH,
+                obj.name,
+                reason=f"{verb} the {obj.name} {intent.direction.name.lower()} along the table",
+                qualifier=intent.direction,
+            )
+        elif verb == "pick" or moves_a_way:
             self.ensure_held(obj)
             self.add(Action.LIFT, obj.name, reason=f"lift the {obj.name} off the table")
         elif verb in _PLACE_ACTIONS:

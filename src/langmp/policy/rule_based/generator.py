@@ -21,7 +21,7 @@ from typing import Final
 import numpy as np
 from numpy.typing import NDArray
 
-from langmp.angles import wrap_half_turn
+from langmp.angles import half_turn_near, wrap_half_turn
 from langmp.constants import GRIPPER, N_CARTESIAN_DOFS, YAW, Z
 from langmp.dmp import (
     CartesianDMP,
@@ -78,6 +78,26 @@ WIPE_SPEED_M_S: Final = 0.1
 """Path speed of a wipe or stir stroke (the tool, pressed 4 mm on the surface, lags about 5 mm)."""
 FINGERTIP_GAP_M: Final = 0.003
 """Least height of the fingertips above a surface a held tool is wiped over."""
+PUSH_FINGERTIP_GAP_M: Final = 0.01
+"""A push runs its fingertips this high over the table: as low as it safely can, because an
+object pushed above its radius over its friction coefficient (a can: 3.3 cm / 0.35, 9.4 cm)
+tips instead of sliding, and the palm, 5 cm above the TCP, pushes too."""
+WRIST_ABOVE_TCP_M: Final = 0.09
+"""Where the wrist's round bottom (the Panda's link 7, a 6.4 cm capsule ending 8.5 cm above the
+TCP) is, above the TCP, over the edge of an object the palm pushes."""
+WRIST_ROUND_M: Final = 0.06
+"""Above this much over ``WRIST_ABOVE_TCP_M`` the wrist meets an object's side, not its edge."""
+WRIST_CLEARANCE_M: Final = 0.02
+MAX_PUSH_TCP_M: Final = 0.05
+"""Highest TCP of a push above the object's bottom: the palm (from 3.6 cm above the TCP) stays
+under where a can or bottle (6.6 cm wide, friction 0.35) starts to tip, 9.4 cm."""
+PALM_LEAD_M: Final = 0.025
+"""How far the palm's front is ahead of the TCP when the hand's narrow side faces a push."""
+PUSH_SPEED_M_S: Final = 0.05
+PUSH_TRAVEL_M: Final = 0.15
+"""How far a push in a direction ("towards the right") moves the object."""
+PUSH_STOP_SHORT_M: Final = 0.025
+"""A push to an object stops this short of touching it, so it is not shoved along."""
 
 
 def min_safe_height_m(envelope: SafetyEnvelope) -> float:
@@ -381,21 +401,49 @@ def _circles(ctx: _Context, *, stir: bool) -> _Built:
     return _Built(builder.build(), surface, f"{'stir' if stir else 'wipe'} radius {radius:.3f} m")
 
 
+def _half_extent_along(obj: SceneObject, direction: FloatArray) -> float:
+    """Half the object's footprint along ``direction`` (its oriented box; round: its radius)."""
+    relative = float(np.arctan2(direction[1], direction[0])) - object_yaw(obj)
+    return float(
+        abs(obj.extent_m[0] / 2 * np.cos(relative)) + abs(obj.extent_m[1] / 2 * np.sin(relative))
+    )
+
+
+def _push_yaw(direction: FloatArray, current_yaw_rad: float) -> float:
+    """The hand's narrow side (its x) faces the push, so its 20 cm width across the fingers
+    does not sweep over the object; the half turn nearest the current yaw, as a DMP goal's yaw
+    is taken (``anchor_goal``)."""
+    return half_turn_near(float(np.arctan2(direction[1], direction[0])), current_yaw_rad)
+
+
+def _push_height(ctx: _Context, obj: SceneObject) -> float:
+    """The TCP height of a push: fingertips just over the table, unless the object's top would
+    meet the wrist's rounded bottom, which presses its edge down and tips it; then just high
+    enough to pass over it, the palm still low enough to slide the object upright."""
+    bottom, top = _bottom(obj), float(obj.top_height_m)
+    contact = max(ctx.min_z + 0.005, min(bottom + ctx.finger_m + PUSH_FINGERTIP_GAP_M, top - 0.01))
+    wrist_m = contact + WRIST_ABOVE_TCP_M
+    if wrist_m - WRIST_CLEARANCE_M < top < wrist_m + WRIST_ROUND_M:
+        contact = min(top - WRIST_ABOVE_TCP_M + WRIST_CLEARANCE_M, bottom + MAX_PUSH_TCP_M)
+    return contact
+
+
 def _push(ctx: _Context, *, slide: bool) -> _Built:
     obj = ctx.obj(ctx.subtask.object)
     start = ctx.arm.pose
-    yaw = float(start[YAW])
     center = _xy(obj)
-    radius = float(max(obj.extent_m[0], obj.extent_m[1]) / 2)
     target = ctx.scene.get(ctx.subtask.target) if ctx.subtask.target else None
     if target is not None:
         offset = _xy(target) - center
         distance = float(np.linalg.norm(offset))
         direction = offset / max(distance, 1e-6)
-        travel = max(0.02, distance - _radius(target) - radius - 0.01)
+        reach = _half_extent_along(obj, direction) + _half_extent_along(target, -direction)
+        travel = max(0.02, distance - reach - PUSH_STOP_SHORT_M)
     else:
         direction = (ctx.subtask.direction or Direction.FORWARD).unit_xy
-        travel = 0.10
+        travel = PUSH_TRAVEL_M
+    radius = _half_extent_along(obj, direction)
+    yaw = float(start[YAW]) if slide else _push_yaw(direction, float(start[YAW]))
     builder = PathBuilder(start)
     builder.gripper(1.0, settle_s=0.4)
     if slide:
@@ -403,19 +451,19 @@ def _push(ctx: _Context, *, slide: bool) -> _Built:
         begin = center
         finish = center + direction * travel
     else:
-        height = float(obj.top_height_m) - _bottom(obj)
-        contact = max(ctx.min_z + 0.005, min(_bottom(obj) + 0.35 * height, obj.top_height_m - 0.01))
-        begin = center - direction * (radius + 0.04)
-        finish = center + direction * (travel - radius - 0.01)
+        contact = _push_height(ctx, obj)
+        begin = center - direction * (radius + PALM_LEAD_M + 0.02)
+        finish = center + direction * (travel - radius - PALM_LEAD_M)
     contact = max(ctx.min_z, contact + ctx.dz_m)
     begin, finish = begin + ctx.shift, finish + ctx.shift
     _travel(builder, ctx, begin, yaw, float(obj.top_height_m))
     builder.move_to([begin[0], begin[1], contact, yaw], speed_m_s=APPROACH_SPEED_M_S)
-    builder.move_to([finish[0], finish[1], contact, yaw], speed_m_s=0.08)
+    builder.move_to([finish[0], finish[1], contact, yaw], speed_m_s=PUSH_SPEED_M_S)
     anchor = target if target is not None else obj
     end_z = max(float(anchor.top_height_m), float(obj.top_height_m)) + 0.08
     builder.move_to([finish[0], finish[1], end_z, yaw], speed_m_s=APPROACH_SPEED_M_S)
-    goal = anchor_goal(anchor, end_z - float(anchor.position_m[2]), ctx.keep_yaw(anchor), yaw)
+    dyaw = float(wrap_half_turn(yaw - object_yaw(anchor)))
+    goal = anchor_goal(anchor, end_z - float(anchor.position_m[2]), dyaw, yaw)
     builder.move_to(goal, speed_m_s=TRAVEL_SPEED_M_S)
     return _Built(builder.build(), anchor, f"push {travel:.3f} m")
 
