@@ -456,7 +456,8 @@ def _push(ctx: _Context, *, slide: bool) -> _Built:
         finish = center + direction * (travel - radius - PALM_LEAD_M)
     contact = max(ctx.min_z, contact + ctx.dz_m)
     begin, finish = begin + ctx.shift, finish + ctx.shift
-    _travel(builder, ctx, begin, yaw, float(obj.top_height_m))
+    cruise = _travel(builder, ctx, begin, float(start[YAW]), float(obj.top_height_m))
+    builder.move_to([begin[0], begin[1], cruise, yaw])  # turn where nothing is under the hand
     builder.move_to([begin[0], begin[1], contact, yaw], speed_m_s=APPROACH_SPEED_M_S)
     builder.move_to([finish[0], finish[1], contact, yaw], speed_m_s=PUSH_SPEED_M_S)
     anchor = target if target is not None else obj
