@@ -344,9 +344,17 @@ def _spoon(p: _Parts, s: Size) -> None:
     p.add(_G.mjGEOM_ELLIPSOID, (bowl / 2, s[1] / 2, r), (s[0] / 2 - bowl / 2, 0, r))
 
 
+TOASTER_SLOT_WIDTH_M: Final = 0.04
+"""Width of the toaster's slot (across the toaster's y): 7.5 mm either side of a 2.5 cm slice."""
+TOASTER_SLOT_LENGTH: Final = 0.7
+"""Length of the slot along the toaster's x, as a fraction of the toaster's length."""
+TOASTER_SLOT_DEPTH: Final = 0.75
+"""Depth of the slot, as a fraction of the toaster's height."""
+
+
 def _toaster(p: _Parts, s: Size) -> None:
-    slot_w, slot_l = 0.04, 0.7 * s[0]
-    depth = 0.75 * s[2]
+    slot_w, slot_l = TOASTER_SLOT_WIDTH_M, TOASTER_SLOT_LENGTH * s[0]
+    depth = TOASTER_SLOT_DEPTH * s[2]
     base_h = s[2] - depth
     p.add(_G.mjGEOM_BOX, (s[0] / 2, s[1] / 2, base_h / 2), (0, 0, base_h / 2))
     side_w = (s[1] - slot_w) / 2
@@ -364,19 +372,63 @@ def _toaster(p: _Parts, s: Size) -> None:
         )
 
 
+SHIRT_THICKNESS_M: Final = 0.01
+SHIRT_HOOK_RADIUS_M: Final = 0.016
+"""Radius of the shirt's hanger hook (to the middle of its 4 mm band): 1 cm clearance over a
+1.6 cm bar."""
+SHIRT_HOOK_PLATE_M: Final = 0.004
+"""Thickness of the hook's band and of its stem."""
+SHIRT_KNOB_M: Final = 0.02
+"""Height of the block on the hook's crown (1.6 cm across the shirt's y) that the fingers pinch,
+from above, with their tips still above the bar inside the hook."""
+SHIRT_HOOK_ARC_RAD: Final = (np.pi, -np.pi / 3)
+"""The hook's arc in the shirt's x-z plane, from the stem's top over the top to below its
+center on the far (+x) side: open below, so it is lowered over a bar and stays on it when the
+shirt swings down."""
+
+
+def shirt_stem_x_m(s: Size) -> float:
+    """Where along the shirt's x the hook's stem stands (the collar, the +x edge of the body)."""
+    return s[0] / 2 - 2 * SHIRT_HOOK_RADIUS_M - SHIRT_HOOK_PLATE_M
+
+
 def _shirt(p: _Parts, s: Size) -> None:
-    t = s[2] / 2
-    p.add(_G.mjGEOM_BOX, (0.3 * s[0], s[1] / 2 * 0.6, t), (0.0, 0, t))
-    p.add(_G.mjGEOM_BOX, (0.2 * s[0], s[1] / 2, t), (0.3 * s[0] - 0.2 * s[0], 0, t), part="sleeves")
+    """A rigid shirt on a clothes hanger: the body lies flat, the hook stands on its collar."""
+    t = SHIRT_THICKNESS_M / 2
+    stem_x = shirt_stem_x_m(s)
+    body_l = stem_x + s[0] / 2
+    p.add(_G.mjGEOM_BOX, (body_l / 2, 0.3 * s[1], t), (stem_x - body_l / 2, 0, t))
+    p.add(
+        _G.mjGEOM_BOX, (0.25 * body_l, s[1] / 2, t), (stem_x - 0.25 * body_l, 0, t), part="sleeves"
+    )
+    r, half_band = SHIRT_HOOK_RADIUS_M, SHIRT_HOOK_PLATE_M / 2
+    center = (stem_x + r, s[2] - SHIRT_KNOB_M - r - half_band)
+    stem_h = center[1] - 2 * t
+    p.add(
+        _G.mjGEOM_BOX, (half_band, 0.01, stem_h / 2), (stem_x, 0, 2 * t + stem_h / 2), part="stem"
+    )
+    angles = np.linspace(*SHIRT_HOOK_ARC_RAD, 7)
+    for a, b in itertools.pairwise(angles):
+        mid = (a + b) / 2
+        half_len = r * abs(b - a) / 2 + half_band
+        pos = (center[0] + r * np.cos(mid), 0.0, center[1] + r * np.sin(mid))
+        turn = -(mid + np.pi / 2)  # the band's length along the tangent, about the shirt's y
+        quat = (float(np.cos(turn / 2)), 0.0, float(np.sin(turn / 2)), 0.0)
+        p.add(_G.mjGEOM_BOX, (half_len, 0.01, half_band), pos, quat)
+    knob = (0.01, 0.008, SHIRT_KNOB_M / 2)
+    p.add(_G.mjGEOM_BOX, knob, (center[0], 0, s[2] - SHIRT_KNOB_M / 2), part="knob")
 
 
-def _hanger_stand(p: _Parts, s: Size) -> None:
-    p.add(_G.mjGEOM_BOX, (s[0] / 2, s[1] / 2, 0.01), (0, 0, 0.01))
-    p.add(_G.mjGEOM_CYLINDER, (0.012, s[2] / 2), (0, 0, s[2] / 2))
+def _clothes_rail(p: _Parts, s: Size) -> None:
+    """Two posts on a base plate and the bar between them, along the rail's y."""
+    bar_r = 0.008
+    p.add(_G.mjGEOM_BOX, (s[0] / 2, s[1] / 2, 0.005), (0, 0, 0.005))
+    for sign in (-1, 1):
+        p.add(_G.mjGEOM_CYLINDER, (0.01, s[2] / 2), (0, sign * (s[1] / 2 - 0.01), s[2] / 2))
     p.add(
         _G.mjGEOM_CAPSULE,
-        (0.008, s[1] / 2 * 0.9),
-        (0, 0, s[2] - 0.01),
+        (bar_r, s[1] / 2 - 0.01),
+        (0, 0, s[2] - bar_r),
         (0.7071, 0.7071, 0, 0),
         part="bar",
     )
@@ -516,9 +568,9 @@ LIBRARY: Final[dict[str, ObjectKind]] = {
             "toaster", _toaster, (0.22, 0.14, 0.16), (0.7, 0.7, 0.72, 1), 1.5, container=True
         ),
         ObjectKind("bread", _box, (0.09, 0.025, 0.08), (0.85, 0.65, 0.35, 1), 0.05),
-        ObjectKind("shirt", _shirt, (0.24, 0.3, 0.01), (0.2, 0.3, 0.7, 1), 0.15),
+        ObjectKind("shirt", _shirt, (0.22, 0.24, 0.08), (0.2, 0.3, 0.7, 1), 0.15),
         ObjectKind(
-            "hanger", _hanger_stand, (0.08, 0.25, 0.3), (0.5, 0.35, 0.2, 1), 1.0, fixed=True
+            "hanger", _clothes_rail, (0.08, 0.32, 0.35), (0.5, 0.35, 0.2, 1), 1.0, fixed=True
         ),
         ObjectKind(
             "charger",

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Final
 
-from langmp.eval.table_one import containers, mechanisms, moving, picking, pushing, tools
+from langmp.eval.table_one import containers, grasping, mechanisms, moving, picking, pushing, tools
 from langmp.eval.task import Task
 
 ROWS: Final = (
@@ -60,7 +60,15 @@ def _in_row_order(groups: tuple[tuple[Task, ...], ...]) -> tuple[Task, ...]:
 
 
 TABLE_ONE: Final = _in_row_order(
-    (picking.TASKS, moving.TASKS, containers.TASKS, pushing.TASKS, tools.TASKS, mechanisms.TASKS)
+    (
+        picking.TASKS,
+        moving.TASKS,
+        containers.TASKS,
+        grasping.TASKS,
+        pushing.TASKS,
+        tools.TASKS,
+        mechanisms.TASKS,
+    )
 )
 
 __all__ = ["ROWS", "TABLE_ONE"]
