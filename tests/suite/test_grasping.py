@@ -116,10 +116,10 @@ def _shirt_to(robot: SimRobot, at_xy: np.ndarray, z_m: float, release: bool = Tr
     )
     across_bar = _along(robot, "hanger")
     go(robot, *at_xy, 0.45, across_bar, CLOSED, 1.5)
-    go(robot, *at_xy, z_m, across_bar, CLOSED, 0.8)
+    go(robot, *at_xy, z_m, across_bar, CLOSED, 0.5 + 3 * (0.45 - z_m))
     if release:
         go(robot, *at_xy, z_m, across_bar, OPEN, 0.4)
-        go(robot, *at_xy, 0.45, across_bar, OPEN, 0.6)
+        go(robot, *at_xy, 0.45, across_bar, OPEN, 0.3 + 2 * (0.45 - z_m))
 
 
 def test_the_shirt_hooked_on_the_bar_hangs_on_the_table_or_still_held_it_does_not() -> None:
