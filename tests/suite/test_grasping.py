@@ -9,13 +9,13 @@ import os
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np
+from experts import CLOSED, OPEN, across_yaw, episode, go, pick, xy, yaw
 
 from langmp.angles import half_turn_near
 from langmp.checkers.base import CheckResult, ProblemKind
 from langmp.sim import SimRobot
 from langmp.sim.objects import BOWL_SEGMENTS, SHIRT_HOOK_RADIUS_M, get_kind, shirt_stem_x_m
 from langmp.sim.scene_spec import SceneSpec
-from experts import CLOSED, OPEN, across_yaw, episode, go, pick, xy, yaw
 
 SEED = 0
 BREAD_GRASP_Z_M = 0.06

@@ -26,6 +26,7 @@ from langmp.policy.rule_based.grammar import (
     parse_instruction,
     resolve,
 )
+from langmp.policy.rule_based.grasp import HANG_REFUSAL
 from langmp.policy.subtask import (
     Action,
     Direction,
@@ -112,6 +113,8 @@ class _Compiler:
             self.add(Action.WIPE, tool.name, reason=f"wipe the table with the {tool.name}")
             self.previous = tool
             return
+        if verb == "hang":
+            raise PlanningError(HANG_REFUSAL)
         obj = self.resolve(intent.obj, "object")
         self.previous = obj
         if verb == "pick" or (verb in _PLACE_ACTIONS and intent.destination is None):

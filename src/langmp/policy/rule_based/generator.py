@@ -44,7 +44,13 @@ from langmp.policy.rule_based.fit_check import (
     FitCheck,
     check_fit,
 )
-from langmp.policy.rule_based.grasp import grasp_dyaw
+from langmp.policy.rule_based.grasp import (
+    HANG_REFUSAL,
+    RimGrasp,
+    fixture_yaw,
+    grasp_dyaw,
+    rim_grasp,
+)
 from langmp.policy.rule_based.paths import (
     Obstacle,
     PathBuilder,
@@ -76,6 +82,12 @@ TRAVEL_SPEED_M_S = 0.3
 APPROACH_SPEED_M_S = 0.12
 WIPE_SPEED_M_S: Final = 0.1
 """Path speed of a wipe or stir stroke (the tool, pressed 4 mm on the surface, lags about 5 mm)."""
+RIM_RAISE_M: Final = 0.05
+"""How far a container pinched by its rim is raised before the hand comes over its center:
+clear of the table, though it hangs tilted from the pinch."""
+FIXTURE_GAP_M: Final = 0.012
+"""Least height of the fingertips above a fixture the held object is lowered into (they do
+not fit down a slot beside it), with room for the fitted DMP's few millimeters of error."""
 FINGERTIP_GAP_M: Final = 0.003
 """Least height of the fingertips above a surface a held tool is wiped over."""
 
@@ -267,6 +279,9 @@ def _grasp(ctx: _Context) -> _Built:
     builder = PathBuilder(start)
     if start[GRIPPER] > 0.05:
         builder.gripper(0.0)
+    rim = rim_grasp(obj, ctx.robot.tool, np.zeros(2), float(start[YAW]))
+    if rim is not None:
+        return _grasp_rim(ctx, obj, builder, rim)
     fitted = grasp_dyaw(obj, ctx.robot.tool, float(start[YAW]))
     dyaw = ctx.keep_yaw(obj) if fitted is None else fitted
     grasp_z = max(float(obj.top_height_m) - 0.03, float(obj.position_m[2]), ctx.min_z + 0.001)
@@ -281,6 +296,24 @@ def _grasp(ctx: _Context) -> _Built:
     )
     builder.gripper(1.0)
     return _Built(builder.build(), obj, f"grasp at z {grasp_z:.3f} m")
+
+
+def _grasp_rim(ctx: _Context, obj: SceneObject, builder: PathBuilder, rim: RimGrasp) -> _Built:
+    """Pinch a wide container's rim, then raise it a little and come over its center, where the
+    subtask's goal is anchored (the container hangs from the pinch, clear of the table)."""
+    grasp_z = max(ctx.min_z, rim.z_m - RETRY_DEEPER_M * ctx.correction.generic_rounds + ctx.dz_m)
+    at_xy = rim.xy_m + ctx.shift
+    _travel(builder, ctx, at_xy, rim.yaw_rad, float(obj.top_height_m))
+    builder.move_to([*at_xy, grasp_z, rim.yaw_rad], speed_m_s=APPROACH_SPEED_M_S).mark(
+        f"the grasp pose on the {obj.name}'s rim", WORK_TOLERANCE_M
+    )
+    builder.gripper(1.0)
+    end_z = grasp_z + RIM_RAISE_M
+    builder.move_to([*at_xy, end_z, rim.yaw_rad], speed_m_s=APPROACH_SPEED_M_S / 2)
+    dyaw = float(wrap_half_turn(rim.yaw_rad - object_yaw(obj)))
+    goal = anchor_goal(obj, end_z - float(obj.position_m[2]), dyaw, rim.yaw_rad)
+    builder.move_to(goal, speed_m_s=APPROACH_SPEED_M_S / 2)
+    return _Built(builder.build(), obj, f"pinch the rim at z {grasp_z:.3f} m")
 
 
 def _lift(ctx: _Context) -> _Built:
@@ -320,6 +353,8 @@ def _place(ctx: _Context) -> _Built:
         bottom = float(target.top_height_m) + 0.03
     release_xy = release_xy + ctx.shift
     release_z = max(ctx.min_z, bottom + ctx.hang_m + ctx.dz_m)
+    if action in (Action.INSERT, Action.HANG):
+        yaw, release_z = _to_fixture(ctx, held, target, yaw, release_z)
     builder = PathBuilder(start)
     _travel(builder, ctx, release_xy, yaw, float(target.top_height_m))
     builder.move_to([release_xy[0], release_xy[1], release_z, yaw], speed_m_s=APPROACH_SPEED_M_S)
@@ -330,9 +365,22 @@ def _place(ctx: _Context) -> _Built:
         builder.gripper(0.0)
         end_z = max(release_z + 0.08, float(target.top_height_m) + 0.05)
         builder.move_to([release_xy[0], release_xy[1], end_z, yaw], speed_m_s=APPROACH_SPEED_M_S)
-    goal = anchor_goal(target, end_z - float(target.position_m[2]), ctx.keep_yaw(target), yaw)
+    dyaw = float(wrap_half_turn(yaw - object_yaw(target)))
+    goal = anchor_goal(target, end_z - float(target.position_m[2]), dyaw, yaw)
     builder.move_to(goal, speed_m_s=APPROACH_SPEED_M_S)
     return _Built(builder.build(), target, f"release at z {release_z:.3f} m")
+
+
+def _to_fixture(
+    ctx: _Context, held: SceneObject, fixture: SceneObject, yaw: float, release_z: float
+) -> tuple[float, float]:
+    """The yaw and release height for putting ``held`` into ``fixture`` (INSERT): turned so its
+    length lies along the fixture's, let go with the fingertips just above the fixture's top
+    so it drops the rest of the way in. HANG is refused (``HANG_REFUSAL``)."""
+    if ctx.subtask.action is Action.HANG:
+        raise PlanningError(HANG_REFUSAL)
+    above = float(fixture.top_height_m) + ctx.finger_m + FIXTURE_GAP_M + ctx.dz_m
+    return fixture_yaw(held, fixture, yaw), max(release_z, above)
 
 
 def _away_from(ctx: _Context, target: SceneObject) -> FloatArray:

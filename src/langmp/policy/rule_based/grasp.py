@@ -1,4 +1,5 @@
-"""Whether the gripper can close across an object, and across which side.
+"""Whether the gripper can close across an object, across which side, or on which part (a wide
+container's rim); and how to turn what it holds to a fixture (a slot).
 
 Shared by the decomposer (refuse a task whose object does not fit before anything moves) and
 the generator (the grasp's yaw). Widths are the perceived footprint; the tool is the robot's.
@@ -7,9 +8,13 @@ the generator (the grasp's yaw). Widths are the perceived footprint; the tool is
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Final
 
-from langmp.angles import wrap_half_turn
+import numpy as np
+from numpy.typing import NDArray
+
+from langmp.angles import half_turn_near, wrap_half_turn
 from langmp.errors import PlanningError
 from langmp.perception.scene import SceneObject
 from langmp.policy.goal import object_yaw
@@ -19,6 +24,8 @@ ROUND_MARGIN_M: Final = 0.005
 """Opening kept free around a round object (its perceived diameter is less certain)."""
 BOX_MARGIN_M: Final = 0.01
 """Opening kept free around a box side."""
+
+FloatArray = NDArray[np.float64]
 
 
 def grasp_dyaw(obj: SceneObject, tool: ToolGeometry, current_yaw_rad: float) -> float | None:
@@ -52,3 +59,65 @@ def grasp_dyaw(obj: SceneObject, tool: ToolGeometry, current_yaw_rad: float) -> 
         f"{obj.name} is {obj.extent_m[0]:.3f} x {obj.extent_m[1]:.3f} m, too large for the "
         f"gripper's {opening:.3f} m opening (less a {BOX_MARGIN_M * 1000:.0f} mm margin)"
     )
+
+
+RIM_INSET_M: Final = 0.004
+"""How far inside a container's outline the fingers straddle its rim: about half a wall."""
+RIM_BELOW_TOP_M: Final = 0.01
+"""TCP height below a rim's top: the fingertips reach about 2 cm down the band."""
+MIN_RIM_HEIGHT_M: Final = 0.03
+"""A container lower than this (a plate) has no rim band to pinch."""
+HOLLOW_LABELS: Final = frozenset({"bowl", "cup", "mug", "pot", "basket", "bin", "jar", "pan"})
+"""Labels of open containers whose wall can be pinched when the whole is too wide to grasp."""
+
+
+@dataclass(frozen=True)
+class RimGrasp:
+    """A pinch of a wide container's wall: the TCP over the rim point nearest the robot, the
+    fingers closing radially (one inside, one outside)."""
+
+    xy_m: FloatArray
+    z_m: float
+    yaw_rad: float
+
+
+def rim_grasp(
+    obj: SceneObject, tool: ToolGeometry, base_xy_m: FloatArray, current_yaw_rad: float
+) -> RimGrasp | None:
+    """The rim pinch of ``obj`` when it is an open container too wide to close across, else
+    None. The rim point nearest ``base_xy_m`` keeps the reach short and the hand away from the
+    container's far wall; of the two half turns, the one nearer the current yaw."""
+    across = float(min(obj.extent_m[0], obj.extent_m[1]))
+    height = float(obj.extent_m[2])
+    if (
+        obj.label not in HOLLOW_LABELS
+        or across <= tool.max_opening_m - ROUND_MARGIN_M
+        or height < MIN_RIM_HEIGHT_M
+    ):
+        return None
+    center = np.asarray(obj.position_m[:2], dtype=np.float64)
+    toward = np.asarray(base_xy_m, dtype=np.float64) - center
+    toward = toward / max(float(np.linalg.norm(toward)), 1e-6)
+    point = center + toward * (across / 2 - RIM_INSET_M)
+    radial = float(np.arctan2(toward[1], toward[0]))
+    yaw = half_turn_near(radial + math.pi / 2, current_yaw_rad)  # fingers open along the radius
+    return RimGrasp(point, float(obj.top_height_m) - RIM_BELOW_TOP_M, yaw)
+
+
+def fixture_yaw(held: SceneObject, fixture: SceneObject, gripper_yaw_rad: float) -> float:
+    """The gripper yaw that turns ``held`` (as the fingers hold it now) so its length lies along
+    ``fixture``'s (a slice along a toaster's slot); the current yaw when either is round.
+
+    Only the held object's yaw relative to the fingers matters, so a grasp across its width or
+    its length both work; of the two half turns, the one nearer the current yaw.
+    """
+    if held.yaw_rad is None or fixture.yaw_rad is None:
+        return gripper_yaw_rad
+    held_in_hand = float(held.yaw_rad) - gripper_yaw_rad
+    return half_turn_near(float(fixture.yaw_rad) - held_in_hand, gripper_yaw_rad)
+
+
+HANG_REFUSAL: Final = (
+    "the rule-based planner cannot hang things: perception reports each object's box, not the "
+    "hook or loop it hangs by, nor the bar of what it would hang on"
+)
