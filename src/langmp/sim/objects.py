@@ -19,10 +19,16 @@ Modelling choices (real reference values; approximation):
   and a slide coupled by a thread equality (3 mm per turn) that lets go after one turn.
 - toaster: slots 4 cm wide for a 2.5 cm slice: 7.5 mm clearance a side, so the slice must be
   turned to within about 9 degrees of the slot to drop in.
-- towel and shirt are rigid thin slabs (no cloth); the banana is an arc of capsules; fruits
+- shirt: 150 g, a rigid 1 cm slab (no cloth: it neither folds nor drapes) 22 x 24 cm, on a
+  rigid clothes hanger whose hook (a 4 mm band, 3.2 cm across, open below, as a wire hook is)
+  stands on its collar edge with a 2 cm block on the crown for the fingers to pinch from above;
+  lowered over a bar and let go, it swings down and hangs from the hook.
+- hanger: a fixed clothes rail, two posts 35 cm tall and a 1.6 cm bar 30 cm long between them
+  (a real rail's bar is 1.6 to 2.5 cm), tall enough that the hung shirt clears the table.
+- towel is a rigid thin slab (no cloth); the banana is an arc of capsules; fruits
   are slightly flattened ellipsoids on a small flat disc so they rest without rolling; the
   charger is a plug on a vertical slide joint in a fixed socket (unplugged once lifted by
-  2.5 cm); the tissue is a rigid sheet; the hanger is a fixed stand with a bar; the marker
+  2.5 cm); the tissue is a rigid sheet; the marker
   stands on its tip, and contacts of its tip (and of the gripper pads) with the table are
   recorded as ink by the world (``SimRobot.ground_truth_traces``), compared with shapes by
   ``langmp.checkers.shapes``.
