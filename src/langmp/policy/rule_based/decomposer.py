@@ -113,7 +113,7 @@ class _Compiler:
             self.add(Action.WIPE, tool.name, reason=f"wipe the table with the {tool.name}")
             self.previous = tool
             return
-        if verb == "hang":
+        if verb == "hang" and intent.destination is None:  # else the generator refuses HANG
             raise PlanningError(HANG_REFUSAL)
         obj = self.resolve(intent.obj, "object")
         self.previous = obj
