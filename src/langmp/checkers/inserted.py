@@ -51,7 +51,9 @@ def _held_problem(robot: GroundTruthRobot, obj: str) -> list[tuple[str, CheckPro
     ]
 
 
-def _result(problems: list[tuple[str, CheckProblem]], metrics: dict[str, float], ok: str):
+def _result(
+    problems: list[tuple[str, CheckProblem]], metrics: dict[str, float], ok: str
+) -> CheckResult:
     if problems:
         return CheckResult(
             False, "; ".join(t for t, _ in problems), metrics, tuple(p for _, p in problems)
