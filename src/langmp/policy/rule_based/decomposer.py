@@ -32,6 +32,7 @@ from langmp.policy.rule_based.grammar import (
     parse_instruction,
     resolve,
 )
+from langmp.policy.rule_based.grasp import HANG_REFUSAL
 from langmp.policy.subtask import (
     TABLE,
     Action,
@@ -128,6 +129,8 @@ class _Compiler:
             self.add(Action.WIPE, tool.name, reason=f"wipe the table with the {tool.name}")
             self.previous = tool
             return
+        if verb == "hang" and intent.destination is None:  # else the generator refuses HANG
+            raise PlanningError(HANG_REFUSAL)
         obj = self.resolve(intent.obj, "object")
         self.previous = obj
         moves_a_way = verb in _PLACE_ACTIONS and intent.destination is None
