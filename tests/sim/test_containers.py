@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from langmp.sim import ObjectSpec, SceneSpec, SimRobot
+from langmp.sim.objects import get_kind
 
 
 @pytest.mark.parametrize(
@@ -42,3 +43,23 @@ def test_container_holds_dropped_ball(
     assert np.hypot(ball[0] - holder[0] - cavity, ball[1] - holder[1]) < 0.05
     assert ball[2] > 0.0  # resting in the cavity, not on the table next to it
     assert ball[2] < 0.16
+
+
+def test_an_apple_that_starts_in_the_bowl_rests_on_its_floor() -> None:
+    """A scene may start an object in a container (the apple in the bowl); it stands on the
+    floor, not sunk into it, and stays there."""
+    scene = SceneSpec(
+        objects=(ObjectSpec("apple", "apple", (0.5, 0.005)), ObjectSpec("bowl", "bowl", (0.5, 0.0)))
+    )
+    with SimRobot(scene) as robot:
+        robot.hold(0.5)
+        apple = robot.ground_truth_object_poses()["apple"].position_m
+        bowl = robot.ground_truth_object_poses()["bowl"].position_m
+        touching = {
+            c.entity_a if c.entity_b == "apple" else c.entity_b
+            for c in robot.ground_truth_contacts()
+            if "apple" in (c.entity_a, c.entity_b)
+        }
+    assert apple[2] - bowl[2] == pytest.approx(get_kind("bowl").floor_m, abs=0.003)
+    assert np.hypot(*(apple[:2] - bowl[:2])) < 0.01
+    assert touching == {"bowl"}

@@ -11,6 +11,10 @@ Modelling choices (real reference values; approximation):
   fin seal standing 12 mm up along the length: the gripper pinches the seal (rigid, 2 mm).
 - bowl: 16 cm, 6 cm tall, 300 g (ceramic); a flared wall under a 2 cm upright rim band, 6 mm
   thick, pinched with one finger inside and one outside; it hangs tilted from a one-point pinch.
+  Its floor (like the cup's) is a 1 cm disc (``CONTAINER_FLOOR_M``); an object a scene starts
+  inside it (the apple in the bowl) stands on that floor.
+- cup: 8 cm across, 10 cm tall, 5 mm wall (a large paper or plastic cup), 150 g; fixed to the
+  table (approximation: a light cup hit on the rim by a dropped ball would tip or slide).
 - pan: 20 cm pan with a 16 cm, 2.4 cm wide handle, 600 g; lifted by the handle, it tilts.
 - can: 330 ml, 66 mm x 115 mm, 350 g full (15 g empty), centre of mass at mid height; bottle:
   500 ml PET, 65 mm x 200 mm, 520 g full. Dry friction on the table 0.35 (``CAN_FRICTION``,
@@ -273,9 +277,13 @@ def _banana(p: _Parts, s: Size) -> None:
         p.geoms[-1] = (geom, np.pi * radius**2 * float(np.hypot(b[0] - a[0], b[1] - a[1])))
 
 
+CONTAINER_FLOOR_M: Final = 0.01
+"""Thickness of the cup's and the bowl's floor disc."""
+
+
 def _cup(p: _Parts, s: Size) -> None:
     wall = 0.005
-    p.add(_G.mjGEOM_CYLINDER, (s[0] / 2, 0.005), (0, 0, 0.005))
+    p.add(_G.mjGEOM_CYLINDER, (s[0] / 2, CONTAINER_FLOOR_M / 2), (0, 0, CONTAINER_FLOOR_M / 2))
     p.ring(s[0] / 2 - wall, wall, 0.0, s[2], n=14)
 
 
@@ -304,7 +312,11 @@ BOWL_SEGMENTS: Final = 16
 def _bowl(p: _Parts, s: Size) -> None:
     bottom_r = 0.28 * s[0]
     wall = BOWL_WALL_M
-    p.add(_G.mjGEOM_CYLINDER, (bottom_r + 0.01, 0.005), (0, 0, 0.005))
+    p.add(
+        _G.mjGEOM_CYLINDER,
+        (bottom_r + 0.01, CONTAINER_FLOOR_M / 2),
+        (0, 0, CONTAINER_FLOOR_M / 2),
+    )
     flare_h = s[2] - BOWL_RIM_M
     tilt = float(np.arctan2(s[0] / 2 - bottom_r - wall, flare_h))
     length = float(np.hypot(s[0] / 2 - bottom_r - wall, flare_h))
@@ -463,6 +475,8 @@ class ObjectKind:
     friction: float | None = None
     """Sliding friction of the kind's surface; it wins over the table's and the pads' (priority 1).
     None keeps MuJoCo's default (1.0, the table's 0.8 or the pads' 1.5, whichever is larger)."""
+    floor_m: float = 0.0
+    """Top of a container's floor above the table: an object that starts in it stands there."""
 
 
 LIBRARY: Final[dict[str, ObjectKind]] = {
@@ -492,7 +506,17 @@ LIBRARY: Final[dict[str, ObjectKind]] = {
         ObjectKind("sponge", _box, (0.09, 0.06, 0.03), (0.95, 0.9, 0.2, 1), 0.03),
         ObjectKind("towel", _box, (0.24, 0.15, 0.008), (0.4, 0.6, 0.9, 1), 0.1),
         ObjectKind("ball", _sphere, (0.04, 0.04, 0.04), (0.9, 0.3, 0.6, 1), 0.03, round=True),
-        ObjectKind("cup", _cup, (0.08, 0.08, 0.1), (0.95, 0.95, 0.9, 1), 0.15, True, True, True),
+        ObjectKind(
+            "cup",
+            _cup,
+            (0.08, 0.08, 0.1),
+            (0.95, 0.95, 0.9, 1),
+            0.15,
+            fixed=True,
+            container=True,
+            round=True,
+            floor_m=CONTAINER_FLOOR_M,
+        ),
         ObjectKind("apple", _apple, (0.075, 0.075, 0.075), (0.8, 0.1, 0.1, 1), 0.15, round=True),
         ObjectKind("banana", _banana, (0.18, 0.06, 0.035), (0.95, 0.85, 0.2, 1), 0.12),
         ObjectKind("pear", _pear, (0.07, 0.07, 0.1), (0.6, 0.8, 0.2, 1), 0.15, round=True),
@@ -507,6 +531,7 @@ LIBRARY: Final[dict[str, ObjectKind]] = {
             0.3,
             container=True,
             round=True,
+            floor_m=CONTAINER_FLOOR_M,
         ),
         ObjectKind("plate", _plate, (0.22, 0.22, 0.015), (0.97, 0.97, 0.97, 1), 0.3, round=True),
         ObjectKind("mug", _mug, (0.11, 0.08, 0.09), (0.2, 0.5, 0.3, 1), 0.25, container=True),

@@ -132,7 +132,9 @@ def build_spec(scene: SceneSpec, config: WorldConfig) -> mujoco.MjSpec:
     for obj in scene.objects:
         kind = get_kind(obj.kind)
         body = spec.worldbody.add_body(
-            name=obj.name, pos=list(_resting_pos_m(obj)), quat=list(_yaw_quat(obj.yaw_rad))
+            name=obj.name,
+            pos=list(_resting_pos_m(obj, scene)),
+            quat=list(_yaw_quat(obj.yaw_rad)),
         )
         if not kind.fixed:
             body.add_freejoint(name=f"{obj.name}/free")
@@ -150,9 +152,22 @@ def build_spec(scene: SceneSpec, config: WorldConfig) -> mujoco.MjSpec:
     return spec
 
 
-def _resting_pos_m(obj: ObjectSpec) -> FloatArray:
-    """Root body position of an object resting on the table at its footprint centre."""
-    return np.array([obj.xy_m[0], obj.xy_m[1], 0.0])
+def _resting_pos_m(obj: ObjectSpec, scene: SceneSpec) -> FloatArray:
+    """Root body position of an object resting at its footprint centre: on the floor of a
+    container whose footprint holds that centre (an apple that starts in the bowl), or else on
+    the table."""
+    return np.array([obj.xy_m[0], obj.xy_m[1], _floor_under_m(obj, scene)])
+
+
+def _floor_under_m(obj: ObjectSpec, scene: SceneSpec) -> float:
+    for other in scene.objects:
+        floor_m = get_kind(other.kind).floor_m
+        if other is obj or floor_m <= 0.0:
+            continue
+        radius_m = min(other.resolved_size_m[:2]) / 2
+        if np.hypot(obj.xy_m[0] - other.xy_m[0], obj.xy_m[1] - other.xy_m[1]) < radius_m:
+            return floor_m
+    return 0.0
 
 
 def _yaw_quat(yaw_rad: float) -> FloatArray:
@@ -384,7 +399,7 @@ class World:
         check_on_table(scene)
         for obj in scene.objects:
             # what the compiler writes: the root body's pose, a free joint's qpos0 and spring pose
-            pos, quat = _resting_pos_m(obj), _yaw_quat(obj.yaw_rad)
+            pos, quat = _resting_pos_m(obj, scene), _yaw_quat(obj.yaw_rad)
             body = self._root_bodies[obj.name]
             self.model.body_pos[body], self.model.body_quat[body] = pos, quat
             if not get_kind(obj.kind).fixed:
