@@ -183,25 +183,32 @@ CAP_RADIUS_M: Final = 0.015
 """A 30 mm PET bottle cap (28 mm PCO neck)."""
 CAP_UNSCREW_RAD: Final = 2 * np.pi
 """Turn (counter-clockwise seen from above, +yaw) after which the thread lets the cap go."""
-CAP_PITCH_M: Final = 0.003
-"""Rise of the cap per turn while the thread is engaged."""
 THREAD_SUFFIX: Final = "/thread"
-"""Equality constraints named so couple a cap's rise to its turn until it has turned free."""
+"""Equality constraints named so hold a cap down on its bottle until it has turned free."""
+CAP_HINGE_SUFFIX: Final = "/cap_hinge"
+CAP_SLIDE_SUFFIX: Final = "/cap_slide"
 
 
 def _capped_bottle(p: _Parts, s: Size) -> None:
+    """The cap turns on a hinge (down to 0: it cannot be screwed tighter) and rises on a slide
+    that the thread (an equality on the slide alone) holds at 0 until the world releases it.
+
+    The equality leaves the hinge out: coupling the two (rise = pitch x turn) makes the
+    constraint as soft as the cap's tiny rotational inertia, and a pull lifts the cap unturned.
+    """
     top = _bottle_body(p, s)
     cap_h = s[2] - top
     cap = p.body.add_body(name=f"{p.name}/cap", pos=[0, 0, top])
     cap.add_joint(
-        name=f"{p.name}/cap_hinge",
+        name=f"{p.name}{CAP_HINGE_SUFFIX}",
         type=mujoco.mjtJoint.mjJNT_HINGE,
         axis=[0, 0, 1],
+        range=[0.0, 1.0e3],
         frictionloss=0.05,
         damping=0.002,
     )
     cap.add_joint(
-        name=f"{p.name}/cap_slide",
+        name=f"{p.name}{CAP_SLIDE_SUFFIX}",
         type=mujoco.mjtJoint.mjJNT_SLIDE,
         axis=[0, 0, 1],
         range=[0.0, 0.3],
@@ -222,13 +229,10 @@ def _capped_bottle(p: _Parts, s: Size) -> None:
         thread = p.spec.add_equality(
             type=mujoco.mjtEq.mjEQ_JOINT,
             name=f"{p.name}{THREAD_SUFFIX}",
-            name1=f"{p.name}/cap_slide",
-            name2=f"{p.name}/cap_hinge",
+            name1=f"{p.name}{CAP_SLIDE_SUFFIX}",
         )
-        coefficients = np.zeros(len(thread.data))
-        coefficients[1] = CAP_PITCH_M / (2 * np.pi)
-        thread.data = coefficients
-        thread.solref = [-5.0e4, -50.0]
+        thread.data = np.zeros(len(thread.data))
+        thread.solimp = [0.99, 0.999, 0.001, 0.5, 2.0]
 
 
 def _flat_base(p: _Parts, radius_m: float) -> None:
@@ -382,28 +386,45 @@ def _hanger_stand(p: _Parts, s: Size) -> None:
     )
 
 
+PLUG_DEPTH_M: Final = 0.025
+"""How deep the plug sits in its socket: lifted by this much, it is unplugged."""
+PLUG_HOLD_N: Final = 3.0
+"""Dry friction on the plug's slide: a phone charger comes out of a socket with a few newtons."""
+PLUG_SLIDE_SUFFIX: Final = "/plug_slide"
+_SOCKET_BASE_M: Final = 0.005
+
+
 def _socket_with_charger(p: _Parts, s: Size) -> None:
-    h = 0.5 * s[2]
-    wall = 0.01
-    hole = 0.03
-    p.add(_G.mjGEOM_BOX, (s[0] / 2, s[1] / 2, 0.01), (0, 0, 0.01))
+    """A socket block with a square hole ``PLUG_DEPTH_M`` deep, and the charger's plug in it on
+    a vertical slide whose friction (``PLUG_HOLD_N``, more than the plug's weight) holds it
+    wherever it is left: in, or pulled out and let go."""
+    hole, wall = 0.03, 0.01
+    rim = _SOCKET_BASE_M + PLUG_DEPTH_M
+    p.add(_G.mjGEOM_BOX, (s[0] / 2, s[1] / 2, _SOCKET_BASE_M / 2), (0, 0, _SOCKET_BASE_M / 2))
     for sign in (-1, 1):
-        p.add(_G.mjGEOM_BOX, (s[0] / 2, wall / 2, h / 2), (0, sign * (hole / 2 + wall / 2), h / 2))
-        p.add(_G.mjGEOM_BOX, (wall / 2, hole / 2, h / 2), (sign * (hole / 2 + wall / 2), 0, h / 2))
-    plug = p.body.add_body(name=f"{p.name}/plug", pos=[0, 0, 0.02])
+        p.add(
+            _G.mjGEOM_BOX,
+            (hole / 2 + wall, wall / 2, rim / 2),
+            (0, sign * (hole / 2 + wall / 2), rim / 2),
+        )
+        p.add(
+            _G.mjGEOM_BOX, (wall / 2, hole / 2, rim / 2), (sign * (hole / 2 + wall / 2), 0, rim / 2)
+        )
+    plug = p.body.add_body(name=f"{p.name}/plug", pos=[0, 0, _SOCKET_BASE_M])
     plug.add_joint(
-        name=f"{p.name}/plug_slide",
+        name=f"{p.name}{PLUG_SLIDE_SUFFIX}",
         type=mujoco.mjtJoint.mjJNT_SLIDE,
         axis=[0, 0, 1],
         range=[0.0, 0.2],
-        frictionloss=1.0,
+        frictionloss=PLUG_HOLD_N,
         damping=2.0,
     )
+    plug_h = s[2] - _SOCKET_BASE_M
     plug.add_geom(
         name=f"{p.name}/plug",
         type=_G.mjGEOM_BOX,
-        size=[hole / 2 - 0.001, hole / 2 - 0.001, (s[2] - 0.02) / 2],
-        pos=[0, 0, (s[2] - 0.02) / 2],
+        size=[hole / 2 - 0.001, hole / 2 - 0.001, plug_h / 2],
+        pos=[0, 0, plug_h / 2],
         rgba=[0.95, 0.95, 0.95, 1],
         contype=OBJECT_CONTYPE,
         conaffinity=OBJECT_CONAFFINITY,
@@ -411,9 +432,14 @@ def _socket_with_charger(p: _Parts, s: Size) -> None:
     )
 
 
+TISSUE_SLOT_M: Final = 0.02
+"""Width of the dispenser's slot, which the tissue stands in and can only leave upwards."""
+
+
 def _tissue_box(p: _Parts, s: Size) -> None:
+    """Four walls and a top with a slot along x; no floor (the table is its floor), so a tissue
+    standing on the table at its centre is in the slot."""
     wall = 0.008
-    p.add(_G.mjGEOM_BOX, (s[0] / 2, s[1] / 2, wall / 2), (0, 0, wall / 2))
     for sign in (-1, 1):
         p.add(
             _G.mjGEOM_BOX,
@@ -425,10 +451,11 @@ def _tissue_box(p: _Parts, s: Size) -> None:
             (wall / 2, s[1] / 2, s[2] / 2),
             (sign * (s[0] / 2 - wall / 2), 0, s[2] / 2),
         )
+        half = (s[1] - TISSUE_SLOT_M) / 4
         p.add(
             _G.mjGEOM_BOX,
-            (s[0] / 2, s[1] / 4 - 0.005, wall / 2),
-            (0, sign * (s[1] / 4 + 0.005), s[2] - wall / 2),
+            (s[0] / 2, half, wall / 2),
+            (0, sign * (TISSUE_SLOT_M / 2 + half), s[2] - wall / 2),
         )
 
 
@@ -523,7 +550,7 @@ LIBRARY: Final[dict[str, ObjectKind]] = {
         ObjectKind(
             "charger",
             _socket_with_charger,
-            (0.08, 0.08, 0.07),
+            (0.06, 0.06, 0.08),
             (0.9, 0.9, 0.85, 1),
             0.3,
             fixed=True,
@@ -531,7 +558,7 @@ LIBRARY: Final[dict[str, ObjectKind]] = {
         ObjectKind(
             "tissue dispenser", _tissue_box, (0.24, 0.12, 0.09), (0.6, 0.4, 0.7, 1), 0.5, True, True
         ),
-        ObjectKind("tissue", _box, (0.1, 0.006, 0.1), (1.0, 1.0, 1.0, 1), 0.005),
+        ObjectKind("tissue", _box, (0.1, 0.006, 0.14), (1.0, 1.0, 1.0, 1), 0.005),
         ObjectKind(
             "capped bottle",
             _capped_bottle,

@@ -26,7 +26,14 @@ from langmp.ground_truth import GroundTruthPose
 from langmp.robot import ContactEvent
 from langmp.sim.assets.panda import LINK_PREFIX, add_panda
 from langmp.sim.camera import FRONT_CAMERA, CameraSpec, add_camera
-from langmp.sim.objects import CAP_UNSCREW_RAD, THREAD_SUFFIX, TIP_SUFFIX, build_object, get_kind
+from langmp.sim.objects import (
+    CAP_HINGE_SUFFIX,
+    CAP_UNSCREW_RAD,
+    THREAD_SUFFIX,
+    TIP_SUFFIX,
+    build_object,
+    get_kind,
+)
 from langmp.sim.scene_spec import ObjectSpec, SceneSpec
 
 FloatArray = NDArray[np.float64]
@@ -292,9 +299,9 @@ class World:
         self._is_trace_geom[list(self._trace_geoms)] = True
         self._traces: dict[str, list[FloatArray]] = {}
         self._threads = [
-            (e, int(self.model.jnt_qposadr[self.model.eq_obj2id[e]]))
+            (e, int(self.model.joint(name[: -len(THREAD_SUFFIX)] + CAP_HINGE_SUFFIX).qposadr[0]))
             for e in range(self.model.neq)
-            if self.model.eq(e).name.endswith(THREAD_SUFFIX)
+            if (name := self.model.eq(e).name).endswith(THREAD_SUFFIX)
         ]
         """(equality, hinge qpos address) of each screwed cap: released once turned free."""
         self._state = np.zeros(mujoco.mj_stateSize(self.model, STATE_SPEC))
