@@ -108,7 +108,6 @@ def _twist(robot: SimRobot, top_m: float, turns: int) -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the thread equality does not yet hold the cap down")
 def test_the_cap_must_turn_a_full_turn_before_it_lifts() -> None:
     top_m = get_kind("capped bottle").size_m[2] - 0.006
     for turns, lifts in ((0, False), (3, True)):

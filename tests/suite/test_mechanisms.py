@@ -91,25 +91,30 @@ def test_taking_the_tissue_out_passes_and_a_short_pull_or_a_drag_across_the_slot
 # -- open the bottle cap -------------------------------------------------------------------------
 
 
-def _twist(robot: SimRobot, turns: int, direction: float = 1.0) -> None:
-    """Regrasp the cap ``turns`` times, each turning it across the wrist's range."""
+def _twist(robot: SimRobot, turns: int, direction: float = 1.0, span: float = 1.0) -> None:
+    """Regrasp the cap ``turns`` times, each turning it ``span`` of the way across the wrist's
+    range (counter-clockwise, or clockwise for ``direction`` -1), then lift it 4 cm."""
     x, y = (float(v) for v in xy(robot, BOTTLE))
     azimuth = float(np.arctan2(y, x))
     low, high = (azimuth + a for a in TURN_FROM_AZIMUTH_RAD)
-    begin, end = (low, high) if direction > 0 else (high, low)
+    begin, end = (low, low + span * (high - low))
+    if direction < 0:
+        begin, end = end, begin
+    middle = (begin + end) / 2  # a move turns the short way round: half turns at most
     go(robot, x, y, CAP_GRASP_Z_M + 0.05, begin, OPEN, 1.5)
     go(robot, x, y, CAP_GRASP_Z_M, begin, OPEN, 0.6)
-    middle = (begin + end) / 2  # a move turns the short way round: half turns at most
-    for _ in range(turns):
+    for k in range(turns):
+        if k:
+            go(robot, x, y, CAP_GRASP_Z_M, end, OPEN, 0.4)
+            go(robot, x, y, CAP_GRASP_Z_M, middle, OPEN, 1.2)
+            go(robot, x, y, CAP_GRASP_Z_M, begin, OPEN, 1.2)
         go(robot, x, y, CAP_GRASP_Z_M, begin, CLOSED, 0.4)
         go(robot, x, y, CAP_GRASP_Z_M, middle, CLOSED, 1.2)
         go(robot, x, y, CAP_GRASP_Z_M, end, CLOSED, 1.2)
-        go(robot, x, y, CAP_GRASP_Z_M, end, OPEN, 0.4)
-        go(robot, x, y, CAP_GRASP_Z_M, middle, OPEN, 1.2)
-        go(robot, x, y, CAP_GRASP_Z_M, begin, OPEN, 1.2)
-    go(robot, x, y, CAP_GRASP_Z_M, begin, CLOSED, 0.4)
+    here = end if turns else begin
+    go(robot, x, y, CAP_GRASP_Z_M, here, CLOSED, 0.4)
     robot.hold(0.2)
-    go(robot, x, y, CAP_GRASP_Z_M + 0.04, begin, CLOSED, 0.8)
+    go(robot, x, y, CAP_GRASP_Z_M + 0.04, here, CLOSED, 0.8)
 
 
 def test_unscrewing_the_cap_passes_and_lifting_it_unturned_or_tightening_it_fails() -> None:
@@ -122,9 +127,12 @@ def test_unscrewing_the_cap_passes_and_lifting_it_unturned_or_tightening_it_fail
     unturned = episode("open-bottle-cap", SEED, lambda r, s: _twist(r, 0))
     _fails_with(unturned, ProblemKind.NOT_DONE)
     assert unturned.metrics[f"{BOTTLE}/cap_slide"] < 0.005
-    tightened = episode("open-bottle-cap", SEED, lambda r, s: _twist(r, 1, direction=-1.0))
+    tightened = episode(
+        "open-bottle-cap", SEED, lambda r, s: _twist(r, 1, direction=-1.0, span=0.5)
+    )
     _fails_with(tightened, ProblemKind.NOT_DONE)
     assert tightened.metrics[f"{BOTTLE}/cap_hinge"] < 0.1
+    assert tightened.metrics[f"{BOTTLE}/cap_slide"] < 0.005
 
 
 @pytest.mark.parametrize("task", ["unplug-charger", "take-out-tissue", "open-bottle-cap"])

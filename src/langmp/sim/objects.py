@@ -15,14 +15,21 @@ Modelling choices (real reference values; approximation):
 - can: 330 ml, 66 mm x 115 mm, 350 g full (15 g empty), centre of mass at mid height; bottle:
   500 ml PET, 65 mm x 200 mm, 520 g full. Dry friction on the table 0.35 (``CAN_FRICTION``,
   ``BOTTLE_FRICTION``), which also applies against the pads (priority 1).
-- capped bottle: fixed to the table (the other hand holds it); the 30 mm cap sits on a hinge
-  and a slide coupled by a thread equality (3 mm per turn) that lets go after one turn.
+- capped bottle: fixed to the table (the other hand holds it); the 30 mm cap turns on a hinge
+  (not tighter than closed) and rises on a slide that the thread, an equality on the slide,
+  holds down until the cap has turned one full turn counter-clockwise (the world then lets it
+  go). A real thread also raises the cap 3 mm per turn; coupling rise to turn made the lock as
+  soft as the cap's tiny inertia, so the rise is left out.
 - toaster: slots 4 cm wide for a 2.5 cm slice: 7.5 mm clearance a side, so the slice must be
   turned to within about 9 degrees of the slot to drop in.
 - towel and shirt are rigid thin slabs (no cloth); the banana is an arc of capsules; fruits
   are slightly flattened ellipsoids on a small flat disc so they rest without rolling; the
-  charger is a plug on a vertical slide joint in a fixed socket (unplugged once lifted by
-  2.5 cm); the tissue is a rigid sheet; the hanger is a fixed stand with a bar; the marker
+  charger is a round plug on a vertical slide joint in a fixed round socket, 2.5 cm deep (unplugged once
+  lifted by that), held by 3 N of dry friction along the whole slide (a real plug comes free
+  once its pins are out; this one stays where it is let go); the tissue is a rigid 10 x 14 cm
+  sheet that stands in the 2 cm slot of a fixed, floorless dispenser (9 cm tall) and leaves it
+  only upwards (a real one is cloth, tugged back by the next); the hanger is a fixed stand with
+  a bar; the marker
   stands on its tip, and contacts of its tip (and of the gripper pads) with the table are
   recorded as ink by the world (``SimRobot.ground_truth_traces``), compared with shapes by
   ``langmp.checkers.shapes``.
@@ -395,21 +402,13 @@ _SOCKET_BASE_M: Final = 0.005
 
 
 def _socket_with_charger(p: _Parts, s: Size) -> None:
-    """A socket block with a square hole ``PLUG_DEPTH_M`` deep, and the charger's plug in it on
-    a vertical slide whose friction (``PLUG_HOLD_N``, more than the plug's weight) holds it
-    wherever it is left: in, or pulled out and let go."""
-    hole, wall = 0.03, 0.01
+    """A round socket recess ``PLUG_DEPTH_M`` deep (a European wall socket's), and the charger's
+    round plug in it on a vertical slide whose friction (``PLUG_HOLD_N``, more than the plug's
+    weight) holds it wherever it is left: in, or pulled out and let go."""
+    hole_r, wall = 0.015, 0.008
     rim = _SOCKET_BASE_M + PLUG_DEPTH_M
-    p.add(_G.mjGEOM_BOX, (s[0] / 2, s[1] / 2, _SOCKET_BASE_M / 2), (0, 0, _SOCKET_BASE_M / 2))
-    for sign in (-1, 1):
-        p.add(
-            _G.mjGEOM_BOX,
-            (hole / 2 + wall, wall / 2, rim / 2),
-            (0, sign * (hole / 2 + wall / 2), rim / 2),
-        )
-        p.add(
-            _G.mjGEOM_BOX, (wall / 2, hole / 2, rim / 2), (sign * (hole / 2 + wall / 2), 0, rim / 2)
-        )
+    p.add(_G.mjGEOM_CYLINDER, (s[0] / 2, _SOCKET_BASE_M / 2), (0, 0, _SOCKET_BASE_M / 2))
+    p.ring(hole_r, wall, 0.0, rim, n=12)
     plug = p.body.add_body(name=f"{p.name}/plug", pos=[0, 0, _SOCKET_BASE_M])
     plug.add_joint(
         name=f"{p.name}{PLUG_SLIDE_SUFFIX}",
@@ -422,8 +421,8 @@ def _socket_with_charger(p: _Parts, s: Size) -> None:
     plug_h = s[2] - _SOCKET_BASE_M
     plug.add_geom(
         name=f"{p.name}/plug",
-        type=_G.mjGEOM_BOX,
-        size=[hole / 2 - 0.001, hole / 2 - 0.001, plug_h / 2],
+        type=_G.mjGEOM_CYLINDER,
+        size=[hole_r - 0.001, plug_h / 2, 0],
         pos=[0, 0, plug_h / 2],
         rgba=[0.95, 0.95, 0.95, 1],
         contype=OBJECT_CONTYPE,
@@ -550,10 +549,11 @@ LIBRARY: Final[dict[str, ObjectKind]] = {
         ObjectKind(
             "charger",
             _socket_with_charger,
-            (0.06, 0.06, 0.08),
+            (0.05, 0.05, 0.08),
             (0.9, 0.9, 0.85, 1),
             0.3,
             fixed=True,
+            round=True,
         ),
         ObjectKind(
             "tissue dispenser", _tissue_box, (0.24, 0.12, 0.09), (0.6, 0.4, 0.7, 1), 0.5, True, True

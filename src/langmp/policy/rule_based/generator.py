@@ -464,19 +464,34 @@ def _press(ctx: _Context) -> _Built:
     return _Built(builder.build(), obj, f"press to z {press_z:.3f} m")
 
 
+PULL_OUT_M: Final = 0.06
+"""How far a held part is pulled up to open it: a plug out of its socket (2 to 3 cm deep), a lid
+off its rim."""
+SCREWED_SHUT: Final = ("bottle", "jar", "cap")
+"""Label words of things opened by unscrewing a cap, not by pulling."""
+
+
 def _open_close(ctx: _Context, *, open_: bool) -> _Built:
+    """Open: the held handle or plug is pulled straight up and let go; a bottle or a jar would
+    need its cap unscrewed, which one DMP cannot do. Close: pushed shut from its near side."""
     obj = ctx.obj(ctx.subtask.object)
     start = ctx.arm.pose
     yaw = float(start[YAW])
     radial = _away_from_base(_xy(obj))
     builder = PathBuilder(start)
-    if open_:  # holding the handle: pull up and toward the robot, let go, back off upward
+    if open_ and set(obj.label.lower().split()) & set(SCREWED_SHUT):
+        raise PlanningError(
+            f"opening the {obj.name} means unscrewing its cap, about a full turn by "
+            "regrasping (the wrist turns less than a turn); one DMP ends within a half turn of "
+            "the yaw it starts at, and its bounded yaw weights cannot swing the wrist back and "
+            "forth between regrasps, so the rule-based planner cannot unscrew a cap in one OPEN "
+            "subtask"
+        )
+    if open_:  # holding the handle or plug: pull it straight up, let go, back off upward
         here = builder.current
-        builder.move_by(dz=0.04, speed_m_s=0.05)
-        pulled = builder.current[:2] - radial * 0.08
-        builder.move_to([pulled[0], pulled[1], builder.current[Z], yaw], speed_m_s=0.06)
+        builder.move_by(dz=PULL_OUT_M, speed_m_s=0.04)
         builder.gripper(0.0)
-        end_z = float(here[Z]) + 0.12
+        end_z = float(here[Z]) + PULL_OUT_M + 0.08
         builder.move_by(dz=0.08, speed_m_s=APPROACH_SPEED_M_S)
     else:  # push it away from the robot from its near side
         builder.gripper(1.0, settle_s=0.4)

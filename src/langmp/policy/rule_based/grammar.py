@@ -36,7 +36,19 @@ class UnresolvedReferenceError(PlanningError):
 # Canonical verbs and the phrases that mean them (longest phrases are tried first).
 VERB_PHRASES: Final[dict[str, tuple[str, ...]]] = {
     "knock_over": ("knock over", "knock down", "tip over", "topple", "push over", "knock"),
-    "pick": ("pick up", "pick", "grab", "grasp", "take", "lift", "raise", "get", "hold", "seize"),
+    "pick": (
+        "pick up",
+        "pick",
+        "grab",
+        "grasp",
+        "take out",
+        "take",
+        "lift",
+        "raise",
+        "get",
+        "hold",
+        "seize",
+    ),
     "place": ("place", "put", "set", "lay", "position", "stack", "return"),
     "move": ("move", "bring", "carry", "transfer", "transport", "relocate", "deliver", "fetch"),
     "drop": ("drop", "throw", "toss", "release", "let go of", "dump"),
@@ -45,7 +57,7 @@ VERB_PHRASES: Final[dict[str, tuple[str, ...]]] = {
     "wipe": ("wipe", "clean", "scrub", "polish", "dust", "rub", "mop", "sweep"),
     "stir": ("stir", "mix", "whisk", "swirl"),
     "hang": ("hang", "hook", "suspend"),
-    "open": ("open", "pull open", "pull out", "unplug", "uncap"),
+    "open": ("open", "pull open", "pull out", "unplug", "uncap", "unscrew", "twist off"),
     "close": ("close", "shut", "push in", "cap"),
     "slide": ("slide", "drag", "scoot"),
     "press": ("press", "push down", "tap", "click", "hit", "poke down"),
@@ -442,6 +454,17 @@ def _strip_tool(text: str) -> tuple[str, str | None]:
     return text[: match.start()].strip(), match.group("tool").strip()
 
 
+SOURCE_VERBS: Final = frozenset({"pick", "open"})
+"""Verbs whose object may say where it comes from: "take the tissue out of the dispenser"."""
+
+
+def _strip_source(text: str) -> str:
+    """The object without where it is taken from ("from the dispenser", "out of the box"):
+    perception shows where it is, and the source's words would name the wrong object."""
+    match = re.search(r"\b(?:out of|from)\s+\S", text)
+    return text if match is None or match.start() == 0 else text[: match.start()].strip()
+
+
 def parse_clause(clause: str) -> Intent:
     found = _find_verb(clause)
     if found is None:
@@ -450,6 +473,8 @@ def parse_clause(clause: str) -> Intent:
         )
     verb, rest = found
     rest, tool_text = _strip_tool(rest)
+    if verb in SOURCE_VERBS:
+        rest = _strip_source(rest)
     tool = parse_reference(tool_text) if tool_text else None
     shape = next((s for s in SHAPES if re.search(rf"\b{s}s?\b", rest)), None)
     direction = None
