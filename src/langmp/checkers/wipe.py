@@ -11,12 +11,15 @@ rewound future and keeps the credit earned before the restored snapshot (as
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Final
 
 import numpy as np
 from numpy.typing import NDArray
 
 from langmp.checkers.base import CheckProblem, CheckResult, ProblemKind
+
+TABLE: Final = "table"
+"""The surface name that means the table top itself (top at 0, anywhere on it)."""
 
 if TYPE_CHECKING:
     from langmp.ground_truth import GroundTruthRobot
@@ -34,6 +37,9 @@ class WipeSample:
 
 @dataclass
 class WipeChecker:
+    """``surface`` is a scene object, or ``TABLE`` for the table top (``surface_top_m`` 0 and
+    any ``surface_radius_m``)."""
+
     tool: str
     surface: str
     surface_top_m: float
@@ -62,9 +68,13 @@ class WipeChecker:
 
     def _sample(self, robot: GroundTruthRobot) -> None:
         poses = robot.ground_truth_object_poses()
-        tool, surface = poses[self.tool], poses[self.surface]
+        tool = poses[self.tool]
         bottom = float(tool.position_m[2]) - robot.description.table_height_m
-        offset = float(np.linalg.norm(tool.position_m[:2] - surface.position_m[:2]))
+        offset = (
+            0.0
+            if self.surface == TABLE
+            else float(np.linalg.norm(tool.position_m[:2] - poses[self.surface].position_m[:2]))
+        )
         touching = (
             bottom <= self.surface_top_m + self.contact_tol_m and offset <= self.surface_radius_m
         )

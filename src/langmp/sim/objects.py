@@ -23,9 +23,16 @@ Modelling choices (real reference values; approximation):
   are slightly flattened ellipsoids on a small flat disc so they rest without rolling; the
   charger is a plug on a vertical slide joint in a fixed socket (unplugged once lifted by
   2.5 cm); the tissue is a rigid sheet; the hanger is a fixed stand with a bar; the marker
-  stands on its tip, and contacts of its tip (and of the gripper pads) with the table are
-  recorded as ink by the world (``SimRobot.ground_truth_traces``), compared with shapes by
-  ``langmp.checkers.shapes``.
+  (13 cm, 18 mm, 20 g) stands on its 8 mm felt tip (friction 0.3) under a collar 4 mm up, so
+  the tip stays the lowest point when the held marker leans; contacts of its tip (and of the
+  gripper pads) with the table are recorded as ink by the world
+  (``SimRobot.ground_truth_traces``), compared with shapes by ``langmp.checkers.shapes``.
+- stirring spoon: a 19 cm long-handled (iced-tea) spoon, 30 g, 2.5 cm bowl, its handle an
+  8 mm capsule (a real one is a 3 x 10 mm strip); it is built leaning 34 degrees in the mug, as
+  a spoon is left standing in a cup, its bowl on the mug's floor and its handle on the rim, so a
+  top-down gripper can pinch the handle 5 cm above the rim and stir with the bowl in the mug (a
+  spoon lying flat can only be held flat, and a flat spoon's bowl cannot go below a mug's rim).
+  Scenes stand it in the mug (``langmp.eval.table_one.tools``); on its own it would fall over.
 """
 
 from __future__ import annotations
@@ -344,6 +351,36 @@ def _spoon(p: _Parts, s: Size) -> None:
     p.add(_G.mjGEOM_ELLIPSOID, (bowl / 2, s[1] / 2, r), (s[0] / 2 - bowl / 2, 0, r))
 
 
+STIR_SPOON_LEAN_RAD: Final = float(np.radians(34.0))
+"""How far from vertical the stirring spoon leans in the mug: its bowl on the floor by one wall,
+its handle on the opposite rim (the library mug's cavity is 7 cm wide and 8 cm deep)."""
+STIR_SPOON_FLOOR_M: Final = 0.012
+"""The stirring spoon's lowest point: on the mug's 1 cm floor, not on the table."""
+STIR_SPOON_BOWL_M: Final = 0.019
+"""Distance along the spoon from its lowest point to its bowl's centre."""
+
+
+def stir_spoon_axis() -> np.ndarray:
+    """The stirring spoon's long axis in its own frame, bowl to handle."""
+    return np.array([np.sin(STIR_SPOON_LEAN_RAD), 0.0, np.cos(STIR_SPOON_LEAN_RAD)])
+
+
+def stir_spoon_bowl_m() -> np.ndarray:
+    """The bowl's centre in the stirring spoon's frame (what a stir moves around the mug)."""
+    return np.array([0.0, 0.0, STIR_SPOON_FLOOR_M]) + STIR_SPOON_BOWL_M * stir_spoon_axis()
+
+
+def _stirring_spoon(p: _Parts, s: Size) -> None:
+    length = s[2] / np.cos(STIR_SPOON_LEAN_RAD)
+    axis = stir_spoon_axis()
+    low = np.array([0.0, 0.0, STIR_SPOON_FLOOR_M])
+    lean = (np.cos(STIR_SPOON_LEAN_RAD / 2), 0.0, np.sin(STIR_SPOON_LEAN_RAD / 2), 0.0)
+    bowl = stir_spoon_bowl_m()
+    p.add(_G.mjGEOM_ELLIPSOID, (0.005, s[1] / 2, 0.02), tuple(bowl), lean, part="bowl")
+    handle = low + (0.04 + (length - 0.04) / 2) * axis
+    p.add(_G.mjGEOM_CAPSULE, (0.004, (length - 0.04) / 2), tuple(handle), lean, part="handle")
+
+
 def _toaster(p: _Parts, s: Size) -> None:
     slot_w, slot_l = 0.04, 0.7 * s[0]
     depth = 0.75 * s[2]
@@ -432,12 +469,18 @@ def _tissue_box(p: _Parts, s: Size) -> None:
         )
 
 
+MARKER_TIP_FRICTION: Final = 0.3
+"""A felt tip on a table or paper slides easily (about 0.2 to 0.4)."""
+
+
 def _marker(p: _Parts, s: Size) -> None:
     r = s[0] / 2
     tip = p.add(_G.mjGEOM_SPHERE, (0.004,), (0, 0, 0.004), rgba=(0.05, 0.05, 0.05, 1), part="tip")
     tip.name = f"{p.name}{TIP_SUFFIX}"
+    tip.friction = [MARKER_TIP_FRICTION, *tip.friction[1:]]
+    tip.priority = 1
     p.add(_G.mjGEOM_CYLINDER, (r, (s[2] - 0.008) / 2), (0, 0, 0.008 + (s[2] - 0.008) / 2))
-    p.add(_G.mjGEOM_CYLINDER, (0.6 * r, 0.004), (0, 0, 0.004 + 0.0))
+    p.add(_G.mjGEOM_CYLINDER, (0.6 * r, 0.002), (0, 0, 0.006))
 
 
 CAN_FRICTION: Final = 0.35
@@ -511,6 +554,9 @@ LIBRARY: Final[dict[str, ObjectKind]] = {
         ObjectKind("plate", _plate, (0.22, 0.22, 0.015), (0.97, 0.97, 0.97, 1), 0.3, round=True),
         ObjectKind("mug", _mug, (0.11, 0.08, 0.09), (0.2, 0.5, 0.3, 1), 0.25, container=True),
         ObjectKind("spoon", _spoon, (0.15, 0.035, 0.012), (0.75, 0.75, 0.78, 1), 0.03),
+        ObjectKind(
+            "stirring spoon", _stirring_spoon, (0.11, 0.025, 0.157), (0.75, 0.75, 0.78, 1), 0.03
+        ),
         ObjectKind("pan", _pan, (0.36, 0.2, 0.045), (0.25, 0.25, 0.27, 1), 0.6, container=True),
         ObjectKind(
             "toaster", _toaster, (0.22, 0.14, 0.16), (0.7, 0.7, 0.72, 1), 1.5, container=True

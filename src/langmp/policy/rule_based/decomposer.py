@@ -18,6 +18,7 @@ from langmp.policy.decomposer import DecompositionRequest
 from langmp.policy.rule_based.grammar import (
     DRAWING_TOOLS,
     STIRRING_TOOLS,
+    SURFACES,
     WIPING_TOOLS,
     Intent,
     Reference,
@@ -48,7 +49,6 @@ _VERB_ACTIONS = {
     "wipe": Action.WIPE,
     "stir": Action.STIR,
 }
-_SURFACES = frozenset({"table", "surface", "counter", "desk", "tabletop", "paper"})
 
 
 @dataclass
@@ -102,7 +102,7 @@ class _Compiler:
         if verb == "draw":
             self.draw(intent)
             return
-        if verb == "wipe" and intent.obj is not None and set(intent.obj.words) & _SURFACES:
+        if verb == "wipe" and intent.obj is not None and set(intent.obj.words) & SURFACES:
             tool = self.tool(intent.tool, WIPING_TOOLS, "")
             if tool is None:
                 raise PlanningError(
@@ -170,13 +170,18 @@ class _Compiler:
             raise PlanningError(f"the rule-based planner cannot {verb} yet")
 
     def draw(self, intent: Intent) -> None:
+        if intent.closed_gripper:
+            raise PlanningError(
+                "the rule-based planner draws only with a held marker or pen, not with the "
+                "closed gripper; use a model with --decomposer MODEL"
+            )
         tool = self.tool(intent.tool, DRAWING_TOOLS, "")
         if tool is None:
             raise PlanningError("there is nothing to draw with (no marker or pen) in the scene")
         self.ensure_held(tool)
         shape = intent.shape or Shape.CIRCLE
         surface: SceneObject | None = None
-        if intent.destination is not None and not set(intent.destination.words) & _SURFACES:
+        if intent.destination is not None and not set(intent.destination.words) & SURFACES:
             surface = self.resolve(intent.destination, "surface", exclude=(tool.name,))
         if surface is not None:
             self.add(

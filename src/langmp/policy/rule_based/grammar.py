@@ -52,6 +52,9 @@ VERB_PHRASES: Final[dict[str, tuple[str, ...]]] = {
     "draw": ("draw", "sketch", "trace", "write", "doodle", "paint"),
 }
 
+SURFACES: Final = frozenset({"table", "surface", "counter", "desk", "tabletop", "paper"})
+"""Words for the surface the objects stand on, which is no scene object."""
+
 PLACE_VERBS: Final = frozenset({"place", "move", "drop", "insert", "hang"})
 
 STOP_WORDS: Final = frozenset(
@@ -292,6 +295,8 @@ class Intent:
     tool: Reference | None = None
     shape: Shape | None = None
     direction: Direction | None = None
+    closed_gripper: bool = False
+    """Said how to move, not what to hold: "with the gripper closed"."""
 
 
 def normalize(text: str) -> str:
@@ -435,6 +440,21 @@ def _split_destination(rest: str) -> tuple[str, Preposition | None, str | None]:
     return rest[:start].strip(), Preposition(relation), rest[start - negative_length :].strip()
 
 
+_CLOSED_GRIPPER: Final = re.compile(
+    r"\b(?:with|using)\s+(?:the\s+|a\s+|its\s+)?(?:gripper|fingers|hand|grippers)\s+"
+    r"(?:closed|shut)\b|\b(?:with|using)\s+(?:the\s+|a\s+)?(?:closed|shut)\s+"
+    r"(?:gripper|fingers|hand)\b"
+)
+"""A manner phrase: "with the gripper closed", "using closed fingers"."""
+
+
+def _strip_manner(text: str) -> tuple[str, bool]:
+    match = _CLOSED_GRIPPER.search(text)
+    if match is None:
+        return text, False
+    return f"{text[: match.start()]} {text[match.end() :]}".strip(), True
+
+
 def _strip_tool(text: str) -> tuple[str, str | None]:
     match = re.search(r"\b(?:with|using)\s+(?P<tool>.+)$", text)
     if match is None:
@@ -449,6 +469,7 @@ def parse_clause(clause: str) -> Intent:
             f"no action I know in {clause!r}; known verbs: " + ", ".join(sorted(VERB_PHRASES))
         )
     verb, rest = found
+    rest, closed_gripper = _strip_manner(rest)
     rest, tool_text = _strip_tool(rest)
     tool = parse_reference(tool_text) if tool_text else None
     shape = next((s for s in SHAPES if re.search(rf"\b{s}s?\b", rest)), None)
@@ -467,7 +488,14 @@ def parse_clause(clause: str) -> Intent:
         obj_text, relation, dest_text = _split_destination(" " + rest if rest else "")
         destination = parse_reference(dest_text) if dest_text else None
         return Intent(
-            "draw", None, destination, relation, tool, Shape((shape or "circle").upper()), None
+            "draw",
+            None,
+            destination,
+            relation,
+            tool,
+            Shape((shape or "circle").upper()),
+            None,
+            closed_gripper,
         )
     obj_text, relation, dest_text = _split_destination(rest)
     obj = parse_reference(obj_text) if obj_text else None
@@ -482,7 +510,7 @@ def parse_clause(clause: str) -> Intent:
         verb = "place"
     if verb == "press" and obj is None:
         raise InstructionParseError(f"what should I press in {clause!r}?")
-    return Intent(verb, obj, destination, relation, tool, None, direction)
+    return Intent(verb, obj, destination, relation, tool, None, direction, closed_gripper)
 
 
 @functools.lru_cache(maxsize=256)
@@ -673,7 +701,7 @@ def check_instruction(text: str, labels: tuple[str, ...], names: tuple[str, ...]
     object no scene object can be (by name, label, synonym or category)."""
     for intent in parse_instruction(text):
         for reference in (intent.obj, intent.destination, intent.tool):
-            if reference is None or not reference.words:
+            if reference is None or not reference.words or set(reference.words) & SURFACES:
                 continue
             if not any(
                 _name_score(reference.words, name, label) > 0
