@@ -35,7 +35,7 @@ from typing import Final
 import numpy as np
 from numpy.typing import NDArray
 
-from langmp.policy.rule_based.grammar import DIRECTIONS
+from langmp.policy.rule_based.grammar import DIRECTIONS, SURFACES
 from langmp.policy.subtask import Direction
 
 HEIGHT_STEP_M: Final = 0.008
@@ -46,7 +46,7 @@ MAX_SHIFT_M: Final = 0.10
 
 _DIRECTIONS: Final = {**DIRECTIONS, "closer": Direction.BACK}
 _DIR = r"(left|right|forwards?|away|backwards?|back|closer)"
-_SURFACES: Final = frozenset({"table", "tabletop", "surface", "counter", "desk"})
+
 
 _OVERSHOOT = (
     re.compile(rf"\btoo (?:far |much )?(?:to (?:the )?|towards? (?:the )?)?{_DIR}\b"),
@@ -134,7 +134,7 @@ def _interpret_one(text: str) -> tuple[float, NDArray[np.float64], float, list[s
             rest = pattern.sub(" ", rest)
         for found in _COLLISION.finditer(rest):
             what = found.group(1).strip()
-            if set(what.split()) & _SURFACES:
+            if set(what.split()) & SURFACES:
                 step = _amount(sentence, HEIGHT_STEP_M)
                 dz += step
                 understood.append(f"{found.group(0)!r} -> {step * 1000:.0f} mm higher")
