@@ -190,5 +190,5 @@ def test_report_renders_its_table_and_thumbnails_in_chromium(parallel: Path) -> 
         ).stdout
     assert 'data-thumbnails-loaded="2"' in dom, dom[-2000:]
     assert '<table class="results" id="results">' in dom
-    assert "<td>pick-and-place</td>" in dom and "<td>overall</td>" in dom
-    assert dom.count('class="thumbnail"') == 2 and 'href="runs/rule-based/pick-and-place/' in dom
+    assert "<td>banana-on-plate</td>" in dom and "<td>overall</td>" in dom
+    assert dom.count('class="thumbnail"') == 2 and 'href="runs/rule-based/banana-on-plate/' in dom

@@ -19,8 +19,18 @@ from langmp.eval.table_one import ROWS
 from langmp.eval.tables import Provenance, Table, write_tables
 
 
+PAPER_TICKS = (
+    "P", "P", "P", "P", "P", "P", "OP", "P", "SP", "", "O", "", "S", "", "O", "", "", "S", "P",
+    "OP", "P", "P", "P", "S", "P", "P", "P", "P", "S", "S", "S",
+)  # fmt: skip
+"""Table I's ticks per row: S semantic understanding, O obstacle awareness, P spatial reasoning."""
+
+
 def test_the_suite_holds_table_one_in_the_papers_order() -> None:
     assert [t.paper_row for t in tasks()] == list(ROWS)
+    letters = {Tag.SEMANTIC: "S", Tag.OBSTACLE: "O", Tag.SPATIAL: "P"}
+    ticks = ["".join(letters[t] for t in Tag if t in task.tags) for task in tasks()]
+    assert ticks == list(PAPER_TICKS)
     assert len({t.name for t in tasks()}) == len(ROWS) == 31
     for task in tasks():
         assert task.instruction == task.paper_row.removesuffix(" (obstacles included)")
@@ -128,7 +138,7 @@ def test_table_one_layout_and_numbers_agree_across_files(tmp_path: Path) -> None
     markdown = (tmp_path / "table.md").read_text()
     rows = [line for line in markdown.splitlines() if line.startswith("| ")]
     assert rows[0].split(" | ")[-2:] == ["LMP", "rule-based |"]
-    assert rows[1] == "| pick-and-place |  |  | ✓ | 50 (1.0) | 100 (-) |"
+    assert rows[1] == "| banana-on-plate |  |  | ✓ | 50 (1.0) | 100 (-) |"
     assert rows[2] == "| banana-plate-obstacle |  | ✓ | ✓ | 100 (0.5) | 0 (-) |"
     assert rows[3] == "| **overall** |  |  |  | 75 (0.8) | 50 (-) |"
     assert rows[4].startswith("| **obstacle awareness (1 tasks)** |") and "100 (0.5)" in rows[4]

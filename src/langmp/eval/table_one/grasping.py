@@ -83,7 +83,7 @@ TASKS: tuple[Task, ...] = (
     Task(
         name="insert-bread-into-toaster",
         instruction="insert the bread into the toaster",
-        tags=frozenset({Tag.SEMANTIC}),
+        tags=frozenset(),
         scene_name="toaster-bread",
         scene=_toaster_bread,
         make_checker=_in_toaster,
@@ -102,7 +102,7 @@ TASKS: tuple[Task, ...] = (
     Task(
         name="pick-up-bowl",
         instruction="pick up the bowl",
-        tags=frozenset({Tag.SEMANTIC}),
+        tags=frozenset(),
         scene_name="bowl-can-apple",
         scene=_bowl_among_others,
         make_checker=_bowl_lifted,
