@@ -328,8 +328,7 @@ def _place(ctx: _Context) -> _Built:
         end_z = release_z
     else:
         builder.gripper(0.0)
-        # the fingertips clear the target's top on the way back over it (from beside it)
-        end_z = max(release_z + 0.08, float(target.top_height_m) + ctx.finger_m + 0.03)
+        end_z = max(release_z + 0.08, float(target.top_height_m) + 0.05)
         builder.move_to([release_xy[0], release_xy[1], end_z, yaw], speed_m_s=APPROACH_SPEED_M_S)
     goal = anchor_goal(target, end_z - float(target.position_m[2]), ctx.keep_yaw(target), yaw)
     builder.move_to(goal, speed_m_s=APPROACH_SPEED_M_S)
