@@ -139,3 +139,18 @@ def test_a_place_on_the_table_is_released_at_the_described_tables_center_or_side
     at = motion.path.poses[np.searchsorted(motion.path.times_s, opened.time_s, "right") - 1]
     assert np.linalg.norm(at[:2] - release_xy) < 0.01
     assert at[Z] < 0.08
+
+
+def test_near_a_tall_object_the_hand_is_kept_off_it() -> None:
+    """Set down on the side facing the gripper, the apple would put the hand (long across the
+    fingers, along y at yaw 0) against the bottle: "near" turns to a side the hand clears."""
+    apple = obj("apple", (0.62, -0.22), (0.075, 0.075, 0.075), None)
+    bottle = obj("bottle", (0.61, 0.18), (0.065, 0.065, 0.2), None)
+    state = scene(apple, bottle, pose=(0.62, -0.22, 0.0375, 0.0, 1.0), held="apple")
+    motion = fit_motion(
+        parse_and_validate("PLACE_NEAR(apple) TO (bottle)", state), state, arm_state(state), DMP
+    )
+    (opened,) = motion.path.events
+    at = motion.path.poses[np.searchsorted(motion.path.times_s, opened.time_s, "right") - 1]
+    assert abs(at[0] - 0.61) > 0.065 / 2 + 0.03
+    assert np.linalg.norm(at[:2] - [0.61, 0.18]) < 0.12

@@ -376,11 +376,34 @@ def _beside_xy(
         reach = _half_width_m(target, way) + _half_width_m(held, way) + BESIDE_GAP_M
         spots.append(_xy(target) + way * reach)
     for spot in spots:
-        if all(
+        if _hand_clear(ctx, spot) and all(
             float(np.linalg.norm(spot - o.center_xy)) >= o.radius_m + _radius(held) for o in others
         ):
             return spot
     return spots[0]
+
+
+HAND_HALF_DEPTH_M: Final = 0.03
+"""Half the hand's thickness across its long (closing) axis."""
+
+
+def _hand_clear(ctx: _Context, spot: FloatArray) -> bool:
+    """Whether the hand, long across the fingers, misses everything taller than its palm when
+    the held object is let go at ``spot`` with the gripper's current yaw."""
+    tool = ctx.robot.tool
+    palm_z = ctx.table_z + BESIDE_RELEASE_ABOVE_TABLE_M + ctx.hang_m + tool.palm_above_tcp_m
+    yaw = float(ctx.arm.pose[YAW])
+    half = 0.5 * tool.hand_width_m * np.array([-np.sin(yaw), np.cos(yaw)])
+    for o in ctx.obstacles():
+        if o.top_m <= palm_z:
+            continue
+        along = float(np.clip((o.center_xy - spot) @ half / (half @ half), -1.0, 1.0))
+        if (
+            float(np.linalg.norm(o.center_xy - spot - along * half))
+            < o.radius_m + HAND_HALF_DEPTH_M
+        ):
+            return False
+    return True
 
 
 TABLE_SIDE_FRACTION: Final = 0.25
