@@ -5,11 +5,13 @@ top edge (which, pressed down, tips it)."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from scenes import obj, scene
 
 from langmp.agent.execution import rollout_plan
 from langmp.constants import YAW, Z
 from langmp.dmp import CartesianDMP
+from langmp.errors import PlanningError
 from langmp.policy.generator import GenerationRequest
 from langmp.policy.rule_based.decomposer import compile_task
 from langmp.policy.rule_based.generator import RuleBasedGenerator
@@ -53,3 +55,13 @@ def test_a_push_of_a_can_passes_the_wrist_over_its_top_edge() -> None:
     # where the can would start to tip
     assert passing[:, Z].min() > 0.115 - 0.09 + 0.005
     assert passing[:, Z].max() < 0.058
+
+
+def test_a_tall_bottle_is_not_pushed_toward_the_robot() -> None:
+    bottle = scene(
+        obj("bottle", (0.65, 0.0), (0.065, 0.065, 0.2), None),
+        obj("orange", (0.4, 0.0), (0.075, 0.075, 0.07), None),
+    )
+    subtask = parse_and_validate("PUSH(bottle) TO (orange)", bottle)
+    with pytest.raises(PlanningError, match="toward the robot"):
+        RuleBasedGenerator(DMP).generate(GenerationRequest(subtask, "task", bottle, "", ""))

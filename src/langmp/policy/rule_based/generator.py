@@ -91,6 +91,8 @@ WRIST_CLEARANCE_M: Final = 0.02
 MAX_PUSH_TCP_M: Final = 0.05
 """Highest TCP of a push above the object's bottom: the palm (from 3.6 cm above the TCP) stays
 under where a can or bottle (6.6 cm wide, friction 0.35) starts to tip, 9.4 cm."""
+MAX_HOMEWARD_COS: Final = -0.5
+"""A push more than 120 degrees from straight away from the base runs toward the base."""
 PALM_LEAD_M: Final = 0.025
 """How far the palm's front is ahead of the TCP when the hand's narrow side faces a push."""
 PUSH_SPEED_M_S: Final = 0.05
@@ -428,6 +430,21 @@ def _push_height(ctx: _Context, obj: SceneObject) -> float:
     return contact
 
 
+def _refuse_tall_push_home(ctx: _Context, obj: SceneObject, direction: FloatArray) -> None:
+    """A low push toward the base puts the forearm's wrist over the object: refuse it for an
+    object tall enough to meet the wrist's side, rather than run into it."""
+    radial = _away_from_base(_xy(obj))
+    reaches_wrist = float(obj.top_height_m) > (
+        _push_height(ctx, obj) + WRIST_ABOVE_TCP_M + WRIST_ROUND_M
+    )
+    if reaches_wrist and float(direction @ radial) < MAX_HOMEWARD_COS:
+        raise PlanningError(
+            f"cannot push the {obj.name} toward the robot: it stands "
+            f"{float(obj.top_height_m) - _bottom(obj):.2f} m tall and the wrist, which trails "
+            "the hand toward the base, would hit it; push it sideways or away instead"
+        )
+
+
 def _push(ctx: _Context, *, slide: bool) -> _Built:
     obj = ctx.obj(ctx.subtask.object)
     start = ctx.arm.pose
@@ -443,6 +460,8 @@ def _push(ctx: _Context, *, slide: bool) -> _Built:
         direction = (ctx.subtask.direction or Direction.FORWARD).unit_xy
         travel = PUSH_TRAVEL_M
     radius = _half_extent_along(obj, direction)
+    if not slide:
+        _refuse_tall_push_home(ctx, obj, direction)
     yaw = float(start[YAW]) if slide else _push_yaw(direction, float(start[YAW]))
     builder = PathBuilder(start)
     builder.gripper(1.0, settle_s=0.4)
