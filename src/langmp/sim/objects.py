@@ -25,8 +25,8 @@ Modelling choices (real reference values; approximation):
 - towel and shirt are rigid thin slabs (no cloth); the banana is an arc of capsules; fruits
   are slightly flattened ellipsoids on a small flat disc so they rest without rolling; the
   charger is a round plug on a vertical slide joint in a fixed round socket, 2.5 cm deep (unplugged once
-  lifted by that), held by 3 N of dry friction along the whole slide (a real plug comes free
-  once its pins are out; this one stays where it is let go); the tissue is a rigid 10 x 14 cm
+  lifted by that), held by 3 N of dry friction along the whole slide, its weight compensated (a
+  real plug comes free once its pins are out; this one stays where it is let go); the tissue is a rigid 10 x 14 cm
   sheet that stands in the 2 cm slot of a fixed, floorless dispenser (9 cm tall) and leaves it
   only upwards (a real one is cloth, tugged back by the next); the hanger is a fixed stand with
   a bar; the marker
@@ -403,13 +403,15 @@ _SOCKET_BASE_M: Final = 0.005
 
 def _socket_with_charger(p: _Parts, s: Size) -> None:
     """A round socket recess ``PLUG_DEPTH_M`` deep (a European wall socket's), and the charger's
-    round plug in it on a vertical slide whose friction (``PLUG_HOLD_N``, more than the plug's
-    weight) holds it wherever it is left: in, or pulled out and let go."""
+    round plug in it on a vertical slide whose friction (``PLUG_HOLD_N``) must be overcome to
+    pull it. The plug's weight is compensated: MuJoCo's dry friction is a soft constraint that
+    lets a weight creep down, and a plug pulled out and let go must stay out (a real one is laid
+    down beside the socket, which a slide cannot do)."""
     hole_r, wall = 0.015, 0.008
     rim = _SOCKET_BASE_M + PLUG_DEPTH_M
     p.add(_G.mjGEOM_CYLINDER, (s[0] / 2, _SOCKET_BASE_M / 2), (0, 0, _SOCKET_BASE_M / 2))
     p.ring(hole_r, wall, 0.0, rim, n=12)
-    plug = p.body.add_body(name=f"{p.name}/plug", pos=[0, 0, _SOCKET_BASE_M])
+    plug = p.body.add_body(name=f"{p.name}/plug", pos=[0, 0, _SOCKET_BASE_M], gravcomp=1.0)
     plug.add_joint(
         name=f"{p.name}{PLUG_SLIDE_SUFFIX}",
         type=mujoco.mjtJoint.mjJNT_SLIDE,

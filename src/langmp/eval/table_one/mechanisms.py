@@ -154,8 +154,10 @@ TASKS: tuple[Task, ...] = (
             "The socket is fixed to the table and the plug comes out upwards on a vertical "
             f"slide, held by {PLUG_HOLD_N:.0f} N of dry friction along the whole slide (a real "
             "plug's pins grip only while in, and a pulled plug comes free): a plug pulled "
-            f"{PLUG_DEPTH_M * 100:.1f} cm up counts as unplugged, and stays where it is let go "
-            "instead of being laid down, because the slide has no free end."
+            f"{PLUG_DEPTH_M * 100:.1f} cm up counts as unplugged. Its weight is compensated, so "
+            "it stays where it is let go instead of being laid down beside the socket, which a "
+            "slide with no free end cannot do (MuJoCo's soft dry friction alone lets it creep "
+            "back down)."
         ),
     ),
     Task(
