@@ -10,13 +10,13 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np
 import pytest
+from experts import CLOSED, OPEN, across_yaw, episode, go, pick, xy
 
 from langmp.checkers.base import CheckResult, ProblemKind
 from langmp.eval.table_one.mechanisms import BOTTLE, CHARGER, TISSUE
 from langmp.sim import SimRobot
 from langmp.sim.objects import CAP_UNSCREW_RAD, get_kind
 from langmp.sim.scene_spec import SceneSpec
-from experts import CLOSED, OPEN, across_yaw, episode, go, pick, xy
 
 SEED = 1
 PLUG_GRASP_Z_M = 0.05

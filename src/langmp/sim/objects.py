@@ -24,12 +24,12 @@ Modelling choices (real reference values; approximation):
   turned to within about 9 degrees of the slot to drop in.
 - towel and shirt are rigid thin slabs (no cloth); the banana is an arc of capsules; fruits
   are slightly flattened ellipsoids on a small flat disc so they rest without rolling; the
-  charger is a round plug on a vertical slide joint in a fixed round socket, 2.5 cm deep (unplugged once
-  lifted by that), held by 3 N of dry friction along the whole slide, its weight compensated (a
-  real plug comes free once its pins are out; this one stays where it is let go); the tissue is a rigid 10 x 14 cm
-  sheet that stands in the 2 cm slot of a fixed, floorless dispenser (9 cm tall) and leaves it
-  only upwards (a real one is cloth, tugged back by the next); the hanger is a fixed stand with
-  a bar; the marker
+  charger is a round plug on a vertical slide joint in a fixed round socket, 2.5 cm deep
+  (unplugged once lifted by that), held by 3 N of dry friction along the whole slide, its
+  weight compensated (a real plug comes free once its pins are out; this one stays where it is
+  let go); the tissue is a rigid 10 x 14 cm sheet that stands in the 2 cm slot of a fixed,
+  floorless dispenser (9 cm tall) and leaves it only upwards (a real one is cloth, tugged back
+  by the next); the hanger is a fixed stand with a bar; the marker
   stands on its tip, and contacts of its tip (and of the gripper pads) with the table are
   recorded as ink by the world (``SimRobot.ground_truth_traces``), compared with shapes by
   ``langmp.checkers.shapes``.
