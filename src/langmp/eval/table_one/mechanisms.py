@@ -5,7 +5,9 @@ the bottle cap turned off its thread and lifted.
 The socket, the dispenser and the bottle are fixed to the table (a real one is held by the wall
 or the other hand); each scene adds distractors that must stay where they stood. The checkers
 read the mechanism's joint (plug slide, cap hinge and slide) or the tissue's height from the
-simulator's ground truth.
+simulator's ground truth. What the simulation simplifies (a plug on a slide held by friction, a
+rigid tissue in a slot, a thread that is a lock released after a full turn) and why is each
+task's ``approximations``.
 """
 
 from __future__ import annotations
@@ -146,8 +148,8 @@ TASKS: tuple[Task, ...] = (
         _charger_scene,
         _unplugged,
         f"the charger's plug ends at least {PLUG_DEPTH_M * 100:.1f} cm up its slide, out of the "
-        "socket (held, or let go: the slide's friction keeps it where it is left); the can and "
-        "the cube stay upright within 3 cm",
+        "socket (held, or let go: it stays where it is left); the can and the cube stay upright "
+        "within 3 cm",
         lambda s: (CHARGER,),
         paper_row="unplug the charger",
         approximations=(
