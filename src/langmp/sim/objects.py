@@ -37,8 +37,9 @@ Modelling choices (real reference values; approximation):
   charger is a round plug on a vertical slide joint in a fixed round socket, 2.5 cm deep
   (unplugged once lifted by that), held by 3 N of dry friction along the whole slide, its
   weight compensated (a real plug comes free once its pins are out; this one stays where it is
-  let go); the tissue is a rigid 10 x 14 cm sheet that stands in the 2 cm slot of a fixed, floorless dispenser (9 cm
-  tall) and leaves it only upwards (a real one is cloth, tugged back by the next).
+  let go); the tissue is a rigid 10 x 14 cm sheet that stands in the 2 cm slot of a fixed,
+  floorless dispenser (9 cm tall) and leaves it only upwards (a real one is cloth, tugged back
+  by the next).
 - marker: 13 cm, 18 mm, 20 g, standing on its 8 mm felt tip (friction 0.3) under a collar 4 mm
   up, so the tip stays the lowest point when the held marker leans; contacts of its tip (and of
   the gripper pads) with the table are recorded as ink by the world
