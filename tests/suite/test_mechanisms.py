@@ -13,7 +13,15 @@ import pytest
 from experts import CLOSED, OPEN, across_yaw, episode, go, pick, xy
 
 from langmp.checkers.base import CheckResult, ProblemKind
+from langmp.dmp import CartesianDMP
+from langmp.errors import PlanningError
+from langmp.eval.suite import get_task
 from langmp.eval.table_one.mechanisms import BOTTLE, CHARGER, TISSUE
+from langmp.perception.scene import SceneObject, SceneState
+from langmp.policy.rule_based.generator import ArmState, fit_motion
+from langmp.policy.rule_based.grammar import parse_instruction
+from langmp.policy.subtask import Action, Subtask
+from langmp.robot import EndEffectorState
 from langmp.sim import SimRobot
 from langmp.sim.objects import CAP_UNSCREW_RAD, get_kind
 from langmp.sim.scene_spec import SceneSpec
@@ -137,8 +145,24 @@ def test_unscrewing_the_cap_passes_and_lifting_it_unturned_or_tightening_it_fail
 
 @pytest.mark.parametrize("task", ["unplug-charger", "take-out-tissue", "open-bottle-cap"])
 def test_each_seed_draws_its_own_layout(task: str) -> None:
-    from langmp.eval.suite import get_task
-
     scenes = [get_task(task).scene(seed) for seed in (0, 1, 0)]
     assert scenes[0] == scenes[2]
     assert scenes[0] != scenes[1]
+
+
+def test_the_planner_takes_the_tissue_not_its_source_and_refuses_to_unscrew_with_a_reason() -> None:
+    for text in ("take out the tissue from the dispenser", "take the tissue out of the box"):
+        (intent,) = parse_instruction(text)
+        assert (intent.verb, intent.obj and intent.obj.words) == ("pick", ("tissue",))
+    bottle = SceneObject(
+        "capped bottle", "capped bottle", np.array([0.5, 0.0, 0.1]), 0.2, np.full(3, 0.065), None, 1
+    )
+    pose = np.array([0.5, 0.0, 0.17, 0.0, 1.0])
+    scene = SceneState((bottle,), EndEffectorState(pose, np.zeros(5), 0.05, 1.0), bottle.name)
+    with pytest.raises(PlanningError, match="cannot unscrew a cap"):
+        fit_motion(
+            Subtask(Action.OPEN, bottle.name),
+            scene,
+            ArmState(pose, bottle.name, 0.07),
+            CartesianDMP(),
+        )
