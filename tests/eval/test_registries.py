@@ -18,7 +18,6 @@ from langmp.eval.suite import Tag, get_task, select_tasks, tasks
 from langmp.eval.table_one import ROWS
 from langmp.eval.tables import Provenance, Table, write_tables
 
-
 PAPER_TICKS = (
     "P", "P", "P", "P", "P", "P", "OP", "P", "SP", "", "O", "", "S", "", "O", "", "", "S", "P",
     "OP", "P", "P", "P", "S", "P", "P", "P", "P", "S", "S", "S",
