@@ -35,7 +35,7 @@ leaves where it stood), not part of the shape."""
 
 def drawing(trace: NDArray[np.float64], gap_m: float = STROKE_GAP_M) -> NDArray[np.float64]:
     """The largest group of ink points linked by steps under ``gap_m`` (single linkage)."""
-    points = np.asarray(trace, dtype=np.float64).reshape(-1, trace.shape[-1] if trace.size else 3)
+    points = np.asarray(trace, dtype=np.float64)
     if len(points) < 2:
         return points
     near = np.linalg.norm(points[:, None, :2] - points[None, :, :2], axis=2) <= gap_m
