@@ -18,4 +18,6 @@ GRIPPER_MAX_OPENING_M: Final = 0.08
 
 TCP_MIN_HEIGHT_M: Final = 0.01
 """Lowest TCP height above the table top (z = 0) the safety envelope allows (the fingertips sit
-about 9 mm below the TCP); planners keep their own margins above it."""
+about 9 mm below the TCP); planners keep their own margins above it. At this floor the closed
+pads are about 1 mm up: the world counts that as touching for ink (``PAD_INK_TOLERANCE_M`` in
+``langmp.sim.world``), so drawing with the closed gripper needs no lower floor."""

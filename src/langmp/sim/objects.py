@@ -24,9 +24,10 @@ Modelling choices (real reference values; approximation):
   charger is a plug on a vertical slide joint in a fixed socket (unplugged once lifted by
   2.5 cm); the tissue is a rigid sheet; the hanger is a fixed stand with a bar; the marker
   (13 cm, 18 mm, 20 g) stands on its 8 mm felt tip (friction 0.3) under a collar 4 mm up, so
-  the tip stays the lowest point when the held marker leans; contacts of its tip (and of the
-  gripper pads) with the table are recorded as ink by the world
-  (``SimRobot.ground_truth_traces``), compared with shapes by ``langmp.checkers.shapes``.
+  the tip stays the lowest point when the held marker leans; contacts of its tip with the table
+  are recorded as ink by the world (``SimRobot.ground_truth_traces``), and so is a finger pad
+  that comes within 1.5 mm of the table (the safety envelope's TCP floor leaves the closed pads
+  about 1 mm up; ``PAD_INK_TOLERANCE_M``), compared with shapes by ``langmp.checkers.shapes``.
 - stirring spoon: a 19 cm long-handled (iced-tea) spoon, 30 g, 2.5 cm bowl, its handle an
   8 mm capsule (a real one is a 3 x 10 mm strip); it is built leaning 34 degrees in the mug, as
   a spoon is left standing in a cup, its bowl on the mug's floor and its handle on the rim, so a

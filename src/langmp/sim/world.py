@@ -34,6 +34,11 @@ FloatArray = NDArray[np.float64]
 TABLE: Final = "table"
 GRIPPER_TRACE: Final = "panda_gripper"
 """Trace key for the finger pads touching the table (drawing with the closed gripper)."""
+PAD_INK_TOLERANCE_M: Final = 0.0015
+"""A finger pad whose lowest point is within this of the table top marks it. The safety
+envelope's TCP floor (``TCP_MIN_HEIGHT_M``) leaves the pads about 1 mm up, which is below what
+the arm tracks (a real Panda's repeatability is 0.1 mm, but its Cartesian impedance sags by a
+few mm under contact): a pad that low is pressed on the table, as a pen held to paper is."""
 TABLE_HALF_SIZE_M: Final = (0.6, 0.75, 0.02)
 TABLE_CENTER_XY_M: Final = (0.4, 0.0)
 STATE_SPEC: Final = mujoco.mjtState.mjSTATE_INTEGRATION
@@ -252,6 +257,17 @@ class ContactRecorder:
         self._quiet = False
 
 
+def _pad_ink(data: mujoco.MjData, pads: NDArray[np.int64], half_m: FloatArray) -> FloatArray | None:
+    """Where the pads mark the table top (z = 0): the mean of the lowest points of the pad boxes
+    within ``PAD_INK_TOLERANCE_M`` of it (the closed fingertips make one mark), or None."""
+    rot = data.geom_xmat[pads].reshape(-1, 3, 3)
+    low = data.geom_xpos[pads] - np.einsum("nij,nj->ni", rot, np.sign(rot[:, 2, :]) * half_m)
+    inking = low[low[:, 2] <= PAD_INK_TOLERANCE_M]
+    if not len(inking):
+        return None
+    return np.array([*inking[:, :2].mean(axis=0), 0.0])
+
+
 class World:
     """A compiled tabletop scene and its physics state."""
 
@@ -286,8 +302,17 @@ class World:
             name = self.model.geom(g).name
             if name.endswith(TIP_SUFFIX):
                 self._trace_geoms[g] = name[: -len(TIP_SUFFIX)]
-            elif name.startswith(LINK_PREFIX) and name.endswith("_pad"):
-                self._trace_geoms[g] = GRIPPER_TRACE
+        self._pads = np.array(
+            [
+                g
+                for g in range(self.model.ngeom)
+                if self.model.geom(g).name.startswith(LINK_PREFIX)
+                and self.model.geom(g).name.endswith("_pad")
+            ],
+            dtype=np.int64,
+        )
+        """Finger pad geoms: their ink is found from their poses, not from contacts."""
+        self._pad_half_m = self.model.geom_size[self._pads]
         self._is_trace_geom = np.zeros(self.model.ngeom, dtype=bool)
         self._is_trace_geom[list(self._trace_geoms)] = True
         self._traces: dict[str, list[FloatArray]] = {}
@@ -318,26 +343,30 @@ class World:
         for eq, hinge in self._threads:
             if self.data.eq_active[eq] and self.data.qpos[hinge] >= CAP_UNSCREW_RAD:
                 self.data.eq_active[eq] = 0
-        if self._trace_geoms:
-            self._record_traces()
+        self._record_traces()
 
     def _record_traces(self) -> None:
+        pad_ink = _pad_ink(self.data, self._pads, self._pad_half_m)
+        if pad_ink is not None:
+            self._add_ink(GRIPPER_TRACE, pad_ink)
         ncon = self.data.ncon
-        if not ncon:
+        if not ncon or not self._trace_geoms:
             return
         geoms = self.data.contact.geom[:ncon]
         on_table = geoms == self._table_geom
         other = np.where(on_table[:, 0], geoms[:, 1], np.where(on_table[:, 1], geoms[:, 0], -1))
         hits = np.flatnonzero((other >= 0) & self._is_trace_geom[np.maximum(other, 0)])
         for k in hits:
-            key = self._trace_geoms[int(other[k])]
-            point = np.array(self.data.contact.pos[k])
-            trace = self._traces.setdefault(key, [])
-            if not trace or np.linalg.norm(trace[-1][:2] - point[:2]) > 1e-3:
-                trace.append(point)
+            self._add_ink(self._trace_geoms[int(other[k])], np.array(self.data.contact.pos[k]))
+
+    def _add_ink(self, key: str, point: FloatArray) -> None:
+        trace = self._traces.setdefault(key, [])
+        if not trace or np.linalg.norm(trace[-1][:2] - point[:2]) > 1e-3:
+            trace.append(point)
 
     def traces(self) -> dict[str, FloatArray]:
-        """Points (N, 3) where each marker tip (or the gripper pads) touched the table."""
+        """Points (N, 3) where each marker tip touched the table (and, under ``GRIPPER_TRACE``,
+        where a finger pad came within ``PAD_INK_TOLERANCE_M`` of it)."""
         return {k: np.array(v).reshape(-1, 3) for k, v in self._traces.items()}
 
     def clear_traces(self) -> None:
