@@ -34,8 +34,9 @@ def _polygon_star(points: int, inner: float) -> np.ndarray:
 
 
 def test_a_drawn_star_at_any_rotation_passes() -> None:
+    for rotation in np.radians(np.arange(0.0, 72.0, 9.0)):
+        assert match_star(_jitter(star_template(CENTER, 0.08, rotation))).passed, rotation
     star = _jitter(star_template(CENTER, 0.08, 0.4))
-    assert match_star(star).passed
     assert match_star(np.column_stack((star, np.zeros(len(star))))).passed  # (N, 3) traces
 
 

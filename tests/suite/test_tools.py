@@ -11,7 +11,6 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import itertools
 
 import numpy as np
-import pytest
 from experts import CLOSED, TRAVEL_Z_M, across_yaw, episode, go, pick, xy
 from numpy.typing import NDArray
 
@@ -26,8 +25,11 @@ SPONGE_GRASP_Z_M = 0.022
 """The TCP 22 mm up a 3 cm sponge: the fingertips stay 13 mm above its bottom, clear of the
 surface it is pressed on."""
 PRESS_M = 0.004
-MARKER_GRASP_Z_M = 0.06
-"""Marker (13 cm) pinched 6 cm up its barrel, low enough that the tip's drag barely tilts it."""
+MARKER_GRASP_Z_M = 0.082
+"""The marker (13 cm) pinched by its grip section with its top just under the palm (4.5 cm above
+the TCP): a lower pinch would press it down into the table as the fingers descend."""
+MARKER_PRESS_M = 0.0015
+"""The tip held 1.5 mm into the table: touching all along the strokes, with little drag."""
 
 
 def _kinds(result: CheckResult) -> set[ProblemKind]:
@@ -121,7 +123,9 @@ def _with_marker(outline, lift_m: float = 0.0):
         pick(robot, xy(robot, "marker"), MARKER_GRASP_Z_M, yaw, lift_to_m=0.2)
         center = _free_spot(robot, scene, 0.05)
         go(robot, float(center[0]), float(center[1]), 0.2, yaw, CLOSED, 2.0)
-        _trace(robot, outline(center), MARKER_GRASP_Z_M - 0.005 + lift_m, yaw, CLOSED, 0.04)
+        tip_below_tcp_m = 0.2 - float(robot.ground_truth_object_poses()["marker"].position_m[2])
+        z = tip_below_tcp_m - MARKER_PRESS_M + lift_m
+        _trace(robot, outline(center), z, yaw, CLOSED, 0.04)
 
     return motion
 
@@ -136,11 +140,6 @@ def _square(center: NDArray[np.float64]) -> NDArray[np.float64]:
     return np.asarray(center)[None, :] + corners
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the pinched round marker turns about the pinch axis under the tip's drag (point "
-    "contacts give no torsional grip), so the star's strokes smear",
-)
 def test_draw_star_passes_a_star_drawn_with_the_marker() -> None:
     result = episode("draw-star", 0, _with_marker(_star))
     assert result.success, result.details
@@ -156,7 +155,8 @@ def test_draw_star_fails_a_square_or_a_star_in_the_air() -> None:
 # -- draw a circle with the gripper closed --------------------------------------------------------
 
 PAD_Z_M = 0.01
-"""The TCP at the envelope's floor: the closed pads (9 mm below it) press on the table."""
+"""The TCP at the envelope's floor: the closed pads (9 mm below it) are within the world's pad
+ink tolerance of the table."""
 
 
 def _closed_gripper(shape, z_m: float = PAD_Z_M):
@@ -167,11 +167,6 @@ def _closed_gripper(shape, z_m: float = PAD_Z_M):
     return motion
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the envelope's 10 mm TCP floor keeps the closed fingertips (9 mm below the TCP) "
-    "about 1 mm above the table, so the pads leave no ink",
-)
 def test_draw_circle_passes_a_circle_drawn_with_the_closed_gripper() -> None:
     result = episode("draw-circle-gripper", 0, _closed_gripper(lambda c: _circle(c, 0.04)))
     assert result.success, result.details

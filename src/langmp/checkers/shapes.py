@@ -77,12 +77,14 @@ def _distances(a: FloatArray, b: FloatArray) -> FloatArray:
 
 
 def match_star(trace: FloatArray) -> ShapeMatch:
-    """Best match of ``trace`` to a five-pointed star centred on the trace's bounding box, with
-    outer radius the farthest trace point, over every rotation (1 degree steps)."""
+    """Best match of ``trace`` to a five-pointed star centred on the trace's centroid, with outer
+    radius the farthest trace point, over every rotation (1 degree steps). The centroid of ink
+    laid evenly along a star's outline is the star's centre; its bounding box's centre is not
+    (the two lower points stand 0.81 of the radius below it, the upper one 1.0 above)."""
     points = _points_xy(trace)
     if len(points) < MIN_POINTS:
         return ShapeMatch(False, 0.0, np.inf, np.inf, 0.0)
-    center = (points.min(axis=0) + points.max(axis=0)) / 2
+    center = points.mean(axis=0)
     radius = float(np.max(np.linalg.norm(points - center, axis=1)))
     if radius <= 0:
         return ShapeMatch(False, 0.0, np.inf, np.inf, 0.0)

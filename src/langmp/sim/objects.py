@@ -24,8 +24,11 @@ Modelling choices (real reference values; approximation):
   charger is a plug on a vertical slide joint in a fixed socket (unplugged once lifted by
   2.5 cm); the tissue is a rigid sheet; the hanger is a fixed stand with a bar; the marker
   (13 cm, 18 mm, 20 g) stands on its 8 mm felt tip (friction 0.3) under a collar 4 mm up, so
-  the tip stays the lowest point when the held marker leans; contacts of its tip with the table
-  are recorded as ink by the world (``SimRobot.ground_truth_traces``), and so is a finger pad
+  the tip stays the lowest point when the held marker leans; 6 to 11 cm up, under its top, the
+  barrel has a flat-sided grip section (19 mm across, like the faceted barrels many markers
+  have), so the pads hold faces at several contact points (a round barrel meets each pad at one)
+  and the tip's drag turns it less in the pinch; contacts of its tip with the table are
+  recorded as ink by the world (``SimRobot.ground_truth_traces``), and so is a finger pad
   that comes within 1.5 mm of the table (the safety envelope's TCP floor leaves the closed pads
   about 1 mm up; ``PAD_INK_TOLERANCE_M``), compared with shapes by ``langmp.checkers.shapes``.
 - stirring spoon: a 19 cm long-handled (iced-tea) spoon, 30 g, 2.5 cm bowl, its handle an
@@ -474,6 +477,11 @@ MARKER_TIP_FRICTION: Final = 0.3
 """A felt tip on a table or paper slides easily (about 0.2 to 0.4)."""
 
 
+MARKER_GRIP_M: Final = (0.06, 0.11)
+"""Height span of the marker's flat-sided grip section, where a pinch with the marker's top just
+under the palm holds it (a lower pinch lets the descending palm press it into the table)."""
+
+
 def _marker(p: _Parts, s: Size) -> None:
     r = s[0] / 2
     tip = p.add(_G.mjGEOM_SPHERE, (0.004,), (0, 0, 0.004), rgba=(0.05, 0.05, 0.05, 1), part="tip")
@@ -482,6 +490,9 @@ def _marker(p: _Parts, s: Size) -> None:
     tip.priority = 1
     p.add(_G.mjGEOM_CYLINDER, (r, (s[2] - 0.008) / 2), (0, 0, 0.008 + (s[2] - 0.008) / 2))
     p.add(_G.mjGEOM_CYLINDER, (0.6 * r, 0.002), (0, 0, 0.006))
+    low, high = MARKER_GRIP_M
+    flat = r + 0.0005
+    p.add(_G.mjGEOM_BOX, (flat, flat, (high - low) / 2), (0, 0, (low + high) / 2), part="grip")
 
 
 CAN_FRICTION: Final = 0.35
