@@ -34,7 +34,6 @@ Modelling choices (real reference values; approximation):
   (a real rail's bar is 1.6 to 2.5 cm), tall enough that the hung shirt clears the table.
 - towel is a rigid thin slab (no cloth); the banana is an arc of capsules; fruits
   are slightly flattened ellipsoids on a small flat disc so they rest without rolling; the
-<<<<<<< HEAD
   charger is a round plug on a vertical slide joint in a fixed round socket, 2.5 cm deep
   (unplugged once lifted by that), held by 3 N of dry friction along the whole slide, its
   weight compensated (a real plug comes free once its pins are out; this one stays where it is
@@ -42,21 +41,13 @@ Modelling choices (real reference values; approximation):
   floorless dispenser (9 cm tall) and leaves it only upwards (a real one is cloth, tugged back
   by the next).
 - marker: 13 cm, 18 mm, 20 g, standing on its 8 mm felt tip (friction 0.3) under a collar 4 mm
-  up, so the tip stays the lowest point when the held marker leans; contacts of its tip (and of
-  the gripper pads) with the table are recorded as ink by the world
-  (``SimRobot.ground_truth_traces``), compared with shapes by ``langmp.checkers.shapes``.
-=======
-  charger is a plug on a vertical slide joint in a fixed socket (unplugged once lifted by
-  2.5 cm); the tissue is a rigid sheet; the hanger is a fixed stand with a bar; the marker
-  (13 cm, 18 mm, 20 g) stands on its 8 mm felt tip (friction 0.3) under a collar 4 mm up, so
-  the tip stays the lowest point when the held marker leans; 6 to 11 cm up, under its top, the
-  barrel has a flat-sided grip section (19 mm across, like the faceted barrels many markers
-  have), so the pads hold faces at several contact points (a round barrel meets each pad at one)
-  and the tip's drag turns it less in the pinch; contacts of its tip with the table are
-  recorded as ink by the world (``SimRobot.ground_truth_traces``), and so is a finger pad
+  up, so the tip stays the lowest point when the held marker leans; 6 to 11 cm up, under its
+  top, the barrel has a flat-sided grip section (19 mm across, like the faceted barrels many
+  markers have), so the pads hold faces at several contact points (a round barrel meets each
+  pad at one) and the tip's drag turns it less in the pinch. Contacts of its tip with the table
+  are recorded as ink by the world (``SimRobot.ground_truth_traces``), and so is a finger pad
   that comes within 1.5 mm of the table (the safety envelope's TCP floor leaves the closed pads
   about 1 mm up; ``PAD_INK_TOLERANCE_M``), compared with shapes by ``langmp.checkers.shapes``.
->>>>>>> tools
 - stirring spoon: a 19 cm long-handled (iced-tea) spoon, 30 g, 2.5 cm bowl, its handle an
   8 mm capsule (a real one is a 3 x 10 mm strip); it is built leaning 34 degrees in the mug, as
   a spoon is left standing in a cup, its bowl on the mug's floor and its handle on the rim, so a
