@@ -46,6 +46,20 @@ def test_a_bowl_wider_than_the_opening_is_pinched_by_its_near_rim_across_the_wal
     assert p[-1, GRIPPER] > 0.99 and p[-1, Z] > at[Z] + 0.04
 
 
+@pytest.mark.parametrize("bag_yaw", [0.3, 1.4])
+def test_a_bag_too_wide_to_close_across_is_pinched_by_the_seam_along_its_top(
+    bag_yaw: float,
+) -> None:
+    state = scene(obj("chip bag", (0.5, -0.1), (0.15, 0.10, 0.045), bag_yaw))
+    p = _roll("GRASP(chip bag)", state).positions
+    at = p[int(np.argmax(p[:, GRIPPER] > 0.05))]
+    assert np.linalg.norm(at[:2] - [0.5, -0.1]) < 0.005  # over the seam, in the middle
+    assert abs(at[Z] - (0.045 - 0.002)) < 0.003  # at its top, above the body
+    fingers = np.array([-np.sin(at[YAW]), np.cos(at[YAW])])
+    across = np.array([-np.sin(bag_yaw), np.cos(bag_yaw)])  # the bag's width
+    assert abs(float(fingers @ across)) > 0.99  # closing across the seam, not along it
+
+
 def test_a_plate_too_wide_to_grasp_is_still_refused() -> None:
     state = scene(obj("plate", (0.5, 0.1), (0.22, 0.22, 0.015), None))
     with pytest.raises(PlanningError, match="wider than the gripper"):

@@ -46,10 +46,12 @@ from langmp.policy.rule_based.fit_check import (
 )
 from langmp.policy.rule_based.grasp import (
     HANG_REFUSAL,
+    SEAM_BELOW_TOP_M,
     RimGrasp,
     fixture_yaw,
     grasp_dyaw,
     rim_grasp,
+    seam_pinch,
 )
 from langmp.policy.rule_based.paths import (
     Obstacle,
@@ -307,6 +309,8 @@ def _grasp(ctx: _Context) -> _Built:
     fitted = grasp_dyaw(obj, ctx.robot.tool, float(start[YAW]))
     dyaw = ctx.keep_yaw(obj) if fitted is None else fitted
     grasp_z = max(float(obj.top_height_m) - 0.03, float(obj.position_m[2]), ctx.min_z + 0.001)
+    if seam_pinch(obj, ctx.robot.tool):
+        grasp_z = float(obj.top_height_m) - SEAM_BELOW_TOP_M
     grasp_z = max(
         ctx.min_z,
         grasp_z - RETRY_DEEPER_M * ctx.correction.generic_rounds + ctx.dz_m,

@@ -28,12 +28,28 @@ BOX_MARGIN_M: Final = 0.01
 FloatArray = NDArray[np.float64]
 
 
+SEAM_WORDS: Final = frozenset({"bag", "pouch", "packet", "sachet", "wrapper"})
+"""Labels of soft packages: too wide to close across, they are pinched by the sealed seam along
+their top, as a person picks up a bag of chips."""
+SEAM_BELOW_TOP_M: Final = 0.002
+"""TCP height below a seamed package's top: the pads close on the seam, above the body."""
+
+
+def seam_pinch(obj: SceneObject, tool: ToolGeometry) -> bool:
+    """Whether ``obj`` is a soft package too wide for the opening, to be pinched by its seam."""
+    too_wide = float(min(obj.extent_m[0], obj.extent_m[1])) > tool.max_opening_m - BOX_MARGIN_M
+    return too_wide and bool(set(obj.label.lower().split()) & SEAM_WORDS)
+
+
 def grasp_dyaw(obj: SceneObject, tool: ToolGeometry, current_yaw_rad: float) -> float | None:
-    """The yaw offset from the object's yaw to grasp across a side that fits the opening.
+    """The yaw offset from the object's yaw to grasp across a side that fits the opening, or
+    across a soft package's seam (``seam_pinch``: the seam runs along its length).
 
     None for a round object (any yaw grasps it). ``PlanningError`` names the object's size and
     the opening when no side fits.
     """
+    if obj.yaw_rad is not None and seam_pinch(obj, tool):
+        return 0.0 if float(obj.extent_m[0]) >= float(obj.extent_m[1]) else math.pi / 2
     opening = tool.max_opening_m
     if obj.yaw_rad is None:
         across = float(min(obj.extent_m[0], obj.extent_m[1]))
