@@ -25,7 +25,7 @@ def test_tasks_lists_every_task_with_its_tags_scene_and_checker(
     capsys: pytest.CaptureFixture[str],
 ) -> None:
     code, text = _run(["tasks"], capsys)
-    assert code == 0 and "3 tasks" in text
+    assert code == 0 and "31 tasks" in text
     for word in ("banana-plate-obstacle", "obstacle awareness", "wipe-plate", "12 cm"):
         assert word in text
 
@@ -90,7 +90,7 @@ def test_run_task_runs_one_episode_judged_by_its_checker(
     )
     assert code == 0, text
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["task"] == "put the cube on the plate" and summary["seed"] == 1
+    assert summary["task"] == "put the banana on the plate" and summary["seed"] == 1
     assert summary["success"] is True and "rests on the plate" in summary["check"]
 
 

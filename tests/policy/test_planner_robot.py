@@ -46,10 +46,10 @@ def _rolled(text: str, state: SceneState, robot: RobotDescription) -> np.ndarray
 
 
 def test_a_6_cm_object_is_refused_by_a_5_cm_gripper_and_taken_by_the_default() -> None:
-    state = scene(obj("cup", (0.5, 0.1), (0.06, 0.06, 0.08), None))
-    with pytest.raises(PlanningError, match=r"cup is 0.060 m across.*0.050 m opening"):
-        _rolled("GRASP(cup)", state, SMALL_GRIPPER)
-    assert _rolled("GRASP(cup)", state, TABLETOP_DESCRIPTION)[-1, Z] > 0.0
+    state = scene(obj("can", (0.5, 0.1), (0.06, 0.06, 0.08), None))
+    with pytest.raises(PlanningError, match=r"can is 0.060 m across.*0.050 m opening"):
+        _rolled("GRASP(can)", state, SMALL_GRIPPER)
+    assert _rolled("GRASP(can)", state, TABLETOP_DESCRIPTION)[-1, Z] > 0.0
 
 
 def test_heights_follow_a_table_below_the_base() -> None:

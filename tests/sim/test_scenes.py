@@ -24,7 +24,7 @@ def test_randomized_scenes_have_no_overlaps_and_are_deterministic() -> None:
 
 
 def test_objects_stay_put_when_untouched() -> None:
-    kinds = [k for k in LIBRARY if k not in ("pan", "towel", "shirt", "hanger")]
+    kinds = [k for k in LIBRARY if k not in ("pan", "towel", "shirt", "hanger") and not leaning(k)]
     rng = np.random.default_rng(0)
     chosen = rng.choice(kinds, size=6, replace=False)
     scene = randomize_poses(
@@ -40,8 +40,13 @@ def test_objects_stay_put_when_untouched() -> None:
         assert after[name].up_axis[2] > 0.999, name
 
 
+def leaning(kind: str) -> bool:
+    """A kind built leaning in another (the stirring spoon in a mug) cannot stand alone."""
+    return LIBRARY[kind].leans_on is not None
+
+
 def test_every_library_kind_compiles_and_rests() -> None:
-    for kind in LIBRARY:
+    for kind in (k for k in LIBRARY if not leaning(k)):
         robot = SimRobot(SceneSpec((ObjectSpec(kind, kind, (0.5, 0.0), 0.3),)))
         before = robot.ground_truth_object_poses()[kind].position_m
         robot.hold(0.5)

@@ -618,6 +618,8 @@ class ObjectKind:
     None keeps MuJoCo's default (1.0, the table's 0.8 or the pads' 1.5, whichever is larger)."""
     floor_m: float = 0.0
     """Top of a container's floor above the table: an object that starts in it stands there."""
+    leans_on: str | None = None
+    """The kind this one is built leaning in (the stirring spoon in a mug); alone it falls."""
 
 
 LIBRARY: Final[dict[str, ObjectKind]] = {
@@ -678,7 +680,12 @@ LIBRARY: Final[dict[str, ObjectKind]] = {
         ObjectKind("mug", _mug, (0.11, 0.08, 0.09), (0.2, 0.5, 0.3, 1), 0.25, container=True),
         ObjectKind("spoon", _spoon, (0.15, 0.035, 0.012), (0.75, 0.75, 0.78, 1), 0.03),
         ObjectKind(
-            "stirring spoon", _stirring_spoon, (0.11, 0.025, 0.157), (0.75, 0.75, 0.78, 1), 0.03
+            "stirring spoon",
+            _stirring_spoon,
+            (0.11, 0.025, 0.157),
+            (0.75, 0.75, 0.78, 1),
+            0.03,
+            leans_on="mug",
         ),
         ObjectKind("pan", _pan, (0.36, 0.2, 0.045), (0.25, 0.25, 0.27, 1), 0.6, container=True),
         ObjectKind(

@@ -26,6 +26,10 @@ from langmp.sim import SimRobot
 from langmp.sim.objects import CAP_UNSCREW_RAD, get_kind
 from langmp.sim.scene_spec import SceneSpec
 
+pytestmark = (
+    pytest.mark.slow
+)  # minutes of simulation: `make test-slow` (the fast tier proves the picking rows)
+
 SEED = 1
 PLUG_GRASP_Z_M = 0.05
 """Across the plug, 2 cm above the socket's rim (the fingertips reach 9 mm lower)."""

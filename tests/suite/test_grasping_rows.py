@@ -9,6 +9,7 @@ import os
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np
+import pytest
 from experts import CLOSED, OPEN, across_yaw, episode, go, pick, xy, yaw
 
 from langmp.angles import half_turn_near
@@ -16,6 +17,10 @@ from langmp.checkers.base import CheckResult, ProblemKind
 from langmp.sim import SimRobot
 from langmp.sim.objects import BOWL_SEGMENTS, SHIRT_HOOK_RADIUS_M, get_kind, shirt_stem_x_m
 from langmp.sim.scene_spec import SceneSpec
+
+pytestmark = (
+    pytest.mark.slow
+)  # minutes of simulation: `make test-slow` (the fast tier proves the picking rows)
 
 SEED = 0
 BREAD_GRASP_Z_M = 0.06

@@ -16,6 +16,10 @@ from langmp.checkers.base import ProblemKind
 from langmp.sim import SimRobot
 from langmp.sim.scene_spec import SceneSpec
 
+pytestmark = (
+    pytest.mark.slow
+)  # minutes of simulation: `make test-slow` (the fast tier proves the picking rows)
+
 APPLE_GRASP_M = 0.035
 """Around the apple's widest part, above its flat base."""
 BALL_GRASP_M = 0.02

@@ -11,6 +11,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import itertools
 
 import numpy as np
+import pytest
 from experts import CLOSED, TRAVEL_Z_M, across_yaw, episode, go, pick, xy
 from numpy.typing import NDArray
 
@@ -20,6 +21,10 @@ from langmp.ground_truth import quat_to_matrix
 from langmp.sim import SimRobot
 from langmp.sim.objects import STIR_SPOON_FLOOR_M, stir_spoon_axis, stir_spoon_bowl_m
 from langmp.sim.scene_spec import SceneSpec
+
+pytestmark = (
+    pytest.mark.slow
+)  # minutes of simulation: `make test-slow` (the fast tier proves the picking rows)
 
 SPONGE_GRASP_Z_M = 0.022
 """The TCP 22 mm up a 3 cm sponge: the fingertips stay 13 mm above its bottom, clear of the

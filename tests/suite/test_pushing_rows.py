@@ -11,6 +11,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 from collections.abc import Callable
 
 import numpy as np
+import pytest
 from experts import Motion, episode, height_m, push, xy, yaw
 from numpy.typing import ArrayLike
 
@@ -21,6 +22,10 @@ from langmp.eval.table_one.layouts import xy as spot
 from langmp.sim import SimRobot
 from langmp.sim.objects import get_kind
 from langmp.sim.scene_spec import SceneSpec
+
+pytestmark = (
+    pytest.mark.slow
+)  # minutes of simulation: `make test-slow` (the fast tier proves the picking rows)
 
 SLIDE_Z_M = 0.02
 """TCP height of a slide: the fingertips 1 cm above the table, the palm below 8 cm, where a

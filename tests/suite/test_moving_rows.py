@@ -9,6 +9,7 @@ import os
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np
+import pytest
 from experts import CLOSED, OPEN, across_yaw, episode, height_m, xy
 
 from langmp.angles import half_turn_near
@@ -18,6 +19,10 @@ from langmp.sim import SimRobot
 from langmp.sim.reference import min_jerk_duration
 from langmp.sim.scene_spec import SceneSpec
 from langmp.sim.world import TABLE_CENTER_XY_M
+
+pytestmark = (
+    pytest.mark.slow
+)  # minutes of simulation: `make test-slow` (the fast tier proves the picking rows)
 
 PLATE_TOP_M = 0.015
 OVER_BOTTLE_Z_M = 0.34
