@@ -16,9 +16,7 @@ from langmp.checkers.base import ProblemKind
 from langmp.sim import SimRobot
 from langmp.sim.scene_spec import SceneSpec
 
-pytestmark = (
-    pytest.mark.slow
-)  # minutes of simulation: `make test-slow` (the fast tier proves the picking rows)
+pytestmark = pytest.mark.slow  # minutes of simulation each: `make test-slow`
 
 APPLE_GRASP_M = 0.035
 """Around the apple's widest part, above its flat base."""

@@ -18,9 +18,7 @@ from langmp.sim import SimRobot
 from langmp.sim.objects import BOWL_SEGMENTS, SHIRT_HOOK_RADIUS_M, get_kind, shirt_stem_x_m
 from langmp.sim.scene_spec import SceneSpec
 
-pytestmark = (
-    pytest.mark.slow
-)  # minutes of simulation: `make test-slow` (the fast tier proves the picking rows)
+pytestmark = pytest.mark.slow  # minutes of simulation each: `make test-slow`
 
 SEED = 0
 BREAD_GRASP_Z_M = 0.06

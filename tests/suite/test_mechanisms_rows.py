@@ -26,9 +26,7 @@ from langmp.sim import SimRobot
 from langmp.sim.objects import CAP_UNSCREW_RAD, get_kind
 from langmp.sim.scene_spec import SceneSpec
 
-pytestmark = (
-    pytest.mark.slow
-)  # minutes of simulation: `make test-slow` (the fast tier proves the picking rows)
+pytestmark = pytest.mark.slow  # minutes of simulation each: `make test-slow`
 
 SEED = 1
 PLUG_GRASP_Z_M = 0.05

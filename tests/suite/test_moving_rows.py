@@ -20,9 +20,7 @@ from langmp.sim.reference import min_jerk_duration
 from langmp.sim.scene_spec import SceneSpec
 from langmp.sim.world import TABLE_CENTER_XY_M
 
-pytestmark = (
-    pytest.mark.slow
-)  # minutes of simulation: `make test-slow` (the fast tier proves the picking rows)
+pytestmark = pytest.mark.slow  # minutes of simulation each: `make test-slow`
 
 PLATE_TOP_M = 0.015
 OVER_BOTTLE_Z_M = 0.34

@@ -23,9 +23,7 @@ from langmp.sim import SimRobot
 from langmp.sim.objects import get_kind
 from langmp.sim.scene_spec import SceneSpec
 
-pytestmark = (
-    pytest.mark.slow
-)  # minutes of simulation: `make test-slow` (the fast tier proves the picking rows)
+pytestmark = pytest.mark.slow  # minutes of simulation each: `make test-slow`
 
 SLIDE_Z_M = 0.02
 """TCP height of a slide: the fingertips 1 cm above the table, the palm below 8 cm, where a

@@ -22,9 +22,7 @@ from langmp.sim import SimRobot
 from langmp.sim.objects import STIR_SPOON_FLOOR_M, stir_spoon_axis, stir_spoon_bowl_m
 from langmp.sim.scene_spec import SceneSpec
 
-pytestmark = (
-    pytest.mark.slow
-)  # minutes of simulation: `make test-slow` (the fast tier proves the picking rows)
+pytestmark = pytest.mark.slow  # minutes of simulation each: `make test-slow`
 
 SPONGE_GRASP_Z_M = 0.022
 """The TCP 22 mm up a 3 cm sponge: the fingertips stay 13 mm above its bottom, clear of the
