@@ -56,7 +56,10 @@ def _in_row_order(groups: tuple[tuple[Task, ...], ...]) -> tuple[Task, ...]:
         if task.paper_row in by_row:
             raise ValueError(f"Table I row {task.paper_row!r} is defined twice")
         by_row[task.paper_row] = task
-    return tuple(by_row[row] for row in ROWS if row in by_row)
+    missing = [row for row in ROWS if row not in by_row]
+    if missing:
+        raise ValueError(f"Table I rows without a task: {missing}")
+    return tuple(by_row[row] for row in ROWS)
 
 
 TABLE_ONE: Final = _in_row_order(
