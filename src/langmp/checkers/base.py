@@ -68,6 +68,17 @@ class CheckResult:
     metrics: dict[str, float] = field(default_factory=dict)
     problems: tuple[CheckProblem, ...] = ()
 
+    @classmethod
+    def of(
+        cls, problems: list[tuple[str, CheckProblem]], metrics: dict[str, float], success: str
+    ) -> CheckResult:
+        """Failed with every (sentence, problem) found, or succeeded saying ``success``."""
+        if problems:
+            return cls(
+                False, "; ".join(t for t, _ in problems), metrics, tuple(p for _, p in problems)
+            )
+        return cls(True, success, metrics)
+
 
 class TaskChecker(Protocol):
     @property

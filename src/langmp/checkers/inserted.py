@@ -51,16 +51,6 @@ def _held_problem(robot: GroundTruthRobot, obj: str) -> list[tuple[str, CheckPro
     ]
 
 
-def _result(
-    problems: list[tuple[str, CheckProblem]], metrics: dict[str, float], ok: str
-) -> CheckResult:
-    if problems:
-        return CheckResult(
-            False, "; ".join(t for t, _ in problems), metrics, tuple(p for _, p in problems)
-        )
-    return CheckResult(True, ok, metrics)
-
-
 @dataclass(frozen=True)
 class InSlotChecker:
     """``obj`` ends inside ``container``'s slot, released: its footprint center within the slot
@@ -118,7 +108,7 @@ class InSlotChecker:
                 )
             )
         problems.extend(_held_problem(robot, self.obj))
-        return _result(problems, metrics, f"{self.obj} is {depth:.3f} m down the slot")
+        return CheckResult.of(problems, metrics, f"{self.obj} is {depth:.3f} m down the slot")
 
 
 @dataclass(frozen=True)
@@ -159,4 +149,4 @@ class HangingChecker:
                 )
             )
         problems.extend(_held_problem(robot, self.obj))
-        return _result(problems, metrics, f"{self.obj} hangs from the {self.support}")
+        return CheckResult.of(problems, metrics, f"{self.obj} hangs from the {self.support}")

@@ -43,16 +43,6 @@ def _released(obj: str, held_by: set[str]) -> list[tuple[str, CheckProblem]]:
     ]
 
 
-def _result(
-    problems: list[tuple[str, CheckProblem]], metrics: dict[str, float], success: str
-) -> CheckResult:
-    if problems:
-        return CheckResult(
-            False, "; ".join(t for t, _ in problems), metrics, tuple(p for _, p in problems)
-        )
-    return CheckResult(True, success, metrics)
-
-
 @dataclass(frozen=True)
 class InsideChecker:
     """``obj`` rests in ``container``: its center within ``inner_radius_m`` of the container's
@@ -106,7 +96,7 @@ class InsideChecker:
                 )
             )
         problems += _released(self.obj, _held_by(robot, touching))
-        return _result(
+        return CheckResult.of(
             problems, metrics, f"{self.obj} rests in the {self.container} ({offset:.3f} m off axis)"
         )
 
@@ -150,7 +140,7 @@ class OutOfChecker:
                 )
             )
         problems += _released(self.obj, _held_by(robot, touching))
-        return _result(
+        return CheckResult.of(
             problems,
             metrics,
             f"{self.obj} rests on the table {offset:.3f} m from the {self.container}'s axis",

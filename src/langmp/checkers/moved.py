@@ -65,16 +65,6 @@ def _resting_problems(
     return found
 
 
-def _result(
-    problems: list[tuple[str, CheckProblem]], metrics: dict[str, float], success: str
-) -> CheckResult:
-    if problems:
-        return CheckResult(
-            False, "; ".join(t for t, _ in problems), metrics, tuple(p for _, p in problems)
-        )
-    return CheckResult(True, success, metrics)
-
-
 @dataclass
 class NearChecker:
     """``obj`` ends resting with its center within ``max_distance_m`` of ``place`` and, when
@@ -130,7 +120,9 @@ class NearChecker:
                     CheckProblem(ProblemKind.SHORT_MOVE, self.obj, amount_m=approach),
                 )
             )
-        return _result(problems, metrics, f"{self.obj} is {distance:.3f} m from {self.place.words}")
+        return CheckResult.of(
+            problems, metrics, f"{self.obj} is {distance:.3f} m from {self.place.words}"
+        )
 
 
 @dataclass
@@ -177,7 +169,9 @@ class MovedChecker:
                     ),
                 )
             )
-        return _result(problems, metrics, f"{self.obj} moved {along:.3f} m {self.direction_words}")
+        return CheckResult.of(
+            problems, metrics, f"{self.obj} moved {along:.3f} m {self.direction_words}"
+        )
 
 
 @dataclass
