@@ -61,3 +61,31 @@ class CartesianTrajectory:
     @property
     def duration_s(self) -> float:
         return float(self.times_s[-1] - self.times_s[0])
+
+
+def without_settled_tail(
+    trajectory: CartesianTrajectory, tolerance: FloatArray
+) -> CartesianTrajectory:
+    """``trajectory`` up to the first sample from which it stays within ``tolerance`` (per DoF,
+    in the DoF's unit) of its final sample.
+
+    A DMP is sampled until ``(1 + settle_fraction) T`` so that the worst case over all weights
+    reaches its goal; a typical path has settled long before, and a robot tracking the rest
+    would only hold still. At least two samples are kept.
+    """
+    tolerance = np.asarray(tolerance, dtype=np.float64)
+    if tolerance.shape != (N_CARTESIAN_DOFS,) or not np.all(tolerance >= 0):
+        raise InvalidInputError(
+            f"tolerance must be {N_CARTESIAN_DOFS} non-negative values, got {tolerance}"
+        )
+    away = np.any(np.abs(trajectory.positions - trajectory.positions[-1]) > tolerance, axis=1)
+    moving = np.flatnonzero(away)
+    end = max(2, int(moving[-1]) + 2) if moving.size else 2
+    if end >= trajectory.n_samples:
+        return trajectory
+    return CartesianTrajectory(
+        trajectory.times_s[:end],
+        trajectory.positions[:end],
+        trajectory.velocities[:end],
+        trajectory.accelerations[:end],
+    )

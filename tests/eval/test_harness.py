@@ -192,3 +192,29 @@ def test_report_renders_its_table_and_thumbnails_in_chromium(parallel: Path) -> 
     assert '<table class="results" id="results">' in dom
     assert "<td>banana-on-plate</td>" in dom and "<td>overall</td>" in dom
     assert dom.count('class="thumbnail"') == 2 and 'href="runs/rule-based/banana-on-plate/' in dom
+
+
+def test_plot_draws_the_plots_an_eval_left_out_from_its_records(
+    parallel: Path, tmp_path: Path
+) -> None:
+    """``langmp eval`` draws no plots by default; ``langmp plot`` draws each attempt's from its
+    parameters and trajectories, and points the summary at it."""
+    from langmp.app.cli import main
+
+    copy = tmp_path / "eval"
+    shutil.copytree(parallel / "runs", copy / "runs")
+    summaries = sorted(copy.rglob("summary.json"))
+    attempts = [
+        a for s in summaries for t in json.loads(s.read_text())["subtasks"] for a in t["attempts"]
+    ]
+    assert attempts and all(a["plot"] is None for a in attempts)
+    assert not list(copy.rglob("*.png"))
+    assert main(["plot", str(copy)]) == 0
+    for summary in summaries:
+        for subtask in json.loads(summary.read_text())["subtasks"]:
+            for attempt in subtask["attempts"]:
+                plot = summary.parent / attempt["plot"]
+                assert plot.stat().st_size > 10_000
+                assert plot.stem == Path(attempt["trajectory"]).stem
+    assert len(list(copy.rglob("*.png"))) == len(attempts)
+    assert main(["plot", str(tmp_path / "nothing-here")]) == 2

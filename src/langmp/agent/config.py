@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 from langmp.errors import InvalidInputError
@@ -22,11 +23,22 @@ class AgentConfig:
     object: by default the simulator's segmentation render (labels from the scene spec); for
     the paper's VLM labeler see ``langmp.perception.vlm_labeler.VLMLabelerDetector``.
     ``perception``'s table height is replaced by the robot's (``RobotDescription``).
+    ``settle_tolerance`` (m, m, m, rad, closure) ends each reference once it stays that close
+    to its last sample (``langmp.trajectory.without_settled_tail``): the DMP's settling horizon
+    is sized for the worst case, and the rest would be the arm holding still. None executes
+    the whole horizon.
     """
 
     max_refinements: int = 3
     max_subtasks: int = 12
     rollout_rate_hz: float = 100.0
+    settle_tolerance: tuple[float, float, float, float, float] | None = (
+        5e-4,
+        5e-4,
+        5e-4,
+        1e-3,
+        1e-2,
+    )
     camera: str = "front"
     detector: Detector = field(default_factory=SimSegmentationDetector)
     perception: PerceptionConfig = field(default_factory=PerceptionConfig)
@@ -38,6 +50,12 @@ class AgentConfig:
             raise InvalidInputError(f"max_subtasks must be >= 1, got {self.max_subtasks}")
         if not self.rollout_rate_hz > 0:
             raise InvalidInputError(f"rollout_rate_hz must be > 0, got {self.rollout_rate_hz}")
+        if self.settle_tolerance is not None and not all(
+            math.isfinite(v) and v >= 0 for v in self.settle_tolerance
+        ):
+            raise InvalidInputError(
+                f"settle_tolerance must be finite and >= 0, got {self.settle_tolerance}"
+            )
 
 
 def ablation_name(*, decomposer: bool, judge: bool) -> str:

@@ -7,6 +7,7 @@ rate. The agent then checks it against the robot's envelope (``langmp.safety``) 
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -19,7 +20,7 @@ from langmp.perception.scene import SceneState
 from langmp.policy.generator import MotionPlan
 from langmp.policy.goal import anchor_goal
 from langmp.robot import ExecutionResult
-from langmp.trajectory import CartesianTrajectory
+from langmp.trajectory import CartesianTrajectory, without_settled_tail
 
 FloatArray = NDArray[np.float64]
 
@@ -49,8 +50,10 @@ def rollout_plan(
     start_pose: FloatArray,
     dmp: CartesianDMP,
     rate_hz: float,
+    settle_tolerance: Sequence[float] | None = None,
 ) -> AnchoredPlan:
-    """Anchor and sample the DMP from ``start_pose`` at ``rate_hz``."""
+    """Anchor and sample the DMP from ``start_pose`` at ``rate_hz``; with ``settle_tolerance``
+    the settled tail is left out (``without_settled_tail``)."""
     if plan.weights.shape[1] != dmp.n_basis:
         raise PlanningError(
             f"plan has {plan.weights.shape[1]} bases per DoF, the DMP has {dmp.n_basis}"
@@ -60,6 +63,8 @@ def rollout_plan(
         trajectory = cartesian_rollout(parameters, start_pose, dmp, dt_s=1.0 / rate_hz)
     except InvalidInputError as error:
         raise PlanningError(f"{plan.label or 'plan'}: {error}") from None
+    if settle_tolerance is not None:
+        trajectory = without_settled_tail(trajectory, np.asarray(settle_tolerance))
     return AnchoredPlan(plan, parameters, trajectory)
 
 

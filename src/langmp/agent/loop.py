@@ -191,7 +191,14 @@ class LMPAgent:
         """Roll ``plan`` out from ``start`` (the pose the policy planned from), check it from
         the pose the robot reports now (if the arm moved since it was perceived, the reference
         would jump, and that is refused), execute it, and record all of it."""
-        anchored = rollout_plan(plan, scene, start, self.dmp, self.config.rollout_rate_hz)
+        anchored = rollout_plan(
+            plan,
+            scene,
+            start,
+            self.dmp,
+            self.config.rollout_rate_hz,
+            self.config.settle_tolerance,
+        )
         attempt.goal = [float(v) for v in anchored.parameters.goal]
         stem = self.recorder.planned(index, attempt, label, anchored, start)
         report = check_trajectory(

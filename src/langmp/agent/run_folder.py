@@ -7,7 +7,8 @@ Layout::
     RUN/transcript.jsonl     every model call (written by the model layer) and every decision
                              of the decomposer, generator, safety check and judge, model-backed
                              or not (``decision``, ``safety``, ``execution`` events)
-    RUN/plots/NN-ATTEMPT-SUBTASK.png    per attempt: each DoF and its basis activations
+    RUN/plots/NN-ATTEMPT-SUBTASK.png    per attempt: each DoF and its basis activations (unless
+                                        plots are off; `langmp plot RUN` draws them later)
     RUN/attempts/NN-ATTEMPT-SUBTASK.json  the DMP: weights per DoF with units, goal, offsets,
                                           duration, start pose, DMP configuration
     RUN/attempts/NN-ATTEMPT-SUBTASK.npz   commanded trajectory, measured poses, times, contacts
@@ -37,6 +38,9 @@ import numpy as np
 
 from langmp.agent.records import (
     AttemptParameters,
+    FloatArray,
+    load_parameters,
+    load_trajectories,
     measured_times,
     save_parameters,
     save_trajectories,
@@ -173,8 +177,10 @@ class RunSummary:
 RECORDED_TRANSCRIPT = "transcript.previous.jsonl"
 """The model calls of the runs a resumed run continues (``langmp run --resume``)."""
 
+SUMMARY_FILE = "summary.json"
+
 LANGMP_FILES = (
-    "summary.json",
+    SUMMARY_FILE,
     "summary.json.tmp",
     "scenes.md",
     "transcript.jsonl",
@@ -256,7 +262,7 @@ class RunFolder:
 
     @property
     def summary_path(self) -> Path:
-        return self.root / "summary.json"
+        return self.root / SUMMARY_FILE
 
     @property
     def scenes_path(self) -> Path:
@@ -323,17 +329,20 @@ class RunFolder:
         control_rate_hz: float,
     ) -> Path:
         """Each DoF of the planned DMP (and what the robot measured) with the bases."""
-        trajectories = [planned]
-        labels = ["DMP reference"]
-        if result is not None and len(result.measured_poses) >= 2:
-            measured = result.measured_poses
-            times = measured_times(planned, len(measured), control_rate_hz)
-            zeros = np.zeros_like(measured)
-            trajectories.append(CartesianTrajectory(times, measured, zeros, zeros))
-            labels.append("measured")
+        measured = (
+            result.measured_poses
+            if result is not None
+            else np.zeros((0, planned.positions.shape[1]))
+        )
         path = self.root / "plots" / f"{self.attempt_stem(index, attempt, subtask)}.png"
-        plot_trajectories(
-            trajectories, labels, dmp, duration_s, path, title=f"{subtask} (attempt {attempt})"
+        _plot_attempt(
+            path,
+            f"{subtask} (attempt {attempt})",
+            planned,
+            measured_times(planned, len(measured), control_rate_hz),
+            measured,
+            dmp,
+            duration_s,
         )
         return path
 
@@ -351,3 +360,52 @@ def _jsonable(value: object) -> object:
     if isinstance(value, np.ndarray):
         return value.tolist()
     return str(value)
+
+
+def _plot_attempt(
+    path: Path,
+    title: str,
+    planned: CartesianTrajectory,
+    measured_times_s: FloatArray,
+    measured_poses: FloatArray,
+    dmp: CartesianDMP,
+    duration_s: float,
+) -> None:
+    trajectories, labels = [planned], ["DMP reference"]
+    if len(measured_poses) >= 2:
+        zeros = np.zeros_like(measured_poses)
+        trajectories.append(CartesianTrajectory(measured_times_s, measured_poses, zeros, zeros))
+        labels.append("measured")
+    plot_trajectories(trajectories, labels, dmp, duration_s, path, title=title)
+
+
+def plot_recorded_attempts(root: Path) -> list[Path]:
+    """Draw the plot of every attempt recorded in the run folder ``root`` from its parameters
+    and trajectories (for runs made without plots, such as ``langmp eval``'s by default), and
+    point ``summary.json`` at them."""
+    summary_path = Path(root) / SUMMARY_FILE
+    try:
+        summary = json.loads(summary_path.read_text("utf-8"))
+    except (OSError, json.JSONDecodeError) as error:
+        raise InvalidInputError(f"{str(root)!r} is not a run folder: {error}") from None
+    drawn: list[Path] = []
+    for subtask in summary.get("subtasks", []):
+        for attempt in subtask.get("attempts", []):
+            if not attempt.get("parameters") or not attempt.get("trajectory"):
+                continue
+            parameters = load_parameters(Path(root) / attempt["parameters"])
+            saved = load_trajectories(Path(root) / attempt["trajectory"])
+            relative = Path("plots") / (Path(attempt["trajectory"]).stem + ".png")
+            _plot_attempt(
+                Path(root) / relative,
+                f"{parameters.label} (attempt {parameters.attempt})",
+                saved.commanded,
+                saved.measured_times_s,
+                saved.measured_poses,
+                parameters.cartesian_dmp(),
+                parameters.duration_s,
+            )
+            attempt["plot"] = str(relative)
+            drawn.append(Path(root) / relative)
+    write_json_atomically(summary_path, json.dumps(summary, indent=2))
+    return drawn

@@ -1,4 +1,4 @@
-"""The ``langmp`` command line: ``run``, ``eval``, ``tasks``, ``scenes`` and ``dmp-demo``.
+"""The ``langmp`` command line: ``run``, ``eval``, ``tasks``, ``scenes``, ``plot`` and ``dmp-demo``.
 
 Every input is parsed and validated into a ``RunSpec`` (``langmp.app.spec``), the scene is
 loaded and every model is built before the run folder is made, so bad input exits 2 with a
@@ -147,7 +147,19 @@ def build_parser() -> argparse.ArgumentParser:
     )
     run.add_argument("--no-video", action="store_true", help="skip the video (faster)")
     run.add_argument("--fps", type=float, default=12.0, help="video frames per second (default 12)")
+    run.add_argument(
+        "--no-plots",
+        action="store_true",
+        help="skip each attempt's DMP plot (faster; `langmp plot DIR` draws them later)",
+    )
     run.set_defaults(handler=run_command)
+
+    plot = commands.add_parser(
+        "plot",
+        help="draw the DMP plots of recorded runs (run folders, or an eval folder's runs)",
+    )
+    plot.add_argument("folders", nargs="+", help="run folders, or folders holding them")
+    plot.set_defaults(handler=plot_command)
 
     scenes = commands.add_parser("scenes", help="list the built-in scenes")
     scenes.set_defaults(handler=scenes_command)
@@ -202,7 +214,17 @@ def parse_run_spec(args: argparse.Namespace) -> RunSpec:
     )
     out = Path(args.out) if args.out else _default_out(instruction)
     scene = args.scene or DEFAULT_SCENE
-    return RunSpec(instruction, scene, seed, policies, out, args.overwrite, fps, args.robot)
+    return RunSpec(
+        instruction,
+        scene,
+        seed,
+        policies,
+        out,
+        args.overwrite,
+        fps,
+        args.robot,
+        plots=not args.no_plots,
+    )
 
 
 def resume_arguments(folder: Path) -> tuple[argparse.Namespace, Path]:
@@ -370,6 +392,7 @@ def run_command(args: argparse.Namespace, console: Console) -> int:
                 on_call=call,
                 resume=recorded is not None,
                 policies=policies,
+                plots=spec.plots,
             )
         else:
             assert robot is not None
@@ -393,6 +416,7 @@ def run_command(args: argparse.Namespace, console: Console) -> int:
                 on_call=call,
                 command=args.argv,
                 resume=recorded is not None,
+                plots=spec.plots,
             )
     finally:
         policies.close()
@@ -488,6 +512,24 @@ def _report(console: Console, outcome: RunOutcome, wall_s: float) -> int:
         return EXIT_SUCCESS
     console.print(f"[bold red]task failed[/bold red]: {escape(summary.check)}")
     return EXIT_TASK_FAILED
+
+
+def plot_command(args: argparse.Namespace, console: Console) -> int:
+    from langmp.agent.run_folder import SUMMARY_FILE, plot_recorded_attempts
+
+    runs: list[Path] = []
+    for folder in map(Path, args.folders):
+        if not folder.is_dir():
+            raise InvalidInputError(f"{str(folder)!r} is not a folder")
+        found = sorted(p.parent for p in folder.rglob(SUMMARY_FILE))
+        if not found:
+            raise InvalidInputError(f"{str(folder)!r} holds no run folder ({SUMMARY_FILE})")
+        runs.extend(found)
+    drawn = 0
+    for run in runs:
+        drawn += len(plot_recorded_attempts(run))
+    console.print(f"drew {drawn} plots in {len(runs)} run folders")
+    return EXIT_SUCCESS
 
 
 def scenes_command(args: argparse.Namespace, console: Console) -> int:

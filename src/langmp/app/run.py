@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -82,14 +82,7 @@ def run_agent(
     scene_spec = scene if isinstance(scene, SceneSpec) else None
     check_sim_judge(policies.spec, robot, scene_spec)
     config = config or AgentConfig()
-    config = AgentConfig(
-        max_refinements=config.max_refinements,
-        max_subtasks=config.max_subtasks,
-        rollout_rate_hz=config.rollout_rate_hz,
-        camera=config.camera,
-        detector=policies.detector,
-        perception=config.perception,
-    )
+    config = replace(config, detector=policies.detector)
     spec = policies.spec
     summary = RunSummary(
         task=instruction,

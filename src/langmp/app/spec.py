@@ -216,3 +216,4 @@ class RunSpec:
     video_fps: float | None = 12.0
     robot: str | None = None
     resume: bool = False
+    plots: bool = True

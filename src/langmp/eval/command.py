@@ -75,6 +75,11 @@ def add_eval_parsers(commands: Any, eval_handler: Any, tasks_handler: Any) -> No
     evaluate.add_argument("--no-video", action="store_true", help="no videos (faster)")
     evaluate.add_argument("--fps", type=float, default=12.0, help="video frames per second")
     evaluate.add_argument(
+        "--plots",
+        action="store_true",
+        help="draw every attempt's DMP plot (about 1 s each; `langmp plot DIR` draws them later)",
+    )
+    evaluate.add_argument(
         "--no-progress", action="store_true", help="one line per episode instead of a bar"
     )
     evaluate.set_defaults(handler=eval_handler)
@@ -101,6 +106,7 @@ def parse_eval_spec(args: argparse.Namespace) -> Any:
         backend=args.backend,
         ray_address=args.ray_address,
         video_fps=None if args.no_video else validate_fps(args.fps),
+        plots=args.plots,
     )
 
 

@@ -39,7 +39,9 @@ _SEEN = re.compile(
 @dataclass(frozen=True)
 class EpisodeJob:
     """What a worker needs to run one episode. ``out`` is the evaluation folder; the episode's
-    run folder is ``out / folder``. ``video_fps`` None: no video."""
+    run folder is ``out / folder``. ``video_fps`` None: no video. ``plots`` draws each
+    attempt's DMP plot (about a second each; ``langmp plot`` draws them later from the
+    records)."""
 
     task: str
     method: Method
@@ -47,6 +49,7 @@ class EpisodeJob:
     options: MethodOptions
     out: Path
     video_fps: float | None = None
+    plots: bool = False
 
     @property
     def key(self) -> tuple[str, str, int]:
@@ -123,7 +126,9 @@ def episode_options(job: EpisodeJob) -> MethodOptions:
     )
 
 
-def run_command(task: str, seed: int, spec: PolicySpec, out: Path, fps: float | None) -> list[str]:
+def run_command(
+    task: str, seed: int, spec: PolicySpec, out: Path, fps: float | None, plots: bool = True
+) -> list[str]:
     """The ``langmp run`` arguments that run this episode again (``langmp run --resume``)."""
     judge = spec.judge
     judge_text = {"none": "none", "human": "human", "sim": "sim"}.get(judge.kind) or (
@@ -140,7 +145,7 @@ def run_command(task: str, seed: int, spec: PolicySpec, out: Path, fps: float | 
         command.append("--decomposer-free")
     command += ["--out", str(out), "--overwrite"]
     command += ["--no-video"] if fps is None else ["--fps", f"{fps:g}"]
-    return command
+    return command if plots else [*command, "--no-plots"]
 
 
 def seen_positions(scenes_md: str, scene_labels: dict[str, str]) -> dict[str, tuple[float, float]]:
@@ -201,6 +206,7 @@ def run_task_episode(
     *,
     video_fps: float | None,
     command: list[str],
+    plots: bool = True,
     overwrite: bool = False,
     progress: Callable[[str], None] | None = None,
     on_call: Callable[[PolicyCall], None] | None = None,
@@ -251,6 +257,7 @@ def run_task_episode(
                 on_call=on_call,
                 command=command,
                 resume=resume,
+                plots=plots,
             )
             if thumbnail is not None:
                 frames = recorder.frames if recorder is not None else []
@@ -295,7 +302,8 @@ def run_episode(job: EpisodeJob) -> EpisodeRecord:
         job.seed,
         folder,
         video_fps=job.video_fps,
-        command=run_command(task.name, job.seed, spec, folder, job.video_fps),
+        command=run_command(task.name, job.seed, spec, folder, job.video_fps, job.plots),
+        plots=job.plots,
         overwrite=True,
         thumbnail=job.out / job.thumbnail,
     )

@@ -47,6 +47,7 @@ class EvalSpec:
     backend: BackendName = "process"
     ray_address: str | None = None
     video_fps: float | None = 12.0
+    plots: bool = False
 
     def __post_init__(self) -> None:
         if not self.tasks or not self.methods:
@@ -70,7 +71,7 @@ class EvalSpec:
     def jobs(self) -> list[EpisodeJob]:
         """Every episode, in table order: task, then method, then seed."""
         return [
-            EpisodeJob(t.name, m, seed, self.options, self.out, self.video_fps)
+            EpisodeJob(t.name, m, seed, self.options, self.out, self.video_fps, self.plots)
             for t in self.tasks
             for m in self.methods
             for seed in range(self.trials)

@@ -18,12 +18,14 @@ See https://github.com/kevinzakka/mink and MuJoCo's ``implicitfast`` integrator.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Final
 
 import mink
 import mujoco
 import numpy as np
+import qpsolvers
 from numpy.typing import NDArray
 
 from langmp.constants import GRIPPER, YAW
@@ -56,9 +58,19 @@ def yaw_from_rotation(rotation: FloatArray) -> float:
     return float(np.arctan2(rotation[1, 0], rotation[0, 0]))
 
 
+def tcp_target(position_m: FloatArray, yaw_rad: float) -> mink.SE3:
+    """The TCP pose at ``position_m`` turned like ``tcp_rotation(yaw_rad)``, built from its
+    quaternion (w, x, y, z) = (0, cos(yaw / 2), sin(yaw / 2), 0): ``SE3.from_matrix`` costs a
+    matrix-to-quaternion conversion every control tick."""
+    half = 0.5 * yaw_rad
+    return mink.SE3(
+        np.array([0.0, math.cos(half), math.sin(half), 0.0, *position_m[:3]], dtype=np.float64)
+    )
+
+
 def gripper_width_m(closure: float) -> float:
     """Finger opening for a closure in [0, 1] (0 = fully open)."""
-    return float(MAX_GRIPPER_WIDTH_M * (1.0 - np.clip(closure, 0.0, 1.0)))
+    return MAX_GRIPPER_WIDTH_M * (1.0 - min(max(float(closure), 0.0), 1.0))
 
 
 @dataclass(frozen=True)
@@ -146,18 +158,8 @@ class CartesianController:
 
     def command(self, data: mujoco.MjData, target: FloatArray) -> None:
         """Set ``data.ctrl`` and the feed-forward for the tick that ends at pose ``target`` (5,)."""
-        transform = np.eye(4)
-        transform[:3, :3] = tcp_rotation(float(target[YAW]))
-        transform[:3, 3] = target[:3]
-        self._frame_task.set_target(mink.SE3.from_matrix(transform))
-        velocity = mink.solve_ik(
-            self._config,
-            self._tasks,
-            self.control_dt_s,
-            solver="daqp",
-            damping=1e-6,
-            limits=self._limits,
-        )
+        self._frame_task.set_target(tcp_target(target, float(target[YAW])))
+        velocity = self._ik_velocity()
         self._config.integrate_inplace(velocity, self.control_dt_s)
         acceleration = (velocity[:7] - self._velocity[:7]) / self.control_dt_s
         self._velocity = velocity
@@ -173,6 +175,17 @@ class CartesianController:
             + (self.gains.damping * velocity[:7] + inertial) / self.gains.stiffness
         )
         data.ctrl[self._grip] = gripper_width_m(float(target[GRIPPER])) / 2.0
+
+    def _ik_velocity(self) -> FloatArray:
+        """``mink.solve_ik`` without its per-call joint-limit warning check (the commanded
+        configuration never leaves the limits that the QP's ``ConfigurationLimit`` enforces)."""
+        problem = mink.build_ik(
+            self._config, self._tasks, self.control_dt_s, damping=1e-6, limits=self._limits
+        )
+        result = qpsolvers.solve_problem(problem, solver="daqp")
+        if not result.found or result.x is None:
+            raise mink.NoSolutionFound("daqp")
+        return np.asarray(result.x) / self.control_dt_s
 
     def hold(self, data: mujoco.MjData, gripper_closure: float) -> None:
         """Hold the commanded configuration (no IK step), e.g. while waiting or after an abort.

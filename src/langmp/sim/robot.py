@@ -520,7 +520,7 @@ class SimRobot:
         self._after_tick()
 
     def _control_tick(self, target: FloatArray) -> None:
-        self._closure = float(np.clip(target[GRIPPER], 0.0, 1.0))
+        self._closure = min(max(float(target[GRIPPER]), 0.0), 1.0)
         model, data = self.world.model, self.world.data
         mujoco.mj_step1(model, data)
         self.controller.command(data, target)
@@ -553,5 +553,5 @@ class SimRobot:
         q7 = float(self.controller.arm_qpos(data)[6])
         yaw = unwrap_near(yaw_from_rotation(rotation), wrist_yaw_rad(xy, q7))
         width = float(sum(data.qpos[self._fingers]))
-        closure = float(np.clip(1.0 - width / MAX_GRIPPER_WIDTH_M, 0.0, 1.0))
+        closure = min(max(1.0 - width / MAX_GRIPPER_WIDTH_M, 0.0), 1.0)
         return np.array([*data.site_xpos[self._tcp], yaw, closure])

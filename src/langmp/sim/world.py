@@ -279,9 +279,16 @@ class ContactRecorder:
         self._quiet = False
 
 
-def _pad_ink(data: mujoco.MjData, pads: NDArray[np.int64], half_m: FloatArray) -> FloatArray | None:
+def _pad_ink(
+    data: mujoco.MjData, pads: NDArray[np.int64], half_m: FloatArray, reach_m: float
+) -> FloatArray | None:
     """Where the pads mark the table top (z = 0): the mean of the lowest points of the pad boxes
-    within ``PAD_INK_TOLERANCE_M`` of it (the closed fingertips make one mark), or None."""
+    within ``PAD_INK_TOLERANCE_M`` of it (the closed fingertips make one mark), or None.
+
+    ``reach_m`` bounds how far below its center a pad's box reaches (its half-diagonal): pads
+    whose centers are higher than that above the tolerance cannot ink, which is most ticks."""
+    if not len(pads) or data.geom_xpos[pads, 2].min() > PAD_INK_TOLERANCE_M + reach_m:
+        return None
     rot = data.geom_xmat[pads].reshape(-1, 3, 3)
     low = data.geom_xpos[pads] - np.einsum("nij,nj->ni", rot, np.sign(rot[:, 2, :]) * half_m)
     inking = low[low[:, 2] <= PAD_INK_TOLERANCE_M]
@@ -335,6 +342,7 @@ class World:
         )
         """Finger pad geoms: their ink is found from their poses, not from contacts."""
         self._pad_half_m = self.model.geom_size[self._pads]
+        self._pad_reach_m = float(np.linalg.norm(self._pad_half_m, axis=1).max(initial=0.0))
         self._is_trace_geom = np.zeros(self.model.ngeom, dtype=bool)
         self._is_trace_geom[list(self._trace_geoms)] = True
         self._traces: dict[str, list[FloatArray]] = {}
@@ -368,7 +376,7 @@ class World:
         self._record_traces()
 
     def _record_traces(self) -> None:
-        pad_ink = _pad_ink(self.data, self._pads, self._pad_half_m)
+        pad_ink = _pad_ink(self.data, self._pads, self._pad_half_m, self._pad_reach_m)
         if pad_ink is not None:
             self._add_ink(GRIPPER_TRACE, pad_ink)
         ncon = self.data.ncon
