@@ -14,3 +14,23 @@ def test_the_quaternion_target_is_the_downward_gripper_turned_by_yaw(yaw_rad: fl
     target = tcp_target(position, yaw_rad).as_matrix()
     np.testing.assert_allclose(target[:3, :3], tcp_rotation(yaw_rad), atol=1e-12)
     np.testing.assert_allclose(target[:3, 3], position[:3])
+
+
+def test_the_hinge_limit_gives_mink_s_configuration_limit_inequalities() -> None:
+    import mink
+
+    from langmp.sim.controller import HingeConfigurationLimit, _ik_model
+
+    model = _ik_model()
+    configuration = mink.Configuration(model)
+    rng = np.random.default_rng(0)
+    ours, theirs = HingeConfigurationLimit(model), mink.ConfigurationLimit(model)
+    for _ in range(20):
+        low, high = model.jnt_range[:, 0], model.jnt_range[:, 1]
+        configuration.update(rng.uniform(low - 0.05, high + 0.05))
+        a, b = (
+            ours.compute_qp_inequalities(configuration, 0.002),
+            theirs.compute_qp_inequalities(configuration, 0.002),
+        )
+        np.testing.assert_allclose(a.G, b.G)
+        np.testing.assert_allclose(a.h, b.h, atol=1e-12)

@@ -73,6 +73,31 @@ def gripper_width_m(closure: float) -> float:
     return MAX_GRIPPER_WIDTH_M * (1.0 - min(max(float(closure), 0.0), 1.0))
 
 
+class HingeConfigurationLimit(mink.Limit):
+    """``mink.ConfigurationLimit``'s inequalities for a model of hinge and slide joints only,
+    where ``q (-) q'`` is ``q - q'``: the same (G, h), with G built once, instead of two
+    tangent-space differences and a stack every control tick."""
+
+    def __init__(self, model: mujoco.MjModel, gain: float = 0.95) -> None:
+        reference = mink.ConfigurationLimit(model, gain)
+        if model.nq != model.nv or reference.projection_matrix is None:
+            raise ValueError("HingeConfigurationLimit needs limited hinge or slide joints only")
+        index = reference.indices
+        self._gain = reference.gain
+        self._index = index
+        self._upper = reference.upper[index]
+        self._lower = reference.lower[index]
+        self._g = np.vstack([reference.projection_matrix, -reference.projection_matrix])
+
+    def compute_qp_inequalities(
+        self, configuration: mink.Configuration, dt: float
+    ) -> mink.Constraint:
+        del dt
+        q = configuration.q[self._index]
+        h = np.concatenate([self._upper - q, q - self._lower])
+        return mink.Constraint(G=self._g, h=self._gain * h)
+
+
 @dataclass(frozen=True)
 class ImpedanceGains:
     """Joint stiffness (N m / rad) and damping (N m s / rad) for joints 1..7."""
@@ -131,7 +156,7 @@ class CartesianController:
         self._posture_task = mink.PostureTask(ik_model, cost=1e-3)
         self._posture_task.set_target(HOME_QPOS)
         self._tasks = [self._frame_task, self._posture_task]
-        self._limits = [mink.ConfigurationLimit(ik_model)]
+        self._limits: list[mink.Limit] = [HingeConfigurationLimit(ik_model)]
         self._velocity = np.zeros(ik_model.nv)
         self.reset(HOME_QPOS)
 
