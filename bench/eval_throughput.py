@@ -1,27 +1,33 @@
 """Throughput of ``langmp eval`` with the rule-based planner: the whole suite, 2 workers.
 
-    .venv/bin/python bench/eval_throughput.py                # 5 trials, then a profiled pass
-    .venv/bin/python bench/eval_throughput.py --trials 2 --profile-trials 1
+    .venv/bin/python bench/eval_throughput.py                # 5 trials, then a timed pass
+    .venv/bin/python bench/eval_throughput.py --trials 2 --stage-trials 1
+    .venv/bin/python bench/eval_throughput.py --tasks banana-on-plate --trials 1 --stage-trials 1
 
-Pass 1 (unprofiled) gives the wall time, the episodes per core-hour and the harness's own
-overhead per episode: the time outside the episodes' own work (dispatch, evidence, records,
-tables and report), as a share of the mean episode. Pass 2 runs the same episodes under
-cProfile in each worker and splits the workers' time into physics (``mj_step1/2``), IK
-(``mink.solve_ik``), rendering (every camera frame: video and perception), perception
-(``perceive``, which includes its segmentation render), DMP plots and video encoding.
+Pass 1 gives the wall time, the episodes per core-hour and the harness's own overhead per
+episode: the time outside the episodes' own work (dispatch, evidence, records, tables and
+report), as a share of the mean episode. Pass 2 runs the same episodes with a timer around each
+stage's function in every worker and splits the workers' time into physics (``mj_step1/2``), IK
+(the controller's mink step), rendering (every camera frame: video and perception), perception
+(``perceive`` without its camera frame), DMP plots, video encoding and the harness's evidence.
+Each moment counts for the innermost stage running, so the shares add up, and the rest is the
+control loop's own Python (reference, watchdog, contacts, checkers) and planning. Timers, not
+cProfile: a profiler inflates Python code against the C it calls by several times.
 Floors (issue 12): 31 x 5 episodes under 20 minutes on 2 cores; overhead under 2%.
 """
 
 from __future__ import annotations
 
 import argparse
-import cProfile
+import importlib
+import json
 import os
-import pstats
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("PYOPENGL_PLATFORM", os.environ["MUJOCO_GL"])
@@ -34,61 +40,88 @@ from langmp.eval.results import read_results
 from langmp.eval.suite import select_tasks
 
 CORES = 2
-STAGES = {
-    "physics": [
-        ("~", "<built-in method mujoco._functions.mj_step1>"),
-        ("~", "<built-in method mujoco._functions.mj_step2>"),
-    ],
-    "IK": [("mink/solve_ik.py", "solve_ik")],
-    "rendering": [("langmp/sim/camera.py", "render")],
-    "perception": [("langmp/perception/pipeline.py", "perceive")],
-    "DMP plots": [("langmp/dmp/plot.py", "plot_trajectories")],
-    "video encoding": [("langmp/video.py", "write_mp4")],
+STAGES: dict[str, list[tuple[str, str]]] = {
+    "physics": [("mujoco", "mj_step1"), ("mujoco", "mj_step2"), ("mujoco", "mj_step")],
+    "IK": [("langmp.sim.controller:CartesianController", "_ik_velocity")],
+    "rendering": [("langmp.sim.camera:CameraRenderer", "render")],
+    "perception": [("langmp.agent.loop", "perceive")],
+    "DMP plots": [("langmp.agent.run_folder", "plot_trajectories")],
+    "video encoding": [("langmp.video", "write_mp4")],
     "harness (evidence, thumbnail, record)": [
-        ("langmp/eval/episode.py", "_attempt_evidence"),
-        ("langmp/eval/episode.py", "seen_positions"),
-        ("langmp/eval/episode.py", "_save_thumbnail"),
-        ("langmp/eval/failures.py", "assign_failure"),
+        ("langmp.eval.episode", "_attempt_evidence"),
+        ("langmp.eval.episode", "seen_positions"),
+        ("langmp.eval.episode", "_save_thumbnail"),
+        ("langmp.eval.episode", "assign_failure"),
     ],
 }
+_seconds: dict[str, float] = {}
+_stack: list[list[Any]] = []
 
 
-def profiled_episode(job: EpisodeJob) -> EpisodeRecord:
-    """``run_episode`` under cProfile; the stats go to ``out/profiles``."""
-    profiler = cProfile.Profile()
-    record = profiler.runcall(run_episode, job)
-    folder = job.out / "profiles"
+def _timed(stage: str, function: Callable[..., Any]) -> Callable[..., Any]:
+    """``function`` charging its time, less that of stages it calls, to ``stage``."""
+
+    def timed(*args: Any, **kwargs: Any) -> Any:
+        now = time.perf_counter()
+        if _stack:
+            outer = _stack[-1]
+            _seconds[outer[0]] += now - outer[1]
+        _stack.append([stage, now])
+        try:
+            return function(*args, **kwargs)
+        finally:
+            end = time.perf_counter()
+            _seconds[stage] += end - _stack.pop()[1]
+            if _stack:
+                _stack[-1][1] = end
+
+    return timed
+
+
+def _install_timers() -> None:
+    if _seconds:
+        return
+    for stage, places in STAGES.items():
+        _seconds[stage] = 0.0
+        for place, name in places:
+            module_name, _, class_name = place.partition(":")
+            owner: Any = importlib.import_module(module_name)
+            if class_name:
+                owner = getattr(owner, class_name)
+            setattr(owner, name, _timed(stage, getattr(owner, name)))
+
+
+def timed_episode(job: EpisodeJob) -> EpisodeRecord:
+    """``run_episode`` with stage timers; the stage seconds go to ``out/stages``."""
+    _install_timers()
+    before = dict(_seconds)
+    started = time.perf_counter()
+    record = run_episode(job)
+    total = time.perf_counter() - started
+    folder = job.out / "stages"
     folder.mkdir(exist_ok=True)
-    profiler.dump_stats(folder / f"{job.method.name}--{job.task}--{job.seed}.prof")
+    stages = {k: _seconds[k] - before[k] for k in _seconds}
+    (folder / f"{job.method.name}--{job.task}--{job.seed}.json").write_text(
+        json.dumps({"total_s": total, "stages_s": stages})
+    )
     return record
 
 
-def _spec(out: Path, trials: int) -> EvalSpec:
+def _spec(out: Path, tasks: str, trials: int) -> EvalSpec:
     return EvalSpec(
-        select_tasks("all"), parse_methods("rule-based"), MethodOptions(), trials, out, CORES
+        select_tasks(tasks), parse_methods("rule-based"), MethodOptions(), trials, out, CORES
     )
-
-
-def _stage_seconds(stats: pstats.Stats) -> dict[str, float]:
-    table = stats.stats  # type: ignore[attr-defined]
-    found = dict.fromkeys(STAGES, 0.0)
-    for (path, _, name), (_, _, _, cumulative, _) in table.items():
-        for stage, patterns in STAGES.items():
-            if any(path.endswith(p) and name == n for p, n in patterns if p != "~") or any(
-                p == "~" and path == "~" and name == n for p, n in patterns
-            ):
-                found[stage] += cumulative
-    return found
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--tasks", default="all", help="as langmp eval --tasks (default all)")
     parser.add_argument("--trials", type=int, default=5)
-    parser.add_argument("--profile-trials", type=int, default=2)
+    parser.add_argument("--stage-trials", type=int, default=1)
     args = parser.parse_args()
     root = Path(tempfile.mkdtemp(prefix="langmp-eval-bench-"))
 
-    spec = _spec(root / "plain", args.trials)
+    spec = _spec(root / "plain", args.tasks, args.trials)
     started = time.monotonic()
     outcome = run_eval(spec)
     wall_s = time.monotonic() - started
@@ -100,16 +133,17 @@ def main() -> int:
     write_outputs(spec, records)
     outputs_s = time.monotonic() - t0
     mean_episode_s = episode_s / n
+    mean_sim_s = sum(r.sim_s for r in records) / n
     in_worker_s = (worker_s - episode_s) / n
     idle_s = (wall_s * CORES - worker_s) / n
     print(
         f"episodes: {n} ({len(spec.tasks)} tasks x {args.trials} trials), rule-based planner, "
-        f"{CORES} workers, video 12 fps"
+        f"{CORES} workers, video {spec.video_fps:g} fps, no plots (the eval's default)"
     )
     print(f"wall: {wall_s:.1f} s; success {sum(bool(r.success) for r in records)}/{n}")
     print(
         f"episodes per core-hour: {n / (wall_s * CORES / 3600):.1f} "
-        f"(mean episode {mean_episode_s:.1f} s)"
+        f"(mean episode {mean_episode_s:.1f} s, mean simulated {mean_sim_s:.1f} s)"
     )
     print(f"projected 31 x 5 episodes at this rate: {155 * wall_s / n / 60:.1f} min")
     print(
@@ -126,21 +160,26 @@ def main() -> int:
     )
     print(f"crashed: {len(outcome.crashed)}")
 
-    profiled = _spec(root / "profiled", args.profile_trials)
-    run_eval(profiled, backend=ProcessBackend(CORES, profiled_episode))
+    timed = _spec(root / "timed", args.tasks, args.stage_trials)
+    run_eval(timed, backend=ProcessBackend(CORES, timed_episode))
     totals = dict.fromkeys(STAGES, 0.0)
     total_s = 0.0
-    for path in sorted((profiled.out / "profiles").glob("*.prof")):
-        stats = pstats.Stats(str(path))
-        for stage, seconds in _stage_seconds(stats).items():
+    for path in sorted((timed.out / "stages").glob("*.json")):
+        found = json.loads(path.read_text())
+        total_s += found["total_s"]
+        for stage, seconds in found["stages_s"].items():
             totals[stage] += seconds
-        total_s += stats.total_tt  # type: ignore[attr-defined]
     print(
-        f"profiled pass ({args.profile_trials} trials per task, cProfile in the workers): "
-        f"share of the workers' time"
+        f"timed pass ({args.stage_trials} trials per task, stage timers in the workers): "
+        f"share of the episodes' time"
     )
     for stage, seconds in totals.items():
         print(f"  {stage:40s} {100 * seconds / total_s:5.1f}%  ({seconds:.1f} s)")
+    rest = total_s - sum(totals.values())
+    print(
+        f"  {'rest (control loop, checkers, planning)':40s} "
+        f"{100 * rest / total_s:5.1f}%  ({rest:.1f} s)"
+    )
     print(f"table.md of pass 1: {spec.out / 'table.md'}")
     print((spec.out / "table.md").read_text())
     return 0
