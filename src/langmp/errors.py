@@ -79,3 +79,7 @@ class PlanningError(LangmpError):
 
 class ExecutionError(LangmpError):
     """The robot could not execute a trajectory."""
+
+
+class SandboxError(LangmpError):
+    """The sandbox that runs generated code could not start, or broke its protocol."""

@@ -1,0 +1,1 @@
+"""The paper's baselines, run in the same harness as LMP (``langmp eval --methods``)."""
