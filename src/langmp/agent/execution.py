@@ -1,24 +1,34 @@
-"""One DMP from plan to trajectory: anchor the goal, roll out at a fixed rate.
+"""One motion from plan to robot: anchor the goal, roll out at a fixed rate, check, execute.
 
 ``anchor_plan`` turns a generator's ``MotionPlan`` into ``DMPParameters`` using the goal
 object's perceived pose; ``rollout_plan`` samples it from the measured start at the configured
-rate. The agent then checks it against the robot's envelope (``langmp.safety``) and executes it.
+rate. ``execute_checked`` then checks any trajectory (a DMP's, or a baseline's waypoints)
+against the robot's envelope (``langmp.safety``) and executes it, turning refusals and aborts
+into the feedback a policy reads.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import time
+from dataclasses import dataclass, field, replace
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from langmp.constants import YAW
+from langmp.constants import GRIPPER, YAW
 from langmp.dmp import CartesianDMP, DMPParameters, cartesian_rollout
-from langmp.errors import InvalidInputError, PlanningError, UnknownObjectError
+from langmp.errors import (
+    InvalidInputError,
+    PlanningError,
+    SafetyViolationError,
+    UnknownObjectError,
+)
 from langmp.perception.scene import SceneState
 from langmp.policy.generator import MotionPlan
 from langmp.policy.goal import anchor_goal
-from langmp.robot import ExecutionResult
+from langmp.robot import EndEffectorState, ExecutionResult, Robot
+from langmp.safety import EnvelopeViolationError, check_trajectory
 from langmp.trajectory import CartesianTrajectory
 
 FloatArray = NDArray[np.float64]
@@ -76,3 +86,51 @@ def describe_execution(result: ExecutionResult) -> str:
     if touched:
         parts.append("contacts: " + ", ".join(touched[:8]))
     return "; ".join(parts)
+
+
+def policy_view(end_effector: EndEffectorState) -> EndEffectorState:
+    """The end effector as a policy knows it: the gripper at its last *command*.
+
+    The measured closure of fingers stopped on an object is well below the command; starting
+    a motion from it would open the gripper and drop the object.
+    """
+    pose = end_effector.pose.copy()
+    pose[GRIPPER] = end_effector.gripper_command
+    return replace(end_effector, pose=pose)
+
+
+@dataclass(frozen=True)
+class CheckedExecution:
+    """A trajectory's run: the robot's result (None when refused before it moved), the full
+    report of a refusal or an abort (``unsafe``), what a policy can change about it
+    (``feedback``), and the time the robot took."""
+
+    result: ExecutionResult | None
+    unsafe: str | None = None
+    feedback: str | None = None
+    execution_s: float = 0.0
+
+
+def execute_checked(
+    robot: Robot[Any], trajectory: CartesianTrajectory, start_pose: FloatArray
+) -> CheckedExecution:
+    """Check ``trajectory`` against the robot's envelope from ``start_pose`` (the pose the robot
+    reports now, in the policy's view) and execute it if it passes."""
+    report = check_trajectory(trajectory, robot.description.envelope, start_pose)
+    if not report.ok:
+        return CheckedExecution(None, report.summary(), report.feedback())
+    started = time.monotonic()
+    try:
+        result = robot.execute(trajectory)
+    except EnvelopeViolationError as error:
+        return CheckedExecution(
+            None, str(error), error.report.feedback(), time.monotonic() - started
+        )
+    except SafetyViolationError as error:
+        return CheckedExecution(None, str(error), str(error), time.monotonic() - started)
+    execution_s = time.monotonic() - started
+    if result.completed:
+        return CheckedExecution(result, execution_s=execution_s)
+    unsafe = f"the robot stopped the motion: {result.aborted_reason}"
+    feedback = result.abort.feedback() if result.abort is not None else unsafe
+    return CheckedExecution(result, unsafe, feedback, execution_s)

@@ -26,12 +26,17 @@ import numpy as np
 from numpy.typing import NDArray
 
 from langmp.agent.config import AgentConfig
-from langmp.agent.execution import AnchoredPlan, describe_execution, rollout_plan
+from langmp.agent.execution import (
+    AnchoredPlan,
+    describe_execution,
+    execute_checked,
+    policy_view,
+    rollout_plan,
+)
 from langmp.agent.recorder import RunRecorder
 from langmp.agent.run_folder import AttemptRecord, RunFolder, SubtaskRecord
-from langmp.constants import GRIPPER
 from langmp.dmp import CartesianDMP
-from langmp.errors import LangmpError, PlanningError, SafetyViolationError
+from langmp.errors import LangmpError, PlanningError
 from langmp.perception import describe_scene, perceive
 from langmp.perception.detector import describe_detector
 from langmp.perception.scene import SceneState
@@ -40,8 +45,7 @@ from langmp.policy.generator import GenerationRequest, Generator, MotionPlan, Se
 from langmp.policy.grounding import render_grounding
 from langmp.policy.judge import Judge, JudgeRequest
 from langmp.policy.subtask import Subtask
-from langmp.robot import EndEffectorState, ExecutionResult, Observation, Robot
-from langmp.safety import EnvelopeViolationError, check_trajectory
+from langmp.robot import ExecutionResult, Observation, Robot
 
 Progress = Callable[[str], None]
 FloatArray = NDArray[np.float64]
@@ -146,17 +150,6 @@ class LMPAgent:
 
     # --- perception ---------------------------------------------------------------------------
 
-    @staticmethod
-    def _policy_view(end_effector: EndEffectorState) -> EndEffectorState:
-        """The end effector as the policy knows it: the gripper at its last *command*.
-
-        The measured closure of fingers stopped on an object is well below the command; starting
-        a DMP from it would open the gripper and drop the object.
-        """
-        pose = end_effector.pose.copy()
-        pose[GRIPPER] = end_effector.gripper_command
-        return replace(end_effector, pose=pose)
-
     def perceive(self, heading: str) -> Perceived:
         observation = self.robot.observe()
         if self.config.camera not in observation.frames:
@@ -165,7 +158,7 @@ class LMPAgent:
                 + ", ".join(observation.frames)
             )
         frame = observation.frames[self.config.camera]
-        end_effector = self._policy_view(observation.end_effector)
+        end_effector = policy_view(observation.end_effector)
         scene = perceive(frame, end_effector, self.config.detector, self.perception)
         description = describe_scene(scene)
         self._looks += 1
@@ -194,26 +187,12 @@ class LMPAgent:
         anchored = rollout_plan(plan, scene, start, self.dmp, self.config.rollout_rate_hz)
         attempt.goal = [float(v) for v in anchored.parameters.goal]
         stem = self.recorder.planned(index, attempt, label, anchored, start)
-        report = check_trajectory(
-            anchored.trajectory, self.description.envelope, self._start_pose()
-        )
-        unsafe, feedback = (None, None) if report.ok else (report.summary(), report.feedback())
-        result: ExecutionResult | None = None
-        if unsafe is None:
-            t0 = time.monotonic()
-            try:
-                result = self.robot.execute(anchored.trajectory)
-            except EnvelopeViolationError as error:
-                unsafe, feedback = str(error), error.report.feedback()
-            except SafetyViolationError as error:
-                unsafe, feedback = str(error), str(error)
-            attempt.execution_s = time.monotonic() - t0
+        run = execute_checked(self.robot, anchored.trajectory, self._start_pose())
+        result, unsafe, feedback = run.result, run.unsafe, run.feedback
+        attempt.execution_s = run.execution_s
         if result is not None:
             attempt.executed = True
             attempt.execution = describe_execution(result)
-            if not result.completed:
-                unsafe = f"the robot stopped the motion: {result.aborted_reason}"
-                feedback = result.abort.feedback() if result.abort is not None else unsafe
         attempt.safety = unsafe
         self.recorder.outcome(stem, index, attempt, label, anchored, result, unsafe)
         if unsafe is not None:
@@ -221,7 +200,7 @@ class LMPAgent:
         return AttemptOutcome(anchored, result, unsafe, feedback)
 
     def _start_pose(self) -> FloatArray:
-        return self._policy_view(self.robot.end_effector_state()).pose
+        return policy_view(self.robot.end_effector_state()).pose
 
     def _judge(
         self, task: str, label: str, attempt: int, before: Perceived, execution: str

@@ -123,7 +123,7 @@ SAFE_BUILTIN_NAMES = (
 )
 
 
-class ProgramRejected(Exception):
+class ProgramRejectedError(Exception):
     """The program uses something the sandbox does not allow (found before it runs)."""
 
 
@@ -201,13 +201,13 @@ def check_program(tree: ast.AST) -> None:
         if isinstance(node, ast.Import):
             for alias in node.names:
                 if alias.name.split(".")[0] not in ALLOWED_MODULES or "." in alias.name:
-                    raise ProgramRejected(
+                    raise ProgramRejectedError(
                         f"line {line}: import {alias.name} is not allowed; only math and numpy "
                         "can be imported"
                     )
         elif isinstance(node, ast.ImportFrom):
             if node.module not in ALLOWED_MODULES or node.level:
-                raise ProgramRejected(
+                raise ProgramRejectedError(
                     f"line {line}: from {node.module} import ... is not allowed; only math and "
                     "numpy can be imported"
                 )
@@ -222,19 +222,19 @@ def check_program(tree: ast.AST) -> None:
         elif isinstance(node, ast.arg):
             _check_name(node.arg, line)
         elif isinstance(node, ast.Global | ast.Nonlocal):
-            raise ProgramRejected(f"line {line}: global and nonlocal are not allowed")
+            raise ProgramRejectedError(f"line {line}: global and nonlocal are not allowed")
         elif isinstance(node, ast.AsyncFunctionDef | ast.Await | ast.Yield | ast.YieldFrom):
-            raise ProgramRejected(f"line {line}: generators and coroutines are not allowed")
+            raise ProgramRejectedError(f"line {line}: generators and coroutines are not allowed")
 
 
 def _check_name(name: str, line: object) -> None:
     if name.startswith("_"):
-        raise ProgramRejected(
+        raise ProgramRejectedError(
             f"line {line}: the name {name!r} is not allowed (names starting with '_' reach "
             "Python's internals)"
         )
     if name in BLOCKED_ATTRIBUTES:
-        raise ProgramRejected(
+        raise ProgramRejectedError(
             f"line {line}: {name!r} is not allowed (it reaches files, processes or internals)"
         )
 
@@ -345,7 +345,7 @@ def run(sock: socket.socket) -> None:
     except SyntaxError as error:
         send(sock, {"kind": "end", "status": "rejected", "output": "", "error": _syntax(error)})
         return
-    except ProgramRejected as error:
+    except ProgramRejectedError as error:
         send(sock, {"kind": "end", "status": "rejected", "output": "", "error": str(error)})
         return
     linecache.cache[PROGRAM_NAME] = (len(code), None, code.splitlines(True), PROGRAM_NAME)

@@ -17,6 +17,7 @@ parent spends in ``handle``, moving the robot, is not the program's.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import selectors
@@ -94,7 +95,10 @@ class ProgramResult:
         return bool(self.calls)
 
 
-class _Killed(Exception):
+_CLOSED: Final = "the sandbox closed its socket without ending the program"
+
+
+class _KilledError(Exception):
     """The child went past a limit; the message says which."""
 
 
@@ -183,7 +187,7 @@ class Sandbox:
                 end = _serve(ours, handle, limits, calls)
                 status = ProgramStatus(end["status"])
                 output, error = str(end.get("output", "")), end.get("error")
-            except _Killed as killed:
+            except _KilledError as killed:
                 status, output, error = ProgramStatus.KILLED, "", str(killed)
             ours.close()
             exit_code = self._reap(pid)
@@ -193,9 +197,12 @@ class Sandbox:
         finally:
             ours.close()
             theirs.close()
-        if exit_code in (-signal.SIGXCPU, -signal.SIGKILL) and status is ProgramStatus.KILLED:
-            if not (error or "").startswith("the program ran longer"):
-                error = f"the program used more than its {limits.cpu_s} s of CPU time"
+        if error == _CLOSED:
+            error = (
+                f"the program used more than its {limits.cpu_s} s of CPU time"
+                if exit_code in (-signal.SIGXCPU, -signal.SIGKILL)
+                else f"{_CLOSED} (exit code {exit_code})"
+            )
         return ProgramResult(
             status, output, error, tuple(calls), startup_s, time.monotonic() - started
         )
@@ -209,10 +216,8 @@ class Sandbox:
             return _read_int(control)
         except TimeoutError:
             pass
-        try:
+        with contextlib.suppress(ProcessLookupError):
             os.kill(pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
         control.settimeout(self.limits.start_timeout_s)
         return _read_int(control)
 
@@ -256,13 +261,17 @@ def _serve(
         message = _receive(sock, budget_s, limits)
         budget_s -= time.monotonic() - before
         if not isinstance(message, dict) or message.get("kind") not in ("call", "end"):
-            raise _Killed(f"the sandbox sent a message that is not a call: {str(message)[:200]}")
+            raise _KilledError(
+                f"the sandbox sent a message that is not a call: {str(message)[:200]}"
+            )
         if message["kind"] == "end":
             if message.get("status") not in {s.value for s in ProgramStatus}:
-                raise _Killed(f"the sandbox ended with an unknown status {message.get('status')!r}")
+                raise _KilledError(
+                    f"the sandbox ended with an unknown status {message.get('status')!r}"
+                )
             return message
         if len(calls) >= limits.max_calls:
-            raise _Killed(f"the program made more than {limits.max_calls} API calls")
+            raise _KilledError(f"the program made more than {limits.max_calls} API calls")
         try:
             call = parse_call(message)
         except InvalidInputError as error:
@@ -279,12 +288,14 @@ def _receive(sock: socket.socket, budget_s: float, limits: SandboxLimits) -> Any
     header = _receive_exactly(sock, 4, budget_s, limits)
     (size,) = struct.unpack(">I", header)
     if size > MAX_MESSAGE_BYTES:
-        raise _Killed(f"the program sent a message of {size} bytes (at most {MAX_MESSAGE_BYTES})")
+        raise _KilledError(
+            f"the program sent a message of {size} bytes (at most {MAX_MESSAGE_BYTES})"
+        )
     data = _receive_exactly(sock, size, budget_s, limits)
     try:
         return json.loads(data.decode("utf-8"))
     except (UnicodeDecodeError, json.JSONDecodeError) as error:
-        raise _Killed(f"the sandbox sent a message that is not JSON: {error}") from None
+        raise _KilledError(f"the sandbox sent a message that is not JSON: {error}") from None
 
 
 def _receive_exactly(
@@ -300,12 +311,12 @@ def _receive_exactly(
         while len(data) < size:
             left_s = deadline - time.monotonic()
             if left_s <= 0 or not selector.select(left_s):
-                raise _Killed(
+                raise _KilledError(
                     f"the program ran longer than its {limits.wall_s:g} s of wall time"
                 )
             chunk = sock.recv(min(size - len(data), 2**16))
             if not chunk:
-                raise _Killed("the sandbox closed its socket without ending the program")
+                raise _KilledError(_CLOSED)
             data += chunk
     return bytes(data)
 
@@ -315,4 +326,4 @@ def _send(sock: socket.socket, message: dict[str, Any]) -> None:
     try:
         sock.sendall(struct.pack(">I", len(data)) + data)
     except OSError as error:
-        raise _Killed(f"the sandbox stopped listening: {error}") from None
+        raise _KilledError(f"the sandbox stopped listening: {error}") from None
