@@ -33,7 +33,8 @@ def test_tasks_lists_every_task_with_its_tags_scene_and_checker(
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
-        (["--methods", "lmp,trajgen"], "unknown method 'trajgen'"),
+        (["--methods", "lmp,octo"], "unknown method 'octo'"),
+        (["--methods", "trajgen"], "needs a model"),
         (["--methods", "lmp-jf"], "needs a model"),
         (["--methods", "lmp", "--model", "openai:gpt-5"], "refines from a judge"),
         (["--methods", "lmp", "--model", "openai:gpt-5", "--judge", "oracle"], "--judge"),

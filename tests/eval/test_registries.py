@@ -88,7 +88,7 @@ def test_methods_and_what_they_need() -> None:
     jf = get_method("lmp-jf").spec(MethodOptions("openai:gpt-5", "vlm:openai:gpt-5"))
     assert not jf.judge.enabled and jf.decomposer is not None
     with pytest.raises(UnknownNameError, match="rule-based"):
-        parse_methods("lmp,trajgen")
+        parse_methods("lmp,octo")
 
 
 def test_manual_models_get_one_request_folder_per_episode(tmp_path: Path) -> None:

@@ -39,6 +39,7 @@ from langmp.dmp import CartesianDMP
 from langmp.errors import LangmpError, PlanningError
 from langmp.perception import describe_scene, perceive
 from langmp.perception.detector import describe_detector
+from langmp.perception.pipeline import PerceptionConfig
 from langmp.perception.scene import SceneState
 from langmp.policy.decomposer import Decomposer, DecompositionRequest
 from langmp.policy.generator import GenerationRequest, Generator, MotionPlan, SequenceRequest
@@ -59,6 +60,22 @@ class Perceived:
     scene: SceneState
     description: str
     image: NDArray[np.uint8]
+
+
+def observe_scene(
+    robot: Robot[Any], config: AgentConfig, perception: PerceptionConfig
+) -> Perceived:
+    """One look through ``config.camera``: the observation, and the scene that ``perception``
+    with ``config.detector`` derives from it, with the end effector in the policy's view."""
+    observation = robot.observe()
+    if config.camera not in observation.frames:
+        raise PlanningError(
+            f"camera {config.camera!r} not on this robot; cameras: " + ", ".join(observation.frames)
+        )
+    frame = observation.frames[config.camera]
+    end_effector = policy_view(observation.end_effector)
+    scene = perceive(frame, end_effector, config.detector, perception)
+    return Perceived(observation, scene, describe_scene(scene), frame.rgb)
 
 
 @dataclass(frozen=True)
@@ -151,20 +168,11 @@ class LMPAgent:
     # --- perception ---------------------------------------------------------------------------
 
     def perceive(self, heading: str) -> Perceived:
-        observation = self.robot.observe()
-        if self.config.camera not in observation.frames:
-            raise PlanningError(
-                f"camera {self.config.camera!r} not on this robot; cameras: "
-                + ", ".join(observation.frames)
-            )
-        frame = observation.frames[self.config.camera]
-        end_effector = policy_view(observation.end_effector)
-        scene = perceive(frame, end_effector, self.config.detector, self.perception)
-        description = describe_scene(scene)
+        perceived = observe_scene(self.robot, self.config, self.perception)
         self._looks += 1
         if self.folder is not None:
-            self.folder.add_scene(f"{self._looks}. {heading}", description)
-        return Perceived(observation, scene, description, frame.rgb)
+            self.folder.add_scene(f"{self._looks}. {heading}", perceived.description)
+        return perceived
 
     def _say(self, text: str) -> None:
         if self.progress is not None:

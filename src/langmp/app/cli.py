@@ -27,7 +27,7 @@ from langmp.errors import InvalidInputError, LangmpError
 if TYPE_CHECKING:
     from langmp.app.compose import Policies
     from langmp.app.run import RunOutcome
-    from langmp.app.spec import RunSpec
+    from langmp.app.spec import PolicySpec, RunSpec
     from langmp.eval.suite import Task
     from langmp.policy.calls import PolicyCall
 
@@ -125,6 +125,18 @@ def build_parser() -> argparse.ArgumentParser:
         "object library's kinds as labels), e.g. vlm:gemini:gemini-robotics-er-1.5-preview",
     )
     run.add_argument(
+        "--method",
+        default=None,
+        metavar="NAME",
+        help="run a method of `langmp eval` instead of choosing the policies one by one, e.g. "
+        "trajgen (the TrajGen baseline) with --model; see `langmp eval --help` for the names",
+    )
+    run.add_argument(
+        "--model",
+        default=None,
+        help="the model string of --method (any provider, replay: and manual:DIR too)",
+    )
+    run.add_argument(
         "--decomposer-free",
         action="store_true",
         help="D/F ablation: the generator plans the whole task as a sequence of DMPs",
@@ -193,7 +205,7 @@ def parse_run_spec(args: argparse.Namespace) -> RunSpec:
     instruction = validate_instruction(args.task)
     seed = validate_seed(args.seed)
     fps = None if args.no_video else validate_fps(args.fps)
-    policies = PolicySpec.parse(
+    policies = _method_spec(args) or PolicySpec.parse(
         args.decomposer,
         args.generator,
         args.judge,
@@ -203,6 +215,35 @@ def parse_run_spec(args: argparse.Namespace) -> RunSpec:
     out = Path(args.out) if args.out else _default_out(instruction)
     scene = args.scene or DEFAULT_SCENE
     return RunSpec(instruction, scene, seed, policies, out, args.overwrite, fps, args.robot)
+
+
+def _method_spec(args: argparse.Namespace) -> PolicySpec | None:
+    """The policies of ``--method NAME`` (with ``--model``), or None without ``--method``."""
+    from langmp.app.spec import RULE_BASED
+    from langmp.eval.methods import MethodOptions, get_method
+
+    if args.method is None:
+        if args.model is not None:
+            raise InvalidInputError(
+                "--model goes with --method NAME; without a method pass --decomposer and "
+                "--generator"
+            )
+        return None
+    clashes = [
+        flag
+        for flag, given in (
+            ("--decomposer", args.decomposer != RULE_BASED),
+            ("--generator", args.generator != RULE_BASED),
+            ("--decomposer-free", args.decomposer_free),
+        )
+        if given
+    ]
+    if clashes:
+        raise InvalidInputError(
+            f"--method {args.method} sets the policies itself; drop " + ", ".join(clashes)
+        )
+    method = get_method(args.method)
+    return method.spec(MethodOptions(args.model, args.judge, args.detector))
 
 
 def resume_arguments(folder: Path) -> tuple[argparse.Namespace, Path]:
@@ -445,7 +486,10 @@ def _check_replays(policies: Policies, instruction: str) -> None:
     from langmp.models.replay import ReplayBackend
 
     roles = (policies.decomposer, policies.generator, policies.judge)
-    for model in {id(m): m for r in roles if (m := getattr(r, "model", None)) is not None}.values():
+    found = [m for r in roles if (m := getattr(r, "model", None)) is not None]
+    if policies.programmer is not None:
+        found.append(policies.programmer)
+    for model in {id(m): m for m in found}.values():
         backend = model.backend
         if isinstance(backend, ReplayBackend) and not backend.mentions(instruction):
             policies.close()

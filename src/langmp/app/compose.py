@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from langmp.app.spec import PolicySource, PolicySpec
+from langmp.app.spec import AgentKind, PolicySource, PolicySpec
 from langmp.checkers.base import TaskChecker
 from langmp.dmp import CartesianDMP
 from langmp.errors import InvalidInputError
@@ -59,6 +59,8 @@ class Policies:
     detector: Detector
     dmp: CartesianDMP
     models: tuple[StructuredModel, ...] = ()
+    programmer: StructuredModel | None = None
+    """The model that writes TrajGen's programs (``AgentKind.TRAJGEN``), else None."""
     listeners: list[Callable[[PolicyCall], None]] = field(default_factory=list)
 
     def notify(self, call: PolicyCall) -> None:
@@ -123,7 +125,10 @@ def build_policies(
         on_call = policies.notify
         policies.decomposer = _decomposer(spec.decomposer, model, on_call)
         generator_source: PolicySource = spec.generator
-        if generator_source.model is None:
+        if spec.agent is AgentKind.TRAJGEN:
+            assert generator_source.model is not None  # PolicySpec checks it
+            policies.programmer = model(generator_source.model)
+        elif generator_source.model is None:
             policies.generator = RuleBasedGenerator(
                 dmp, description=description or TABLETOP_DESCRIPTION, on_call=on_call
             )

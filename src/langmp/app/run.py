@@ -23,11 +23,13 @@ from langmp.agent.run_folder import (
     check_run_folder,
 )
 from langmp.app.compose import Policies, build_policies, check_sim_judge, sim_judge
-from langmp.app.spec import PolicySpec
+from langmp.app.spec import AgentKind, PolicySpec
+from langmp.baselines.trajgen.agent import TrajGenAgent
 from langmp.checkers.base import CheckResult, TaskChecker
 from langmp.errors import InvalidInputError, LangmpError
 from langmp.ground_truth import GroundTruthRobot
 from langmp.policy.calls import PolicyCall
+from langmp.policy.judge import Judge
 from langmp.policy.sim_judge import SimJudge
 from langmp.robot import Robot
 from langmp.sim.scene_spec import SceneSpec
@@ -95,7 +97,7 @@ def run_agent(
         task=instruction,
         scene=scene_spec.name if scene_spec is not None else str(scene),
         seed=seed,
-        decomposer=spec.decomposer.describe() if spec.decomposer is not None else "none (D/F)",
+        decomposer=_describe_decomposer(spec),
         generator=spec.generator.describe(),
         judge=spec.judge.describe(),
         ablation=spec.ablation,
@@ -121,18 +123,7 @@ def run_agent(
         if checker is not None:
             checker.attach(robot)  # type: ignore[arg-type]
         judge = sim_judge(policies, robot, scene_spec, checker)
-        agent = LMPAgent(
-            robot,
-            policies.decomposer,
-            policies.generator,
-            judge,
-            config=config,
-            dmp=policies.dmp,
-            folder=folder,
-            progress=progress,
-            plots=plots,
-            on_restore=getattr(checker, "restart", None),
-        )
+        agent = _agent(robot, policies, judge, config, folder, progress, plots, checker)
         if recorder is not None:
             with recorder:
                 result = agent.run(instruction)
@@ -231,6 +222,49 @@ def run_scene(
         finally:
             if owned:
                 policies.close()
+
+
+def _describe_decomposer(spec: PolicySpec) -> str:
+    if spec.agent is AgentKind.TRAJGEN:
+        return "none (TrajGen)"
+    return spec.decomposer.describe() if spec.decomposer is not None else "none (D/F)"
+
+
+def _agent(
+    robot: Robot[Any],
+    policies: Policies,
+    judge: Judge | None,
+    config: AgentConfig,
+    folder: RunFolder,
+    progress: Callable[[str], None] | None,
+    plots: bool,
+    checker: TaskChecker | None,
+) -> LMPAgent | TrajGenAgent:
+    """The loop ``policies.spec.agent`` names, over the run's robot, policies and folder."""
+    on_restore = getattr(checker, "restart", None)
+    if policies.spec.agent is AgentKind.TRAJGEN:
+        assert policies.programmer is not None  # build_policies loads it
+        return TrajGenAgent(
+            robot,
+            policies.programmer,
+            config=config,
+            folder=folder,
+            progress=progress,
+            on_call=policies.notify,
+            on_restore=on_restore,
+        )
+    return LMPAgent(
+        robot,
+        policies.decomposer,
+        policies.generator,
+        judge,
+        config=config,
+        dmp=policies.dmp,
+        folder=folder,
+        progress=progress,
+        plots=plots,
+        on_restore=on_restore,
+    )
 
 
 def _timings(summary: RunSummary, total_s: float) -> dict[str, float]:

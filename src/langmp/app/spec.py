@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 import unicodedata
 from dataclasses import dataclass
+from enum import StrEnum
 from pathlib import Path
 from typing import Final, Literal
 
@@ -129,15 +130,34 @@ def parse_detector(text: str) -> DetectorSpec:
     )
 
 
+class AgentKind(StrEnum):
+    """Which loop runs the episode: Algorithm 1, or a baseline's own loop."""
+
+    LMP = "lmp"
+    TRAJGEN = "trajgen"
+    """The TrajGen baseline (``langmp.baselines.trajgen``): ``generator`` is the model that
+    writes its programs; it has no decomposer and no judge."""
+
+
 @dataclass(frozen=True)
 class PolicySpec:
     """Every policy role of a run. ``decomposer`` None is the D/F ablation; a judge of kind
-    "none" is J/F."""
+    "none" is J/F. ``agent`` says which loop uses them."""
 
     decomposer: PolicySource | None = PolicySource()
     generator: PolicySource = PolicySource()
     judge: JudgeSpec = JudgeSpec("none")
     detector: DetectorSpec = DetectorSpec()
+    agent: AgentKind = AgentKind.LMP
+
+    def __post_init__(self) -> None:
+        if self.agent is AgentKind.TRAJGEN and (
+            self.generator.rule_based or self.decomposer is not None or self.judge.enabled
+        ):
+            raise InvalidInputError(
+                "TrajGen needs a model to write its programs (--model PROVIDER:MODEL) and takes "
+                "no decomposer and no judge"
+            )
 
     @classmethod
     def parse(
@@ -148,6 +168,7 @@ class PolicySpec:
         detector: str = "sim",
         *,
         decomposer_free: bool = False,
+        agent: AgentKind = AgentKind.LMP,
     ) -> PolicySpec:
         source = parse_policy(decomposer, "--decomposer")
         return cls(
@@ -155,10 +176,13 @@ class PolicySpec:
             parse_policy(generator, "--generator"),
             parse_judge(judge),
             parse_detector(detector),
+            agent,
         )
 
     @property
     def ablation(self) -> str:
+        if self.agent is not AgentKind.LMP:
+            return self.agent.value
         return ablation_name(decomposer=self.decomposer is not None, judge=self.judge.enabled)
 
     @property

@@ -48,7 +48,8 @@ def add_eval_parsers(commands: Any, eval_handler: Any, tasks_handler: Any) -> No
     evaluate.add_argument(
         "--model",
         default=None,
-        help="the model string of the lmp methods (any provider, replay: and manual:DIR too)",
+        help="the model string of the lmp methods and trajgen (any provider, replay: and "
+        "manual:DIR too)",
     )
     evaluate.add_argument(
         "--judge",

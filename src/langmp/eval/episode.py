@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any, Final
 import numpy as np
 
 from langmp.agent.run_folder import RECORDED_TRANSCRIPT
-from langmp.app.spec import PolicySpec
+from langmp.app.spec import AgentKind, PolicySpec
 
 if TYPE_CHECKING:
     from langmp.app.compose import Policies
@@ -133,10 +133,14 @@ def run_command(task: str, seed: int, spec: PolicySpec, out: Path, fps: float | 
     )
     generator = spec.generator.model or "rule-based"
     decomposer = (spec.decomposer.model or "rule-based") if spec.decomposer else generator
-    command = ["run", "--task", task, "--seed", str(seed), "--decomposer", decomposer]
-    command += ["--generator", generator, "--judge", judge_text]
+    command = ["run", "--task", task, "--seed", str(seed)]
+    if spec.agent is not AgentKind.LMP:
+        command += ["--method", spec.agent.value, "--model", generator]
+    else:
+        command += ["--decomposer", decomposer, "--generator", generator]
+    command += ["--judge", judge_text]
     command += ["--detector", f"vlm:{spec.detector.model}" if spec.detector.model else "sim"]
-    if spec.decomposer is None:
+    if spec.decomposer is None and spec.agent is AgentKind.LMP:
         command.append("--decomposer-free")
     command += ["--out", str(out), "--overwrite"]
     command += ["--no-video"] if fps is None else ["--fps", f"{fps:g}"]

@@ -1,10 +1,11 @@
 """Methods: what runs each episode. A method turns ``--model`` and ``--judge`` into the
 ``PolicySpec`` of one run; the harness never looks inside.
 
-The built-in methods are LMP and its ablations (J/F: judge-free, D/F: decomposer-free) and the
-rule-based planner. A new method (a baseline, LMP-Adapt) is a ``Method`` passed to
-``register_method``, or listed under the ``langmp.methods`` entry-point group of its package so
-that ``langmp eval --methods NAME`` finds it. The ``Method`` object itself travels to the worker
+The built-in methods are LMP and its ablations (J/F: judge-free, D/F: decomposer-free), the
+rule-based planner, and the TrajGen baseline (``langmp.baselines.trajgen``). A new method (a
+baseline, LMP-Adapt) is a ``Method`` passed to ``register_method``, or listed under the
+``langmp.methods`` entry-point group of its package so that ``langmp eval --methods NAME``
+finds it. The ``Method`` object itself travels to the worker
 process, so its ``make_spec`` must be importable (a module-level function, not a lambda).
 """
 
@@ -15,7 +16,7 @@ from dataclasses import dataclass
 from functools import partial
 from importlib.metadata import entry_points
 
-from langmp.app.spec import RULE_BASED, PolicySpec
+from langmp.app.spec import RULE_BASED, AgentKind, PolicySpec
 from langmp.errors import InvalidInputError, UnknownNameError
 
 ENTRY_POINT_GROUP = "langmp.methods"
@@ -78,6 +79,18 @@ def lmp_spec(options: MethodOptions, *, decomposer: bool, judge: bool) -> Policy
 def rule_based_spec(options: MethodOptions) -> PolicySpec:
     """The rule-based planner decomposes and generates; it does not take a judge."""
     return PolicySpec.parse(RULE_BASED, RULE_BASED, "none", options.detector)
+
+
+def trajgen_spec(options: MethodOptions) -> PolicySpec:
+    """TrajGen: the model writes the programs; no decomposer, no judge; the same detector."""
+    return PolicySpec.parse(
+        RULE_BASED,
+        options.model or RULE_BASED,
+        "none",
+        options.detector,
+        decomposer_free=True,
+        agent=AgentKind.TRAJGEN,
+    )
 
 
 _REGISTRY: dict[str, Method] = {}
@@ -156,5 +169,16 @@ register_method(
         uses_model=False,
         uses_judge=False,
         make_spec=rule_based_spec,
+    )
+)
+register_method(
+    Method(
+        "trajgen",
+        "TrajGen",
+        "TrajGen (Kwon et al. 2024): the model writes Python that computes waypoints, run in a "
+        "sandbox (no judge)",
+        uses_model=True,
+        uses_judge=False,
+        make_spec=trajgen_spec,
     )
 )

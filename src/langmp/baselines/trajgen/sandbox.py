@@ -175,7 +175,6 @@ class Sandbox:
         assert control is not None
         ours, theirs = socket.socketpair()
         calls: list[ApiCall] = []
-        pid: int | None = None
         try:
             control.settimeout(limits.start_timeout_s)
             socket.send_fds(control, [b"P"], [theirs.fileno()])
@@ -191,9 +190,12 @@ class Sandbox:
                 status, output, error = ProgramStatus.KILLED, "", str(killed)
             ours.close()
             exit_code = self._reap(pid)
-        except OSError as error:
+        except OSError as broken:
             self._shutdown()
-            raise SandboxError(f"the sandbox broke down: {error}") from None
+            raise SandboxError(f"the sandbox broke down: {broken}") from None
+        except BaseException:  # a bug in ``handle``, or an interrupt: the zygote's count is off
+            self._shutdown()
+            raise
         finally:
             ours.close()
             theirs.close()
