@@ -195,7 +195,7 @@ def _is_open(fd: int) -> bool:
 
 def check_program(tree: ast.AST) -> None:
     """Refuse imports other than math and numpy, names and attributes starting with ``_``
-    (the ``().__class__.__mro__`` family) and the attributes in ``BLOCKED_ATTRIBUTES``."""
+    but ``_`` itself (the ``().__class__.__mro__`` family) and the attributes in ``BLOCKED_ATTRIBUTES``."""
     for node in ast.walk(tree):
         line = getattr(node, "lineno", "?")
         if isinstance(node, ast.Import):
@@ -228,7 +228,7 @@ def check_program(tree: ast.AST) -> None:
 
 
 def _check_name(name: str, line: object) -> None:
-    if name.startswith("_"):
+    if name.startswith("_") and name != "_":
         raise ProgramRejectedError(
             f"line {line}: the name {name!r} is not allowed (names starting with '_' reach "
             "Python's internals)"
@@ -239,10 +239,13 @@ def _check_name(name: str, line: object) -> None:
         )
 
 
-def _import(name: str, *_: Any, level: int = 0, **__: Any) -> Any:
-    if level or name not in ALLOWED_MODULES:
+def _import(name: str, *args: Any, **kwargs: Any) -> Any:
+    """``__import__`` for the program's frames: math, numpy, and the numpy modules already
+    loaded (numpy's C code imports those by name through the calling frame's builtins)."""
+    loaded = name.startswith("numpy.") and name in sys.modules
+    if name not in ALLOWED_MODULES and not loaded:
         raise ImportError(f"import {name} is not allowed; only math and numpy can be imported")
-    return {"math": math, "numpy": numpy}[name]
+    return builtins.__import__(name, *args, **kwargs)
 
 
 class Printer:

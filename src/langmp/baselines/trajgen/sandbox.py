@@ -257,7 +257,7 @@ def _serve(
     calls: list[ApiCall],
 ) -> dict[str, Any]:
     """Answer the child's calls until its end message; the program's wall time is budgeted."""
-    budget_s = limits.wall_s + limits.start_timeout_s
+    budget_s = limits.wall_s
     while True:
         before = time.monotonic()
         message = _receive(sock, budget_s, limits)
