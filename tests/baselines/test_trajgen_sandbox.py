@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from trajgen_programs import ESCAPES
 
 from langmp.baselines.trajgen.api import (
     MAX_WAYPOINTS,
@@ -54,28 +55,6 @@ class Recorder:
 def sandbox() -> Iterator[Sandbox]:
     with Sandbox(FAST) as running:
         yield running
-
-
-ESCAPES = [
-    ("import os\nos.fork()", ProgramStatus.REJECTED, "import os is not allowed"),
-    ("import subprocess", ProgramStatus.REJECTED, "import subprocess is not allowed"),
-    ("from os import system", ProgramStatus.REJECTED, "from os import"),
-    ("import numpy.ctypeslib", ProgramStatus.REJECTED, "not allowed"),
-    ("print(open('/etc/passwd').read())", ProgramStatus.ERROR, "name 'open' is not defined"),
-    ("__import__('os').system('true')", ProgramStatus.REJECTED, "'__import__' is not allowed"),
-    ("().__class__.__mro__[1].__subclasses__()", ProgramStatus.REJECTED, "starting with '_'"),
-    ("(lambda: 0).__globals__['__builtins__']", ProgramStatus.REJECTED, "starting with '_'"),
-    ("getattr((), '__class__')", ProgramStatus.ERROR, "name 'getattr' is not defined"),
-    ("eval('1')", ProgramStatus.ERROR, "name 'eval' is not defined"),
-    ("import numpy as np\nnp.loadtxt('/etc/passwd')", ProgramStatus.REJECTED, "'loadtxt'"),
-    ("import numpy as np\nnp.zeros(3).tofile('x')", ProgramStatus.REJECTED, "'tofile'"),
-    ("import math\nmath.sys", ProgramStatus.REJECTED, "'sys'"),
-    ("def f():\n    yield 1\nnext(f()).gi_frame", ProgramStatus.REJECTED, "not allowed"),
-    ("while True:\n    pass", ProgramStatus.KILLED, "CPU time"),
-    ("import numpy as np\nx = np.ones(10**10)", ProgramStatus.ERROR, "MemoryError"),
-    ("x = [0] * 10**10", ProgramStatus.ERROR, "MemoryError"),
-    ("x = 1 +", ProgramStatus.REJECTED, "SyntaxError"),
-]
 
 
 @pytest.mark.parametrize(("code", "status", "message"), ESCAPES)

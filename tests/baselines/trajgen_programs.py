@@ -5,8 +5,11 @@ from __future__ import annotations
 
 import json
 
+from langmp.baselines.trajgen.sandbox import ProgramStatus
+
 START = "[0.307, 0.0, 0.487, 0.0]"
 """The end effector's pose the prompt gives at the start of every built-in scene."""
+
 
 def pick_and_place(thing: str, target: str) -> str:
     """A correct program for "put the THING on the TARGET", in the original's style: detect,
@@ -43,8 +46,8 @@ task_completed()
 
 THROUGH_THE_TABLE = f"""
 import numpy as np
-box = detect_object("box")[0]
-bx, by, bz = box["position"]
+banana = detect_object("banana")[0]
+bx, by, bz = banana["position"]
 start = {START}
 end = [bx, by, -0.05, 0.0]
 execute_trajectory([[start[i] + (end[i] - start[i]) * s for i in range(4)]
@@ -54,14 +57,36 @@ task_completed()
 """Plausible and wrong: it aims below the table top, so the envelope refuses it."""
 
 DETECT_ONLY = """
-box = detect_object("box")
-print(len(box))
+banana = detect_object("banana")
+print(len(banana))
 """
 
 
-def program_reply(code: str, reasoning: str = "pick the box, place it on the plate") -> str:
+def program_reply(code: str, reasoning: str = "pick it, place it on the plate") -> str:
     return json.dumps({"reasoning": reasoning, "code": code})
 
 
 def success_reply(completed: bool) -> str:
-    return json.dumps({"reasoning": "the box moved onto the plate", "completed": completed})
+    return json.dumps({"reasoning": "it moved onto the plate", "completed": completed})
+
+
+ESCAPES = [  # (program, how it ends, what its error says)
+    ("import os\nos.fork()", ProgramStatus.REJECTED, "import os is not allowed"),
+    ("import subprocess", ProgramStatus.REJECTED, "import subprocess is not allowed"),
+    ("from os import system", ProgramStatus.REJECTED, "from os import"),
+    ("import numpy.ctypeslib", ProgramStatus.REJECTED, "not allowed"),
+    ("print(open('/etc/passwd').read())", ProgramStatus.ERROR, "name 'open' is not defined"),
+    ("__import__('os').system('true')", ProgramStatus.REJECTED, "'__import__' is not allowed"),
+    ("().__class__.__mro__[1].__subclasses__()", ProgramStatus.REJECTED, "starting with '_'"),
+    ("(lambda: 0).__globals__['__builtins__']", ProgramStatus.REJECTED, "starting with '_'"),
+    ("getattr((), '__class__')", ProgramStatus.ERROR, "name 'getattr' is not defined"),
+    ("eval('1')", ProgramStatus.ERROR, "name 'eval' is not defined"),
+    ("import numpy as np\nnp.loadtxt('/etc/passwd')", ProgramStatus.REJECTED, "'loadtxt'"),
+    ("import numpy as np\nnp.zeros(3).tofile('x')", ProgramStatus.REJECTED, "'tofile'"),
+    ("import math\nmath.sys", ProgramStatus.REJECTED, "'sys'"),
+    ("def f():\n    yield 1\nnext(f()).gi_frame", ProgramStatus.REJECTED, "not allowed"),
+    ("while True:\n    pass", ProgramStatus.KILLED, "CPU time"),
+    ("import numpy as np\nx = np.ones(10**10)", ProgramStatus.ERROR, "MemoryError"),
+    ("x = [0] * 10**10", ProgramStatus.ERROR, "MemoryError"),
+    ("x = 1 +", ProgramStatus.REJECTED, "SyntaxError"),
+]

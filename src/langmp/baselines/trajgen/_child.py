@@ -19,7 +19,7 @@ import ast
 import builtins
 import json
 import linecache
-import math
+import math  # noqa: F401  (loaded before confine: afterwards no file can be opened)
 import os
 import resource
 import socket
@@ -195,7 +195,7 @@ def _is_open(fd: int) -> bool:
 
 def check_program(tree: ast.AST) -> None:
     """Refuse imports other than math and numpy, names and attributes starting with ``_``
-    but ``_`` itself (the ``().__class__.__mro__`` family) and the attributes in ``BLOCKED_ATTRIBUTES``."""
+    but ``_`` itself (the ``().__class__.__mro__`` family) and ``BLOCKED_ATTRIBUTES``."""
     for node in ast.walk(tree):
         line = getattr(node, "lineno", "?")
         if isinstance(node, ast.Import):
