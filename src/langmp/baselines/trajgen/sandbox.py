@@ -175,11 +175,13 @@ class Sandbox:
         assert control is not None
         ours, theirs = socket.socketpair()
         calls: list[ApiCall] = []
+        pidfd: int | None = None
         try:
             control.settimeout(limits.start_timeout_s)
             socket.send_fds(control, [b"P"], [theirs.fileno()])
             theirs.close()
-            pid = _read_int(control)
+            # a pidfd names this child even after its pid is reaped and reused
+            pidfd = os.pidfd_open(_read_int(control))
             _send(ours, {"code": code, "cpu_s": limits.cpu_s, "memory_mb": limits.memory_mb})
             startup_s = time.monotonic() - started
             try:
@@ -189,7 +191,7 @@ class Sandbox:
             except _KilledError as killed:
                 status, output, error = ProgramStatus.KILLED, "", str(killed)
             ours.close()
-            exit_code = self._reap(pid)
+            exit_code = self._reap(pidfd, kill=status is ProgramStatus.KILLED)
         except OSError as broken:
             self._shutdown()
             raise SandboxError(f"the sandbox broke down: {broken}") from None
@@ -199,6 +201,8 @@ class Sandbox:
         finally:
             ours.close()
             theirs.close()
+            if pidfd is not None:
+                os.close(pidfd)
         if error == _CLOSED:
             error = (
                 f"the program used more than its {limits.cpu_s} s of CPU time"
@@ -209,17 +213,19 @@ class Sandbox:
             status, output, error, tuple(calls), startup_s, time.monotonic() - started
         )
 
-    def _reap(self, pid: int) -> int:
-        """The child's exit code, killing it first if it has not exited within a moment."""
+    def _reap(self, pidfd: int, *, kill: bool) -> int:
+        """The child's exit code; it is killed first when ``kill``, or when it has not exited
+        within a moment of ending its program."""
         control = self._control
         assert control is not None
-        control.settimeout(0.5)
-        try:
-            return _read_int(control)
-        except TimeoutError:
-            pass
+        if not kill:
+            control.settimeout(0.5)
+            try:
+                return _read_int(control)
+            except TimeoutError:
+                pass
         with contextlib.suppress(ProcessLookupError):
-            os.kill(pid, signal.SIGKILL)
+            signal.pidfd_send_signal(pidfd, signal.SIGKILL)
         control.settimeout(self.limits.start_timeout_s)
         return _read_int(control)
 
