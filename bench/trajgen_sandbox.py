@@ -69,11 +69,14 @@ def timed(run: Callable[[], object], n: int) -> list[float]:
     return out
 
 
-def describe(name: str, ms: list[float], reference: float | None) -> str:
+def describe(name: str, ms: list[float], subprocess_ms: float, exec_ms: float) -> str:
+    """One variant's median and 95th percentile, and its median over the two references'."""
     median = statistics.median(ms)
     p95 = float(np.percentile(ms, 95))
-    ratio = f"{median / reference:7.1f}x" if reference else "     --"
-    return f"{name:<18} median {median:8.2f} ms   p95 {p95:8.2f} ms   {ratio} subprocess"
+    return (
+        f"{name:<18} median {median:8.2f} ms   p95 {p95:8.2f} ms   "
+        f"{median / subprocess_ms:6.2f}x subprocess   {median / exec_ms:8.1f}x exec"
+    )
 
 
 def main() -> int:
@@ -101,10 +104,11 @@ def main() -> int:
         }
     finally:
         sandbox.close()
-    reference = statistics.median(results["subprocess"])
+    subprocess_ms = statistics.median(results["subprocess"])
+    exec_ms = statistics.median(results["exec"])
     print(f"{n} programs per variant; zygote start (once per run): {zygote_ms:.0f} ms")
     for name, ms in results.items():
-        print(describe(name, ms, reference))
+        print(describe(name, ms, subprocess_ms, exec_ms))
     sandbox_ms = results["sandbox"]
     worst = max(statistics.median(sandbox_ms), float(np.percentile(sandbox_ms, 95)))
     verdict = "under" if worst < FLOOR_MS else "OVER"

@@ -329,6 +329,7 @@ def run_command(args: argparse.Namespace, console: Console) -> int:
     from langmp.app.robots import load_robot_factory, make_robot
     from langmp.app.run import run_agent
     from langmp.app.scenes import is_builtin, load_scene
+    from langmp.app.spec import AgentKind
     from langmp.policy.rule_based.grammar import check_instruction
     from langmp.sim import SimRobot
 
@@ -370,11 +371,15 @@ def run_command(args: argparse.Namespace, console: Console) -> int:
         _close(robot)
         raise
     p = spec.policies
+    roles = (
+        f"decomposer: {escape(p.decomposer.describe() if p.decomposer else 'none (D/F)')}, "
+        f"generator: {escape(p.generator.describe())}, judge: {escape(p.judge.describe())}"
+        if p.agent is AgentKind.LMP
+        else f"method: {p.agent.value}, model: {escape(p.generator.describe())}"
+    )
     console.print(
         f"[bold]langmp run[/bold] {escape(repr(spec.instruction))} in scene "
-        f"[cyan]{escape(spec.scene)}[/cyan] (seed {spec.seed}); decomposer: "
-        f"{escape(p.decomposer.describe() if p.decomposer else 'none (D/F)')}, "
-        f"generator: {escape(p.generator.describe())}, judge: {escape(p.judge.describe())}, "
+        f"[cyan]{escape(spec.scene)}[/cyan] (seed {spec.seed}); {roles}, "
         f"detector: {escape(p.detector.describe())}"
         + (f", robot: {escape(spec.robot)}" if spec.robot else "")
     )
