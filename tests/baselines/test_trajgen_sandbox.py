@@ -151,7 +151,7 @@ attempt("socket", lambda: socket.socket())
 attempt("fork", lambda: os.fork() or None)
 attempt("thread", lambda: threading.Thread(target=print).start())
 attempt("allocate", lambda: bytearray(2 * 2**30))
-attempt("uid", lambda: (_ for _ in ()).throw(PermissionError()) if os.getuid() == 0 else None)
+out["uid"] = os.getuid()
 sys.stderr.write(json.dumps(out))
 """
 
@@ -169,6 +169,7 @@ def test_the_kernel_limits_hold_without_the_syntax_checks() -> None:
         check=False,
     )
     results = json.loads(done.stderr.strip().splitlines()[-1])
+    assert results.pop("uid") != 0  # root drops to nobody before the limits
     assert results == {
         "open": "OSError",
         "write": "OSError",
@@ -176,7 +177,6 @@ def test_the_kernel_limits_hold_without_the_syntax_checks() -> None:
         "fork": "BlockingIOError",
         "thread": "RuntimeError",
         "allocate": "MemoryError",
-        "uid": "allowed",
     }
 
 

@@ -223,7 +223,7 @@ def check_program(tree: ast.AST) -> None:
             _check_name(node.arg, line)
         elif isinstance(node, ast.Global | ast.Nonlocal):
             raise ProgramRejectedError(f"line {line}: global and nonlocal are not allowed")
-        elif isinstance(node, ast.AsyncFunctionDef | ast.Await | ast.Yield | ast.YieldFrom):
+        elif isinstance(node, ast.Await | ast.Yield | ast.YieldFrom):
             raise ProgramRejectedError(f"line {line}: generators and coroutines are not allowed")
 
 
