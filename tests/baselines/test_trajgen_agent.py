@@ -166,3 +166,26 @@ def test_a_canned_program_picks_and_places_then_replays_in_the_harness(tmp_path:
     table = (tmp_path / "eval" / "table.md").read_text()
     assert "TrajGen" in table and "rule-based" in table
     assert evaluation.crashed == []
+
+
+def test_a_rejected_success_check_restores_the_scene_and_plans_again() -> None:
+    restored: list[bool] = []
+    claims = program_reply("detect_object('banana')\ntask_completed()")
+    with VLMServer() as server, SimRobot(TASK.scene(0)) as sim:
+        server.script(
+            Step(claims), Step(success_reply(False)), Step(claims), Step(success_reply(False))
+        )
+        model = load_model(f"openai-compatible:{server.url}/v1#test-vlm")
+        agent = TrajGenAgent(
+            sim,
+            model,
+            trajgen=TrajGenConfig(max_attempts=2),
+            on_restore=lambda: restored.append(True),
+        )
+        result = agent.run(TASK.instruction)
+        model.close()
+        requests = [" ".join(texts_sent(r)) for r in server.received]
+    assert not result.finished and result.feedback_rounds == 1 and restored == [True]
+    assert len(requests) == 4
+    assert "The scene before the robot moved" in requests[1]
+    assert "Attempt 1 at this command did not complete it: the success check" in requests[2]
