@@ -29,7 +29,8 @@ class Step:
     ``text`` is the model's answer; ``status`` other than 200 sends an error body instead.
     ``delay_s`` waits before the headers; ``trickle_s`` waits between body bytes after them.
     ``drop`` closes the connection without answering; ``raw_body`` replaces the JSON body and
-    ``content_type`` its header.
+    ``content_type`` its header. ``tool_calls`` (name, arguments) makes the model call those
+    tools instead of answering, in the path's own wire format.
     """
 
     text: str = ""
@@ -42,6 +43,7 @@ class Step:
     content_type: str = "application/json"
     input_tokens: int = 11
     output_tokens: int = 7
+    tool_calls: tuple[tuple[str, dict[str, Any]], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -154,7 +156,13 @@ class VLMServer:
                 return
 
 
+THOUGHT_SIGNATURE = base64.b64encode(b"opaque-signature").decode()
+"""What the Gemini server attaches to each function call; it must come back with the call."""
+
+
 def success_body(path: str, body: dict[str, Any], step: Step) -> dict[str, Any]:
+    if step.tool_calls:
+        return tool_call_body(path, body, step)
     if path.endswith("/chat/completions"):
         return {
             "id": "chatcmpl-test",
@@ -192,7 +200,10 @@ def success_body(path: str, body: dict[str, Any], step: Step) -> dict[str, Any]:
         }
     if path.endswith("/messages"):
         content: list[dict[str, Any]]
-        tool = (body.get("tool_choice") or {}).get("name")
+        choice = body.get("tool_choice") or {}
+        tool = choice.get("name") or (
+            body["tools"][0]["name"] if choice.get("type") == "any" else None
+        )
         try:
             parsed = json.loads(step.text)
         except (ValueError, RecursionError):  # not JSON, an over-long integer, too deep
@@ -212,6 +223,65 @@ def success_body(path: str, body: dict[str, Any], step: Step) -> dict[str, Any]:
             "stop_reason": stop_reason,
             "stop_sequence": None,
             "usage": {"input_tokens": step.input_tokens, "output_tokens": step.output_tokens},
+        }
+    raise AssertionError(f"unexpected path {path}")
+
+
+def tool_call_body(path: str, body: dict[str, Any], step: Step) -> dict[str, Any]:
+    """The model calls ``step.tool_calls``, in the wire format of ``path``."""
+    usage = (step.input_tokens, step.output_tokens)
+    if path.endswith("/chat/completions"):
+        calls = [
+            {
+                "id": f"call_{i}",
+                "type": "function",
+                "function": {"name": name, "arguments": json.dumps(arguments)},
+            }
+            for i, (name, arguments) in enumerate(step.tool_calls)
+        ]
+        return {
+            "id": "chatcmpl-test",
+            "object": "chat.completion",
+            "created": int(time.time()),
+            "model": body.get("model", "?"),
+            "choices": [
+                {
+                    "index": 0,
+                    "message": {"role": "assistant", "content": None, "tool_calls": calls},
+                    "finish_reason": "tool_calls",
+                }
+            ],
+            "usage": {"prompt_tokens": usage[0], "completion_tokens": usage[1]},
+        }
+    if ":generateContent" in path:
+        parts = [
+            {
+                "functionCall": {"name": name, "args": arguments},
+                "thoughtSignature": THOUGHT_SIGNATURE,
+            }
+            for name, arguments in step.tool_calls
+        ]
+        return {
+            "candidates": [
+                {"content": {"role": "model", "parts": parts}, "finishReason": "STOP", "index": 0}
+            ],
+            "usageMetadata": {"promptTokenCount": usage[0], "candidatesTokenCount": usage[1]},
+            "modelVersion": path.rsplit("/", 1)[-1].split(":")[0],
+        }
+    if path.endswith("/messages"):
+        blocks = [
+            {"type": "tool_use", "id": f"toolu_{i}", "name": name, "input": arguments}
+            for i, (name, arguments) in enumerate(step.tool_calls)
+        ]
+        return {
+            "id": "msg_test",
+            "type": "message",
+            "role": "assistant",
+            "model": body.get("model", "?"),
+            "content": blocks,
+            "stop_reason": "tool_use",
+            "stop_sequence": None,
+            "usage": {"input_tokens": usage[0], "output_tokens": usage[1]},
         }
     raise AssertionError(f"unexpected path {path}")
 

@@ -16,6 +16,10 @@ from langmp.models.base import (
     ModelReply,
     ModelRequest,
     TextPart,
+    Tool,
+    ToolCall,
+    ToolResult,
+    ToolSpec,
     VisionLanguageModel,
 )
 from langmp.models.images import ImageOptions
@@ -37,6 +41,10 @@ __all__ = [
     "RetryPolicy",
     "StructuredModel",
     "TextPart",
+    "Tool",
+    "ToolCall",
+    "ToolResult",
+    "ToolSpec",
     "Transcript",
     "UsageSummary",
     "UsageTracker",

@@ -4,6 +4,8 @@ Structured output is a forced tool call: one tool whose ``input_schema`` is the 
 schema and ``tool_choice`` naming it, which every current Claude model supports; the tool input
 becomes the raw reply text. If the model answers in text instead, that text is parsed like any
 other. ``schema_mode="text"`` skips the tool and describes the schema in the system text.
+Offered tools join the answer tool, with ``tool_choice`` "any": a ``tool_use`` block of another
+tool is a call, answered by a ``tool_result`` block in the next user turn.
 SDK retries are off (``max_retries=0``): ``langmp.models.retry`` decides.
 """
 
@@ -15,7 +17,7 @@ from typing import Any, Literal
 from langmp.errors import MissingExtraError, ProviderError
 from langmp.models._loops import PerLoop
 from langmp.models._shape import MALFORMED_BODY_ERRORS, count, dig, shown, text_or
-from langmp.models.base import RawReply, WireRequest
+from langmp.models.base import RawReply, ToolCall, WireRequest
 from langmp.models.retry import stainless_sdk_error
 from langmp.models.structured import safe_name, schema_instruction
 
@@ -58,7 +60,16 @@ class AnthropicBackend:
         """The messages.create arguments (everything but model and timeout)."""
         messages: list[dict[str, Any]] = []
         for message in request.messages:
-            content = [
+            content: list[dict[str, Any]] = [
+                {
+                    "type": "tool_result",
+                    "tool_use_id": r.call_id,
+                    "content": r.content,
+                    "is_error": r.is_error,
+                }
+                for r in message.tool_results
+            ]
+            content += [
                 {"type": "text", "text": p}
                 if isinstance(p, str)
                 else {
@@ -66,6 +77,15 @@ class AnthropicBackend:
                     "source": {"type": "base64", "media_type": p.mime_type, "data": p.base64()},
                 }
                 for p in message.parts
+            ]
+            content += [
+                {
+                    "type": "tool_use",
+                    "id": c.id,
+                    "name": c.name,
+                    "input": json.loads(c.arguments or "{}"),
+                }
+                for c in message.tool_calls
             ]
             messages.append({"role": message.role, "content": content})
         body: dict[str, Any] = {
@@ -87,6 +107,16 @@ class AnthropicBackend:
             body["tool_choice"] = {"type": "tool", "name": name}
         else:
             body["system"] += schema_instruction(request.schema_name, request.json_schema)
+        if request.tools:
+            body["tools"] = [
+                *body.get("tools", ()),
+                *(
+                    {"name": t.name, "description": t.description, "input_schema": t.parameters}
+                    for t in request.tools
+                ),
+            ]
+            # The answer tool is one choice among the tools now: "any" makes the model call one.
+            body["tool_choice"] = {"type": "any" if self.schema_mode == "tool" else "auto"}
         return body
 
     async def asend(self, request: WireRequest, timeout_s: float) -> RawReply:
@@ -98,13 +128,16 @@ class AnthropicBackend:
             raise stainless_sdk_error(
                 exc, anthropic, f"anthropic:{self.model}", timeout_s, self.base_url or "default"
             ) from exc
-        return self.raw_reply(message)
+        return self.raw_reply(message, request.schema_name)
 
-    def raw_reply(self, message: Any) -> RawReply:
+    def raw_reply(self, message: Any, schema_name: str = "") -> RawReply:
         """The forced tool's input as JSON, else the text blocks; ``ProviderError`` naming what
         a malformed 200 lacks."""
+        label = f"anthropic:{self.model}"
+        answer = safe_name(schema_name) if self.schema_mode == "tool" and schema_name else None
         return RawReply(
-            text=_reply_text(message, f"anthropic:{self.model}"),
+            text=_reply_text(message, label, answer),
+            tool_calls=_tool_calls(message, label, answer),
             input_tokens=count(dig(message, "usage", "input_tokens")),
             output_tokens=count(dig(message, "usage", "output_tokens")),
             model=text_or(dig(message, "model"), "") or self.model,
@@ -119,12 +152,31 @@ class AnthropicBackend:
         self.close()
 
 
-def _reply_text(message: Any, label: str) -> str:
+def _tool_calls(message: Any, label: str, answer: str | None) -> tuple[ToolCall, ...]:
+    """The tool_use blocks other than the answer's; none once the model has answered."""
+    blocks = dig(message, "content")
+    if not isinstance(blocks, list):
+        return ()
+    uses = [b for b in blocks if dig(b, "type") == "tool_use"]
+    if any(dig(b, "name") == answer for b in uses):
+        return ()
+    calls = []
+    for block in uses:
+        name, tool_input = dig(block, "name"), dig(block, "input")
+        if not isinstance(name, str) or not isinstance(tool_input, dict):
+            raise ProviderError(
+                f"{label} returned a tool_use block without a name or input: {shown(block)}"
+            )
+        calls.append(ToolCall(text_or(dig(block, "id"), ""), name, json.dumps(tool_input)))
+    return tuple(calls)
+
+
+def _reply_text(message: Any, label: str, answer: str | None = None) -> str:
     blocks = dig(message, "content")
     if not isinstance(blocks, list):
         raise ProviderError(f"{label} returned no content blocks: {shown(message)}")
     for block in blocks:
-        if dig(block, "type") == "tool_use":
+        if dig(block, "type") == "tool_use" and (answer is None or dig(block, "name") == answer):
             tool_input = dig(block, "input")
             if not isinstance(tool_input, dict):
                 raise ProviderError(

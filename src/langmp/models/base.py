@@ -4,6 +4,8 @@
 ``WireRequest`` / ``RawReply`` are what one provider round trip sees: the conversation so far with
 images already encoded, and the raw text that came back. ``Backend`` is the one thing a provider
 file implements; everything else (retries, validation, records) is shared in ``model.py``.
+A request may offer ``Tool`` s: the model then calls them (``ToolCall``) and reads their
+``ToolResult`` s, at most ``max_tool_calls`` times, before it answers.
 """
 
 from __future__ import annotations
@@ -48,6 +50,79 @@ class ImagePart:
 UserPart = TextPart | ImagePart
 
 
+@dataclass(frozen=True)
+class ToolSpec:
+    """A function offered to the model: its name, what it is for, and the JSON schema of its
+    arguments (an object schema). What every provider's wire format declares."""
+
+    name: str
+    description: str
+    parameters: Mapping[str, Any]
+
+    def canonical(self) -> dict[str, Any]:
+        return {"name": self.name, "description": self.description, "parameters": self.parameters}
+
+
+@dataclass(frozen=True)
+class Tool:
+    """A ``ToolSpec`` with the code that answers it.
+
+    ``run`` takes the call's arguments (the parsed JSON object) and returns the result text the
+    model reads; a ``LangmpError`` it raises goes back to the model as an error result, so the
+    model can fix its arguments.
+    """
+
+    spec: ToolSpec
+    run: Callable[[dict[str, Any]], str] = field(repr=False)
+
+
+@dataclass(frozen=True)
+class ToolCall:
+    """One call the model made: the provider's call id ("" where it gives none), the tool's
+    name, the arguments as JSON text (as the model wrote them, not yet parsed), and
+    ``signature``, an opaque token some providers need echoed back (Gemini's thought signature,
+    base64)."""
+
+    id: str
+    name: str
+    arguments: str
+    signature: str = ""
+
+    def canonical(self) -> dict[str, Any]:
+        fields: dict[str, Any] = {"id": self.id, "name": self.name, "arguments": self.arguments}
+        if self.signature:
+            fields["signature"] = self.signature
+        return fields
+
+    @classmethod
+    def from_canonical(cls, data: Mapping[str, Any]) -> ToolCall:
+        return cls(
+            str(data.get("id", "")),
+            str(data["name"]),
+            str(data.get("arguments", "{}")),
+            str(data.get("signature", "")),
+        )
+
+
+@dataclass(frozen=True)
+class ToolResult:
+    """What a tool returned to the call ``call_id`` of tool ``name``; ``is_error`` when the call
+    was refused or its arguments were wrong."""
+
+    call_id: str
+    name: str
+    content: str
+    is_error: bool = False
+
+    def canonical(self) -> dict[str, Any]:
+        return {
+            "call_id": self.call_id,
+            "name": self.name,
+            "content": self.content,
+            "is_error": self.is_error,
+        }
+
+
 @dataclass(frozen=True, eq=False)
 class ModelRequest(Generic[T]):
     """One question to a model: system text, user content, and the schema the answer must fit.
@@ -56,6 +131,8 @@ class ModelRequest(Generic[T]):
 
     ``purpose`` tags the call in the transcript and usage report (for example ``"decomposer"``).
     ``temperature`` of None leaves the provider's default (some reasoning models accept no other).
+    ``tools`` may be called ``max_tool_calls`` times in all before the answer; calls past that
+    are refused with a note to answer now.
     """
 
     system: str
@@ -64,6 +141,8 @@ class ModelRequest(Generic[T]):
     purpose: str = ""
     temperature: float | None = None
     max_output_tokens: int = 4096
+    tools: tuple[Tool, ...] = ()
+    max_tool_calls: int = 0
 
     def __post_init__(self) -> None:
         parts = tuple(TextPart(p) if isinstance(p, str) else p for p in self.user)
@@ -79,6 +158,13 @@ class ModelRequest(Generic[T]):
             )
         if self.max_output_tokens < 1:
             raise InvalidInputError(f"max_output_tokens={self.max_output_tokens}; must be >= 1")
+        names = [t.spec.name for t in self.tools]
+        if len(set(names)) != len(names):
+            raise InvalidInputError(f"tool names must be distinct, got {names}")
+        if self.tools and self.max_tool_calls < 1:
+            raise InvalidInputError(
+                f"max_tool_calls={self.max_tool_calls} with tools {names}; must be >= 1"
+            )
 
 
 @dataclass(frozen=True)
@@ -105,6 +191,8 @@ class ModelReply(Generic[T]):
     call_id: str
     cached: bool = False
     rejected: tuple[str, ...] = ()
+    tool_calls: int = 0
+    """Tool calls the model made before this answer (refused ones included)."""
 
 
 @dataclass(frozen=True)
@@ -176,10 +264,25 @@ WirePart = str | EncodedImage
 
 @dataclass(frozen=True)
 class WireMessage:
-    """One turn of the conversation a provider sees; parts are text or encoded images."""
+    """One turn of the conversation a provider sees; parts are text or encoded images.
+
+    An assistant turn may hold the ``tool_calls`` it made; the user turn after it holds their
+    ``tool_results``, in the same order.
+    """
 
     role: Role
     parts: tuple[WirePart, ...]
+    tool_calls: tuple[ToolCall, ...] = ()
+    tool_results: tuple[ToolResult, ...] = ()
+
+    def canonical(self) -> dict[str, Any]:
+        parts = [_canonical_part(p) for p in self.parts]
+        fields: dict[str, Any] = {"role": self.role, "parts": parts}
+        if self.tool_calls:
+            fields["tool_calls"] = [c.canonical() for c in self.tool_calls]
+        if self.tool_results:
+            fields["tool_results"] = [r.canonical() for r in self.tool_results]
+        return fields
 
 
 @dataclass(frozen=True)
@@ -192,20 +295,24 @@ class WireRequest:
     json_schema: Mapping[str, Any]
     temperature: float | None
     max_output_tokens: int
+    tools: tuple[ToolSpec, ...] = ()
 
     def canonical(self) -> dict[str, Any]:
-        """Plain-JSON form with images as their hashes: what the content hash and diffs use."""
-        return {
+        """Plain-JSON form with images as their hashes: what the content hash and diffs use.
+
+        Tool fields appear only when used, so requests without tools hash as they always did.
+        """
+        canonical: dict[str, Any] = {
             "system": self.system,
-            "messages": [
-                {"role": m.role, "parts": [_canonical_part(p) for p in m.parts]}
-                for m in self.messages
-            ],
+            "messages": [m.canonical() for m in self.messages],
             "schema_name": self.schema_name,
             "json_schema": self.json_schema,
             "temperature": self.temperature,
             "max_output_tokens": self.max_output_tokens,
         }
+        if self.tools:
+            canonical["tools"] = [t.canonical() for t in self.tools]
+        return canonical
 
     def content_hash(self) -> str:
         return canonical_hash(self.canonical())
@@ -230,13 +337,37 @@ def canonical_hash(canonical: Mapping[str, Any]) -> str:
 
 @dataclass(frozen=True)
 class RawReply:
-    """What one round trip returned, before any parsing."""
+    """What one round trip returned, before any parsing: text, or ``tool_calls`` (with any text
+    the model wrote beside them)."""
 
     text: str
     input_tokens: int | None = None
     output_tokens: int | None = None
     model: str = ""
     finish_reason: str | None = None
+    tool_calls: tuple[ToolCall, ...] = ()
+
+    def to_json(self) -> dict[str, Any]:
+        """The reply as the transcript and the cache store it."""
+        return {
+            "raw_text": self.text,
+            "input_tokens": self.input_tokens,
+            "output_tokens": self.output_tokens,
+            "model": self.model,
+            "finish_reason": self.finish_reason,
+            "tool_calls": [c.canonical() for c in self.tool_calls],
+        }
+
+    @classmethod
+    def from_json(cls, data: Mapping[str, Any]) -> RawReply:
+        return cls(
+            text=str(data.get("raw_text", data.get("text", ""))),
+            input_tokens=data.get("input_tokens"),
+            output_tokens=data.get("output_tokens"),
+            model=str(data.get("model") or ""),
+            finish_reason=data.get("finish_reason"),
+            tool_calls=tuple(ToolCall.from_canonical(c) for c in data.get("tool_calls") or ()),
+        )
 
 
 class Backend(Protocol):

@@ -34,28 +34,14 @@ class ReplyCache:
             data = json.loads(path.read_text(encoding="utf-8"))
         except (FileNotFoundError, json.JSONDecodeError):
             return None
-        return RawReply(
-            text=str(data["text"]),
-            input_tokens=data.get("input_tokens"),
-            output_tokens=data.get("output_tokens"),
-            model=str(data.get("model", "")),
-            finish_reason=data.get("finish_reason"),
-        )
+        return RawReply.from_json(data)
 
     def put(self, key: str, reply: RawReply) -> None:
         path = self._path(key)
         path.parent.mkdir(parents=True, exist_ok=True)
         partial = path.with_suffix(f".{os.getpid()}.part")
         partial.write_text(
-            json.dumps(
-                {
-                    "text": reply.text,
-                    "input_tokens": reply.input_tokens,
-                    "output_tokens": reply.output_tokens,
-                    "model": reply.model,
-                    "finish_reason": reply.finish_reason,
-                }
-            ),
+            json.dumps(reply.to_json()),
             encoding="utf-8",
         )
         os.replace(partial, path)

@@ -2,19 +2,25 @@
 
 Structured output uses ``response_mime_type="application/json"`` with ``response_json_schema``
 (pydantic's JSON schema as is, bounds included). ``schema_mode="text"`` instead describes the
-schema in the system instruction. SDK retries are off (``HttpRetryOptions(attempts=1)``, which
-also disables its implicit connection-error retry); the per-request timeout goes in
+schema in the system instruction, as it does when tools are offered: many Gemini models refuse
+function calling together with a JSON response type. Tools go out as ``functionDeclarations``;
+the model's ``functionCall`` parts (with their thought signatures) are echoed back with a
+``functionResponse`` part per result in the next user turn. SDK retries are off
+(``HttpRetryOptions(attempts=1)``, which also disables its implicit connection-error retry);
+the per-request timeout goes in
 ``http_options.timeout`` (milliseconds) and ``langmp.models.retry`` bounds it again.
 """
 
 from __future__ import annotations
 
+import base64
+import json
 from typing import Any, Literal
 
 from langmp.errors import MissingExtraError, ProviderError, ProviderTimeoutError
 from langmp.models._loops import PerLoop
 from langmp.models._shape import MALFORMED_BODY_ERRORS
-from langmp.models.base import RawReply, WireRequest
+from langmp.models.base import RawReply, ToolCall, ToolResult, WireRequest
 from langmp.models.retry import RETRYABLE_STATUS, TransientProviderError, parse_retry_after_s
 from langmp.models.structured import schema_instruction
 
@@ -61,12 +67,14 @@ class GeminiBackend:
     def contents(self, request: WireRequest) -> list[types.Content]:
         contents: list[types.Content] = []
         for message in request.messages:
-            parts = [
+            parts = [_function_response(r) for r in message.tool_results]
+            parts += [
                 types.Part.from_text(text=p)
                 if isinstance(p, str)
                 else types.Part.from_bytes(data=p.data, mime_type=p.mime_type)
                 for p in message.parts
             ]
+            parts += [_function_call(c) for c in message.tool_calls]
             role = "model" if message.role == "assistant" else "user"
             contents.append(types.Content(role=role, parts=parts))
         return contents
@@ -82,7 +90,23 @@ class GeminiBackend:
         }
         if request.temperature is not None:
             kwargs["temperature"] = request.temperature
-        if self.schema_mode == "json_schema":
+        if request.tools:
+            kwargs["tools"] = [
+                types.Tool(
+                    function_declarations=[
+                        types.FunctionDeclaration(
+                            name=t.name,
+                            description=t.description,
+                            parameters_json_schema=dict(t.parameters),
+                        )
+                        for t in request.tools
+                    ]
+                )
+            ]
+            kwargs["automatic_function_calling"] = types.AutomaticFunctionCallingConfig(
+                disable=True
+            )
+        if self.schema_mode == "json_schema" and not request.tools:
             kwargs["response_mime_type"] = "application/json"
             kwargs["response_json_schema"] = dict(request.json_schema)
         else:
@@ -130,6 +154,7 @@ class GeminiBackend:
         finish = str(reason.value if hasattr(reason, "value") else reason) if reason else None
         return RawReply(
             text=_text_of(response),
+            tool_calls=_calls_of(response),
             input_tokens=usage.prompt_token_count if usage is not None else None,
             output_tokens=usage.candidates_token_count if usage is not None else None,
             model=response.model_version or self.model,
@@ -150,3 +175,45 @@ def _text_of(response: types.GenerateContentResponse) -> str:
         return ""
     parts = response.candidates[0].content.parts or []
     return "".join(p.text for p in parts if p.text and not p.thought)
+
+
+def _calls_of(response: types.GenerateContentResponse) -> tuple[ToolCall, ...]:
+    """The first candidate's function calls, each with its thought signature (base64)."""
+    if response.candidates is None or response.candidates[0].content is None:
+        return ()
+    calls = []
+    for part in response.candidates[0].content.parts or []:
+        call = part.function_call
+        if call is None:
+            continue
+        if not call.name:
+            raise ProviderError(f"a Gemini function call without a name: {call!r}")
+        signature = part.thought_signature
+        calls.append(
+            ToolCall(
+                id=call.id or "",
+                name=call.name,
+                arguments=json.dumps(call.args or {}),
+                signature=base64.b64encode(signature).decode("ascii") if signature else "",
+            )
+        )
+    return tuple(calls)
+
+
+def _function_call(call: ToolCall) -> types.Part:
+    """A call as the model made it, signature included (Gemini 3 refuses a turn without it)."""
+    return types.Part(
+        function_call=types.FunctionCall(
+            id=call.id or None, name=call.name, args=json.loads(call.arguments or "{}")
+        ),
+        thought_signature=base64.b64decode(call.signature) if call.signature else None,
+    )
+
+
+def _function_response(result: ToolResult) -> types.Part:
+    key = "error" if result.is_error else "result"
+    return types.Part(
+        function_response=types.FunctionResponse(
+            id=result.call_id or None, name=result.name, response={key: result.content}
+        )
+    )

@@ -4,6 +4,8 @@ Folder mode writes each round trip to ``DIR/NNNN-<hash>/``: ``request.md`` (syst
 conversation, images linked), the images, ``schema.json``, and waits for ``reply.json`` (or
 ``reply.txt``) to appear there and stop changing. Paste the request into a chat UI, or act as the
 paper's human judge. The reply is validated like any model's; if it is wrong, the problems come
+back as the next request folder. Where the request offers tools, ``request.md`` lists them and a
+reply of ``{"tool_calls": [{"name": ..., "arguments": {...}}]}`` calls them; their results come
 back as the next request folder. Console mode prints the same and reads the reply from stdin,
 ending at a line holding only ``.``.
 """
@@ -20,29 +22,85 @@ from pathlib import Path
 from typing import TextIO
 
 from langmp.errors import InvalidInputError, ProviderTimeoutError
-from langmp.models.base import EncodedImage, RawReply, WireRequest
+from langmp.models.base import EncodedImage, RawReply, ToolCall, WireRequest
 
 REPLY_NAMES = ("reply.json", "reply.txt")
 
 
 def render_request(request: WireRequest, image_names: list[str]) -> str:
-    """Markdown a person can read: system text, each turn, images as links, then the task."""
+    """Markdown a person can read: system text, tools, each turn, images as links, the task."""
     lines = ["# System", "", request.system, ""]
+    if request.tools:
+        lines += ["# Tools you may call before you answer", ""]
+        for tool in request.tools:
+            lines += [
+                f"## {tool.name}",
+                "",
+                tool.description,
+                "",
+                "Arguments (JSON schema):",
+                "",
+                "```json",
+                json.dumps(tool.parameters, indent=1),
+                "```",
+                "",
+            ]
     images = iter(image_names)
     for message in request.messages:
         lines += [f"# {message.role.capitalize()}", ""]
+        for result in message.tool_results:
+            kind = "error" if result.is_error else "result"
+            lines += [f"Tool {kind} of {result.name} ({result.call_id}):", "", result.content, ""]
         for part in message.parts:
             if isinstance(part, EncodedImage):
                 name = next(images)
                 lines += [f"![{name}]({name})", ""]
             else:
                 lines += [part, ""]
+        for call in message.tool_calls:
+            lines += [f"Tool call {call.id}: {call.name}({call.arguments})", ""]
     lines += [
         "# Your answer",
         "",
         f"Write one JSON object matching schema.json ({request.schema_name}) to reply.json.",
     ]
+    if request.tools:
+        lines += [
+            "",
+            "Or call tools first: write reply.json as "
+            '`{"tool_calls": [{"name": "TOOL", "arguments": {...}}]}` (that key alone); their '
+            "results come back in the next request folder.",
+        ]
     return "\n".join(lines) + "\n"
+
+
+def manual_reply(text: str, request: WireRequest, model: str) -> RawReply:
+    """A person's reply: tool calls when it is ``{"tool_calls": [...]}`` and tools were
+    offered, else the answer text (validated like any model's)."""
+    if request.tools:
+        try:
+            data = json.loads(text)
+        except ValueError:
+            data = None
+        if isinstance(data, dict) and set(data) == {"tool_calls"}:
+            return RawReply(text="", model=model, tool_calls=_manual_calls(data["tool_calls"]))
+    return RawReply(text=text, model=model)
+
+
+def _manual_calls(calls: object) -> tuple[ToolCall, ...]:
+    if not isinstance(calls, list) or not calls:
+        raise InvalidInputError(
+            'reply.json: "tool_calls" must be a non-empty list of {"name": ..., "arguments": {...}}'
+        )
+    found = []
+    for i, call in enumerate(calls):
+        if not (isinstance(call, dict) and isinstance(call.get("name"), str)):
+            raise InvalidInputError(
+                f'reply.json: tool_calls.{i} must be {{"name": "TOOL", "arguments": {{...}}}}, '
+                f"got {json.dumps(call)[:80]}"
+            )
+        found.append(ToolCall(f"manual-{i}", call["name"], json.dumps(call.get("arguments", {}))))
+    return tuple(found)
 
 
 def write_request_folder(folder: Path, request: WireRequest) -> None:
@@ -99,7 +157,7 @@ class ManualBackend:
                 stat = found.stat()
                 seen = (found, stat.st_size, stat.st_mtime_ns)
                 if seen == last_seen and stat.st_size > 0:
-                    return RawReply(text=found.read_text(encoding="utf-8"), model=self.model)
+                    return manual_reply(found.read_text(encoding="utf-8"), request, self.model)
                 last_seen = seen
             await asyncio.sleep(self.poll_interval_s)
         raise ProviderTimeoutError(
@@ -148,7 +206,7 @@ class ConsoleBackend:
         self._out.write(f"(images and schema in {folder})\nEnd your reply with a line '.':\n")
         self._out.flush()
         text = await asyncio.to_thread(self._read_reply)
-        return RawReply(text=text, model=self.model)
+        return manual_reply(text, request, self.model)
 
     def _read_reply(self) -> str:
         lines: list[str] = []

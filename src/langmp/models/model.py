@@ -5,11 +5,14 @@ to the transcript before it is sent and after it returns, transport retries unde
 ``RetryPolicy``, the reply read within ``ReplyLimits`` and the call's time budget, validated
 against the request's schema and then by the caller's ``validate`` hook, problems of either
 sent back to the model at most ``max_corrections`` times, and one ``CallRecord`` per call.
+A request's tools run here too, between round trips, each call and result recorded as a
+``tool_call`` event; calls past ``max_tool_calls`` are refused and use up correction rounds.
 """
 
 from __future__ import annotations
 
 import asyncio
+import json
 import random
 import time
 import uuid
@@ -29,6 +32,9 @@ from langmp.models.base import (
     RawReply,
     T,
     TextPart,
+    Tool,
+    ToolCall,
+    ToolResult,
     UserPart,
     WireMessage,
     WirePart,
@@ -138,15 +144,18 @@ class StructuredModel:
         else:
             first = self._encode_parts(request.user)
         messages = [WireMessage("user", first)]
+        tools = {t.spec.name: t for t in request.tools}
         attempts = 0
+        tool_calls = 0
         tokens_in: int | None = None
         tokens_out: int | None = None
         billed_in: int | None = None
         billed_out: int | None = None
         cached = True
         rejected: list[str] = []
+        correction = 0
         try:
-            for correction in range(self.max_corrections + 1):
+            while correction <= self.max_corrections:
                 wire = WireRequest(
                     system=request.system,
                     messages=tuple(messages),
@@ -154,6 +163,7 @@ class StructuredModel:
                     json_schema=schema,
                     temperature=request.temperature,
                     max_output_tokens=request.max_output_tokens,
+                    tools=tuple(t.spec for t in request.tools),
                 )
                 trip = await self._round_trip(wire, call_id, request.purpose, correction, deadline)
                 attempts += trip.attempts
@@ -163,6 +173,25 @@ class StructuredModel:
                 if not trip.cached:
                     billed_in = _add(billed_in, trip.raw.input_tokens)
                     billed_out = _add(billed_out, trip.raw.output_tokens)
+                if trip.raw.tool_calls:
+                    results = []
+                    for call in trip.raw.tool_calls:
+                        allowed = tool_calls < request.max_tool_calls
+                        results.append(
+                            await self._call_tool(tools, call, allowed, request, call_id)
+                        )
+                        tool_calls += 1
+                    text = (trip.raw.text,) if trip.raw.text else ()
+                    messages.append(WireMessage("assistant", text, tool_calls=trip.raw.tool_calls))
+                    messages.append(WireMessage("user", (), tool_results=tuple(results)))
+                    refused = [r.content for r in results if r.is_error and r.name not in tools]
+                    if tool_calls > request.max_tool_calls or refused:
+                        # Calls past the budget (or of tools never offered) are the model's
+                        # mistake: they use up correction rounds, so the loop stays bounded.
+                        problems = tuple(refused) or (_budget_note(request.max_tool_calls),)
+                        rejected.append("; ".join(problems))
+                        correction += 1
+                    continue
                 outcome = parse_reply(trip.raw.text, request.output_schema, self.limits, deadline)
                 problems, check = outcome.problems, "schema"
                 result: Any = None
@@ -181,6 +210,7 @@ class StructuredModel:
                         parsed=outcome.value.model_dump(mode="json"),
                         attempts=attempts,
                         corrections=correction,
+                        tool_calls=tool_calls,
                         latency_s=latency_s,
                         input_tokens=tokens_in,
                         output_tokens=tokens_out,
@@ -202,6 +232,7 @@ class StructuredModel:
                         call_id=call_id,
                         cached=cached,
                         rejected=tuple(rejected),
+                        tool_calls=tool_calls,
                     )
                     return reply, result
                 self._write(
@@ -214,12 +245,13 @@ class StructuredModel:
                 rejected.append("; ".join(problems))
                 messages.append(WireMessage("assistant", (trip.raw.text,)))
                 messages.append(WireMessage("user", (correction_message(problems),)))
+                correction += 1
             raise ReplyValidationError(
                 f"{self.name} reply for {request.output_schema.__name__} stayed invalid after "
                 f"{self.max_corrections} corrective retries (max_corrections). Problems:\n"
                 + "\n".join(f"  - {p}" for p in problems)
                 + "\nLast reply:\n"
-                + quote(trip.raw.text)
+                + quote(trip.raw.text or _calls_text(trip.raw.tool_calls))
             )
         except (Exception, asyncio.CancelledError) as exc:
             latency_s = time.monotonic() - started
@@ -233,6 +265,37 @@ class StructuredModel:
             cost = self._cost(cached and attempts == 0, billed_in, billed_out)
             self._record(request, False, latency_s, attempts, tokens_in, tokens_out, cost)
             raise
+
+    async def _call_tool(
+        self,
+        tools: dict[str, Tool],
+        call: ToolCall,
+        allowed: bool,
+        request: ModelRequest[Any],
+        call_id: str,
+    ) -> ToolResult:
+        """Run one tool call (off the event loop: a tool may simulate), record it, and return
+        what the model reads; a refusal or a ``LangmpError`` becomes an error result."""
+        started = time.monotonic()
+        tool = tools.get(call.name)
+        if tool is None:
+            offered = ", ".join(tools) or "none"
+            content, is_error = f"no tool named {call.name!r}; tools offered: {offered}", True
+        elif not allowed:
+            content, is_error = _budget_note(request.max_tool_calls), True
+        else:
+            content, is_error = await asyncio.to_thread(_run_tool, tool, call)
+        self._write(
+            "tool_call",
+            call_id=call_id,
+            tool_call_id=call.id,
+            name=call.name,
+            arguments=call.arguments,
+            result=content,
+            is_error=is_error,
+            latency_s=time.monotonic() - started,
+        )
+        return ToolResult(call.id, call.name, content, is_error)
 
     async def _round_trip(
         self, wire: WireRequest, call_id: str, purpose: str, correction: int, deadline: Deadline
@@ -297,11 +360,7 @@ class StructuredModel:
             "response",
             call_id=call_id,
             request_hash=request_hash,
-            raw_text=raw.text,
-            input_tokens=raw.input_tokens,
-            output_tokens=raw.output_tokens,
-            model=raw.model,
-            finish_reason=raw.finish_reason,
+            **raw.to_json(),
             latency_s=latency_s,
             attempts=attempts,
             cached=cached,
@@ -379,6 +438,30 @@ class StructuredModel:
 
     async def __aexit__(self, *exc: object) -> None:
         await self.aclose()
+
+
+def _run_tool(tool: Tool, call: ToolCall) -> tuple[str, bool]:
+    try:
+        arguments = json.loads(call.arguments or "{}")
+    except ValueError as error:
+        return f"the arguments are not JSON ({error}); send one JSON object", True
+    if not isinstance(arguments, dict):
+        return f"the arguments must be one JSON object, got {call.arguments[:80]!r}", True
+    try:
+        return tool.run(arguments), False
+    except LangmpError as error:
+        return str(error), True
+
+
+def _budget_note(max_tool_calls: int) -> str:
+    return (
+        f"not run: the {max_tool_calls} tool calls allowed are used up; answer now with only the "
+        "JSON object"
+    )
+
+
+def _calls_text(calls: tuple[ToolCall, ...]) -> str:
+    return "; ".join(f"{c.name}({c.arguments})" for c in calls)
 
 
 def _add(total: int | None, value: int | None) -> int | None:

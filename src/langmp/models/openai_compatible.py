@@ -3,8 +3,10 @@ OpenRouter, anything that speaks ``POST {base_url}/chat/completions``.
 
 Structured output uses ``response_format = {"type": "json_schema", ...}`` (``strict`` only when
 the schema qualifies for OpenAI's strict mode); ``schema_mode="text"`` instead describes the
-schema in the system text, for servers that reject ``response_format``. The SDK's retries are
-off (``max_retries=0``): ``langmp.models.retry`` decides.
+schema in the system text, for servers that reject ``response_format``. Tools go out as
+``tools`` of type ``function``; the model's ``tool_calls`` come back on the assistant turn and
+their results as ``role: tool`` messages. The SDK's retries are off (``max_retries=0``):
+``langmp.models.retry`` decides.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ from pydantic import BaseModel
 from langmp.errors import MissingExtraError, ProviderError
 from langmp.models._loops import PerLoop
 from langmp.models._shape import MALFORMED_BODY_ERRORS, count, dig, shown, text_or
-from langmp.models.base import RawReply, WireRequest
+from langmp.models.base import RawReply, ToolCall, ToolSpec, WireRequest
 from langmp.models.retry import stainless_sdk_error
 from langmp.models.structured import safe_name, schema_instruction
 
@@ -72,7 +74,25 @@ class OpenAICompatibleBackend:
         for message in request.messages:
             if message.role == "assistant":
                 text = "".join(p for p in message.parts if isinstance(p, str))
-                messages.append({"role": "assistant", "content": text})
+                turn: dict[str, Any] = {"role": "assistant", "content": text or None}
+                if message.tool_calls:
+                    turn["tool_calls"] = [
+                        {
+                            "id": c.id,
+                            "type": "function",
+                            "function": {"name": c.name, "arguments": c.arguments},
+                        }
+                        for c in message.tool_calls
+                    ]
+                elif not text:
+                    turn["content"] = ""
+                messages.append(turn)
+                continue
+            messages.extend(
+                {"role": "tool", "tool_call_id": r.call_id, "content": r.content}
+                for r in message.tool_results
+            )
+            if not message.parts:
                 continue
             content = [
                 {"type": "text", "text": p}
@@ -85,6 +105,8 @@ class OpenAICompatibleBackend:
             "messages": messages,
             self.token_limit_field: request.max_output_tokens,
         }
+        if request.tools:
+            body["tools"] = [_function(t) for t in request.tools]
         if request.temperature is not None:
             body["temperature"] = request.temperature
         if self.schema_mode == "json_schema":
@@ -123,8 +145,11 @@ class OpenAICompatibleBackend:
         message = dig(choices, 0, "message")
         if not isinstance(message, dict | BaseModel):
             raise ProviderError(f"{label} returned a choice with no message: {shown(choices)}")
+        calls = _tool_calls(dig(message, "tool_calls"), label)
         content = dig(message, "content")
-        if content is None:
+        if content is None and calls:
+            content = ""
+        elif content is None:
             content = text_or(dig(message, "refusal"), "")
         elif isinstance(content, list):  # some compatible servers send content parts
             content = "".join(text_or(dig(part, "text"), "") for part in content)
@@ -139,6 +164,7 @@ class OpenAICompatibleBackend:
             output_tokens=count(dig(completion, "usage", "completion_tokens")),
             model=text_or(dig(completion, "model"), "") or self.model,
             finish_reason=text_or(dig(choices, 0, "finish_reason"), "") or None,
+            tool_calls=calls,
         )
 
     def close(self) -> None:
@@ -147,6 +173,33 @@ class OpenAICompatibleBackend:
     async def aclose(self) -> None:
         await self._clients.aclose_current(lambda c: c.close())
         self.close()
+
+
+def _function(tool: ToolSpec) -> dict[str, Any]:
+    strict = strict_schema(tool.parameters)
+    return {
+        "type": "function",
+        "function": {
+            "name": tool.name,
+            "description": tool.description,
+            "parameters": strict if strict is not None else dict(tool.parameters),
+            "strict": strict is not None,
+        },
+    }
+
+
+def _tool_calls(calls: Any, label: str) -> tuple[ToolCall, ...]:
+    """The message's function calls; ``ProviderError`` for one without a name."""
+    if not isinstance(calls, list):
+        return ()
+    found = []
+    for call in calls:
+        name = dig(call, "function", "name")
+        if not isinstance(name, str) or not name:
+            raise ProviderError(f"{label} returned a tool call without a name: {shown(call)}")
+        arguments = text_or(dig(call, "function", "arguments"), "{}")
+        found.append(ToolCall(text_or(dig(call, "id"), ""), name, arguments))
+    return tuple(found)
 
 
 def strict_schema(schema: Mapping[str, Any]) -> dict[str, Any] | None:

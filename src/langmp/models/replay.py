@@ -54,13 +54,7 @@ class ReplayBackend:
                 recorded = _Recorded(
                     request_hash=key[1],
                     request=_without_files(pending.pop(key)["request"]),
-                    reply=RawReply(
-                        text=str(event["raw_text"]),
-                        input_tokens=event.get("input_tokens"),
-                        output_tokens=event.get("output_tokens"),
-                        model=str(event.get("model") or ""),
-                        finish_reason=event.get("finish_reason"),
-                    ),
+                    reply=RawReply.from_json(event),
                 )
                 self._queues.setdefault(recorded.request_hash, deque()).append(recorded)
                 self._order.append(recorded)
@@ -136,13 +130,7 @@ class ReplayBackend:
 
 def _without_files(request: dict[str, Any]) -> dict[str, Any]:
     """The canonical request as hashed: image parts lose the transcript's file reference."""
-    messages = [
-        {
-            "role": m["role"],
-            "parts": [{k: v for k, v in p.items() if k != "file"} for p in m["parts"]],
-        }
-        for m in request["messages"]
-    ]
+    messages = [{**m, "parts": [_drop_file(p) for p in m["parts"]]} for m in request["messages"]]
     return {**request, "messages": messages}
 
 
