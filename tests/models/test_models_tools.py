@@ -105,9 +105,9 @@ def test_a_tool_call_then_the_answer(
 ) -> None:
     server.script(Step(tool_calls=(("measure", {"object_name": "red_cube"}),)), Step(text=GOOD))
     tool = Measure()
-    with Transcript(transcript_path) as transcript:
-        with make_model(kind, server, retry=fast_retry, transcript=transcript) as model:
-            reply = model.complete(grasp_request(tool))
+    transcript = Transcript(transcript_path)
+    with transcript, make_model(kind, server, retry=fast_retry, transcript=transcript) as model:
+        reply = model.complete(grasp_request(tool))
     assert reply.value.object_name == "red_cube"
     assert (reply.tool_calls, reply.corrections, reply.attempts) == (1, 0, 2)
     assert tool.calls == [{"object_name": "red_cube"}]
@@ -173,9 +173,9 @@ def test_a_model_that_only_calls_runs_out_of_corrections(
 ) -> None:
     call = Step(tool_calls=(("measure", {"object_name": "red_cube"}),))
     server.script(call, call, call)
-    with make_model("openai", server, retry=fast_retry, max_corrections=1) as model:
-        with pytest.raises(ReplyValidationError, match=r"measure\("):
-            model.complete(grasp_request(Measure(), max_tool_calls=1))
+    model = make_model("openai", server, retry=fast_retry, max_corrections=1)
+    with model, pytest.raises(ReplyValidationError, match=r"measure\("):
+        model.complete(grasp_request(Measure(), max_tool_calls=1))
     assert len(server.received) == 3
 
 

@@ -112,6 +112,19 @@ def build_parser() -> argparse.ArgumentParser:
         help="rule-based (the rule-based planner) or a model string such as gemini:MODEL",
     )
     run.add_argument(
+        "--generator-tools",
+        default="none",
+        help="tools the model generator may call before it answers: none (default, the paper) "
+        "or rollout (roll a DMP out without moving: path, closest approach to each object, "
+        "safety verdict)",
+    )
+    run.add_argument(
+        "--max-tool-calls",
+        type=int,
+        default=None,
+        help="tool calls per subtask with --generator-tools (default 4)",
+    )
+    run.add_argument(
         "--judge",
         default="none",
         help="none or off (judge-free, J/F), human (console), human:DIR (manual provider), "
@@ -199,6 +212,8 @@ def parse_run_spec(args: argparse.Namespace) -> RunSpec:
         args.judge,
         args.detector,
         decomposer_free=args.decomposer_free,
+        generator_tools=args.generator_tools,
+        max_tool_calls=args.max_tool_calls,
     )
     out = Path(args.out) if args.out else _default_out(instruction)
     scene = args.scene or DEFAULT_SCENE

@@ -32,6 +32,7 @@ from langmp.policy.decomposer import Decomposer, VLMDecomposer
 from langmp.policy.generator import Generator, VLMGenerator
 from langmp.policy.human_judge import HumanJudge
 from langmp.policy.judge import Judge
+from langmp.policy.rollout_tool import generator_tools
 from langmp.policy.rule_based.decomposer import RuleBasedDecomposer
 from langmp.policy.rule_based.generator import RuleBasedGenerator
 from langmp.policy.rule_based.tabletop import TABLETOP_DESCRIPTION
@@ -128,7 +129,14 @@ def build_policies(
                 dmp, description=description or TABLETOP_DESCRIPTION, on_call=on_call
             )
         else:
-            policies.generator = VLMGenerator(model(generator_source.model), dmp, on_call=on_call)
+            envelope = (description or TABLETOP_DESCRIPTION).envelope
+            policies.generator = VLMGenerator(
+                model(generator_source.model),
+                dmp,
+                on_call=on_call,
+                tools=generator_tools(generator_source.tools, dmp, envelope),
+                max_tool_calls=generator_source.max_tool_calls,
+            )
         if spec.judge.kind == "human":
             policies.judge = HumanJudge(on_call=on_call)
         elif spec.judge.model is not None:

@@ -1,10 +1,11 @@
 """The command line's inputs, parsed and validated once into typed specs before anything runs.
 
 ``--decomposer`` / ``--generator``: "rule-based" (the rule-based planner) or a model string
-(``langmp.models`` syntax, checked here). ``--judge``: "none" (also "off": judge-free, J/F),
-"human", "human:DIR" (the manual provider), "vlm:MODEL" or "sim" (the simulator judge, scripted,
-on a robot with ground truth). ``--detector``: "sim" (labels and
-masks from the simulator's segmentation render) or "vlm:MODEL" (``VLMLabelerDetector``).
+(``langmp.models`` syntax, checked here); ``--generator-tools rollout`` offers a model generator
+the rollout tool, ``--max-tool-calls`` times per subtask. ``--judge``: "none" (also "off":
+judge-free, J/F), "human", "human:DIR" (the manual provider), "vlm:MODEL" or "sim" (the
+simulator judge, scripted, on a robot with ground truth). ``--detector``: "sim" (labels and masks
+from the simulator's segmentation render) or "vlm:MODEL" (``VLMLabelerDetector``).
 Everything below this module receives these objects, never the strings.
 """
 
@@ -12,13 +13,15 @@ from __future__ import annotations
 
 import math
 import unicodedata
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Final, Literal
 
 from langmp.agent.config import ablation_name
 from langmp.errors import InvalidInputError
 from langmp.models.registry import parse_model_string
+from langmp.policy.generator import DEFAULT_MAX_TOOL_CALLS
+from langmp.policy.rollout_tool import GeneratorTool, parse_generator_tools
 from langmp.policy.sim_judge import SIM_JUDGE_NAME
 
 RULE_BASED: Final = "rule-based"
@@ -31,6 +34,8 @@ MAX_INSTRUCTION_CHARS: Final = 2000
 MAX_SEED: Final = 2**32 - 1
 """Seeds are NumPy's 32-bit range, so a seed names the same scene everywhere."""
 MAX_VIDEO_FPS: Final = 120.0
+MAX_TOOL_CALLS: Final = 32
+"""More rollouts per subtask than this cost more than they tell."""
 
 JudgeKind = Literal["none", "human", "manual", "vlm", "sim"]
 _NO_JUDGE: Final = frozenset({"none", "off", ""})
@@ -38,16 +43,43 @@ _NO_JUDGE: Final = frozenset({"none", "off", ""})
 
 @dataclass(frozen=True)
 class PolicySource:
-    """Who plays a policy role: the rule-based planner (``model`` None) or a model string."""
+    """Who plays a policy role: the rule-based planner (``model`` None) or a model string.
+
+    ``tools`` are what the model may call before it answers, at most ``max_tool_calls`` times
+    per request (only the generator is offered any: ``--generator-tools``).
+    """
 
     model: str | None = None
+    tools: tuple[GeneratorTool, ...] = ()
+    max_tool_calls: int = DEFAULT_MAX_TOOL_CALLS
 
     @property
     def rule_based(self) -> bool:
         return self.model is None
 
     def describe(self) -> str:
-        return RULE_BASED_NAME if self.model is None else self.model
+        name = RULE_BASED_NAME if self.model is None else self.model
+        if not self.tools:
+            return name
+        listed = ", ".join(t.value for t in self.tools)
+        return f"{name} with tools {listed} (at most {self.max_tool_calls} calls per subtask)"
+
+
+def with_tools(
+    source: PolicySource, tools: tuple[GeneratorTool, ...], max_tool_calls: int
+) -> PolicySource:
+    """The generator ``source`` offered ``tools``; refused for the rule-based planner, which
+    calls none."""
+    if not 1 <= max_tool_calls <= MAX_TOOL_CALLS:
+        raise InvalidInputError(
+            f"--max-tool-calls must be an integer in 1..{MAX_TOOL_CALLS}, got {max_tool_calls}"
+        )
+    if tools and source.rule_based:
+        raise InvalidInputError(
+            "--generator-tools needs a model generator (--generator PROVIDER:MODEL); the "
+            f"{RULE_BASED_NAME} calls no tools"
+        )
+    return replace(source, tools=tools, max_tool_calls=max_tool_calls)
 
 
 def parse_policy(text: str, flag: str) -> PolicySource:
@@ -148,11 +180,25 @@ class PolicySpec:
         detector: str = "sim",
         *,
         decomposer_free: bool = False,
+        generator_tools: str = "none",
+        max_tool_calls: int | None = None,
     ) -> PolicySpec:
+        """``generator_tools``: ``--generator-tools`` (none, or rollout); ``max_tool_calls``
+        None is ``DEFAULT_MAX_TOOL_CALLS``."""
         source = parse_policy(decomposer, "--decomposer")
+        tools = parse_generator_tools(generator_tools)
+        if tools and decomposer_free:
+            raise InvalidInputError(
+                "--generator-tools works per subtask; the decomposer-free generator plans the "
+                "whole task at once, so drop --decomposer-free or --generator-tools"
+            )
         return cls(
             None if decomposer_free else source,
-            parse_policy(generator, "--generator"),
+            with_tools(
+                parse_policy(generator, "--generator"),
+                tools,
+                DEFAULT_MAX_TOOL_CALLS if max_tool_calls is None else max_tool_calls,
+            ),
             parse_judge(judge),
             parse_detector(detector),
         )

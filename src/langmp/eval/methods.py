@@ -1,8 +1,10 @@
 """Methods: what runs each episode. A method turns ``--model`` and ``--judge`` into the
 ``PolicySpec`` of one run; the harness never looks inside.
 
-The built-in methods are LMP and its ablations (J/F: judge-free, D/F: decomposer-free) and the
-rule-based planner. A new method (a baseline, LMP-Adapt) is a ``Method`` passed to
+The built-in methods are LMP and its ablations (J/F: judge-free, D/F: decomposer-free), LMP
+whose generator may call the rollout tool (``lmp-rollout``, ``lmp-jf-rollout``: its effect on
+success, measured against ``lmp`` and ``lmp-jf``) and the rule-based planner. A new method (a
+baseline, LMP-Adapt) is a ``Method`` passed to
 ``register_method``, or listed under the ``langmp.methods`` entry-point group of its package so
 that ``langmp eval --methods NAME`` finds it. The ``Method`` object itself travels to the worker
 process, so its ``make_spec`` must be importable (a module-level function, not a lambda).
@@ -63,8 +65,11 @@ class Method:
         return self.make_spec(options)
 
 
-def lmp_spec(options: MethodOptions, *, decomposer: bool, judge: bool) -> PolicySpec:
-    """LMP with its ablation switches: the model decomposes (unless D/F) and generates."""
+def lmp_spec(
+    options: MethodOptions, *, decomposer: bool, judge: bool, generator_tools: str = "none"
+) -> PolicySpec:
+    """LMP with its ablation switches: the model decomposes (unless D/F) and generates, with
+    ``generator_tools`` offered to the generator (``--generator-tools``)."""
     model = options.model or RULE_BASED
     return PolicySpec.parse(
         model,
@@ -72,6 +77,7 @@ def lmp_spec(options: MethodOptions, *, decomposer: bool, judge: bool) -> Policy
         options.judge if judge else "none",
         options.detector,
         decomposer_free=not decomposer,
+        generator_tools=generator_tools,
     )
 
 
@@ -146,6 +152,20 @@ for _name, _column, _decomposer, _judge, _text in (
             uses_model=True,
             uses_judge=_judge,
             make_spec=partial(lmp_spec, decomposer=_decomposer, judge=_judge),
+        )
+    )
+for _name, _column, _judge, _text in (
+    ("lmp-rollout", "LMP+rollout", True, "LMP whose generator may roll its DMPs out first"),
+    ("lmp-jf-rollout", "LMP J/F+rollout", False, "LMP J/F whose generator may roll out first"),
+):
+    register_method(
+        Method(
+            _name,
+            _column,
+            _text + " (beyond the paper: --generator-tools rollout)",
+            uses_model=True,
+            uses_judge=_judge,
+            make_spec=partial(lmp_spec, decomposer=True, judge=_judge, generator_tools="rollout"),
         )
     )
 register_method(

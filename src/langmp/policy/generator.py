@@ -3,7 +3,8 @@
 ``MotionPlan`` is what any generator returns; ``dmp_action_schema`` is the pydantic schema a
 model must fill (one weight vector per DoF of length n_basis, each weight inside the DMP's
 bounds), built for the configured DMP so its sizes and bounds are always the DMP's own.
-``VLMGenerator`` asks a vision-language model; the rule-based planner lives in ``rule_based``.
+``VLMGenerator`` asks a vision-language model, offering it tools where configured (the
+``rollout`` tool, ``rollout_tool.py``); the rule-based planner lives in ``rule_based``.
 In the decomposer-free ablation a generator plans the whole task as a sequence of plans, each
 naming its own goal object.
 """
@@ -11,7 +12,7 @@ naming its own goal object.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from functools import cache
 from typing import Annotated, Any, Protocol
@@ -23,7 +24,7 @@ from pydantic import BaseModel, Field, create_model
 from langmp.constants import CARTESIAN_DOFS
 from langmp.dmp import CartesianDMP, DMPParameters
 from langmp.errors import InvalidInputError, PlanningError, UnknownObjectError
-from langmp.models import ImagePart, ModelRequest, TextPart, VisionLanguageModel
+from langmp.models import ImagePart, ModelRequest, TextPart, Tool, VisionLanguageModel
 from langmp.perception.scene import SceneState
 from langmp.policy.calls import CallListener, call_from_reply, notify
 from langmp.policy.subtask import Subtask, resolve_name
@@ -34,6 +35,8 @@ FloatArray = NDArray[np.float64]
 DZ_RANGE_M = (-0.30, 0.60)
 """Goal height offsets a generator may ask for, relative to the goal object's center."""
 DURATION_RANGE_S = (1.0, 20.0)
+DEFAULT_MAX_TOOL_CALLS = 4
+"""Tool calls a generator's model may make per subtask (``--max-tool-calls``)."""
 
 
 @dataclass(frozen=True)
@@ -207,12 +210,18 @@ class VLMGenerator:
         on_call: CallListener | None = None,
         prompt_version: str = DEFAULT_VERSION,
         temperature: float | None = None,
+        tools: Callable[[GenerationRequest], tuple[Tool, ...]] | None = None,
+        max_tool_calls: int = DEFAULT_MAX_TOOL_CALLS,
     ) -> None:
+        """``tools`` gives each request's tools (``rollout_tool.generator_tools``); the model may
+        call them ``max_tool_calls`` times per subtask before it answers."""
         self.model = model
         self.dmp = dmp
         self.on_call = on_call
         self.prompt_version = prompt_version
         self.temperature = temperature
+        self.tools = tools
+        self.max_tool_calls = max_tool_calls
 
     @property
     def name(self) -> str:
@@ -242,15 +251,25 @@ class VLMGenerator:
                 output_schema=schema_for_dmp(self.dmp),
                 purpose="generator",
                 temperature=self.temperature,
+                **self._tool_options(request),
             ),
             lambda values: plan_from_values(values, goal_object, subtask.text),
         )
         plan = checked.result
         notify(
             self.on_call,
-            call_from_reply("generator", checked.reply, f"{subtask.text}: {_plan_summary(plan)}"),
+            call_from_reply(
+                "generator",
+                checked.reply,
+                f"{subtask.text}: {_plan_summary(plan)}" + _tool_note(checked.reply.tool_calls),
+            ),
         )
         return plan
+
+    def _tool_options(self, request: GenerationRequest) -> dict[str, Any]:
+        """The request's tools and their budget, for ``ModelRequest`` (nothing without tools)."""
+        tools = self.tools(request) if self.tools is not None else ()
+        return {"tools": tools, "max_tool_calls": self.max_tool_calls} if tools else {}
 
     def generate_sequence(self, request: SequenceRequest) -> tuple[MotionPlan, ...]:
         system = load_prompt("generator", self.prompt_version).render(
@@ -303,6 +322,10 @@ class VLMGenerator:
 def schema_step(values: BaseModel, index: int) -> BaseModel:
     steps: list[BaseModel] = values.steps  # type: ignore[attr-defined]
     return steps[index]
+
+
+def _tool_note(tool_calls: int) -> str:
+    return f" after {tool_calls} tool call{'s' * (tool_calls != 1)}" if tool_calls else ""
 
 
 def _goal_rule(subtask: Subtask) -> str:
