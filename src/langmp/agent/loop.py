@@ -12,7 +12,8 @@ When the judge still objects after the last refinement, Algorithm 1 moves on
 (Pi <- Pi u phi_i); the record says so (status "exhausted", not accepted). If the decomposer
 proposes a different subtask on a retry, it gets a record of its own. The decomposer-free
 ablation (D/F) asks the generator for the whole sequence of DMPs at once and judges the whole
-attempt; both modes share the same attempt step.
+attempt; both modes share the same attempt step. With a judge, each motion also leaves key
+frames from during it and its path traced over the scene, which the judge sees.
 """
 
 from __future__ import annotations
@@ -39,6 +40,13 @@ from langmp.policy.decomposer import Decomposer, DecompositionRequest
 from langmp.policy.generator import GenerationRequest, Generator, MotionPlan, SequenceRequest
 from langmp.policy.grounding import render_grounding
 from langmp.policy.judge import Judge, JudgeRequest
+from langmp.policy.motion_evidence import (
+    KEY_FRAMES_PER_MOTION,
+    MAX_KEY_FRAMES,
+    MotionEvidence,
+    draw_path_trace,
+    pick_evenly,
+)
 from langmp.policy.subtask import Subtask
 from langmp.robot import EndEffectorState, ExecutionResult, Observation, Robot
 from langmp.safety import EnvelopeViolationError, check_trajectory
@@ -79,6 +87,8 @@ class AttemptOutcome:
     result: ExecutionResult | None
     unsafe: str | None = None
     feedback: str | None = None
+    key_frames: tuple[NDArray[np.uint8], ...] = field(default=(), repr=False)
+    """Camera frames taken during the motion, for the judge (none without a judge)."""
 
     @property
     def execution(self) -> str:
@@ -199,10 +209,11 @@ class LMPAgent:
         )
         unsafe, feedback = (None, None) if report.ok else (report.summary(), report.feedback())
         result: ExecutionResult | None = None
+        frames: list[NDArray[np.uint8]] = []
         if unsafe is None:
             t0 = time.monotonic()
             try:
-                result = self.robot.execute(anchored.trajectory)
+                result = self._execute(anchored, frames)
             except EnvelopeViolationError as error:
                 unsafe, feedback = str(error), error.report.feedback()
             except SafetyViolationError as error:
@@ -218,18 +229,37 @@ class LMPAgent:
         self.recorder.outcome(stem, index, attempt, label, anchored, result, unsafe)
         if unsafe is not None:
             self._say(f"  [safety] {unsafe.splitlines()[0]}")
-        return AttemptOutcome(anchored, result, unsafe, feedback)
+        return AttemptOutcome(anchored, result, unsafe, feedback, tuple(frames))
+
+    def _execute(self, anchored: AnchoredPlan, frames: list[NDArray[np.uint8]]) -> ExecutionResult:
+        """Execute; with a judge, keep key frames from during the motion in ``frames``."""
+        if self.judge is None:
+            return self.robot.execute(anchored.trajectory)
+        span_s = float(anchored.trajectory.times_s[-1] - anchored.trajectory.times_s[0])
+        every_s = span_s / (KEY_FRAMES_PER_MOTION + 1)
+        self.robot.add_frame_listener(frames.append, camera=self.config.camera, every_s=every_s)
+        try:
+            return self.robot.execute(anchored.trajectory)
+        finally:
+            self.robot.remove_frame_listener(frames.append)
 
     def _start_pose(self) -> FloatArray:
         return self._policy_view(self.robot.end_effector_state()).pose
 
     def _judge(
-        self, task: str, label: str, attempt: int, before: Perceived, execution: str
+        self,
+        task: str,
+        label: str,
+        attempt: int,
+        before: Perceived,
+        execution: str,
+        outcomes: Sequence[AttemptOutcome],
     ) -> str | None:
         """The judge's refinement (None: accepted), recorded; None without a judge (J/F)."""
         if self.judge is None:
             return None
         after = self.perceive(f"after {label}")
+        motion = self._motion(outcomes, after)
         verdict = self.judge.judge(
             JudgeRequest(
                 task=task,
@@ -239,10 +269,25 @@ class LMPAgent:
                 before_image=before.image,
                 after_image=after.image,
                 execution=execution,
+                motion=motion,
             )
         )
-        self.recorder.judge(self.judge.name, label, attempt, verdict)
+        self.recorder.judge(self.judge.name, label, attempt, verdict, motion)
         return verdict.refinement
+
+    def _motion(self, outcomes: Sequence[AttemptOutcome], after: Perceived) -> MotionEvidence:
+        """Key frames of every DMP judged together, and their measured path traced on the
+        image after them."""
+        frames = [frame for outcome in outcomes for frame in outcome.key_frames]
+        poses = [o.result.measured_poses for o in outcomes if o.result is not None]
+        poses = [p for p in poses if len(p)]
+        trace = None
+        if poses:
+            camera = after.observation.frames[self.config.camera].camera
+            trace = draw_path_trace(
+                after.image, camera, np.concatenate(poses), self.description.table_height_m
+            )
+        return MotionEvidence(pick_evenly(frames, MAX_KEY_FRAMES), trace)
 
     # --- Algorithm 1 --------------------------------------------------------------------------
 
@@ -381,6 +426,7 @@ class LMPAgent:
             self._update()
             planning_s = time.monotonic() - started
             outcome: AttemptOutcome | None = None
+            outcomes: list[AttemptOutcome] = []
             executions: list[str] = []
             for index, plan in enumerate(plans):
                 start = before.scene.end_effector.pose if index == 0 else self._start_pose()
@@ -392,10 +438,17 @@ class LMPAgent:
                 outcome = self._attempt(len(records), attempt, label, plan, before.scene, start)
                 if outcome.unsafe is not None:
                     break
+                outcomes.append(outcome)
                 executions.append(outcome.execution)
             assert outcome is not None  # a sequence holds at least one plan
             refinement = self._assess(
-                task, f"the whole task: {task}", before, outcome, record.attempts, executions
+                task,
+                f"the whole task: {task}",
+                before,
+                outcome,
+                record.attempts,
+                executions,
+                outcomes,
             )
             if refinement is None:
                 record.settle("accepted" if self.judge is not None else "unjudged")
@@ -420,13 +473,17 @@ class LMPAgent:
         outcome: AttemptOutcome,
         attempts: Sequence[AttemptRecord],
         executions: Sequence[str] | None = None,
+        outcomes: Sequence[AttemptOutcome] = (),
     ) -> str | None:
-        """The feedback for an attempt: the unsafe motion's, else the judge's (None: done)."""
+        """The feedback for an attempt: the unsafe motion's, else the judge's (None: done).
+        ``outcomes``: every DMP judged together (default: ``outcome`` alone)."""
         if outcome.unsafe is not None:
             return f"The last motion was unsafe, so it was refused or stopped: {outcome.feedback}"
         t0 = time.monotonic()
         execution = " | ".join(executions) if executions is not None else outcome.execution
-        refinement = self._judge(task, label, attempts[0].attempt, before, execution)
+        refinement = self._judge(
+            task, label, attempts[0].attempt, before, execution, outcomes or (outcome,)
+        )
         attempts[0].judge_s = time.monotonic() - t0  # one verdict, timed once
         for attempt in attempts:
             attempt.verdict = (

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import contextlib
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
@@ -26,6 +26,7 @@ from langmp.errors import InvalidInputError
 from langmp.policy.decomposer import DecompositionRequest
 from langmp.policy.generator import MotionPlan
 from langmp.policy.judge import Verdict
+from langmp.policy.motion_evidence import MotionEvidence
 from langmp.policy.subtask import Subtask
 from langmp.robot import ExecutionResult
 
@@ -54,6 +55,7 @@ class RunRecorder:
     rollout_rate_hz: float
     control_rate_hz: float
     plots: bool = True
+    _judged: int = field(default=0, init=False)
 
     # --- decisions ----------------------------------------------------------------------------
 
@@ -88,9 +90,22 @@ class RunRecorder:
             plans=[_plan_fields(p) for p in plans],
         )
 
-    def judge(self, source: str, subtask: str, attempt: int, verdict: Verdict) -> None:
+    def judge(
+        self,
+        source: str,
+        subtask: str,
+        attempt: int,
+        verdict: Verdict,
+        motion: MotionEvidence | None = None,
+    ) -> None:
+        """The verdict, with the images of the motion the judge saw (``RUN/motion/``)."""
         if self.folder is None:
             return
+        images: list[str] = []
+        if motion is not None:
+            self._judged += 1
+            stem = self.folder.attempt_stem(self._judged, attempt, subtask)
+            images = self.folder.save_motion(stem, motion)
         self.folder.record(
             "decision",
             role="judge",
@@ -100,6 +115,7 @@ class RunRecorder:
             success=verdict.success,
             feedback=verdict.refinement,
             reasoning=verdict.reasoning,
+            motion_images=images,
         )
         self.folder.write_summary()
 

@@ -11,6 +11,8 @@ Layout::
     RUN/attempts/NN-ATTEMPT-SUBTASK.json  the DMP: weights per DoF with units, goal, offsets,
                                           duration, start pose, DMP configuration
     RUN/attempts/NN-ATTEMPT-SUBTASK.npz   commanded trajectory, measured poses, times, contacts
+    RUN/motion/NN-ATTEMPT-SUBTASK-*.png   what the judge saw of the motion: frames during it
+                                          (during-K) and the end effector's path (trace)
     RUN/video.mp4            the whole run from the front camera
 
 A run folder belongs to one run: ``RunFolder`` refuses an existing folder that is not empty
@@ -34,6 +36,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from PIL import Image
 
 from langmp.agent.records import (
     AttemptParameters,
@@ -48,6 +51,7 @@ from langmp.errors import InvalidInputError
 from langmp.models.transcript import Transcript
 from langmp.models.usage import UsageSummary, UsageTracker
 from langmp.policy.generator import MotionPlan
+from langmp.policy.motion_evidence import MotionEvidence
 from langmp.robot import ExecutionResult
 from langmp.trajectory import CartesianTrajectory
 
@@ -181,6 +185,7 @@ LANGMP_FILES = (
     "transcript_images",
     "attempts",
     "plots",
+    "motion",
     "video.mp4",
     ".video.partial.mp4",
     RECORDED_TRANSCRIPT,
@@ -281,6 +286,19 @@ class RunFolder:
     def attempt_stem(self, index: int, attempt: int, subtask: str) -> str:
         """File name stem shared by an attempt's plot, parameters and trajectories."""
         return f"{index:02d}-{attempt}-{_slug(subtask)}"
+
+    def save_motion(self, stem: str, evidence: MotionEvidence) -> list[str]:
+        """Write the key frames and the trace a judge saw; return their paths in the folder."""
+        named = [(f"during-{i + 1}", f) for i, f in enumerate(evidence.key_frames)]
+        if evidence.trace is not None:
+            named.append(("trace", evidence.trace))
+        paths = []
+        for name, image in named:
+            path = self.root / "motion" / f"{stem}-{name}.png"
+            path.parent.mkdir(parents=True, exist_ok=True)
+            Image.fromarray(image).save(path)
+            paths.append(str(path.relative_to(self.root)))
+        return paths
 
     def save_parameters(self, stem: str, record: AttemptParameters) -> str:
         """Write the DMP's parameters; return the path relative to the run folder."""

@@ -1,7 +1,8 @@
 """The subtask judge: after each subtask, feedback r for a retry, or none to accept it.
 
 ``JudgeRequest`` carries what a judge may see: the task, the subtask, the scene before and after
-(images and descriptions) and a line about the execution. ``Verdict`` is its answer; a verdict
+(images and descriptions), a line about the execution, and the motion itself (key frames and
+the end effector's path as a trace, ``motion_evidence.py``). ``Verdict`` is its answer; a verdict
 with feedback makes Algorithm 1 undo the subtask and try again with r in both prompts.
 """
 
@@ -12,6 +13,8 @@ from typing import Protocol
 
 import numpy as np
 from numpy.typing import NDArray
+
+from langmp.policy.motion_evidence import MotionEvidence
 
 
 @dataclass(frozen=True)
@@ -25,6 +28,7 @@ class JudgeRequest:
     before_image: NDArray[np.uint8] | None = field(default=None, repr=False)
     after_image: NDArray[np.uint8] | None = field(default=None, repr=False)
     execution: str = ""
+    motion: MotionEvidence = field(default_factory=MotionEvidence)
 
 
 @dataclass(frozen=True)

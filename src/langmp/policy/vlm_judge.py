@@ -1,6 +1,7 @@
 """A vision-language model as the subtask judge (future work in the paper).
 
-It sees the images before and after, the two scene descriptions and the subtask, and answers
+It sees the images before and after, frames from during the motion and the end effector's path
+drawn over the scene, the two scene descriptions and the subtask, and answers
 ``JudgeReply``: a verdict and feedback, which Algorithm 1 treats like a human's words.
 """
 
@@ -11,6 +12,7 @@ from pydantic import BaseModel, Field
 from langmp.models import ImagePart, ModelRequest, TextPart, VisionLanguageModel
 from langmp.policy.calls import CallListener, call_from_reply, notify
 from langmp.policy.judge import JudgeRequest, Verdict
+from langmp.policy.motion_evidence import MotionEvidence
 from langmp.policy.templates import DEFAULT_VERSION, load_prompt
 
 
@@ -18,6 +20,24 @@ class JudgeReply(BaseModel):
     reasoning: str = Field(description="short reasoning, first")
     success: bool = Field(description="whether the subtask was achieved")
     feedback: str = Field(description="what to change next time; empty when successful")
+
+
+TRACE_LABEL = (
+    "The end effector's measured path, drawn as its shadow on the table over the scene image "
+    "(blue at the start, red at the end; yellow square: the gripper closed, ring: it opened):"
+)
+
+
+def motion_parts(motion: MotionEvidence) -> list[ImagePart]:
+    """The key frames and the trace as labelled images, in the order they happened."""
+    count = len(motion.key_frames)
+    parts = [
+        ImagePart(frame, label=f"During the motion ({i + 1} of {count}):")
+        for i, frame in enumerate(motion.key_frames)
+    ]
+    if motion.trace is not None:
+        parts.append(ImagePart(motion.trace, label=TRACE_LABEL))
+    return parts
 
 
 class VLMJudge:
@@ -49,6 +69,7 @@ class VLMJudge:
             parts.append(ImagePart(request.before_image, label="Before the subtask:"))
         if request.after_image is not None:
             parts.append(ImagePart(request.after_image, label="After the subtask:"))
+        parts += motion_parts(request.motion)
         reply = self.model.complete(
             ModelRequest(
                 system=load_prompt("judge", self.prompt_version).render(),
