@@ -6,8 +6,9 @@ and a person can open the exact pictures the model saw.
 
 Events (field ``event``): ``request`` (one round trip's full conversation), ``response`` (raw
 text, tokens, latency), ``attempt_error`` (a failed try and the delay before the next),
-``invalid`` (validation problems sent back), ``reply`` (the accepted, parsed value) and
-``failure`` (the error the caller got). All share ``call_id``; round-trip events share
+``invalid`` (validation problems sent back), ``tool_call`` (a tool the model called: its
+arguments and the result it read), ``reply`` (the accepted, parsed value) and ``failure`` (the
+error the caller got). All share ``call_id``; round-trip events share
 ``request_hash``, the key ``replay.py`` matches on.
 """
 
