@@ -10,6 +10,7 @@ import pytest
 from langmp.dmp import (
     CartesianDMP,
     DMPConfig,
+    DMPParameters,
     basis_centers,
     basis_effects,
     cartesian_rollout,
@@ -127,3 +128,31 @@ def test_the_prompt_quotes_the_robots_table_and_fingers() -> None:
     text = render_grounding(description=lowered)
     assert "z = -0.2 is the" in text
     assert "3 cm below it, so keep it at least 0.025 m above the table" in " ".join(text.split())
+
+
+@pytest.mark.parametrize("dmp", CONFIGS, ids=["default", "7-bases-alpha16"])
+def test_a_path_added_up_from_the_prompts_table_matches_the_rollout(dmp: CartesianDMP) -> None:
+    """What a model computes from the printed table (superposition) is the executed reference,
+    for random weights at the bounds' scale, starts, goals and durations."""
+    rows = _table_rows(render_grounding(dmp), "| t (of T) | reach | b0 |")
+    phases = np.array([float(row[0]) for row in rows])
+    reach = np.array([float(row[1]) for row in rows])
+    unit = np.array([[float(v) for v in row[2:]] for row in rows])
+    assert phases[-1] == pytest.approx(1.0 + dmp.config.settle_fraction)
+    assert unit.shape == (phases.size, dmp.n_basis)
+    rng = np.random.default_rng(16)
+    dt_s = 0.01  # the agent's rollout rate
+    for duration_s in (1.0, 4.0, 13.7) * 7:  # 0.1 T falls on the sample grid
+        bounds = np.array(dmp.weight_bounds)
+        weights = rng.uniform(-1.0, 1.0, (5, dmp.n_basis)) * bounds[:, None]
+        weights[4] = 0.0
+        start = np.append(rng.uniform([0.3, -0.3, 0.05, -1.5], [0.7, 0.3, 0.5, 1.5]), 0.0)
+        goal = rng.uniform([0.3, -0.3, 0.05, -1.5], [0.7, 0.3, 0.5, 1.5])
+        trajectory = cartesian_rollout(
+            DMPParameters(weights, goal, duration_s), start, dmp, dt_s=dt_s
+        )
+        samples = np.rint(phases * duration_s / dt_s).astype(int)
+        executed = trajectory.positions[samples, :4]
+        predicted = start[:4] + (goal - start[:4]) * reach[:, None] + unit @ weights[:4].T
+        np.testing.assert_allclose(predicted[:, :3], executed[:, :3], atol=0.001)
+        np.testing.assert_allclose(predicted[:, 3], executed[:, 3], atol=0.001 * np.pi / 0.5)

@@ -16,11 +16,14 @@ from langmp.dmp.cartesian import (
 )
 from langmp.dmp.config import DMPConfig
 from langmp.dmp.facts import (
+    SUPERPOSITION_PHASES,
     BasisEffect,
     StepEffect,
+    SuperpositionTable,
     basis_effects,
     constant_weight_gain,
     step_effects,
+    superposition_table,
     worst_case_final_error,
 )
 from langmp.dmp.fit import FitResult, fit_weights
@@ -30,6 +33,7 @@ from langmp.dmp.stepper import DMPState, step
 
 __all__ = [
     "DEFAULT_WEIGHT_BOUNDS",
+    "SUPERPOSITION_PHASES",
     "BasisEffect",
     "BasisKind",
     "CartesianDMP",
@@ -40,6 +44,7 @@ __all__ = [
     "Rollout",
     "SampleGrid",
     "StepEffect",
+    "SuperpositionTable",
     "basis_centers",
     "basis_effects",
     "cartesian_rollout",
@@ -54,5 +59,6 @@ __all__ = [
     "saturated_gripper_weights",
     "step",
     "step_effects",
+    "superposition_table",
     "worst_case_final_error",
 ]

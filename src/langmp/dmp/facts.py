@@ -14,6 +14,7 @@ from numpy.typing import NDArray
 from langmp.dmp.basis import BasisKind, basis_centers
 from langmp.dmp.config import DMPConfig
 from langmp.dmp.discretize import response_matrices
+from langmp.errors import InvalidInputError
 
 FloatArray = NDArray[np.float64]
 
@@ -94,6 +95,44 @@ def worst_case_final_error(config: DMPConfig, weight_bound: float, n_samples: in
         config, BasisKind.GAUSSIAN, n_samples, config.horizon_phase / (n_samples - 1)
     )
     return float(weight_bound * np.abs(matrices.weight_position[-1]).sum())
+
+
+SUPERPOSITION_PHASES = tuple(round(0.1 * k, 1) for k in range(16))
+"""Times (fractions of T) at which ``superposition_table`` reports the path."""
+
+
+@dataclass(frozen=True)
+class SuperpositionTable:
+    """The exact path of a Gaussian DoF at ``phases`` (fractions of T), for a model to add up.
+
+    The DMP is affine in its weights and start, so at each phase ``k``
+    ``x(t_k) = start + (goal - start) * reach[k] + sum_i w_i * displacement[k, i]``: ``reach`` is
+    the zero-weight fraction of the way to the goal, ``displacement`` (n_phases, n_basis) the
+    displacement per unit weight (in the DoF's own unit).
+    """
+
+    phases: tuple[float, ...]
+    reach: FloatArray
+    displacement: FloatArray
+
+
+def superposition_table(
+    config: DMPConfig = DMPConfig(), phases: tuple[float, ...] = SUPERPOSITION_PHASES
+) -> SuperpositionTable:
+    """The reach and the unit-weight responses at ``phases``, on the fine grid of the facts."""
+    dtt = config.horizon_phase / (_N_SAMPLES - 1)
+    matrices = response_matrices(config, BasisKind.GAUSSIAN, _N_SAMPLES, dtt)
+    index = np.rint(np.asarray(phases) / dtt).astype(int)
+    if np.any(index < 0) or np.any(index >= _N_SAMPLES):
+        raise InvalidInputError(
+            f"phases must lie in [0, {config.horizon_phase:g}] (the horizon), got {phases}"
+        )
+    initial_error = matrices.position_map[config.n_basis]
+    return SuperpositionTable(
+        tuple(phases),
+        1.0 - initial_error[index],
+        np.ascontiguousarray(matrices.weight_position[index]),
+    )
 
 
 def constant_weight_gain(config: DMPConfig = DMPConfig()) -> float:

@@ -21,12 +21,14 @@ from langmp.dmp import (
     CartesianDMP,
     DMPParameters,
     StepEffect,
+    SuperpositionTable,
     basis_centers,
     basis_effects,
     cartesian_rollout,
     constant_weight_gain,
     fit_weights,
     step_effects,
+    superposition_table,
     worst_case_final_error,
 )
 from langmp.policy.templates import DEFAULT_VERSION, load_prompt
@@ -63,6 +65,7 @@ class GroundingFacts:
     settle_fraction: float
     centers: tuple[float, ...]
     basis: tuple[BasisEffect, ...]
+    superposition: SuperpositionTable
     steps: tuple[StepEffect, ...]
     constant_gain: float
     weight_bounds: tuple[float, float, float, float, float]
@@ -179,6 +182,7 @@ def grounding_facts(dmp: CartesianDMP = CartesianDMP()) -> GroundingFacts:
         settle_fraction=config.settle_fraction,
         centers=tuple(float(c) for c in basis_centers(config)),
         basis=basis_effects(config),
+        superposition=superposition_table(config),
         steps=step_effects(dmp.gripper_config),
         constant_gain=constant_weight_gain(config),
         weight_bounds=dmp.weight_bounds,
@@ -199,6 +203,24 @@ def _basis_table(facts: GroundingFacts) -> str:
             f"{effect.peak_phase:.2f} | {effect.active_from_phase:.2f}-"
             f"{effect.active_until_phase:.2f} |"
         )
+    return "\n".join(lines)
+
+
+SUPERPOSITION_DIGITS = 4
+"""Decimals of the superposition table: enough that a sum over every basis at the weight bounds
+stays within a millimeter of the rollout."""
+
+
+def _superposition_table(facts: GroundingFacts) -> str:
+    table = facts.superposition
+    bases = range(facts.n_basis)
+    lines = [
+        "| t (of T) | reach | " + " | ".join(f"b{i}" for i in bases) + " |",
+        "|---" * (facts.n_basis + 2) + "|",
+    ]
+    for phase, reach, row in zip(table.phases, table.reach, table.displacement, strict=True):
+        cells = " | ".join(f"{v:.{SUPERPOSITION_DIGITS}f}" for v in row)
+        lines.append(f"| {phase:.1f} | {reach:.{SUPERPOSITION_DIGITS}f} | {cells} |")
     return "\n".join(lines)
 
 
@@ -271,6 +293,7 @@ def render_grounding(
         horizon=f"{1.0 + facts.settle_fraction:g}",
         centers=_vector(np.asarray(facts.centers), 2),
         basis_table=_basis_table(facts),
+        superposition_table=_superposition_table(facts),
         step_table=_step_table(facts),
         constant_gain=f"{facts.constant_gain:.3f}",
         weight_bounds=_bounds_text(facts),
