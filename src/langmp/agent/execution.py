@@ -17,7 +17,7 @@ from langmp.dmp import CartesianDMP, DMPParameters, cartesian_rollout
 from langmp.errors import InvalidInputError, PlanningError, UnknownObjectError
 from langmp.perception.scene import SceneState
 from langmp.policy.generator import MotionPlan
-from langmp.policy.goal import anchor_goal
+from langmp.policy.goal import anchor_pose, offset_goal
 from langmp.robot import ExecutionResult
 from langmp.trajectory import CartesianTrajectory
 
@@ -34,12 +34,15 @@ class AnchoredPlan:
 
 
 def anchor_plan(plan: MotionPlan, scene: SceneState, start_yaw_rad: float) -> DMPParameters:
-    """g = (p_x, p_y, p_z + dz, p_yaw + dyaw) of the plan's goal object in ``scene``."""
+    """g = (p_x, p_y, p_z + dz, p_yaw + dyaw) of the plan's goal object in ``scene`` (or of its
+    extended anchor, plus dx, dy)."""
     try:
-        obj = scene.get(plan.goal_object)
+        pose = anchor_pose(plan.goal_anchor, scene)
     except UnknownObjectError as error:
-        raise PlanningError(f"{plan.label or 'plan'}: goal object: {error}") from None
-    goal = anchor_goal(obj, plan.dz_m, plan.dyaw_rad, start_yaw_rad)
+        raise PlanningError(f"{plan.label or 'plan'}: goal anchor: {error}") from None
+    goal = offset_goal(
+        pose, plan.dz_m, plan.dyaw_rad, start_yaw_rad, plan.dx_m, plan.dy_m, plan.offset_frame
+    )
     return DMPParameters(plan.weights, goal, plan.duration_s)
 
 

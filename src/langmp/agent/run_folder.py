@@ -143,6 +143,8 @@ class RunSummary:
     generator: str
     judge: str
     ablation: str
+    goal_form: str = "paper"
+    """What the generator could say about its goals: "paper" or "extended" (``GoalForm``)."""
     robot: str = ""
     """The robot's ``RobotDescription.name``."""
     detector: str = ""

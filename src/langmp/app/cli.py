@@ -130,6 +130,14 @@ def build_parser() -> argparse.ArgumentParser:
         help="D/F ablation: the generator plans the whole task as a sequence of DMPs",
     )
     run.add_argument(
+        "--goal-form",
+        default="paper",
+        choices=("paper", "extended"),
+        help="paper (default): a goal is the target object's center plus dz, dyaw; extended "
+        "(beyond the paper): the model generator also sets dx, dy and may anchor the goal at the "
+        "table's center, edges and corners or between two objects",
+    )
+    run.add_argument(
         "--robot",
         default=None,
         metavar="MODULE:FACTORY",
@@ -199,6 +207,7 @@ def parse_run_spec(args: argparse.Namespace) -> RunSpec:
         args.judge,
         args.detector,
         decomposer_free=args.decomposer_free,
+        goal_form=args.goal_form,
     )
     out = Path(args.out) if args.out else _default_out(instruction)
     scene = args.scene or DEFAULT_SCENE

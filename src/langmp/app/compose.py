@@ -128,7 +128,13 @@ def build_policies(
                 dmp, description=description or TABLETOP_DESCRIPTION, on_call=on_call
             )
         else:
-            policies.generator = VLMGenerator(model(generator_source.model), dmp, on_call=on_call)
+            policies.generator = VLMGenerator(
+                model(generator_source.model),
+                dmp,
+                on_call=on_call,
+                goal_form=spec.goal_form,
+                robot=description,
+            )
         if spec.judge.kind == "human":
             policies.judge = HumanJudge(on_call=on_call)
         elif spec.judge.model is not None:

@@ -99,6 +99,7 @@ def run_agent(
         generator=spec.generator.describe(),
         judge=spec.judge.describe(),
         ablation=spec.ablation,
+        goal_form=spec.goal_form.value,
         robot=robot.description.name,
         command=list(command),
         cwd=str(Path.cwd()) if command else "",

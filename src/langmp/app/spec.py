@@ -5,6 +5,7 @@
 "human", "human:DIR" (the manual provider), "vlm:MODEL" or "sim" (the simulator judge, scripted,
 on a robot with ground truth). ``--detector``: "sim" (labels and
 masks from the simulator's segmentation render) or "vlm:MODEL" (``VLMLabelerDetector``).
+``--goal-form``: "paper" (default) or "extended" (``langmp.policy.goal.GoalForm``).
 Everything below this module receives these objects, never the strings.
 """
 
@@ -19,6 +20,7 @@ from typing import Final, Literal
 from langmp.agent.config import ablation_name
 from langmp.errors import InvalidInputError
 from langmp.models.registry import parse_model_string
+from langmp.policy.goal import GoalForm
 from langmp.policy.sim_judge import SIM_JUDGE_NAME
 
 RULE_BASED: Final = "rule-based"
@@ -129,15 +131,37 @@ def parse_detector(text: str) -> DetectorSpec:
     )
 
 
+def parse_goal_form(text: str) -> GoalForm:
+    """Parse a --goal-form string: "paper" or "extended"."""
+    try:
+        return GoalForm(text.strip().lower())
+    except ValueError:
+        raise InvalidInputError(
+            f"--goal-form {text!r} is not valid; use "
+            + " or ".join(form.value for form in GoalForm)
+            + " (paper: the goal is the target object's center plus dz, dyaw; extended: also "
+            "dx, dy and anchors such as the table's center or a point between two objects)"
+        ) from None
+
+
 @dataclass(frozen=True)
 class PolicySpec:
     """Every policy role of a run. ``decomposer`` None is the D/F ablation; a judge of kind
-    "none" is J/F."""
+    "none" is J/F. ``goal_form`` is what a model generator may say about its goal (the
+    rule-based planner anchors to objects, the paper's form)."""
 
     decomposer: PolicySource | None = PolicySource()
     generator: PolicySource = PolicySource()
     judge: JudgeSpec = JudgeSpec("none")
     detector: DetectorSpec = DetectorSpec()
+    goal_form: GoalForm = GoalForm.PAPER
+
+    def __post_init__(self) -> None:
+        if self.goal_form is not GoalForm.PAPER and self.generator.rule_based:
+            raise InvalidInputError(
+                f"--goal-form {self.goal_form} is for a model generator; the rule-based planner "
+                "uses the paper's form (--goal-form paper)"
+            )
 
     @classmethod
     def parse(
@@ -148,6 +172,7 @@ class PolicySpec:
         detector: str = "sim",
         *,
         decomposer_free: bool = False,
+        goal_form: str = GoalForm.PAPER,
     ) -> PolicySpec:
         source = parse_policy(decomposer, "--decomposer")
         return cls(
@@ -155,6 +180,7 @@ class PolicySpec:
             parse_policy(generator, "--generator"),
             parse_judge(judge),
             parse_detector(detector),
+            parse_goal_form(goal_form),
         )
 
     @property

@@ -27,6 +27,7 @@ if TYPE_CHECKING:
 from langmp.eval.failures import AttemptEvidence, EpisodeEvidence, assign_failure
 from langmp.eval.methods import Method, MethodOptions
 from langmp.eval.suite import Task, get_task
+from langmp.policy.goal import GoalForm
 
 THUMBNAIL_WIDTH_PX: Final = 192
 _SEEN = re.compile(
@@ -138,6 +139,8 @@ def run_command(task: str, seed: int, spec: PolicySpec, out: Path, fps: float | 
     command += ["--detector", f"vlm:{spec.detector.model}" if spec.detector.model else "sim"]
     if spec.decomposer is None:
         command.append("--decomposer-free")
+    if spec.goal_form is not GoalForm.PAPER:
+        command += ["--goal-form", spec.goal_form.value]
     command += ["--out", str(out), "--overwrite"]
     command += ["--no-video"] if fps is None else ["--fps", f"{fps:g}"]
     return command

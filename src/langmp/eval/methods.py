@@ -17,6 +17,7 @@ from importlib.metadata import entry_points
 
 from langmp.app.spec import RULE_BASED, PolicySpec
 from langmp.errors import InvalidInputError, UnknownNameError
+from langmp.policy.goal import GoalForm
 
 ENTRY_POINT_GROUP = "langmp.methods"
 
@@ -63,8 +64,11 @@ class Method:
         return self.make_spec(options)
 
 
-def lmp_spec(options: MethodOptions, *, decomposer: bool, judge: bool) -> PolicySpec:
-    """LMP with its ablation switches: the model decomposes (unless D/F) and generates."""
+def lmp_spec(
+    options: MethodOptions, *, decomposer: bool, judge: bool, goal_form: str = GoalForm.PAPER
+) -> PolicySpec:
+    """LMP with its ablation switches: the model decomposes (unless D/F) and generates, with
+    the paper's goals or the extended ones."""
     model = options.model or RULE_BASED
     return PolicySpec.parse(
         model,
@@ -72,6 +76,7 @@ def lmp_spec(options: MethodOptions, *, decomposer: bool, judge: bool) -> Policy
         options.judge if judge else "none",
         options.detector,
         decomposer_free=not decomposer,
+        goal_form=goal_form,
     )
 
 
@@ -146,6 +151,20 @@ for _name, _column, _decomposer, _judge, _text in (
             uses_model=True,
             uses_judge=_judge,
             make_spec=partial(lmp_spec, decomposer=_decomposer, judge=_judge),
+        )
+    )
+for _name, _column, _judge, _text in (
+    ("lmp-anchors", "LMP anchors", True, "LMP with the extended goal form (anchors, dx, dy)"),
+    ("lmp-anchors-jf", "LMP anchors J/F", False, "LMP anchors without the judge"),
+):
+    register_method(
+        Method(
+            _name,
+            _column,
+            _text,
+            uses_model=True,
+            uses_judge=_judge,
+            make_spec=partial(lmp_spec, decomposer=True, judge=_judge, goal_form=GoalForm.EXTENDED),
         )
     )
 register_method(

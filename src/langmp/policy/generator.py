@@ -5,7 +5,8 @@ model must fill (one weight vector per DoF of length n_basis, each weight inside
 bounds), built for the configured DMP so its sizes and bounds are always the DMP's own.
 ``VLMGenerator`` asks a vision-language model; the rule-based planner lives in ``rule_based``.
 In the decomposer-free ablation a generator plans the whole task as a sequence of plans, each
-naming its own goal object.
+naming its own goal object. With ``GoalForm.EXTENDED`` (beyond the paper) the schema also asks
+for an anchor and offsets dx, dy (``langmp.policy.goal``).
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cache
-from typing import Annotated, Any, Protocol
+from typing import Annotated, Any, Final, Literal, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -26,21 +27,35 @@ from langmp.errors import InvalidInputError, PlanningError, UnknownObjectError
 from langmp.models import ImagePart, ModelRequest, TextPart, VisionLanguageModel
 from langmp.perception.scene import SceneState
 from langmp.policy.calls import CallListener, call_from_reply, notify
+from langmp.policy.goal import (
+    TARGET_ANCHOR,
+    GoalAnchor,
+    GoalForm,
+    OffsetFrame,
+    TablePoint,
+    parse_anchor,
+    table_anchor,
+)
 from langmp.policy.subtask import Subtask, resolve_name
 from langmp.policy.templates import DEFAULT_VERSION, load_prompt
+from langmp.robot import RobotDescription
 
 FloatArray = NDArray[np.float64]
 
 DZ_RANGE_M = (-0.30, 0.60)
 """Goal height offsets a generator may ask for, relative to the goal object's center."""
 DURATION_RANGE_S = (1.0, 20.0)
+DXY_RANGE_M = (-0.50, 0.50)
+"""Horizontal goal offsets a generator may ask for in the extended goal form."""
 
 
 @dataclass(frozen=True)
 class MotionPlan:
     """One DMP action before it is anchored: weights (5, n_basis) and the goal offsets.
 
-    The goal is ``(p_x, p_y, p_z + dz_m, p_yaw + dyaw_rad)`` of ``goal_object``'s pose ``p``.
+    The goal is ``(p_x, p_y, p_z + dz_m, p_yaw + dyaw_rad)`` of ``goal_object``'s pose ``p``
+    (the paper's form). In the extended form ``anchor`` replaces the goal object as ``p`` and
+    (dx_m, dy_m), in ``offset_frame``'s axes, are added to p_x, p_y.
     """
 
     weights: FloatArray = field(repr=False)
@@ -51,15 +66,24 @@ class MotionPlan:
     reason: str = ""
     label: str = ""
     """What this DMP does, for logs and plots ("GRASP(banana)")."""
+    anchor: GoalAnchor | None = None
+    """None: the goal object's center, as in the paper."""
+    dx_m: float = 0.0
+    dy_m: float = 0.0
+    offset_frame: OffsetFrame = OffsetFrame.BASE
 
     def __post_init__(self) -> None:
         # The goal is only known once anchored; DMPParameters checks the weights' shape and
         # values and the duration the same way for both (the bounds are checked at rollout).
         checked = DMPParameters(self.weights, np.zeros(4), self.duration_s)
-        for name in ("dz_m", "dyaw_rad"):
+        for name in ("dz_m", "dyaw_rad", "dx_m", "dy_m"):
             if not math.isfinite(getattr(self, name)):
                 raise InvalidInputError(f"{name} must be finite, got {getattr(self, name)}")
         object.__setattr__(self, "weights", checked.weights)
+
+    @property
+    def goal_anchor(self) -> GoalAnchor:
+        return self.anchor if self.anchor is not None else GoalAnchor((self.goal_object,))
 
 
 @dataclass(frozen=True)
@@ -111,19 +135,46 @@ def _weight_field(n_basis: int, bound: float, description: str) -> Any:
     )
 
 
-def _action_fields(n_basis: int, bounds: tuple[float, ...]) -> dict[str, Any]:
+ANCHOR_FORMS: Final = (
+    f"{TARGET_ANCHOR!r} (the subtask's goal object), an object's scene name, "
+    + ", ".join(repr(p.text) for p in TablePoint)
+    + ", or 'between OBJECT and OBJECT'"
+)
+
+
+def _extended_fields() -> dict[str, Any]:
+    return {
+        "anchor": (str, Field(description="the point the offsets start from: " + ANCHOR_FORMS)),
+        "offset_frame": (
+            Literal["base", "anchor"],
+            Field(description="axes of dx_m, dy_m: the robot base's, or the anchor's yaw"),
+        ),
+        "dx_m": (
+            float,
+            Field(ge=DXY_RANGE_M[0], le=DXY_RANGE_M[1], description="goal x offset, m"),
+        ),
+        "dy_m": (
+            float,
+            Field(ge=DXY_RANGE_M[0], le=DXY_RANGE_M[1], description="goal y offset, m"),
+        ),
+    }
+
+
+def _action_fields(n_basis: int, bounds: tuple[float, ...], form: GoalForm) -> dict[str, Any]:
     units = ("m", "m", "m", "rad", "closure steps")
     fields: dict[str, Any] = {}
     for dof, unit, bound in zip(CARTESIAN_DOFS, units, bounds, strict=True):
         fields[f"{dof}_weights"] = _weight_field(
             n_basis, bound, f"{n_basis} {dof} weights in {unit}, each within +-{bound:g}"
         )
+    if form is GoalForm.EXTENDED:
+        fields.update(_extended_fields())
     fields["dz_m"] = (
         float,
         Field(
             ge=DZ_RANGE_M[0],
             le=DZ_RANGE_M[1],
-            description="goal height relative to the goal object's center, m",
+            description="goal height relative to the anchor (the goal object's center), m",
         ),
     )
     fields["dyaw_rad"] = (
@@ -138,23 +189,27 @@ def _action_fields(n_basis: int, bounds: tuple[float, ...]) -> dict[str, Any]:
 
 
 @cache
-def dmp_action_schema(n_basis: int, bounds: tuple[float, ...]) -> type[BaseModel]:
+def dmp_action_schema(
+    n_basis: int, bounds: tuple[float, ...], form: GoalForm = GoalForm.PAPER
+) -> type[BaseModel]:
     """Pydantic model of one DMP action for ``n_basis`` bases and per-DoF weight bounds."""
     return create_model(
         "DMPAction",
         reasoning=(str, Field(description="short reasoning about the motion, first")),
-        **_action_fields(n_basis, bounds),
+        **_action_fields(n_basis, bounds, form),
     )
 
 
 @cache
-def dmp_sequence_schema(n_basis: int, bounds: tuple[float, ...]) -> type[BaseModel]:
+def dmp_sequence_schema(
+    n_basis: int, bounds: tuple[float, ...], form: GoalForm = GoalForm.PAPER
+) -> type[BaseModel]:
     """Pydantic model of a whole task as DMPs, each with its goal object (D/F ablation)."""
     step = create_model(
         "DMPStep",
         label=(str, Field(description="what this DMP does, e.g. GRASP(sponge)")),
         goal_object=(str, Field(description="scene name of the object anchoring the goal")),
-        **_action_fields(n_basis, bounds),
+        **_action_fields(n_basis, bounds, form),
     )
     return create_model(
         "DMPSequence",
@@ -163,14 +218,19 @@ def dmp_sequence_schema(n_basis: int, bounds: tuple[float, ...]) -> type[BaseMod
     )
 
 
-def schema_for_dmp(dmp: CartesianDMP) -> type[BaseModel]:
-    return dmp_action_schema(dmp.n_basis, tuple(dmp.weight_bounds))
+def schema_for_dmp(dmp: CartesianDMP, form: GoalForm = GoalForm.PAPER) -> type[BaseModel]:
+    return dmp_action_schema(dmp.n_basis, tuple(dmp.weight_bounds), form)
 
 
 def plan_from_values(
-    values: BaseModel, goal_object: str, label: str, reason: str = ""
+    values: BaseModel,
+    goal_object: str,
+    label: str,
+    reason: str = "",
+    anchor: GoalAnchor | None = None,
 ) -> MotionPlan:
-    """A ``MotionPlan`` from a validated ``DMPAction`` (or ``DMPStep``)."""
+    """A ``MotionPlan`` from a validated ``DMPAction`` (or ``DMPStep``); the extended form's
+    offsets are read when the schema has them, its ``anchor`` already parsed."""
     data = values.model_dump()
     weights = np.array([data[f"{dof}_weights"] for dof in CARTESIAN_DOFS], dtype=np.float64)
     return MotionPlan(
@@ -181,6 +241,10 @@ def plan_from_values(
         goal_object=goal_object,
         reason=reason or str(data.get("reasoning", "")),
         label=label,
+        anchor=anchor,
+        dx_m=float(data.get("dx_m", 0.0)),
+        dy_m=float(data.get("dy_m", 0.0)),
+        offset_frame=OffsetFrame(data.get("offset_frame", OffsetFrame.BASE)),
     )
 
 
@@ -197,7 +261,10 @@ def _user_parts(text: str, image: NDArray[np.uint8] | None) -> tuple[TextPart | 
 
 
 class VLMGenerator:
-    """pi_G as a vision-language model filling ``DMPAction`` from prompts/generator.v1.md."""
+    """pi_G as a vision-language model filling ``DMPAction`` from prompts/generator.v1.md.
+
+    ``goal_form`` EXTENDED adds prompts/generator_goals.v1.md and the anchor and dx, dy fields.
+    """
 
     def __init__(
         self,
@@ -207,12 +274,19 @@ class VLMGenerator:
         on_call: CallListener | None = None,
         prompt_version: str = DEFAULT_VERSION,
         temperature: float | None = None,
+        goal_form: GoalForm = GoalForm.PAPER,
+        robot: RobotDescription | None = None,
     ) -> None:
+        from langmp.policy.rule_based.tabletop import TABLETOP_DESCRIPTION
+
         self.model = model
         self.dmp = dmp
         self.on_call = on_call
         self.prompt_version = prompt_version
         self.temperature = temperature
+        self.goal_form = goal_form
+        self.robot = robot or TABLETOP_DESCRIPTION
+        """Whose table the table anchors lie on."""
 
     @property
     def name(self) -> str:
@@ -222,28 +296,31 @@ class VLMGenerator:
         subtask = request.subtask
         if subtask.done or subtask.goal_object is None:
             raise PlanningError(f"cannot generate a motion for {subtask.text!r}")
-        system = load_prompt("generator", self.prompt_version).render(
-            grounding=request.grounding, n_basis=self.dmp.n_basis
-        )
+        goal_object = subtask.goal_object
         user = load_prompt("generator_user", self.prompt_version).render(
             task=request.task,
             subtask=subtask.text,
-            goal_object=subtask.goal_object,
+            goal_formula=_goal_formula(self.goal_form, goal_object),
             goal_rule=_goal_rule(subtask),
             completed=", ".join(s.text for s in request.completed) or "none",
             description=request.description,
             feedback=_feedback_text(request.feedback),
         )
-        goal_object = subtask.goal_object
+        scene = request.scene
+
+        def plan_of(values: BaseModel) -> MotionPlan:
+            anchor = self._anchor(values.model_dump(), goal_object, scene)
+            return plan_from_values(values, goal_object, subtask.text, anchor=anchor)
+
         checked = self.model.complete(
             ModelRequest(
-                system=system,
+                system=self._system(request.grounding),
                 user=_user_parts(user, request.image),
-                output_schema=schema_for_dmp(self.dmp),
+                output_schema=schema_for_dmp(self.dmp, self.goal_form),
                 purpose="generator",
                 temperature=self.temperature,
             ),
-            lambda values: plan_from_values(values, goal_object, subtask.text),
+            plan_of,
         )
         plan = checked.result
         notify(
@@ -253,16 +330,16 @@ class VLMGenerator:
         return plan
 
     def generate_sequence(self, request: SequenceRequest) -> tuple[MotionPlan, ...]:
-        system = load_prompt("generator", self.prompt_version).render(
-            grounding=request.grounding, n_basis=self.dmp.n_basis
-        )
         user = load_prompt("generator_sequence", self.prompt_version).render(
             task=request.task,
+            goal_formula=_sequence_goal_formula(self.goal_form),
             names=", ".join(request.scene.names),
             description=request.description,
             feedback=_feedback_text(request.feedback),
         )
-        schema = dmp_sequence_schema(self.dmp.n_basis, tuple(self.dmp.weight_bounds))
+        schema = dmp_sequence_schema(
+            self.dmp.n_basis, tuple(self.dmp.weight_bounds), self.goal_form
+        )
         scene = request.scene
 
         def plans_of(values: BaseModel) -> tuple[MotionPlan, ...]:
@@ -275,12 +352,18 @@ class VLMGenerator:
                         f"steps.{i}.goal_object: {error}; goal_object must be one of: "
                         + ", ".join(scene.names)
                     ) from None
-                plans.append(plan_from_values(schema_step(values, i), goal, step["label"]))
+                try:
+                    anchor = self._anchor(step, goal, scene)
+                except UnknownObjectError as error:
+                    raise UnknownObjectError(f"steps.{i}.anchor: {error}") from None
+                plans.append(
+                    plan_from_values(schema_step(values, i), goal, step["label"], anchor=anchor)
+                )
             return tuple(plans)
 
         checked = self.model.complete(
             ModelRequest(
-                system=system,
+                system=self._system(request.grounding),
                 user=_user_parts(user, request.image),
                 output_schema=schema,
                 purpose="generator-sequence",
@@ -298,6 +381,58 @@ class VLMGenerator:
             ),
         )
         return plans
+
+    def _system(self, grounding: str) -> str:
+        system = load_prompt("generator", self.prompt_version).render(
+            grounding=grounding, n_basis=self.dmp.n_basis
+        )
+        if self.goal_form is GoalForm.PAPER:
+            return system
+        return system + "\n\n" + render_goal_forms(self.robot, self.prompt_version)
+
+    def _anchor(
+        self, data: dict[str, Any], goal_object: str, scene: SceneState
+    ) -> GoalAnchor | None:
+        if self.goal_form is GoalForm.PAPER:
+            return None
+        return parse_anchor(str(data["anchor"]), goal_object, scene, self.robot)
+
+
+def render_goal_forms(robot: RobotDescription, version: str = DEFAULT_VERSION) -> str:
+    """The extended goal form's prompt, with ``robot``'s table points in the base frame."""
+    points = []
+    for point in TablePoint:
+        x, y, _ = table_anchor(point, robot).point_m or (0.0, 0.0, 0.0)
+        points.append(f'  - "{point.text}" at (x {x:.3f}, y {y:.3f}) m')
+    return load_prompt("generator_goals", version).render(
+        table_z=f"{robot.table_height_m:g}",
+        table_points="\n".join(points),
+        dxy_range=f"[{DXY_RANGE_M[0]:g}, {DXY_RANGE_M[1]:g}] m",
+    )
+
+
+def _goal_formula(form: GoalForm, goal_object: str) -> str:
+    if form is GoalForm.PAPER:
+        return (
+            f"The goal is (p_x, p_y, p_z + dz_m, p_yaw + dyaw_rad) of the pose p of {goal_object}."
+        )
+    return (
+        "The goal is (a_x + dx, a_y + dy, a_z + dz_m, a_yaw + dyaw_rad) of the pose a of the "
+        f'anchor you choose; anchor "{TARGET_ANCHOR}" is {goal_object}.'
+    )
+
+
+def _sequence_goal_formula(form: GoalForm) -> str:
+    if form is GoalForm.PAPER:
+        return (
+            "its goal is (p_x, p_y, p_z + dz_m, p_yaw + dyaw_rad) of that object's pose p as it\n"
+            "is now, in this scene."
+        )
+    return (
+        "its goal is (a_x + dx, a_y + dy, a_z + dz_m, a_yaw + dyaw_rad) of the pose a of the "
+        f'anchor it chooses, as it is now, in this scene; anchor "{TARGET_ANCHOR}" is its '
+        "goal_object."
+    )
 
 
 def schema_step(values: BaseModel, index: int) -> BaseModel:
@@ -322,8 +457,14 @@ def _plan_summary(plan: MotionPlan) -> str:
         gripper.append(f"close@b{closes[0]}")
     if opens.size:
         gripper.append(f"open@b{opens[0]}")
+    anchor = plan.goal_object
+    if plan.anchor is not None:
+        anchor = (
+            f"{plan.anchor.text} + (dx {plan.dx_m:+.3f}, dy {plan.dy_m:+.3f}) m "
+            f"in the {plan.offset_frame} frame"
+        )
     return (
-        f"goal {plan.goal_object} dz {plan.dz_m:+.3f} m, dyaw {plan.dyaw_rad:+.2f} rad, "
+        f"goal {anchor} dz {plan.dz_m:+.3f} m, dyaw {plan.dyaw_rad:+.2f} rad, "
         f"T {plan.duration_s:.1f} s" + (f", gripper {' '.join(gripper)}" if gripper else "")
     )
 
