@@ -29,6 +29,7 @@ from langmp.agent.config import AgentConfig
 from langmp.agent.execution import AnchoredPlan, describe_execution, rollout_plan
 from langmp.agent.recorder import RunRecorder
 from langmp.agent.run_folder import AttemptRecord, RunFolder, SubtaskRecord
+from langmp.camera import CameraModel
 from langmp.constants import GRIPPER
 from langmp.dmp import CartesianDMP
 from langmp.errors import LangmpError, PlanningError, SafetyViolationError
@@ -55,6 +56,7 @@ class Perceived:
     scene: SceneState
     description: str
     image: NDArray[np.uint8]
+    camera: CameraModel
 
 
 @dataclass(frozen=True)
@@ -171,7 +173,7 @@ class LMPAgent:
         self._looks += 1
         if self.folder is not None:
             self.folder.add_scene(f"{self._looks}. {heading}", description)
-        return Perceived(observation, scene, description, frame.rgb)
+        return Perceived(observation, scene, description, frame.rgb, frame.camera)
 
     def _say(self, text: str) -> None:
         if self.progress is not None:
@@ -331,6 +333,7 @@ class LMPAgent:
                     before.image,
                     tuple(feedback),
                     tuple(run.completed),
+                    camera=before.camera,
                 )
             )
             self.recorder.generator(self.generator.name, subtask.text, retry, (plan,), retry)
@@ -373,6 +376,7 @@ class LMPAgent:
                     self.grounding,
                     before.image,
                     tuple(feedback),
+                    camera=before.camera,
                 )
             )
             record = SubtaskRecord(f"{task} (decomposer-free, {len(plans)} DMPs)")

@@ -145,6 +145,8 @@ class RunSummary:
     ablation: str
     goal_form: str = "paper"
     """What the generator could say about its goals: "paper" or "extended" (``GoalForm``)."""
+    image_view: str = ""
+    """How the generator was sent the image (``ImageView.describe``)."""
     robot: str = ""
     """The robot's ``RobotDescription.name``."""
     detector: str = ""

@@ -138,6 +138,20 @@ def build_parser() -> argparse.ArgumentParser:
         "table's center, edges and corners or between two objects",
     )
     run.add_argument(
+        "--image-overlay",
+        action="store_true",
+        help="draw the base frame's axes and a 0.1 m grid on the table over the image the model "
+        "generator is sent (recorded in the summary and the transcript)",
+    )
+    run.add_argument(
+        "--image-width",
+        type=int,
+        default=None,
+        metavar="PX",
+        help="resize the image the model generator is sent to PX pixels wide (default: the "
+        "camera's resolution)",
+    )
+    run.add_argument(
         "--robot",
         default=None,
         metavar="MODULE:FACTORY",
@@ -191,6 +205,7 @@ def check_writable(folder: Path) -> None:
 def parse_run_spec(args: argparse.Namespace) -> RunSpec:
     """Every command-line input of ``langmp run``, validated, as a ``RunSpec``."""
     from langmp.app.spec import (
+        ImageView,
         PolicySpec,
         RunSpec,
         validate_fps,
@@ -208,6 +223,7 @@ def parse_run_spec(args: argparse.Namespace) -> RunSpec:
         args.detector,
         decomposer_free=args.decomposer_free,
         goal_form=args.goal_form,
+        image_view=ImageView(overlay=args.image_overlay, width_px=args.image_width),
     )
     out = Path(args.out) if args.out else _default_out(instruction)
     scene = args.scene or DEFAULT_SCENE

@@ -134,6 +134,7 @@ def build_policies(
                 on_call=on_call,
                 goal_form=spec.goal_form,
                 robot=description,
+                image_view=spec.image_view,
             )
         if spec.judge.kind == "human":
             policies.judge = HumanJudge(on_call=on_call)

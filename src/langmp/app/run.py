@@ -100,6 +100,7 @@ def run_agent(
         judge=spec.judge.describe(),
         ablation=spec.ablation,
         goal_form=spec.goal_form.value,
+        image_view=spec.image_view.describe(),
         robot=robot.description.name,
         command=list(command),
         cwd=str(Path.cwd()) if command else "",

@@ -6,6 +6,7 @@
 on a robot with ground truth). ``--detector``: "sim" (labels and
 masks from the simulator's segmentation render) or "vlm:MODEL" (``VLMLabelerDetector``).
 ``--goal-form``: "paper" (default) or "extended" (``langmp.policy.goal.GoalForm``).
+``--image-overlay`` and ``--image-width``: how the generator sees the image (``ImageView``).
 Everything below this module receives these objects, never the strings.
 """
 
@@ -13,7 +14,7 @@ from __future__ import annotations
 
 import math
 import unicodedata
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Final, Literal
 
@@ -21,6 +22,7 @@ from langmp.agent.config import ablation_name
 from langmp.errors import InvalidInputError
 from langmp.models.registry import parse_model_string
 from langmp.policy.goal import GoalForm
+from langmp.policy.image_view import ImageView
 from langmp.policy.sim_judge import SIM_JUDGE_NAME
 
 RULE_BASED: Final = "rule-based"
@@ -155,12 +157,18 @@ class PolicySpec:
     judge: JudgeSpec = JudgeSpec("none")
     detector: DetectorSpec = DetectorSpec()
     goal_form: GoalForm = GoalForm.PAPER
+    image_view: ImageView = field(default_factory=ImageView)
 
     def __post_init__(self) -> None:
         if self.goal_form is not GoalForm.PAPER and self.generator.rule_based:
             raise InvalidInputError(
                 f"--goal-form {self.goal_form} is for a model generator; the rule-based planner "
                 "uses the paper's form (--goal-form paper)"
+            )
+        if not self.image_view.plain and self.generator.rule_based:
+            raise InvalidInputError(
+                "--image-overlay and --image-width change the image a model generator is sent; "
+                "the rule-based planner reads no image"
             )
 
     @classmethod
@@ -173,6 +181,7 @@ class PolicySpec:
         *,
         decomposer_free: bool = False,
         goal_form: str = GoalForm.PAPER,
+        image_view: ImageView | None = None,
     ) -> PolicySpec:
         source = parse_policy(decomposer, "--decomposer")
         return cls(
@@ -181,6 +190,7 @@ class PolicySpec:
             parse_judge(judge),
             parse_detector(detector),
             parse_goal_form(goal_form),
+            image_view or ImageView(),
         )
 
     @property

@@ -141,6 +141,10 @@ def run_command(task: str, seed: int, spec: PolicySpec, out: Path, fps: float | 
         command.append("--decomposer-free")
     if spec.goal_form is not GoalForm.PAPER:
         command += ["--goal-form", spec.goal_form.value]
+    if spec.image_view.overlay:
+        command.append("--image-overlay")
+    if spec.image_view.width_px is not None:
+        command += ["--image-width", str(spec.image_view.width_px)]
     command += ["--out", str(out), "--overwrite"]
     command += ["--no-video"] if fps is None else ["--fps", f"{fps:g}"]
     return command

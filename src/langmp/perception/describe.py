@@ -96,6 +96,28 @@ def describe_robot(end_effector: EndEffectorState, held_object: str | None) -> s
     )
 
 
+def _above_or_below(offset_m: float) -> str:
+    return f"{_fmt(abs(offset_m))} m {'above' if offset_m >= 0 else 'below'}"
+
+
+def describe_held_geometry(state: SceneState) -> str | None:
+    """Where the held object sits relative to the end effector point, as perceived now: a model
+    that lowers it onto something must aim its bottom, not the fingers. None when nothing is
+    held (or the held object is not in view)."""
+    if state.held_object is None or state.held_object not in state.names:
+        return None
+    obj = state.get(state.held_object)
+    tcp = state.end_effector.position_m
+    bottom_m = float(obj.position_m[2] - obj.extent_m[2] / 2) - float(tcp[2])
+    top_m = obj.top_height_m - float(tcp[2])
+    dx_m, dy_m = (float(v) for v in obj.position_m[:2] - tcp[:2])
+    return (
+        f"Held {obj.name}: its bottom is {_above_or_below(bottom_m)} the end effector point and "
+        f"its top {_above_or_below(top_m)} it; its center is offset by (dx {_fmt(dx_m)}, "
+        f"dy {_fmt(dy_m)}) m from it horizontally."
+    )
+
+
 def describe_scene(state: SceneState) -> str:
     """The full description of a scene, deterministic for a given state."""
     objects = sorted(state.objects, key=scene_order_key)
@@ -106,4 +128,7 @@ def describe_scene(state: SceneState) -> str:
     else:
         lines.append("Objects: none detected.")
     lines.append(describe_robot(state.end_effector, state.held_object))
+    held = describe_held_geometry(state)
+    if held is not None:
+        lines.append(held)
     return "\n".join(lines)

@@ -21,6 +21,7 @@ from langmp.errors import PlanningError, UnknownObjectError
 from langmp.models import ImagePart, ModelRequest, TextPart, VisionLanguageModel
 from langmp.perception.scene import SceneState
 from langmp.policy.calls import CallListener, call_from_reply, notify
+from langmp.policy.names import describe_names
 from langmp.policy.subtask import Subtask, SubtaskFormatError, parse_and_validate
 from langmp.policy.templates import DEFAULT_VERSION, load_prompt
 
@@ -88,6 +89,7 @@ class VLMDecomposer:
             task=request.task,
             completed=", ".join(s.text for s in request.completed) or "none",
             description=request.description,
+            other_names=describe_names(request.scene),
             feedback=_feedback_text(request.feedback),
         )
         parts: tuple[TextPart | ImagePart, ...] = (TextPart(text),)

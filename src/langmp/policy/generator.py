@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 from pydantic import BaseModel, Field, create_model
 
+from langmp.camera import CameraModel
 from langmp.constants import CARTESIAN_DOFS
 from langmp.dmp import CartesianDMP, DMPParameters
 from langmp.errors import InvalidInputError, PlanningError, UnknownObjectError
@@ -36,6 +37,8 @@ from langmp.policy.goal import (
     parse_anchor,
     table_anchor,
 )
+from langmp.policy.image_view import ImageView, describe_camera_axes, prepare_image
+from langmp.policy.names import describe_names
 from langmp.policy.subtask import Subtask, resolve_name
 from langmp.policy.templates import DEFAULT_VERSION, load_prompt
 from langmp.robot import RobotDescription
@@ -102,6 +105,8 @@ class GenerationRequest:
     image: NDArray[np.uint8] | None = field(default=None, repr=False)
     feedback: tuple[str, ...] = ()
     completed: tuple[Subtask, ...] = ()
+    camera: CameraModel | None = None
+    """The camera that took ``image``, for an overlay drawn in the base frame."""
 
 
 @dataclass(frozen=True)
@@ -114,6 +119,7 @@ class SequenceRequest:
     grounding: str
     image: NDArray[np.uint8] | None = field(default=None, repr=False)
     feedback: tuple[str, ...] = ()
+    camera: CameraModel | None = None
 
 
 class Generator(Protocol):
@@ -254,12 +260,6 @@ def _feedback_text(feedback: Sequence[str]) -> str:
     return "\n".join(f"{i + 1}. {text}" for i, text in enumerate(feedback))
 
 
-def _user_parts(text: str, image: NDArray[np.uint8] | None) -> tuple[TextPart | ImagePart, ...]:
-    if image is None:
-        return (TextPart(text),)
-    return (TextPart(text), ImagePart(image, label="Camera image of the scene:"))
-
-
 class VLMGenerator:
     """pi_G as a vision-language model filling ``DMPAction`` from prompts/generator.v1.md.
 
@@ -276,6 +276,7 @@ class VLMGenerator:
         temperature: float | None = None,
         goal_form: GoalForm = GoalForm.PAPER,
         robot: RobotDescription | None = None,
+        image_view: ImageView | None = None,
     ) -> None:
         from langmp.policy.rule_based.tabletop import TABLETOP_DESCRIPTION
 
@@ -286,7 +287,8 @@ class VLMGenerator:
         self.temperature = temperature
         self.goal_form = goal_form
         self.robot = robot or TABLETOP_DESCRIPTION
-        """Whose table the table anchors lie on."""
+        """Whose table the table anchors and the image overlay lie on."""
+        self.image_view = image_view or ImageView()
 
     @property
     def name(self) -> str:
@@ -304,6 +306,7 @@ class VLMGenerator:
             goal_rule=_goal_rule(subtask),
             completed=", ".join(s.text for s in request.completed) or "none",
             description=request.description,
+            other_names=describe_names(request.scene),
             feedback=_feedback_text(request.feedback),
         )
         scene = request.scene
@@ -315,7 +318,7 @@ class VLMGenerator:
         checked = self.model.complete(
             ModelRequest(
                 system=self._system(request.grounding),
-                user=_user_parts(user, request.image),
+                user=self._user_parts(user, request.image, request.camera),
                 output_schema=schema_for_dmp(self.dmp, self.goal_form),
                 purpose="generator",
                 temperature=self.temperature,
@@ -335,6 +338,7 @@ class VLMGenerator:
             goal_formula=_sequence_goal_formula(self.goal_form),
             names=", ".join(request.scene.names),
             description=request.description,
+            other_names=describe_names(request.scene),
             feedback=_feedback_text(request.feedback),
         )
         schema = dmp_sequence_schema(
@@ -364,7 +368,7 @@ class VLMGenerator:
         checked = self.model.complete(
             ModelRequest(
                 system=self._system(request.grounding),
-                user=_user_parts(user, request.image),
+                user=self._user_parts(user, request.image, request.camera),
                 output_schema=schema,
                 purpose="generator-sequence",
                 temperature=self.temperature,
@@ -381,6 +385,19 @@ class VLMGenerator:
             ),
         )
         return plans
+
+    def _user_parts(
+        self, text: str, image: NDArray[np.uint8] | None, camera: CameraModel | None
+    ) -> tuple[TextPart | ImagePart, ...]:
+        if image is None:
+            return (TextPart(text),)
+        notes = [] if camera is None else [describe_camera_axes(camera, self.robot)]
+        shown = image
+        if not self.image_view.plain:
+            shown = prepare_image(image, camera, self.robot, self.image_view)
+            notes.append(self.image_view.describe())
+        label = "Camera image of the scene" + (f" ({'; '.join(notes)})" if notes else "") + ":"
+        return (TextPart(text), ImagePart(shown, label=label))
 
     def _system(self, grounding: str) -> str:
         system = load_prompt("generator", self.prompt_version).render(
