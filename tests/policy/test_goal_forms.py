@@ -271,3 +271,22 @@ def test_an_lmp_anchors_run_places_from_the_table_center(tmp_path: Path) -> None
     assert saved["goal_form"] == "extended"
     placed = saved["subtasks"][1]["attempts"][-1]
     np.testing.assert_allclose(placed["goal"][:2], plate[:2], atol=1e-6)
+
+
+def test_the_command_line_switches_reach_the_spec_and_the_resume_command(tmp_path: Path) -> None:
+    from langmp.app.cli import build_parser, parse_run_spec
+    from langmp.eval.episode import run_command
+
+    model = "openai-compatible:http://127.0.0.1:9/v1#m"
+    args = build_parser().parse_args(
+        ["run", "push the banana", "--decomposer", model, "--generator", model, "--goal-form",
+         "extended", "--image-overlay", "--image-width", "640", "--out", str(tmp_path / "r")]
+    )  # fmt: skip
+    policies = parse_run_spec(args).policies
+    assert policies.goal_form is GoalForm.EXTENDED
+    assert policies.image_view.overlay and policies.image_view.width_px == 640
+    command = run_command("push the banana", 0, policies, tmp_path / "r", None)
+    assert command[command.index("--goal-form") + 1] == "extended"
+    assert "--image-overlay" in command and command[command.index("--image-width") + 1] == "640"
+    plain = run_command("push the banana", 0, PolicySpec.parse(model, model), tmp_path, None)
+    assert "--goal-form" not in plain and "--image-overlay" not in plain
