@@ -163,3 +163,19 @@ def test_langmp_run_takes_the_switch() -> None:
         3,
     )
     assert parse_run_spec(build_parser().parse_args(argv)).policies.generator.tools == ()
+
+
+def test_the_resume_command_of_an_episode_keeps_the_tools(tmp_path: Path) -> None:
+    """``langmp eval``'s run folders record the ``langmp run`` command that reruns them; a
+    method with the rollout tool must rerun with it."""
+    from langmp.app.cli import _suite_task, build_parser, parse_run_spec
+    from langmp.eval.episode import run_command
+    from langmp.eval.methods import MethodOptions, get_method
+
+    spec = get_method("lmp-jf-rollout").spec(MethodOptions(model="openai:gpt-test"))
+    command = run_command("banana-on-plate", 0, spec, tmp_path / "r", None, plots=False)
+    args = build_parser().parse_args(command)
+    _suite_task(args)
+    rerun = parse_run_spec(args)
+    assert rerun.policies.generator == spec.generator
+    assert not rerun.plots

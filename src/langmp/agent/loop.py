@@ -37,6 +37,7 @@ from langmp.agent.execution import (
 )
 from langmp.agent.recorder import RunRecorder
 from langmp.agent.run_folder import AttemptRecord, RunFolder, SubtaskRecord
+from langmp.camera import CameraModel
 from langmp.dmp import CartesianDMP
 from langmp.errors import LangmpError, PlanningError
 from langmp.perception import describe_scene, perceive
@@ -69,6 +70,7 @@ class Perceived:
     scene: SceneState
     description: str
     image: NDArray[np.uint8]
+    camera: CameraModel
 
 
 def observe_scene(
@@ -84,7 +86,7 @@ def observe_scene(
     frame = observation.frames[config.camera]
     end_effector = policy_view(observation.end_effector)
     scene = perceive(frame, end_effector, config.detector, perception)
-    return Perceived(observation, scene, describe_scene(scene), frame.rgb)
+    return Perceived(observation, scene, describe_scene(scene), frame.rgb, frame.camera)
 
 
 @dataclass(frozen=True)
@@ -373,6 +375,7 @@ class LMPAgent:
                     before.image,
                     tuple(feedback),
                     tuple(run.completed),
+                    camera=before.camera,
                 )
             )
             self.recorder.generator(self.generator.name, subtask.text, retry, (plan,), retry)
@@ -415,6 +418,7 @@ class LMPAgent:
                     self.grounding,
                     before.image,
                     tuple(feedback),
+                    camera=before.camera,
                 )
             )
             record = SubtaskRecord(f"{task} (decomposer-free, {len(plans)} DMPs)")

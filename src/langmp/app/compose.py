@@ -141,6 +141,9 @@ def build_policies(
                 on_call=on_call,
                 tools=generator_tools(generator_source.tools, dmp, envelope),
                 max_tool_calls=generator_source.max_tool_calls,
+                goal_form=spec.goal_form,
+                robot=description,
+                image_view=spec.image_view,
             )
         if spec.judge.kind == "human":
             policies.judge = HumanJudge(on_call=on_call)

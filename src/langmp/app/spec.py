@@ -6,6 +6,8 @@ the rollout tool, ``--max-tool-calls`` times per subtask. ``--judge``: "none" (a
 judge-free, J/F), "human", "human:DIR" (the manual provider), "vlm:MODEL" or "sim" (the
 simulator judge, scripted, on a robot with ground truth). ``--detector``: "sim" (labels and masks
 from the simulator's segmentation render) or "vlm:MODEL" (``VLMLabelerDetector``).
+``--goal-form``: "paper" (default) or "extended" (``langmp.policy.goal.GoalForm``).
+``--image-overlay`` and ``--image-width``: how the generator sees the image (``ImageView``).
 Everything below this module receives these objects, never the strings.
 """
 
@@ -13,7 +15,7 @@ from __future__ import annotations
 
 import math
 import unicodedata
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from enum import StrEnum
 from pathlib import Path
 from typing import Final, Literal
@@ -22,6 +24,8 @@ from langmp.agent.config import ablation_name
 from langmp.errors import InvalidInputError
 from langmp.models.registry import parse_model_string
 from langmp.policy.generator import DEFAULT_MAX_TOOL_CALLS
+from langmp.policy.goal import GoalForm
+from langmp.policy.image_view import ImageView
 from langmp.policy.rollout_tool import GeneratorTool, parse_generator_tools
 from langmp.policy.sim_judge import SIM_JUDGE_NAME
 
@@ -171,16 +175,32 @@ class AgentKind(StrEnum):
     writes its programs; it has no decomposer and no judge."""
 
 
+def parse_goal_form(text: str) -> GoalForm:
+    """Parse a --goal-form string: "paper" or "extended"."""
+    try:
+        return GoalForm(text.strip().lower())
+    except ValueError:
+        raise InvalidInputError(
+            f"--goal-form {text!r} is not valid; use "
+            + " or ".join(form.value for form in GoalForm)
+            + " (paper: the goal is the target object's center plus dz, dyaw; extended: also "
+            "dx, dy and anchors such as the table's center or a point between two objects)"
+        ) from None
+
+
 @dataclass(frozen=True)
 class PolicySpec:
     """Every policy role of a run. ``decomposer`` None is the D/F ablation; a judge of kind
-    "none" is J/F. ``agent`` says which loop uses them."""
+    "none" is J/F. ``agent`` says which loop uses them. ``goal_form`` is what a model generator
+    may say about its goal (the rule-based planner anchors to objects, the paper's form)."""
 
     decomposer: PolicySource | None = PolicySource()
     generator: PolicySource = PolicySource()
     judge: JudgeSpec = JudgeSpec("none")
     detector: DetectorSpec = DetectorSpec()
     agent: AgentKind = AgentKind.LMP
+    goal_form: GoalForm = GoalForm.PAPER
+    image_view: ImageView = field(default_factory=ImageView)
 
     def __post_init__(self) -> None:
         if self.agent is AgentKind.TRAJGEN and (
@@ -189,6 +209,16 @@ class PolicySpec:
             raise InvalidInputError(
                 "TrajGen needs a model to write its programs (--model PROVIDER:MODEL) and takes "
                 "no decomposer and no judge"
+            )
+        if self.goal_form is not GoalForm.PAPER and self.generator.rule_based:
+            raise InvalidInputError(
+                f"--goal-form {self.goal_form} is for a model generator; the rule-based planner "
+                "uses the paper's form (--goal-form paper)"
+            )
+        if not self.image_view.plain and self.generator.rule_based:
+            raise InvalidInputError(
+                "--image-overlay and --image-width change the image a model generator is sent; "
+                "the rule-based planner reads no image"
             )
 
     @classmethod
@@ -203,6 +233,8 @@ class PolicySpec:
         agent: AgentKind = AgentKind.LMP,
         generator_tools: str = "none",
         max_tool_calls: int | None = None,
+        goal_form: str = GoalForm.PAPER,
+        image_view: ImageView | None = None,
     ) -> PolicySpec:
         """``generator_tools``: ``--generator-tools`` (none, or rollout); ``max_tool_calls``
         None is ``DEFAULT_MAX_TOOL_CALLS``."""
@@ -223,6 +255,8 @@ class PolicySpec:
             parse_judge(judge),
             parse_detector(detector),
             agent,
+            parse_goal_form(goal_form),
+            image_view or ImageView(),
         )
 
     @property

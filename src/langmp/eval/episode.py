@@ -27,6 +27,7 @@ if TYPE_CHECKING:
 from langmp.eval.failures import AttemptEvidence, EpisodeEvidence, assign_failure
 from langmp.eval.methods import Method, MethodOptions
 from langmp.eval.suite import Task, get_task
+from langmp.policy.goal import GoalForm
 
 THUMBNAIL_WIDTH_PX: Final = 192
 _SEEN = re.compile(
@@ -147,6 +148,15 @@ def run_command(
     command += ["--detector", f"vlm:{spec.detector.model}" if spec.detector.model else "sim"]
     if spec.decomposer is None and spec.agent is AgentKind.LMP:
         command.append("--decomposer-free")
+    if spec.generator.tools:
+        command += ["--generator-tools", ",".join(t.value for t in spec.generator.tools)]
+        command += ["--max-tool-calls", str(spec.generator.max_tool_calls)]
+    if spec.goal_form is not GoalForm.PAPER:
+        command += ["--goal-form", spec.goal_form.value]
+    if spec.image_view.overlay:
+        command.append("--image-overlay")
+    if spec.image_view.width_px is not None:
+        command += ["--image-width", str(spec.image_view.width_px)]
     command += ["--out", str(out), "--overwrite"]
     command += ["--no-video"] if fps is None else ["--fps", f"{fps:g}"]
     return command if plots else [*command, "--no-plots"]

@@ -20,6 +20,7 @@ from importlib.metadata import entry_points
 
 from langmp.app.spec import RULE_BASED, AgentKind, PolicySpec
 from langmp.errors import InvalidInputError, UnknownNameError
+from langmp.policy.goal import GoalForm
 
 ENTRY_POINT_GROUP = "langmp.methods"
 
@@ -67,10 +68,16 @@ class Method:
 
 
 def lmp_spec(
-    options: MethodOptions, *, decomposer: bool, judge: bool, generator_tools: str = "none"
+    options: MethodOptions,
+    *,
+    decomposer: bool,
+    judge: bool,
+    generator_tools: str = "none",
+    goal_form: str = GoalForm.PAPER,
 ) -> PolicySpec:
     """LMP with its ablation switches: the model decomposes (unless D/F) and generates, with
-    ``generator_tools`` offered to the generator (``--generator-tools``)."""
+    ``generator_tools`` offered to the generator (``--generator-tools``), and the paper's goals
+    or the extended ones."""
     model = options.model or RULE_BASED
     return PolicySpec.parse(
         model,
@@ -79,6 +86,7 @@ def lmp_spec(
         options.detector,
         decomposer_free=not decomposer,
         generator_tools=generator_tools,
+        goal_form=goal_form,
     )
 
 
@@ -179,6 +187,20 @@ for _name, _column, _judge, _text in (
             uses_model=True,
             uses_judge=_judge,
             make_spec=partial(lmp_spec, decomposer=True, judge=_judge, generator_tools="rollout"),
+        )
+    )
+for _name, _column, _judge, _text in (
+    ("lmp-anchors", "LMP anchors", True, "LMP with the extended goal form (anchors, dx, dy)"),
+    ("lmp-anchors-jf", "LMP anchors J/F", False, "LMP anchors without the judge"),
+):
+    register_method(
+        Method(
+            _name,
+            _column,
+            _text,
+            uses_model=True,
+            uses_judge=_judge,
+            make_spec=partial(lmp_spec, decomposer=True, judge=_judge, goal_form=GoalForm.EXTENDED),
         )
     )
 register_method(
