@@ -26,9 +26,13 @@ def assert_attempt_records(root: Path, attempt: dict[str, Any], control_rate_hz:
     assert saved.cartesian_dmp() == CartesianDMP()
     assert [saved.goal.x_m, saved.goal.y_m, saved.goal.z_m, saved.goal.yaw_rad] == attempt["goal"]
     trajectories = load_trajectories(root / attempt["trajectory"])
-    again = cartesian_rollout(
+    again = saved.commanded()
+    whole = cartesian_rollout(
         saved.parameters(), saved.start_array(), saved.cartesian_dmp(), dt_s=saved.dt_s
     )
+    assert saved.settle_tolerance is not None
+    assert again.n_samples <= whole.n_samples
+    np.testing.assert_array_equal(again.positions, whole.positions[: again.n_samples])
     np.testing.assert_allclose(trajectories.commanded.positions, again.positions, atol=1e-12)
     np.testing.assert_allclose(trajectories.commanded.times_s, again.times_s, atol=1e-12)
     np.testing.assert_allclose(trajectories.commanded.positions[0], saved.start_array())

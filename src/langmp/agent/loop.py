@@ -171,7 +171,12 @@ class LMPAgent:
         self.on_subtask_done = on_subtask_done
         self.grounding = render_grounding(self.dmp, description=self.description)
         self.recorder = RunRecorder(
-            folder, self.dmp, self.config.rollout_rate_hz, robot.control_rate_hz, plots
+            folder,
+            self.dmp,
+            self.config.rollout_rate_hz,
+            robot.control_rate_hz,
+            plots,
+            self.config.settle_tolerance,
         )
         self._looks = 0
         self._run = _Run()

@@ -55,6 +55,7 @@ class RunRecorder:
     rollout_rate_hz: float
     control_rate_hz: float
     plots: bool = True
+    settle_tolerance: tuple[float, float, float, float, float] | None = None
     _judged: int = field(default=0, init=False)
 
     # --- decisions ----------------------------------------------------------------------------
@@ -148,6 +149,7 @@ class RunRecorder:
                 start_pose=start_pose,
                 dmp=self.dmp,
                 rollout_rate_hz=self.rollout_rate_hz,
+                settle_tolerance=self.settle_tolerance,
             ),
         )
         self.folder.write_summary()

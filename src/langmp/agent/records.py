@@ -19,10 +19,10 @@ from numpy.typing import NDArray
 from pydantic import BaseModel, ConfigDict
 
 from langmp.constants import CARTESIAN_DOFS, DOF_UNITS, N_CARTESIAN_DOFS
-from langmp.dmp import CartesianDMP, DMPConfig, DMPParameters
+from langmp.dmp import CartesianDMP, DMPConfig, DMPParameters, cartesian_rollout
 from langmp.errors import InvalidInputError
 from langmp.robot import ContactEvent
-from langmp.trajectory import CartesianTrajectory
+from langmp.trajectory import CartesianTrajectory, without_settled_tail
 
 FloatArray = NDArray[np.float64]
 
@@ -88,10 +88,22 @@ class AttemptParameters(_Frozen):
     start_pose: StartPose
     dmp: DMPSettings
     rollout_rate_hz: float
+    settle_tolerance: tuple[float, float, float, float, float] | None = None
+    """The agent's ``settle_tolerance``: the commanded trajectory is the rollout without its
+    settled tail (``langmp.trajectory.without_settled_tail``); None, the whole horizon."""
 
     @property
     def dt_s(self) -> float:
         return 1.0 / self.rollout_rate_hz
+
+    def commanded(self) -> CartesianTrajectory:
+        """The trajectory the agent sent, rolled out again from these parameters."""
+        trajectory = cartesian_rollout(
+            self.parameters(), self.start_array(), self.cartesian_dmp(), dt_s=self.dt_s
+        )
+        if self.settle_tolerance is None:
+            return trajectory
+        return without_settled_tail(trajectory, np.array(self.settle_tolerance))
 
     def weight_matrix(self) -> FloatArray:
         """Weights (5, n_basis) in ``CARTESIAN_DOFS`` order."""
@@ -128,6 +140,7 @@ def attempt_parameters(
     start_pose: FloatArray,
     dmp: CartesianDMP,
     rollout_rate_hz: float,
+    settle_tolerance: tuple[float, float, float, float, float] | None = None,
 ) -> AttemptParameters:
     """The record of one anchored DMP (pure: arrays in, a frozen model out)."""
     weights = np.asarray(parameters.weights, dtype=np.float64)
@@ -158,6 +171,7 @@ def attempt_parameters(
             weight_bounds=tuple(float(b) for b in dmp.weight_bounds),  # type: ignore[arg-type]
         ),
         rollout_rate_hz=float(rollout_rate_hz),
+        settle_tolerance=settle_tolerance,
     )
 
 
