@@ -79,3 +79,8 @@ class PlanningError(LangmpError):
 
 class ExecutionError(LangmpError):
     """The robot could not execute a trajectory."""
+
+
+class PolicyServerError(LangmpError, ConnectionError):
+    """An action server (openpi's websocket policy server) is down, slow, or answered with
+    something that is not an action chunk."""
