@@ -10,6 +10,7 @@ ends with an error instead of hanging.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from contextlib import ExitStack
 from types import TracebackType
 from typing import Any
 
@@ -42,9 +43,10 @@ class PolicyClient:
             raise InvalidInputError(f"timeout_s must be > 0, got {timeout_s}")
         self.uri = server_uri(host_port)
         self._timeout_s = timeout_s
+        self._stack = ExitStack()
         try:
-            self._ws: ClientConnection = connect(
-                self.uri, compression=None, max_size=None, open_timeout=timeout_s
+            self._ws: ClientConnection = self._stack.enter_context(
+                connect(self.uri, compression=None, max_size=None, open_timeout=timeout_s)
             )
         except (OSError, TimeoutError, InvalidHandshake, InvalidURI) as error:
             raise PolicyServerError(
@@ -92,7 +94,7 @@ class PolicyClient:
         return reply
 
     def close(self) -> None:
-        self._ws.close()
+        self._stack.close()
 
     def __enter__(self) -> PolicyClient:
         return self

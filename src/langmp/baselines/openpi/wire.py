@@ -40,7 +40,8 @@ def _unpack_array(obj: dict[Any, Any]) -> Any:
 
 def packb(message: Any) -> bytes:
     """One message as a binary websocket frame carries it."""
-    return msgpack.packb(message, default=_pack_array)  # type: ignore[no-any-return]
+    data: bytes = msgpack.packb(message, default=_pack_array)
+    return data
 
 
 def unpackb(data: bytes) -> Any:
