@@ -3,15 +3,18 @@ handshake, scripted replies; not a policy), and chunks executed on the simulated
 
 from __future__ import annotations
 
+import json
 import threading
 import time
 from collections.abc import Callable, Iterator
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
 from websockets.sync.server import Server, ServerConnection, serve
 
+from langmp.app.cli import main
 from langmp.baselines.openpi.client import PolicyClient, server_uri
 from langmp.baselines.openpi.episode import OpenpiConfig, run_openpi
 from langmp.baselines.openpi.libero import (
@@ -23,7 +26,9 @@ from langmp.baselines.openpi.libero import (
 )
 from langmp.baselines.openpi.wire import packb, unpackb
 from langmp.errors import InvalidInputError, PolicyServerError
-from langmp.eval.suite import get_task
+from langmp.eval.harness import EvalSpec, run_eval
+from langmp.eval.methods import MethodOptions, get_method, parse_methods
+from langmp.eval.suite import get_task, select_tasks
 from langmp.sim import ObjectSpec, SceneSpec, SimRobot
 
 Reply = Callable[[ServerConnection, dict[str, Any]], None]
@@ -251,3 +256,54 @@ def test_an_episode_of_a_task_ends_at_its_time_limit_and_the_checker_decides(
     assert outcome.time_s >= 1.0
     assert outcome.chunks_received == 4
     assert not verdict.success
+
+
+def test_langmp_run_drives_a_task_from_the_server(stand_in: Any, tmp_path: Path) -> None:
+    server = stand_in([send_chunk(still())])
+    out = tmp_path / "run"
+    code = main(
+        [
+            "run",
+            "--task",
+            "pick-rightmost-can",
+            "--policy-server",
+            server.address,
+            "--time-limit",
+            "0.5",
+            "--out",
+            str(out),
+            "--no-video",
+        ]
+    )
+    assert code == 1  # EXIT_TASK_FAILED: a still arm picks nothing
+    record = json.loads((out / "openpi.json").read_text())
+    assert record["server_metadata"] == METADATA
+    assert record["success"] is False
+    assert record["chunks_received"] == 2
+    assert server.observations[0]["prompt"] == get_task("pick-rightmost-can").instruction
+
+
+def test_langmp_run_without_a_server_exits_with_bad_input(tmp_path: Path) -> None:
+    args = ["run", "--task", "pick-rightmost-can", "--policy-server", "127.0.0.1:9"]
+    assert main([*args, "--out", str(tmp_path / "run"), "--no-video"]) == 2
+
+
+@pytest.mark.slow  # a worker process and the report: about a minute on 2 cores
+def test_the_harness_runs_the_openpi_method_into_table_one(stand_in: Any, tmp_path: Path) -> None:
+    server = stand_in([send_chunk(still())])
+    with pytest.raises(InvalidInputError, match="--policy-server"):
+        get_method("openpi").spec(MethodOptions())
+    spec = EvalSpec(
+        select_tasks("pick-rightmost-can"),
+        parse_methods("openpi"),
+        MethodOptions(policy_server=server.address, time_limit_s=0.5),
+        trials=1,
+        out=tmp_path / "eval",
+        video_fps=None,
+    )
+    outcome = run_eval(spec)
+    assert outcome.ran == 1 and not outcome.crashed
+    (row,) = [json.loads(line) for line in (spec.out / "results.jsonl").read_text().splitlines()]
+    assert row["method"] == "openpi" and row["success"] is False
+    assert (spec.out / row["run_folder"] / "openpi.json").is_file()
+    assert "pi-0.5" in (spec.out / "table.md").read_text()

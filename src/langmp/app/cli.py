@@ -130,6 +130,19 @@ def build_parser() -> argparse.ArgumentParser:
         help="D/F ablation: the generator plans the whole task as a sequence of DMPs",
     )
     run.add_argument(
+        "--policy-server",
+        metavar="HOST:PORT",
+        default=None,
+        help="with --task: an openpi policy server (e.g. pi-0.5) drives the arm in action "
+        "chunks instead of Algorithm 1, until the time limit; the task's checker decides",
+    )
+    run.add_argument(
+        "--time-limit",
+        type=float,
+        default=60.0,
+        help="robot seconds of a --policy-server episode (default 60)",
+    )
+    run.add_argument(
         "--robot",
         default=None,
         metavar="MODULE:FACTORY",
@@ -322,6 +335,8 @@ def run_command(args: argparse.Namespace, console: Console) -> int:
     task = _suite_task(args)
     if task is None and args.task is None:
         raise InvalidInputError('say what the robot should do: langmp run "INSTRUCTION"')
+    if args.policy_server is not None:
+        return openpi_run_command(args, task, console)
     spec = parse_run_spec(args)
     if task is not None:
         scene = task.scene(spec.seed)
@@ -422,6 +437,40 @@ def run_command(args: argparse.Namespace, console: Console) -> int:
         policies.close()
         _close(robot)
     return _report(console, outcome, time.monotonic() - started)
+
+
+def openpi_run_command(args: argparse.Namespace, task: Task | None, console: Console) -> int:
+    """``langmp run --task T --policy-server HOST:PORT``: the openpi method on one episode."""
+    from langmp.agent.run_folder import check_run_folder
+    from langmp.app.spec import validate_fps, validate_seed
+    from langmp.baselines.openpi.episode import OpenpiConfig
+    from langmp.baselines.openpi.task_run import run_openpi_task
+
+    if task is None:
+        raise InvalidInputError(
+            "--policy-server runs a suite task: pass --task NAME (see `langmp tasks`)"
+        )
+    seed = validate_seed(args.seed)
+    out = Path(args.out) if args.out else _default_out(task.name)
+    check_run_folder(out, args.overwrite)
+    check_writable(out)
+    console.print(
+        f"[bold]langmp run[/bold] task [cyan]{escape(task.name)}[/cyan] (seed {seed}) with the "
+        f"openpi policy server at {escape(args.policy_server)}"
+    )
+    result = run_openpi_task(
+        task,
+        seed,
+        args.policy_server,
+        out,
+        config=OpenpiConfig(time_limit_s=args.time_limit),
+        video_fps=None if args.no_video else validate_fps(args.fps),
+    )
+    if result.error is not None:
+        console.print(f"[red]{escape(result.error)}[/red]")
+    verdict = "[green]success[/green]" if result.success else "[red]failure[/red]"
+    console.print(f"{verdict}: {escape(result.check)} ({result.chunks_received} chunks)")
+    return 0 if result.success else EXIT_TASK_FAILED
 
 
 def _suite_task(args: argparse.Namespace) -> Task | None:

@@ -58,6 +58,18 @@ def add_eval_parsers(commands: Any, eval_handler: Any, tasks_handler: Any) -> No
     )
     evaluate.add_argument("--detector", default="sim", help="sim or vlm:MODEL (as langmp run)")
     evaluate.add_argument(
+        "--policy-server",
+        metavar="HOST:PORT",
+        default=None,
+        help="the openpi policy server of the openpi method (as langmp run)",
+    )
+    evaluate.add_argument(
+        "--time-limit",
+        type=float,
+        default=60.0,
+        help="robot seconds of an openpi episode (default 60)",
+    )
+    evaluate.add_argument(
         "--tasks",
         default="all",
         help="all, a tag (semantic, obstacle, spatial) or names joined by ',' (see langmp tasks)",
@@ -99,7 +111,9 @@ def parse_eval_spec(args: argparse.Namespace) -> Any:
     return EvalSpec(
         tasks=select_tasks(args.tasks),
         methods=parse_methods(args.methods),
-        options=MethodOptions(args.model, args.judge, args.detector),
+        options=MethodOptions(
+            args.model, args.judge, args.detector, args.policy_server, args.time_limit
+        ),
         trials=args.trials,
         out=Path(args.out),
         workers=args.workers,

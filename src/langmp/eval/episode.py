@@ -11,7 +11,7 @@ import os
 import re
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Final
 
@@ -123,6 +123,8 @@ def episode_options(job: EpisodeJob) -> MethodOptions:
         per_episode_model(o.model, job.folder),
         per_episode_judge(o.judge, job.folder),
         o.detector,
+        o.policy_server,
+        o.time_limit_s,
     )
 
 
@@ -292,6 +294,10 @@ def run_episode(job: EpisodeJob) -> EpisodeRecord:
     received = time.monotonic()
     os.environ.setdefault("MUJOCO_GL", "egl")
     os.environ.setdefault("PYOPENGL_PLATFORM", os.environ["MUJOCO_GL"])
+    if job.method.run_episode is not None:
+        job.method.spec(episode_options(job))
+        record: EpisodeRecord = job.method.run_episode(job)
+        return replace(record, worker_s=time.monotonic() - received)
     task = get_task(job.task)
     spec = job.method.spec(episode_options(job))
     folder = job.out / job.folder

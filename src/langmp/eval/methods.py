@@ -14,8 +14,10 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from functools import partial
 from importlib.metadata import entry_points
+from typing import Any
 
 from langmp.app.spec import RULE_BASED, PolicySpec
+from langmp.baselines.openpi.method import openpi_spec, run_openpi_episode
 from langmp.errors import InvalidInputError, UnknownNameError
 
 ENTRY_POINT_GROUP = "langmp.methods"
@@ -24,11 +26,15 @@ ENTRY_POINT_GROUP = "langmp.methods"
 @dataclass(frozen=True)
 class MethodOptions:
     """What the command line gives every method: ``model`` (a model string, or None),
-    ``judge`` (a ``--judge`` string), ``detector`` (a ``--detector`` string)."""
+    ``judge`` (a ``--judge`` string), ``detector`` (a ``--detector`` string),
+    ``policy_server`` (``--policy-server HOST:PORT``, or None) and ``time_limit_s`` (robot
+    seconds of an episode of a method that drives the robot itself)."""
 
     model: str | None = None
     judge: str = "none"
     detector: str = "sim"
+    policy_server: str | None = None
+    time_limit_s: float = 60.0
 
 
 @dataclass(frozen=True)
@@ -37,7 +43,8 @@ class Method:
 
     ``uses_model``: it needs ``--model``; ``uses_judge``: it refines from ``--judge`` feedback
     (judge-free methods ignore ``--judge``). ``make_spec`` builds the run's policies from the
-    options; ``column`` is its Table I header.
+    options; ``column`` is its Table I header. ``run_episode``, when given, runs each episode
+    in place of Algorithm 1 (a baseline that drives the robot itself) and returns its record.
     """
 
     name: str
@@ -46,6 +53,7 @@ class Method:
     uses_model: bool
     uses_judge: bool
     make_spec: Callable[[MethodOptions], PolicySpec]
+    run_episode: Callable[[Any], Any] | None = None
 
     def spec(self, options: MethodOptions) -> PolicySpec:
         """The run's policies, after checking that the options give what this method needs."""
@@ -156,5 +164,16 @@ register_method(
         uses_model=False,
         uses_judge=False,
         make_spec=rule_based_spec,
+    )
+)
+register_method(
+    Method(
+        "openpi",
+        "pi-0.5",
+        "an openpi policy server (--policy-server HOST:PORT) drives the arm in action chunks",
+        uses_model=False,
+        uses_judge=False,
+        make_spec=openpi_spec,
+        run_episode=run_openpi_episode,
     )
 )

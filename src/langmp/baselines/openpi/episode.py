@@ -8,6 +8,7 @@ time; the task's checker, not the policy, then says whether the task was done.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 from langmp.baselines.openpi.client import PolicyClient
 from langmp.baselines.openpi.libero import (
@@ -52,7 +53,7 @@ class OpenpiOutcome:
 
 
 def run_openpi(
-    robot: Robot[object], instruction: str, client: PolicyClient, config: OpenpiConfig
+    robot: Robot[Any], instruction: str, client: PolicyClient, config: OpenpiConfig
 ) -> OpenpiOutcome:
     """Drive ``robot`` with ``client``'s chunks until the time limit, a refusal or an abort.
 
