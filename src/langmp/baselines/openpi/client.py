@@ -14,11 +14,16 @@ from contextlib import ExitStack
 from types import TracebackType
 from typing import Any
 
-from websockets.exceptions import ConnectionClosed, InvalidHandshake, InvalidURI
-from websockets.sync.client import ClientConnection, connect
-
 from langmp.baselines.openpi.wire import packb, unpackb
-from langmp.errors import InvalidInputError, PolicyServerError
+from langmp.errors import InvalidInputError, MissingExtraError, PolicyServerError
+
+try:
+    from websockets.exceptions import ConnectionClosed, InvalidHandshake, InvalidURI
+    from websockets.sync.client import ClientConnection, connect
+except ImportError as exc:  # pragma: no cover - the dev install has it
+    raise MissingExtraError(
+        "the openpi method needs websockets >= 13 (its sync client): pip install 'langmp[openpi]'"
+    ) from exc
 
 
 def server_uri(host_port: str) -> str:

@@ -9,10 +9,16 @@ from __future__ import annotations
 
 from typing import Any
 
-import msgpack
 import numpy as np
 
-from langmp.errors import InvalidInputError
+from langmp.errors import InvalidInputError, MissingExtraError
+
+try:
+    import msgpack
+except ImportError as exc:  # pragma: no cover - the dev install has it
+    raise MissingExtraError(
+        "the openpi method needs msgpack and websockets: pip install 'langmp[openpi]'"
+    ) from exc
 
 
 def _pack_array(obj: Any) -> Any:
