@@ -83,3 +83,8 @@ class ExecutionError(LangmpError):
 
 class SandboxError(LangmpError):
     """The sandbox that runs generated code could not start, or broke its protocol."""
+
+
+class PolicyServerError(LangmpError, ConnectionError):
+    """An action server (openpi's websocket policy server) is down, slow, or answered with
+    something that is not an action chunk."""

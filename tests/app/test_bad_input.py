@@ -138,6 +138,11 @@ def _cases(tmp_path: Path) -> list[tuple[list[str], str]]:
             "sets the policies itself",
         ),
         (["run", TASK, "--method", "trajgen", "--model", "openai:gpt-5.2"], "OPENAI_API_KEY"),
+        (["run", "--task", "banana-on-plate", "--method", "openpi"], "needs --policy-server"),
+        (
+            ["run", "--task", "banana-on-plate", "--method", "trajgen", "--policy-server", "h:1"],
+            "drop --method trajgen",
+        ),
         (["run", TASK, "--detector", "yolo"], "--detector"),
         (["run", TASK, "--detector", "vlm:nope:model"], "unknown model provider"),
         (["run", TASK, "--robot", "no_such_module:factory"], "cannot import"),
@@ -150,11 +155,15 @@ def _cases(tmp_path: Path) -> list[tuple[list[str], str]]:
     ]
 
 
-def test_the_matrix_has_at_least_51_cases(tmp_path: Path) -> None:
-    assert len(_cases(tmp_path)) >= 51
+N_CASES = 66
+"""The number of cases in ``_cases``; the parametrized test below runs each one."""
 
 
-@pytest.mark.parametrize("index", range(59))
+def test_the_matrix_has_every_case_parametrized(tmp_path: Path) -> None:
+    assert len(_cases(tmp_path)) == N_CASES >= 51
+
+
+@pytest.mark.parametrize("index", range(N_CASES))
 def test_bad_input_exits_2_with_a_message_and_writes_nothing(
     index: int,
     tmp_path: Path,
