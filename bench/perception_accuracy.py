@@ -20,7 +20,12 @@ What is compared with what:
 - found: every object with at least 200 segmented pixels must be in the scene, matched by
   label to the nearest estimate within 5 cm;
 - time: ``perceive_frame`` + ``describe_scene`` per frame (rendering excluded), on the scenes
-  with 10 objects.
+  with 10 objects;
+- manipulation (``--manipulation``, default on): scripted grasps and carries of several kinds
+  beside other objects, a ball dropped into a cup, an apple in a bowl and a box on a plate. At
+  each look the error of the held object, of the other objects (which the arm may hide), of the
+  contained and of the stacked object against the truth, "lost" when the scene lacks it; both
+  per frame (``perceive``) and as the agent sees it (``track_scene``, merged into the last look).
 The sim detector reads the segmentation render only; ground truth is read by this checker alone.
 """
 
@@ -38,7 +43,15 @@ from rich.console import Console
 from rich.table import Table
 
 from langmp.errors import InvalidInputError
-from langmp.perception import DepthNoiseModel, describe_scene, noisy_frame, perceive_frame
+from langmp.perception import (
+    DepthNoiseModel,
+    describe_scene,
+    noisy_frame,
+    perceive,
+    perceive_frame,
+)
+from langmp.perception.memory import track_scene
+from langmp.perception.scene import SceneState
 from langmp.sim.camera import FRONT_CAMERA
 from langmp.sim.objects import get_kind
 from langmp.sim.robot import SimRobot
@@ -140,12 +153,178 @@ def percentile(values: list[float], q: float) -> float:
     return float(np.percentile(values, q)) if values else float("nan")
 
 
+GRASPED = (
+    # kind, grasp height above the table (m), gripper yaw at the grasp (rad)
+    ("box", 0.025, 0.0),
+    ("banana", 0.015, 0.0),
+    ("sponge", 0.015, 0.0),
+    ("can", 0.06, 0.0),
+    ("ball", 0.02, 0.0),
+    ("apple", 0.035, 0.0),
+)
+CARRY_TO = ((0.5, 0.0, 0.2), (0.55, 0.12, 0.12), (0.5, 0.15, 0.05))
+"""Where each grasped object is carried, one look at each stop; the last stop sits over the
+neighbors' side, so the arm hides them."""
+
+
+class Looker:
+    """Perception per frame and as the agent merges looks, with errors against the truth."""
+
+    def __init__(self, robot: SimRobot, errors: dict[str, dict[str, list]]) -> None:
+        self.robot, self.errors, self.memory = robot, errors, None
+
+    def look(self, roles: dict[str, str]) -> None:
+        """One look; ``roles`` maps spec names to the error list each belongs to."""
+        observation = self.robot.observe()
+        raw = perceive(observation.frames["front"], observation.end_effector)
+        self.memory = track_scene(self.memory, raw)
+        truth = self.robot.ground_truth_object_poses()
+        for key, scene in (("per frame", raw), ("tracked", self.memory)):
+            for spec in self.robot.world.scene.objects:
+                role = roles.get(spec.name)
+                if role is None:
+                    continue
+                pose = truth[spec.name]
+                center, _ = true_center_and_top(
+                    pose.position_m, pose.up_axis, spec.resolved_size_m[2]
+                )
+                error = _nearest_error(scene, spec.resolved_label, center)
+                bucket = self.errors[key].setdefault(role, [])
+                bucket.append(error)
+
+
+def _nearest_error(scene: SceneState, label: str, center: np.ndarray) -> float:
+    """3D error of the nearest object of ``label``; inf when the scene has none (lost)."""
+    found = [
+        float(np.linalg.norm(o.position_m - center)) for o in scene.objects if o.label == label
+    ]
+    return min(found, default=float("inf"))
+
+
+def _grasp_and_carry(kind: str, z_m: float, yaw_rad: float, errors: dict) -> None:
+    x, y = 0.45, -0.15
+    scene = SceneSpec(
+        (
+            ObjectSpec("held", kind, (x, y)),
+            ObjectSpec("neighbor 1", "bottle", (0.62, 0.05)),
+            ObjectSpec("neighbor 2", "cube" if kind != "cube" else "box", (0.45, 0.25)),
+        )
+    )
+    robot = SimRobot(scene)
+    looker = Looker(robot, errors)
+    roles = {
+        "neighbor 1": "others during grasp and carry",
+        "neighbor 2": "others during grasp and carry",
+    }
+    looker.look({"held": "held object", **roles})
+    robot.move_to(np.array([x, y, 0.15, yaw_rad, 0.0]), 1.0)
+    robot.move_to(np.array([x, y, z_m, yaw_rad, 0.0]), 1.0)
+    robot.move_to(np.array([x, y, z_m, yaw_rad, 1.0]), 0.5)
+    robot.hold(0.2)
+    looker.look({"held": "held object", **roles})
+    for stop in CARRY_TO:
+        robot.move_to(np.array([*stop, yaw_rad, 1.0]), 1.0)
+        looker.look({"held": "held object", **roles})
+    robot.move_to(np.array([*CARRY_TO[-1], yaw_rad, 0.0]), 0.5)
+    robot.hold(0.5)
+    robot.move_to(np.array([0.35, 0.0, 0.4, yaw_rad, 0.0]), 1.0)
+    looker.look({"held": "released object", **roles})
+
+
+def _placed(robot: SimRobot, name: str, position_m: tuple[float, float, float]) -> None:
+    """Bench setup only: put a free object at rest somewhere (a stack, a filled container)."""
+    import mujoco
+
+    model, data = robot.world.model, robot.world.data
+    joint = model.body(name).jntadr[0]
+    qpos, dof = model.jnt_qposadr[joint], model.jnt_dofadr[joint]
+    data.qpos[qpos : qpos + 3] = position_m
+    data.qpos[qpos + 3 : qpos + 7] = (1.0, 0.0, 0.0, 0.0)
+    data.qvel[dof : dof + 6] = 0.0
+    mujoco.mj_forward(model, data)
+    robot.hold(0.5)
+
+
+def _contained_and_stacked(errors: dict) -> None:
+    robot = SimRobot(
+        SceneSpec(
+            (ObjectSpec("apple", "apple", (0.5, 0.1)), ObjectSpec("bowl", "bowl", (0.5, 0.1)))
+        )
+    )
+    Looker(robot, errors).look({"apple": "in a container"})
+    for x, y in ((0.5, 0.1), (0.45, -0.15), (0.6, 0.0)):
+        robot = SimRobot(
+            SceneSpec(
+                (ObjectSpec("cube", "box", (x, y + 0.3)), ObjectSpec("plate", "plate", (x, y)))
+            )
+        )
+        _placed(robot, "cube", (x, y, 0.016))
+        Looker(robot, errors).look({"cube": "stacked on another"})
+        robot = SimRobot(
+            SceneSpec((ObjectSpec("top", "cube", (x, y + 0.3)), ObjectSpec("base", "box", (x, y))))
+        )
+        _placed(robot, "top", (x, y, 0.051))
+        Looker(robot, errors).look({"top": "stacked on another"})
+    ball, cup = ObjectSpec("ball", "ball", (0.45, -0.2)), ObjectSpec("cup", "cup", (0.5, 0.1))
+    robot = SimRobot(SceneSpec((ball, cup)))
+    looker = Looker(robot, errors)
+    looker.look({})
+    robot.move_to(np.array([*ball.xy_m, 0.15, 0.0, 0.0]), 1.0)
+    robot.move_to(np.array([*ball.xy_m, 0.02, 0.0, 0.0]), 1.0)
+    robot.move_to(np.array([*ball.xy_m, 0.02, 0.0, 1.0]), 0.5)
+    robot.hold(0.2)
+    robot.move_to(np.array([*ball.xy_m, 0.2, 0.0, 1.0]), 1.0)
+    looker.look({})
+    robot.move_to(np.array([*cup.xy_m, 0.2, 0.0, 1.0]), 1.5)
+    robot.move_to(np.array([*cup.xy_m, 0.2, 0.0, 0.0]), 0.5)
+    robot.hold(1.0)
+    looker.look({"ball": "in a container"})
+
+
+def manipulation(console: Console) -> dict:
+    """The manipulation measures of the module docstring, printed and returned."""
+    errors: dict[str, dict[str, list]] = {"per frame": {}, "tracked": {}}
+    for kind, z_m, yaw_rad in GRASPED:
+        _grasp_and_carry(kind, z_m, yaw_rad, errors)
+    _contained_and_stacked(errors)
+    table = Table(title="Manipulation: 3D error against the truth (cm), lost = not in the scene")
+    for column in ("", "looks", "per frame median", "p95", "lost", "tracked median", "p95", "lost"):
+        table.add_column(column, justify="right")
+    summary: dict = {}
+    for role in errors["tracked"]:
+        row = [role, str(len(errors["tracked"][role]))]
+        for key in ("per frame", "tracked"):
+            values = errors[key][role]
+            kept = [v for v in values if np.isfinite(v)]
+            lost = len(values) - len(kept)
+            summary.setdefault(key, {})[role] = {
+                "median_m": percentile(kept, 50),
+                "p95_m": percentile(kept, 95),
+                "lost": lost,
+                "looks": len(values),
+            }
+            row += [
+                f"{100 * percentile(kept, 50):.2f}",
+                f"{100 * percentile(kept, 95):.2f}",
+                str(lost),
+            ]
+        table.add_row(*row)
+    console.print(table)
+    return summary
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawTextHelpFormatter
     )
     parser.add_argument("--scenes", type=int, default=100)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--manipulation",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="also measure held, hidden, contained and stacked objects",
+    )
     parser.add_argument("--out", type=Path, default=Path("bench/results/perception_accuracy.json"))
     args = parser.parse_args()
     camera = dataclasses.replace(FRONT_CAMERA, width_px=640, height_px=480)
@@ -248,6 +427,8 @@ def main() -> None:
         )
         verdicts.append(ok)
         console.print(f"{key}: {'all floors met' if ok else 'FLOOR MISSED'}")
+    if args.manipulation:
+        summary["manipulation"] = manipulation(console)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps({"scenes": args.scenes, "summary": summary}, indent=2))
     console.print(f"wrote {args.out}")

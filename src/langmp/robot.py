@@ -138,6 +138,17 @@ class EndEffectorState:
     def gripper_closure(self) -> float:
         return float(self.pose[4])
 
+    @property
+    def planning_pose(self) -> FloatArray:
+        """The pose a motion starts from: measured, but the gripper at its last *command*.
+
+        The measured closure of fingers stopped on an object is well below the command; a DMP
+        started from it would open the gripper and drop the object.
+        """
+        pose = self.pose.copy()
+        pose[4] = self.gripper_command
+        return pose
+
 
 @dataclass(frozen=True)
 class Observation:
@@ -151,12 +162,17 @@ class Observation:
 
 @dataclass(frozen=True)
 class ContactEvent:
-    """Two bodies started touching at ``time_s``; ``body_a`` < ``body_b`` alphabetically."""
+    """Two bodies started touching at ``time_s``; ``body_a`` < ``body_b`` alphabetically.
+
+    ``position_m`` is where they first touched (robot base frame), so the touched object can be
+    named as the scene names it; None when the backend does not measure it.
+    """
 
     time_s: float
     body_a: str
     body_b: str
     max_force_n: float
+    position_m: tuple[float, float, float] | None = None
 
 
 TRACKING_POSITION_BOUND_M: Final = 0.03

@@ -8,6 +8,7 @@ rate. The agent then checks it against the robot's envelope (``langmp.safety``) 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Final
 
 import numpy as np
 from numpy.typing import NDArray
@@ -15,10 +16,10 @@ from numpy.typing import NDArray
 from langmp.constants import YAW
 from langmp.dmp import CartesianDMP, DMPParameters, cartesian_rollout
 from langmp.errors import InvalidInputError, PlanningError, UnknownObjectError
-from langmp.perception.scene import SceneState
+from langmp.perception.scene import SceneObject, SceneState
 from langmp.policy.generator import MotionPlan
 from langmp.policy.goal import anchor_goal
-from langmp.robot import ExecutionResult
+from langmp.robot import ContactEvent, ExecutionResult
 from langmp.trajectory import CartesianTrajectory
 
 FloatArray = NDArray[np.float64]
@@ -63,8 +64,71 @@ def rollout_plan(
     return AnchoredPlan(plan, parameters, trajectory)
 
 
-def describe_execution(result: ExecutionResult) -> str:
-    """One line about what happened while a trajectory ran, for judges and logs."""
+ROBOT_PARTS: Final = {
+    "panda_left_finger": "the left finger",
+    "panda_right_finger": "the right finger",
+    "panda_hand": "the hand",
+    "table": "the table",
+    "world": "the table",
+}
+"""What the description calls the robot's parts and the table; arm links read "arm link N"."""
+ARM_LINK_PREFIX: Final = "panda_link"
+
+
+def _box_distance_m(obj: SceneObject, point_m: FloatArray) -> float:
+    """Distance from a point to the object's oriented box (0 inside it)."""
+    offset = np.asarray(point_m, dtype=np.float64) - obj.position_m
+    yaw = obj.yaw_rad or 0.0
+    local = np.array(
+        [
+            offset[0] * np.cos(yaw) + offset[1] * np.sin(yaw),
+            -offset[0] * np.sin(yaw) + offset[1] * np.cos(yaw),
+            offset[2],
+        ]
+    )
+    if obj.yaw_rad is None:
+        local = np.array([float(np.hypot(local[0], local[1])), 0.0, local[2]])
+        half = np.array([0.5 * float(max(obj.extent_m[:2])), 0.0, 0.5 * float(obj.extent_m[2])])
+    else:
+        half = 0.5 * obj.extent_m
+    return float(np.linalg.norm(np.maximum(np.abs(local) - half, 0.0)))
+
+
+def contact_names(contact: ContactEvent, scene: SceneState | None) -> tuple[str, str]:
+    """The two bodies of a contact as the scene description names them.
+
+    Robot parts and the table by ``ROBOT_PARTS``; an object by the scene's object nearest where
+    the contact began, among those whose label the robot's name for it contains when there are
+    any ("bottle 2" is one of the bottles, numbered as the scene numbers them; "cube" is the
+    nearest object of any label). Without a scene or a contact position, objects keep the
+    robot's own names.
+    """
+    named: list[str | None] = []
+    for body in (contact.body_a, contact.body_b):
+        if body in ROBOT_PARTS:
+            named.append(ROBOT_PARTS[body])
+        elif body.startswith(ARM_LINK_PREFIX):
+            named.append(f"arm link {body.removeprefix(ARM_LINK_PREFIX)}")
+        else:
+            named.append(None)
+    if scene is None or contact.position_m is None or not scene.objects:
+        return (named[0] or contact.body_a, named[1] or contact.body_b)
+    point = np.asarray(contact.position_m, dtype=np.float64)
+    taken: set[str] = set()
+    for index, body in enumerate((contact.body_a, contact.body_b)):
+        if named[index] is not None:
+            continue
+        free = [o for o in scene.objects if o.name not in taken]
+        alike = [o for o in free if o.label.lower() in body.lower()]
+        choice = min(alike or free, key=lambda o: _box_distance_m(o, point), default=None)
+        named[index] = body if choice is None else choice.name
+        taken.add(named[index] or body)
+    return (named[0] or contact.body_a, named[1] or contact.body_b)
+
+
+def describe_execution(result: ExecutionResult, scene: SceneState | None = None) -> str:
+    """One line about what happened while a trajectory ran, for judges and logs; contacts name
+    objects as ``scene`` (the look the motion was planned from) does."""
     pose = result.measured_poses[-1] if len(result.measured_poses) else None
     parts = ["ran to its end" if result.completed else f"aborted: {result.aborted_reason}"]
     if pose is not None:
@@ -72,7 +136,7 @@ def describe_execution(result: ExecutionResult) -> str:
             f"ended at (x {pose[0]:.3f}, y {pose[1]:.3f}, z {pose[2]:.3f}) m, "
             f"finger closure {pose[4]:.2f}"
         )
-    touched = sorted({f"{c.body_a}-{c.body_b}" for c in result.contacts})
+    touched = sorted({"-".join(sorted(contact_names(c, scene))) for c in result.contacts})
     if touched:
         parts.append("contacts: " + ", ".join(touched[:8]))
     return "; ".join(parts)

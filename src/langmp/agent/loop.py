@@ -29,18 +29,18 @@ from langmp.agent.config import AgentConfig
 from langmp.agent.execution import AnchoredPlan, describe_execution, rollout_plan
 from langmp.agent.recorder import RunRecorder
 from langmp.agent.run_folder import AttemptRecord, RunFolder, SubtaskRecord
-from langmp.constants import GRIPPER
 from langmp.dmp import CartesianDMP
 from langmp.errors import LangmpError, PlanningError, SafetyViolationError
 from langmp.perception import describe_scene, perceive
 from langmp.perception.detector import describe_detector
+from langmp.perception.memory import track_scene
 from langmp.perception.scene import SceneState
 from langmp.policy.decomposer import Decomposer, DecompositionRequest
 from langmp.policy.generator import GenerationRequest, Generator, MotionPlan, SequenceRequest
 from langmp.policy.grounding import render_grounding
 from langmp.policy.judge import Judge, JudgeRequest
 from langmp.policy.subtask import Subtask
-from langmp.robot import EndEffectorState, ExecutionResult, Observation, Robot
+from langmp.robot import ExecutionResult, Observation, Robot
 from langmp.safety import EnvelopeViolationError, check_trajectory
 
 Progress = Callable[[str], None]
@@ -79,10 +79,11 @@ class AttemptOutcome:
     result: ExecutionResult | None
     unsafe: str | None = None
     feedback: str | None = None
+    scene: SceneState | None = None
 
     @property
     def execution(self) -> str:
-        return describe_execution(self.result) if self.result is not None else ""
+        return describe_execution(self.result, self.scene) if self.result is not None else ""
 
 
 @dataclass
@@ -140,22 +141,13 @@ class LMPAgent:
             folder, self.dmp, self.config.rollout_rate_hz, robot.control_rate_hz, plots
         )
         self._looks = 0
+        self._scene: SceneState | None = None
+        """The last look, into which the next is merged (``langmp.perception.memory``)."""
         self._run = _Run()
         if folder is not None:
             folder.summary.detector = describe_detector(self.config.detector)
 
     # --- perception ---------------------------------------------------------------------------
-
-    @staticmethod
-    def _policy_view(end_effector: EndEffectorState) -> EndEffectorState:
-        """The end effector as the policy knows it: the gripper at its last *command*.
-
-        The measured closure of fingers stopped on an object is well below the command; starting
-        a DMP from it would open the gripper and drop the object.
-        """
-        pose = end_effector.pose.copy()
-        pose[GRIPPER] = end_effector.gripper_command
-        return replace(end_effector, pose=pose)
 
     def perceive(self, heading: str) -> Perceived:
         observation = self.robot.observe()
@@ -165,8 +157,9 @@ class LMPAgent:
                 + ", ".join(observation.frames)
             )
         frame = observation.frames[self.config.camera]
-        end_effector = self._policy_view(observation.end_effector)
-        scene = perceive(frame, end_effector, self.config.detector, self.perception)
+        looked = perceive(frame, observation.end_effector, self.config.detector, self.perception)
+        scene = track_scene(self._scene, looked, self.perception)
+        self._scene = scene
         description = describe_scene(scene)
         self._looks += 1
         if self.folder is not None:
@@ -210,7 +203,7 @@ class LMPAgent:
             attempt.execution_s = time.monotonic() - t0
         if result is not None:
             attempt.executed = True
-            attempt.execution = describe_execution(result)
+            attempt.execution = describe_execution(result, scene)
             if not result.completed:
                 unsafe = f"the robot stopped the motion: {result.aborted_reason}"
                 feedback = result.abort.feedback() if result.abort is not None else unsafe
@@ -218,10 +211,10 @@ class LMPAgent:
         self.recorder.outcome(stem, index, attempt, label, anchored, result, unsafe)
         if unsafe is not None:
             self._say(f"  [safety] {unsafe.splitlines()[0]}")
-        return AttemptOutcome(anchored, result, unsafe, feedback)
+        return AttemptOutcome(anchored, result, unsafe, feedback, scene)
 
     def _start_pose(self) -> FloatArray:
-        return self._policy_view(self.robot.end_effector_state()).pose
+        return self.robot.end_effector_state().planning_pose
 
     def _judge(
         self, task: str, label: str, attempt: int, before: Perceived, execution: str
@@ -249,6 +242,7 @@ class LMPAgent:
     def run(self, task: str) -> RunResult:
         """Run the task to ``done`` (or to an error, which is recorded, not raised)."""
         self._run = _Run()
+        self._scene = None
         try:
             if self.decomposer is not None:
                 self._run_decomposed(task)
@@ -337,14 +331,14 @@ class LMPAgent:
             attempt = AttemptRecord.for_plan(retry, subtask.text, plan)
             record.attempts.append(attempt)
             attempt.planning_s = time.monotonic() - started
-            start = before.scene.end_effector.pose
+            start = before.scene.end_effector.planning_pose
             outcome = self._attempt(len(records), attempt, subtask.text, plan, before.scene, start)
             refinement = self._assess(task, subtask.text, before, outcome, (attempt,))
             if refinement is None:
                 record.settle("accepted" if self.judge is not None else "unjudged")
                 return subtask
             if retry < self.config.max_refinements:
-                self._refine(feedback, refinement, snapshot)
+                self._refine(feedback, refinement, snapshot, before.scene)
                 continue
             if outcome.unsafe is not None:
                 record.settle("unsafe")
@@ -383,7 +377,9 @@ class LMPAgent:
             outcome: AttemptOutcome | None = None
             executions: list[str] = []
             for index, plan in enumerate(plans):
-                start = before.scene.end_effector.pose if index == 0 else self._start_pose()
+                start = (
+                    before.scene.end_effector.planning_pose if index == 0 else self._start_pose()
+                )
                 attempt = AttemptRecord.for_plan(retry, plan.label or f"DMP {index + 1}", plan)
                 attempt.planning_s = planning_s if index == 0 else 0.0
                 record.attempts.append(attempt)
@@ -402,7 +398,7 @@ class LMPAgent:
                 return
             if retry < self.config.max_refinements:
                 record.settle("replaced")
-                self._refine(feedback, refinement, snapshot)
+                self._refine(feedback, refinement, snapshot, before.scene)
                 continue
             if outcome.unsafe is not None:
                 record.settle("unsafe")
@@ -437,12 +433,16 @@ class LMPAgent:
             attempt.feedback = refinement
         return refinement
 
-    def _refine(self, feedback: list[str], refinement: str, snapshot: Any) -> None:
-        """Add r to both prompts and reset the scene to before the subtask (Algorithm 1)."""
+    def _refine(
+        self, feedback: list[str], refinement: str, snapshot: Any, scene: SceneState
+    ) -> None:
+        """Add r to both prompts and reset the scene to before the subtask (Algorithm 1); the
+        perception memory goes back with it, to the look taken then."""
         feedback.append(refinement)
         self._run.rounds += 1
         self._say(f"  [feedback] {refinement}; restoring the scene")
         self.robot.restore(snapshot)
+        self._scene = scene
         if self.on_restore is not None:
             self.on_restore()
         self._update()

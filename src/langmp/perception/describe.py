@@ -17,7 +17,7 @@ from typing import Final
 
 import numpy as np
 
-from langmp.perception.scene import SceneObject, SceneState
+from langmp.perception.scene import SceneObject, SceneState, Visibility
 from langmp.robot import EndEffectorState
 
 FRAME_NOTE: Final = (
@@ -74,12 +74,21 @@ def describe_object(obj: SceneObject) -> str:
         orientation = "round, with no defined yaw"
     else:
         orientation = f"oriented with yaw {_fmt(float(np.degrees(obj.yaw_rad)), 1)} deg"
+    where = f" {obj.support.relation.value} the {obj.support.name}" if obj.support else ""
     return (
-        f"- {obj.name}: there is a {obj.label} located at {_xyz(obj.position_m)} "
+        f"- {obj.name}: there is a {obj.label}{where} located at {_xyz(obj.position_m)} "
         f"and {orientation}; "
         f"top at z {_fmt(obj.top_height_m)} m; size {_fmt(length)} x {_fmt(width)} x "
-        f"{_fmt(height)} m (length along yaw x width x height)."
+        f"{_fmt(height)} m (length along yaw x width x height)"
+        f"{VISIBILITY_NOTES[obj.visibility]}."
     )
+
+
+VISIBILITY_NOTES: Final = {
+    Visibility.SEEN: "",
+    Visibility.HELD: "; held in the gripper: size from before the grasp, pose following the hand",
+    Visibility.HIDDEN: "; hidden from the camera now: its last confident estimate",
+}
 
 
 def describe_robot(end_effector: EndEffectorState, held_object: str | None) -> str:

@@ -4,11 +4,17 @@
 what was detected but could not be placed (empty mask, no valid depth), so nothing vanishes
 silently. ``describe_scene`` renders a state as text.
 
-Held-object rule: the gripper holds an object when its closure is at least
+Held-object rule: the gripper holds an object when its commanded closure is at least
 ``GRIPPER_CLOSED_THRESHOLD`` (0.5), its fingers stopped apart by at least ``min_held_width_m``
-(closed on something, not on air), and the gripper's tool point lies inside that object's
-oriented box grown by ``held_margin_m`` on every side. If several qualify, the one whose center
-is nearest the tool point wins.
+(closed on something, not on air), the gripper's tool point lies inside that object's oriented
+box grown by ``held_margin_m`` on every side, and the object is no wider along the fingers'
+closing direction than the measured finger opening plus ``held_width_slack_m``: the fingers
+enclose it (a sponge on a plate is held, the plate is not). If several qualify, the one whose
+center is nearest the tool point wins.
+
+Support rule: an object whose footprint center lies on a lower object's footprint rests *on* it
+when its visible bottom is near that object's top (its height is then measured from there), and
+*in* it when it stays mostly below that top (an apple in a bowl).
 """
 
 from __future__ import annotations
@@ -28,7 +34,7 @@ from langmp.perception.describe import (
 )
 from langmp.perception.detector import Detection, Detector
 from langmp.perception.pose import TABLE_SNAP_M, ObjectPose, estimate_pose
-from langmp.perception.scene import SceneObject, SceneState
+from langmp.perception.scene import Relation, SceneObject, SceneState, Support
 from langmp.perception.sim_segmentation import SimSegmentationDetector
 from langmp.robot import EndEffectorState
 
@@ -53,6 +59,9 @@ class PerceptionConfig:
     """Depth readings beyond this are treated as missing."""
     held_margin_m: float = 0.02
     min_held_width_m: float = 0.003
+    held_width_slack_m: float = 0.03
+    """How much wider than the finger opening a held object may look (pads press in, edges
+    blur): far less than a plate under the sponge the fingers hold."""
     table_height_m: float | None = 0.0
     """Height of the table top (z = 0 in the robot frame); None to never snap bottoms to it."""
     snap_to_table_m: float = TABLE_SNAP_M
@@ -95,17 +104,36 @@ def _object_box_contains(obj: SceneObject, point_m: np.ndarray, margin_m: float)
     return abs(along) <= half[0] and abs(across) <= half[1] and abs(offset[2]) <= half[2]
 
 
+def width_along_m(obj: SceneObject, direction_rad: float) -> float:
+    """The object's footprint width along a horizontal direction (its diameter when round)."""
+    if obj.yaw_rad is None:
+        return float(max(obj.extent_m[0], obj.extent_m[1]))
+    angle = direction_rad - obj.yaw_rad
+    return float(abs(obj.extent_m[0] * np.cos(angle)) + abs(obj.extent_m[1] * np.sin(angle)))
+
+
+def gripper_closed_on_something(end_effector: EndEffectorState, config: PerceptionConfig) -> bool:
+    """Closed by command, with the fingers measured apart: stopped on an object."""
+    return (
+        end_effector.gripper_command >= GRIPPER_CLOSED_THRESHOLD
+        and end_effector.gripper_width_m >= config.min_held_width_m
+    )
+
+
 def find_held_object(
     objects: tuple[SceneObject, ...], end_effector: EndEffectorState, config: PerceptionConfig
 ) -> str | None:
     """Name of the held object by the module's rule, or None."""
-    if end_effector.gripper_command < GRIPPER_CLOSED_THRESHOLD:
-        return None
-    if end_effector.gripper_width_m < config.min_held_width_m:
+    if not gripper_closed_on_something(end_effector, config):
         return None
     tool_point = end_effector.position_m
+    closing_rad = end_effector.yaw_rad + np.pi / 2  # at yaw 0 the fingers close along y
+    widest_m = end_effector.gripper_width_m + config.held_width_slack_m
     candidates = [
-        obj for obj in objects if _object_box_contains(obj, tool_point, config.held_margin_m)
+        obj
+        for obj in objects
+        if _object_box_contains(obj, tool_point, config.held_margin_m)
+        and width_along_m(obj, closing_rad) <= widest_m
     ]
     if not candidates:
         return None
@@ -115,8 +143,48 @@ def find_held_object(
     return nearest.name
 
 
+def footprint_contains(obj: SceneObject | ObjectPose, point_xy_m: np.ndarray) -> bool:
+    """Whether a horizontal point lies on the object's footprint (its disk when round)."""
+    offset = np.asarray(point_xy_m[:2], dtype=np.float64) - obj.position_m[:2]
+    half = 0.5 * obj.extent_m
+    if obj.yaw_rad is None:
+        return float(np.hypot(offset[0], offset[1])) <= max(half[0], half[1])
+    cos, sin = np.cos(obj.yaw_rad), np.sin(obj.yaw_rad)
+    along = offset[0] * cos + offset[1] * sin
+    across = -offset[0] * sin + offset[1] * cos
+    return abs(along) <= half[0] and abs(across) <= half[1]
+
+
+def find_support(
+    pose: ObjectPose, others: list[ObjectPose], snap_m: float
+) -> tuple[Relation, int] | None:
+    """What ``pose`` rests on or in, by the module's support rule: (relation, index in others)."""
+    best: tuple[Relation, int] | None = None
+    best_top = -np.inf
+    for index, other in enumerate(others):
+        if other is pose or not other.top_height_m < pose.top_height_m:
+            continue
+        if not footprint_contains(other, pose.position_m):
+            continue
+        if float(np.prod(other.extent_m[:2])) <= float(np.prod(pose.extent_m[:2])):
+            continue
+        height_m = pose.top_height_m - pose.bottom_height_m
+        if pose.top_height_m - other.top_height_m <= 0.5 * height_m:
+            relation = Relation.IN
+        elif abs(pose.bottom_height_m - other.top_height_m) <= snap_m:
+            relation = Relation.ON
+        else:
+            continue  # held above it
+        if other.top_height_m > best_top:
+            best, best_top = (relation, index), other.top_height_m
+    return best
+
+
 def _place(
-    detection: Detection, frame: RGBDFrame, config: PerceptionConfig
+    detection: Detection,
+    frame: RGBDFrame,
+    config: PerceptionConfig,
+    support_height_m: float | None = None,
 ) -> ObjectPose | MissedDetection:
     if detection.mask.shape != frame.depth_m.shape:
         raise InvalidInputError(
@@ -138,7 +206,7 @@ def _place(
         )
     return estimate_pose(
         points.points_base_m,
-        table_height_m=config.table_height_m,
+        table_height_m=config.table_height_m if support_height_m is None else support_height_m,
         snap_to_table_m=config.snap_to_table_m,
         camera_position_m=frame.camera.extrinsics.base_from_camera[:3, 3],
     )
@@ -161,6 +229,14 @@ def perceive_frame(
             missed.append(outcome)
         else:
             placed.append((detection, outcome))
+    poses = [pose for _, pose in placed]
+    supports = [find_support(pose, poses, config.snap_to_table_m) for pose in poses]
+    for index, found in enumerate(supports):
+        if found is not None and found[0] is Relation.ON:
+            detection = placed[index][0]
+            on_top = _place(detection, frame, config, poses[found[1]].top_height_m)
+            assert isinstance(on_top, ObjectPose)  # the same points placed it before
+            placed[index] = (detection, on_top)
     names = number_duplicates(
         [detection.label for detection, _ in placed], [pose.position_m for _, pose in placed]
     )
@@ -176,8 +252,9 @@ def perceive_frame(
                     yaw_rad=pose.yaw_rad,
                     n_pixels=pose.n_points,
                     score=detection.score,
+                    support=None if found is None else Support(found[0], names[found[1]]),
                 )
-                for name, (detection, pose) in zip(names, placed, strict=True)
+                for name, (detection, pose), found in zip(names, placed, supports, strict=True)
             ),
             key=scene_order_key,
         )

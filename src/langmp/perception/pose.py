@@ -479,9 +479,11 @@ def estimate_pose(
     The bottom is the lowest robust visible point. When ``table_height_m`` is given and that
     point lies less than ``snap_to_table_m`` above the table, the object is taken to rest on the
     table and the bottom snaps to it: the lowest strip of a side is often hidden by a neighbor
-    or lost to depth holes. For a partly seen disk (a ball, a fruit) the margin grows by the
-    underside a ball of its radius hides from the camera. Objects seen only from the top keep
-    bottom = top, since nothing visible says how tall they are. ``camera_position_m`` (robot
+    or lost to depth holes. The margin grows by the underside a ball hides from the camera: of
+    the fitted radius for a partly seen disk (a ball, a fruit), else of half the smaller of
+    footprint width and height (a bottle lying on its side curves away below its waist).
+    Objects seen only from the top keep bottom = top, since nothing visible says how tall they
+    are. ``camera_position_m`` (robot
     frame) lets round objects be centered on their hidden far half (module docstring).
     """
     points = np.asarray(points_base_m, dtype=np.float64)
@@ -499,9 +501,13 @@ def estimate_pose(
     )
     if table_height_m is not None:
         margin = snap_to_table_m
-        if footprint.disk_radius_m is not None and camera_position_m is not None:
+        if camera_position_m is not None:
+            # a ball, or a cylinder lying on its side, hides its underside below its waist
+            radius = footprint.disk_radius_m
+            if radius is None:
+                radius = 0.5 * min(top - table_height_m, footprint.width_m)
             middle = np.array([*footprint.center_m, 0.5 * (bottom + top)])
-            margin += hidden_underside_m(footprint.disk_radius_m, middle, camera_position_m)
+            margin += hidden_underside_m(max(radius, 0.0), middle, camera_position_m)
         if bottom - table_height_m < margin and table_height_m < top:
             bottom = min(bottom, table_height_m)
     center = np.array([footprint.center_m[0], footprint.center_m[1], 0.5 * (bottom + top)])

@@ -7,6 +7,7 @@ runs on a real robot whose only knowledge of the world comes through a camera.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from enum import StrEnum
 
 import numpy as np
 from numpy.typing import NDArray
@@ -15,6 +16,45 @@ from langmp.errors import UnknownObjectError
 from langmp.robot import EndEffectorState
 
 FloatArray = NDArray[np.float64]
+
+
+class Visibility(StrEnum):
+    """How an object's estimate was obtained at this look."""
+
+    SEEN = "seen"
+    """Estimated from this frame."""
+    HELD = "held"
+    """In the gripper: the size is from before the grasp, the pose follows the hand."""
+    HIDDEN = "hidden"
+    """Covered or out of sight: the last confident estimate is kept."""
+
+
+class Relation(StrEnum):
+    ON = "on"
+    IN = "in"
+
+
+@dataclass(frozen=True)
+class Support:
+    """What an object rests on or in, by the scene name of that object."""
+
+    relation: Relation
+    name: str
+
+
+@dataclass(frozen=True)
+class Grasp:
+    """The held object's pose relative to the tool at grasp time, so it can follow the hand.
+
+    ``offset_m`` is the object's center minus the tool point, in the tool's yaw frame;
+    ``yaw_offset_rad`` the object's yaw minus the tool's (None for round objects);
+    ``width_m`` the finger opening measured when the grasp was first seen.
+    """
+
+    name: str
+    offset_m: FloatArray = field(repr=False)
+    yaw_offset_rad: float | None
+    width_m: float
 
 
 @dataclass(frozen=True)
@@ -28,7 +68,8 @@ class SceneObject:
     which a top-down grasp needs. ``extent_m`` is the oriented bounding box (length along
     ``yaw_rad``, width across it, height); a round object's is (diameter, diameter, height).
     ``yaw_rad`` lies in (-pi/2, pi/2] because a box looks the same turned by pi; None means the
-    object is round and has no defined yaw.
+    object is round and has no defined yaw. ``visibility`` says whether the estimate is from this
+    frame; ``support`` what the object rests on or in (None: the table).
     """
 
     name: str
@@ -39,6 +80,8 @@ class SceneObject:
     yaw_rad: float | None
     n_pixels: int
     score: float = 1.0
+    visibility: Visibility = Visibility.SEEN
+    support: Support | None = None
 
 
 @dataclass(frozen=True)
@@ -48,6 +91,7 @@ class SceneState:
     objects: tuple[SceneObject, ...]
     end_effector: EndEffectorState
     held_object: str | None = None
+    grasp: Grasp | None = None
 
     @property
     def names(self) -> tuple[str, ...]:

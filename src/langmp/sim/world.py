@@ -205,6 +205,8 @@ class ContactRecorder:
         self._rank = np.empty(len(names), dtype=np.int64)
         self._rank[order] = np.arange(len(names))
         self._active: dict[tuple[int, int], tuple[float, float]] = {}
+        self._where: dict[tuple[int, int], tuple[float, float, float]] = {}
+        """Where each active contact began."""
         self._events: list[ContactEvent] = []
         self._force = np.zeros(6)
         self._last_geoms = np.zeros((0, 2), dtype=np.int32)
@@ -231,6 +233,10 @@ class ContactRecorder:
                     continue
                 key = (int(code) // len(self._names), int(code) % len(self._names))
                 now.add(key)
+                if key not in self._active:
+                    first = int(np.flatnonzero(codes == code)[0])
+                    x, y, z = (float(v) for v in data.contact.pos[first])
+                    self._where[key] = (x, y, z)
                 start, peak = self._active.get(key, (float(data.time), 0.0))
                 if peak >= 0:  # background contacts (peak -1) are not measured
                     for k in np.flatnonzero(codes == code):
@@ -242,11 +248,16 @@ class ContactRecorder:
                 start, peak = self._active.pop(key)
                 if peak >= 0:
                     self._events.append(self._event(key, start, peak))
+                self._where.pop(key, None)
         self._quiet = all(p < 0 for _, p in self._active.values())
 
     def _event(self, key: tuple[int, int], start: float, peak: float) -> ContactEvent:
         return ContactEvent(
-            time_s=start, body_a=self._names[key[0]], body_b=self._names[key[1]], max_force_n=peak
+            time_s=start,
+            body_a=self._names[key[0]],
+            body_b=self._names[key[1]],
+            max_force_n=peak,
+            position_m=self._where.get(key),
         )
 
     def begin(self) -> None:
@@ -269,12 +280,14 @@ class ContactRecorder:
     def reset(self) -> None:
         """Forget everything, as if just constructed."""
         self._active = {}
+        self._where = {}
         self._events = []
         self._last_geoms = np.zeros((0, 2), dtype=np.int32)
         self._quiet = False
 
     def set_state(self, state: tuple[tuple[tuple[int, int], float, float], ...]) -> None:
         self._active = {k: (s, p) for k, s, p in state}
+        self._where = {}
         self._events = []
         self._quiet = False
 

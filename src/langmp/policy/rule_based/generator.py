@@ -169,7 +169,7 @@ class ArmState:
 
 def arm_state(scene: SceneState) -> ArmState:
     """The arm state from perception (the held object's hang from its perceived box)."""
-    pose = np.asarray(scene.end_effector.pose, dtype=np.float64)
+    pose = np.asarray(scene.end_effector.planning_pose, dtype=np.float64)
     if scene.held_object is None:
         return ArmState(pose, None, 0.0)
     held = scene.get(scene.held_object)
