@@ -20,10 +20,12 @@ import pytest
 
 from langmp.agent import LMPAgent
 from langmp.agent.execution import describe_execution
+from langmp.perception import PerceptionConfig, find_held_object
 from langmp.perception.scene import Relation, SceneObject, SceneState, Visibility
 from langmp.policy import RuleBasedDecomposer, RuleBasedGenerator
 from langmp.sim import ObjectSpec, SceneSpec, SimRobot
 from langmp.sim.assets.panda import MAX_GRIPPER_WIDTH_M
+from langmp.sim.builtin_scenes import get_scene
 
 HOVER_M = 0.15
 
@@ -81,8 +83,12 @@ def test_a_sponge_wiped_over_the_plate_is_held_kept_whole_and_its_closure_measur
     robot.move_to(np.array([*SPONGE.xy_m, HOVER_M, 0.3, 1.0]), 1.0)
     looks = [(agent.perceive("lifted"), _true_center(robot, SPONGE))]
     for dx in (0.0, 0.04, -0.04):
-        robot.move_to(np.array([PLATE.xy_m[0] + dx, PLATE.xy_m[1], 0.045, 0.3, 1.0]), 1.0)
+        robot.move_to(np.array([PLATE.xy_m[0] + dx, PLATE.xy_m[1], 0.034, 0.3, 1.0]), 1.0)
         looks.append((agent.perceive("wiping"), _true_center(robot, SPONGE)))
+        # were the sponge hidden, the plate around the tool point would still not be "held"
+        others = tuple(o for o in looks[-1][0].scene.objects if o.label != "sponge")
+        state = robot.end_effector_state()
+        assert find_held_object(others, state, PerceptionConfig()) is None
     width = robot.end_effector_state().gripper_width_m
     measured = 1.0 - width / MAX_GRIPPER_WIDTH_M
     assert measured < 0.5  # the fingers stopped on the sponge
@@ -206,3 +212,16 @@ def test_a_bottle_lying_on_its_side_is_placed_where_it_lies(axis_yaw_deg: float)
     assert np.linalg.norm(found.position_m - truth) < 0.015
     assert abs(float(found.position_m[2]) - truth[2]) < 0.004
     assert abs(float(found.extent_m[2]) - 0.066) < 0.006
+
+
+@pytest.mark.slow
+def test_a_mug_that_does_not_move_keeps_its_yaw_while_the_hand_moves_over_it() -> None:
+    """Item 5: the hand half-covering the mug changes its footprint, not what dyaw means."""
+    robot = SimRobot(get_scene("mug-spoon", 1))
+    agent = _agent(robot)
+    mug_xy = robot.ground_truth_object_poses()["mug"].position_m[:2]
+    yaws = []
+    for dx, dy, z in ((0.0, 0.0, 0.3), (0.03, 0.0, 0.13), (0.0, -0.03, 0.14), (0.02, 0.03, 0.15)):
+        robot.move_to(np.array([mug_xy[0] + dx, mug_xy[1] + dy, z, 0.0, 0.0]), 1.0)
+        yaws.append(_one(_look(agent), "mug").yaw_rad)
+    assert yaws[0] is not None and len(set(yaws)) == 1, yaws

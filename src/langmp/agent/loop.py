@@ -104,7 +104,8 @@ class LMPAgent:
     Without a judge the run is judge-free (J/F); without a decomposer it is decomposer-free
     (D/F): the generator plans the whole task as one sequence of DMPs. The safety check is the
     robot's own envelope (``robot.description.envelope``), so the agent refuses what the robot
-    would, before anything moves. Perception uses the robot's table height.
+    would, before anything moves. Perception uses the robot's table height and
+    fingertip reach.
     """
 
     def __init__(
@@ -126,7 +127,9 @@ class LMPAgent:
         self.robot = robot
         self.description = robot.description
         self.perception = replace(
-            self.config.perception, table_height_m=self.description.table_height_m
+            self.config.perception,
+            table_height_m=self.description.table_height_m,
+            fingertips_below_tool_m=self.description.tool.finger_below_tcp_m,
         )
         self.decomposer = decomposer
         self.generator = generator

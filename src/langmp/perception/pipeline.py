@@ -7,10 +7,10 @@ silently. ``describe_scene`` renders a state as text.
 Held-object rule: the gripper holds an object when its commanded closure is at least
 ``GRIPPER_CLOSED_THRESHOLD`` (0.5), its fingers stopped apart by at least ``min_held_width_m``
 (closed on something, not on air), the gripper's tool point lies inside that object's oriented
-box grown by ``held_margin_m`` on every side, and the object is no wider along the fingers'
-closing direction than the measured finger opening plus ``held_width_slack_m``: the fingers
-enclose it (a sponge on a plate is held, the plate is not). If several qualify, the one whose
-center is nearest the tool point wins.
+box grown by ``held_margin_m`` on every side, and its top reaches the fingertips (a plate under
+a held sponge is below them). Objects no wider along the closing direction than the measured
+finger opening plus ``held_width_slack_m`` (those the fingers enclose) win over the others (a
+pan held by its handle); then the one whose center is nearest the tool point.
 
 Support rule: an object whose footprint center lies on a lower object's footprint rests *on* it
 when its visible bottom is near that object's top (its height is then measured from there), and
@@ -62,6 +62,9 @@ class PerceptionConfig:
     held_width_slack_m: float = 0.03
     """How much wider than the finger opening a held object may look (pads press in, edges
     blur): far less than a plate under the sponge the fingers hold."""
+    fingertips_below_tool_m: float = 0.009
+    """How far the fingertips reach below the tool point (``ToolGeometry.finger_below_tcp_m``):
+    an object whose top is lower is under the fingers, not between them."""
     table_height_m: float | None = 0.0
     """Height of the table top (z = 0 in the robot frame); None to never snap bottoms to it."""
     snap_to_table_m: float = TABLE_SNAP_M
@@ -127,14 +130,17 @@ def find_held_object(
     if not gripper_closed_on_something(end_effector, config):
         return None
     tool_point = end_effector.position_m
-    closing_rad = end_effector.yaw_rad + np.pi / 2  # at yaw 0 the fingers close along y
-    widest_m = end_effector.gripper_width_m + config.held_width_slack_m
+    fingertips_z_m = float(tool_point[2]) - config.fingertips_below_tool_m
     candidates = [
         obj
         for obj in objects
         if _object_box_contains(obj, tool_point, config.held_margin_m)
-        and width_along_m(obj, closing_rad) <= widest_m
+        and obj.top_height_m >= fingertips_z_m
     ]
+    closing_rad = end_effector.yaw_rad + np.pi / 2  # at yaw 0 the fingers close along y
+    widest_m = end_effector.gripper_width_m + config.held_width_slack_m
+    enclosed = [obj for obj in candidates if width_along_m(obj, closing_rad) <= widest_m]
+    candidates = enclosed or candidates  # a handle is held by its part, not its whole width
     if not candidates:
         return None
     nearest = min(
