@@ -2,13 +2,15 @@
 
 ``perceive(frame, end_effector)`` runs the default simulator-segmentation detector, back-projects
 each mask through depth into the robot frame, estimates positions, top heights, oriented boxes
-and yaws, and returns a ``SceneState``; ``describe_scene(state)`` renders it as text.
+and yaws, and returns a ``SceneState``; ``track_scene(last, new)`` merges it into the last look
+(held, hidden and unmoved objects); ``describe_scene(state)`` renders it as text.
 Other detectors: ``VLMLabelerDetector`` (a VLM names and points, masks grow from the points) and
 ``open_vocab.OpenVocabularyDetector`` (OWLv2 + SAM, an optional extra).
 """
 
 from langmp.perception.depth_noise import DepthNoiseModel, apply_depth_noise, noisy_frame
 from langmp.perception.detector import Detection, Detector
+from langmp.perception.memory import track_scene
 from langmp.perception.pipeline import (
     MissedDetection,
     PerceptionConfig,
@@ -53,4 +55,5 @@ __all__ = [
     "noisy_frame",
     "perceive",
     "perceive_frame",
+    "track_scene",
 ]
