@@ -32,7 +32,6 @@ from langmp.agent.execution import (
     CheckedExecution,
     describe_execution,
     execute_checked,
-    policy_view,
     rollout_plan,
 )
 from langmp.agent.recorder import RunRecorder
@@ -42,6 +41,7 @@ from langmp.dmp import CartesianDMP
 from langmp.errors import LangmpError, PlanningError
 from langmp.perception import describe_scene, perceive
 from langmp.perception.detector import describe_detector
+from langmp.perception.memory import track_scene
 from langmp.perception.pipeline import PerceptionConfig
 from langmp.perception.scene import SceneState
 from langmp.policy.decomposer import Decomposer, DecompositionRequest
@@ -74,18 +74,22 @@ class Perceived:
 
 
 def observe_scene(
-    robot: Robot[Any], config: AgentConfig, perception: PerceptionConfig
+    robot: Robot[Any],
+    config: AgentConfig,
+    perception: PerceptionConfig,
+    last: SceneState | None = None,
 ) -> Perceived:
     """One look through ``config.camera``: the observation, and the scene that ``perception``
-    with ``config.detector`` derives from it, with the end effector in the policy's view."""
+    with ``config.detector`` derives from it and the measured end effector, merged with the
+    ``last`` look (``track_scene``: held and hidden objects keep their estimates)."""
     observation = robot.observe()
     if config.camera not in observation.frames:
         raise PlanningError(
             f"camera {config.camera!r} not on this robot; cameras: " + ", ".join(observation.frames)
         )
     frame = observation.frames[config.camera]
-    end_effector = policy_view(observation.end_effector)
-    scene = perceive(frame, end_effector, config.detector, perception)
+    looked = perceive(frame, observation.end_effector, config.detector, perception)
+    scene = track_scene(last, looked, perception)
     return Perceived(observation, scene, describe_scene(scene), frame.rgb, frame.camera)
 
 
@@ -113,10 +117,11 @@ class AttemptOutcome:
     feedback: str | None = None
     key_frames: tuple[NDArray[np.uint8], ...] = field(default=(), repr=False)
     """Camera frames taken during the motion, for the judge (none without a judge)."""
+    scene: SceneState | None = None
 
     @property
     def execution(self) -> str:
-        return describe_execution(self.result) if self.result is not None else ""
+        return describe_execution(self.result, self.scene) if self.result is not None else ""
 
 
 @dataclass
@@ -137,7 +142,8 @@ class LMPAgent:
     Without a judge the run is judge-free (J/F); without a decomposer it is decomposer-free
     (D/F): the generator plans the whole task as one sequence of DMPs. The safety check is the
     robot's own envelope (``robot.description.envelope``), so the agent refuses what the robot
-    would, before anything moves. Perception uses the robot's table height.
+    would, before anything moves. Perception uses the robot's table height and
+    fingertip reach.
     """
 
     def __init__(
@@ -159,7 +165,9 @@ class LMPAgent:
         self.robot = robot
         self.description = robot.description
         self.perception = replace(
-            self.config.perception, table_height_m=self.description.table_height_m
+            self.config.perception,
+            table_height_m=self.description.table_height_m,
+            fingertips_below_tool_m=self.description.tool.finger_below_tcp_m,
         )
         self.decomposer = decomposer
         self.generator = generator
@@ -179,6 +187,8 @@ class LMPAgent:
             self.config.settle_tolerance,
         )
         self._looks = 0
+        self._scene: SceneState | None = None
+        """The last look, into which the next is merged (``langmp.perception.memory``)."""
         self._run = _Run()
         if folder is not None:
             folder.summary.detector = describe_detector(self.config.detector)
@@ -186,7 +196,8 @@ class LMPAgent:
     # --- perception ---------------------------------------------------------------------------
 
     def perceive(self, heading: str) -> Perceived:
-        perceived = observe_scene(self.robot, self.config, self.perception)
+        perceived = observe_scene(self.robot, self.config, self.perception, self._scene)
+        self._scene = perceived.scene
         self._looks += 1
         if self.folder is not None:
             self.folder.add_scene(f"{self._looks}. {heading}", perceived.description)
@@ -226,12 +237,12 @@ class LMPAgent:
         attempt.execution_s = run.execution_s
         if result is not None:
             attempt.executed = True
-            attempt.execution = describe_execution(result)
+            attempt.execution = describe_execution(result, scene)
         attempt.safety = unsafe
         self.recorder.outcome(stem, index, attempt, label, anchored, result, unsafe)
         if unsafe is not None:
             self._say(f"  [safety] {unsafe.splitlines()[0]}")
-        return AttemptOutcome(anchored, result, unsafe, feedback, tuple(frames))
+        return AttemptOutcome(anchored, result, unsafe, feedback, tuple(frames), scene)
 
     def _execute(self, anchored: AnchoredPlan, frames: list[NDArray[np.uint8]]) -> CheckedExecution:
         """Check and execute; with a judge, keep key frames from during the motion in
@@ -248,7 +259,7 @@ class LMPAgent:
             self.robot.remove_frame_listener(frames.append)
 
     def _start_pose(self) -> FloatArray:
-        return policy_view(self.robot.end_effector_state()).pose
+        return self.robot.end_effector_state().planning_pose
 
     def _judge(
         self,
@@ -298,6 +309,7 @@ class LMPAgent:
     def run(self, task: str) -> RunResult:
         """Run the task to ``done`` (or to an error, which is recorded, not raised)."""
         self._run = _Run()
+        self._scene = None
         try:
             if self.decomposer is not None:
                 self._run_decomposed(task)
@@ -387,14 +399,14 @@ class LMPAgent:
             attempt = AttemptRecord.for_plan(retry, subtask.text, plan)
             record.attempts.append(attempt)
             attempt.planning_s = time.monotonic() - started
-            start = before.scene.end_effector.pose
+            start = before.scene.end_effector.planning_pose
             outcome = self._attempt(len(records), attempt, subtask.text, plan, before.scene, start)
             refinement = self._assess(task, subtask.text, before, outcome, (attempt,))
             if refinement is None:
                 record.settle("accepted" if self.judge is not None else "unjudged")
                 return subtask
             if retry < self.config.max_refinements:
-                self._refine(feedback, refinement, snapshot)
+                self._refine(feedback, refinement, snapshot, before.scene)
                 continue
             if outcome.unsafe is not None:
                 record.settle("unsafe")
@@ -435,7 +447,9 @@ class LMPAgent:
             outcomes: list[AttemptOutcome] = []
             executions: list[str] = []
             for index, plan in enumerate(plans):
-                start = before.scene.end_effector.pose if index == 0 else self._start_pose()
+                start = (
+                    before.scene.end_effector.planning_pose if index == 0 else self._start_pose()
+                )
                 attempt = AttemptRecord.for_plan(retry, plan.label or f"DMP {index + 1}", plan)
                 attempt.planning_s = planning_s if index == 0 else 0.0
                 record.attempts.append(attempt)
@@ -461,7 +475,7 @@ class LMPAgent:
                 return
             if retry < self.config.max_refinements:
                 record.settle("replaced")
-                self._refine(feedback, refinement, snapshot)
+                self._refine(feedback, refinement, snapshot, before.scene)
                 continue
             if outcome.unsafe is not None:
                 record.settle("unsafe")
@@ -500,12 +514,16 @@ class LMPAgent:
             attempt.feedback = refinement
         return refinement
 
-    def _refine(self, feedback: list[str], refinement: str, snapshot: Any) -> None:
-        """Add r to both prompts and reset the scene to before the subtask (Algorithm 1)."""
+    def _refine(
+        self, feedback: list[str], refinement: str, snapshot: Any, scene: SceneState
+    ) -> None:
+        """Add r to both prompts and reset the scene to before the subtask (Algorithm 1); the
+        perception memory goes back with it, to the look taken then."""
         feedback.append(refinement)
         self._run.rounds += 1
         self._say(f"  [feedback] {refinement}; restoring the scene")
         self.robot.restore(snapshot)
+        self._scene = scene
         if self.on_restore is not None:
             self.on_restore()
         self._update()

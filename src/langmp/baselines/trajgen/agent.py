@@ -23,7 +23,7 @@ from dataclasses import dataclass, field, replace
 from typing import Any, Final
 
 from langmp.agent.config import AgentConfig
-from langmp.agent.execution import CheckedExecution, describe_execution, policy_view
+from langmp.agent.execution import CheckedExecution, describe_execution
 from langmp.agent.loop import Perceived, RunResult, observe_scene
 from langmp.agent.run_folder import AttemptRecord, RunFolder, SubtaskRecord
 from langmp.baselines.trajgen.api import API_NAMES
@@ -203,7 +203,7 @@ class TrajGenAgent:
         started = time.monotonic()
         end_effector = before.scene.end_effector
         if state.turns:  # the earlier programs moved the arm
-            end_effector = policy_view(self.robot.end_effector_state())
+            end_effector = self.robot.end_effector_state()
         reply = self.model.complete(
             program_request(
                 task,

@@ -20,7 +20,6 @@ from langmp.agent.execution import (
     CheckedExecution,
     describe_execution,
     execute_checked,
-    policy_view,
 )
 from langmp.baselines.trajgen.api import (
     ApiCall,
@@ -114,7 +113,7 @@ class RobotApi:
             return None
         if self.completed or self.failed:
             raise PlanningError("the task was already marked as ended; the robot stays still")
-        start = policy_view(self.robot.end_effector_state()).pose
+        start = self.robot.end_effector_state().planning_pose
         if isinstance(call, ExecuteTrajectory):
             points = np.asarray(call.trajectory, dtype=np.float64)
             trajectory = waypoint_trajectory(points, start, self.rate_hz)
@@ -138,7 +137,7 @@ class RobotApi:
         if self.on_motion is not None:
             self.on_motion(label, trajectory, checked)
         if checked.unsafe is not None:
-            now = policy_view(self.robot.end_effector_state()).pose
+            now = self.robot.end_effector_state().planning_pose
             raise PlanningError(
                 f"{label} refused or stopped: {checked.unsafe}\nThe end effector is now at "
                 f"[{now[0]:.3f}, {now[1]:.3f}, {now[2]:.3f}, {now[3]:.3f}]."
