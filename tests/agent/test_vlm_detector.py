@@ -81,4 +81,6 @@ def test_the_agent_perceives_through_the_vlm_labeler(tmp_path: Path) -> None:
     assert np.linalg.norm(np.array(grasp["goal"][:2]) - true_cube.position_m[:2]) < 0.02
     looks = outcome.folder.scenes_path.read_text().split("\n## ")[1:]
     assert "Objects (2)" in looks[0] and "- box: there is a box" in looks[0]
-    assert "Objects (1)" in looks[1] and "- plate:" in looks[1]  # what the model reported
+    # the labeler saw only the plate; the box it no longer saw is in the closed hand
+    assert "Objects (2)" in looks[1] and "- plate:" in looks[1]
+    assert "holding the box" in looks[1] and "held in the gripper" in looks[1]

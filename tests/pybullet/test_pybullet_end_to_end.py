@@ -13,9 +13,11 @@ from typing import Any
 import numpy as np
 import pytest
 
+from langmp.agent.config import AgentConfig
 from langmp.app import PolicySpec, build_policies, run_agent
 from langmp.app.cli import main
 from langmp.checkers import SCENE_TASKS, checker_for_scene
+from langmp.constants import GRIPPER
 from langmp.pybullet import PyBulletRobot
 from langmp.sim import SceneSpec, SimRobot
 from langmp.sim.builtin_scenes import get_scene
@@ -48,7 +50,10 @@ def test_rule_based_planner_succeeds_on_both_backends(
     assert outcome.summary.success, outcome.summary.check
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert summary["robot"] == robot.description.name and summary["success"] is True
-    assert robot.end_effector_state().gripper_command == pytest.approx(0.0)
+    tolerance = AgentConfig().settle_tolerance  # the settled tail is not sent
+    assert tolerance is not None
+    open_within = tolerance[GRIPPER]
+    assert robot.end_effector_state().gripper_command == pytest.approx(0.0, abs=open_within)
     assert np.isfinite(robot.ground_truth_time_s()) and robot.ground_truth_time_s() > 5
     if backend == "pybullet":
         assert (tmp_path / "run" / "video.mp4").stat().st_size > 1000

@@ -37,7 +37,7 @@ class AgentConfig:
         5e-4,
         5e-4,
         1e-3,
-        1e-2,
+        1e-3,
     )
     camera: str = "front"
     detector: Detector = field(default_factory=SimSegmentationDetector)

@@ -16,7 +16,9 @@ shrink or flip:
   by half its size, or is not seen at all, keeps its last confident estimate and is marked
   hidden; one hidden over a container's footprint is in that container, resting on its bottom;
 - an object that has not moved (center within ``STILL_M``) keeps its yaw rule's outcome: round
-  stays round, and its yaw stays, until it moves.
+  stays round, and its yaw stays, until it moves;
+- fingers closed on an object that no look saw in the hand (the hand hides all of it) hold the
+  remembered object the held rule picks, as if it had been seen there.
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ from langmp.angles import wrap_half_turn
 from langmp.perception.describe import number_duplicates, scene_order_key
 from langmp.perception.pipeline import (
     PerceptionConfig,
+    find_held_object,
     footprint_contains,
     gripper_closed_on_something,
 )
@@ -185,8 +188,17 @@ def track_scene(
             merged.append(_released(obj, previous.grasp, end_effector, config))
         else:
             merged.append(replace(obj, visibility=Visibility.HIDDEN))
+    if holding is None and newly_held is None and current.held_object is None:
+        # Closed on something no look saw in the hand (the hand hides all of it): the held rule
+        # on the objects remembered but unseen now.
+        hidden = tuple(o for o in merged if o.visibility is Visibility.HIDDEN)
+        name = find_held_object(hidden, end_effector, config)
+        if name is not None:
+            held_index = next(k for k, o in enumerate(merged) if o.name == name)
+            newly_held = merged[held_index]
     merged = [
-        _settled(obj, merged) if obj.visibility is Visibility.HIDDEN else obj for obj in merged
+        _settled(obj, merged) if obj.visibility is Visibility.HIDDEN and k != held_index else obj
+        for k, obj in enumerate(merged)
     ]
     grasp = holding
     if newly_held is not None and held_index is not None:
