@@ -183,24 +183,43 @@ for _name, _column, _decomposer, _judge, _text in (
             make_spec=partial(lmp_spec, decomposer=_decomposer, judge=_judge),
         )
     )
-for _name, _column, _judge, _text in (
-    ("lmp-rollout", "LMP+rollout", True, "LMP whose generator may roll its DMPs out first"),
-    ("lmp-jf-rollout", "LMP J/F+rollout", False, "LMP J/F whose generator may roll out first"),
-):
-    register_method(
-        Method(
-            _name,
-            _column,
-            _text + " (beyond the paper: --generator-tools rollout)",
-            uses_model=True,
-            uses_judge=_judge,
-            make_spec=partial(lmp_spec, decomposer=True, judge=_judge, generator_tools="rollout"),
-        )
-    )
-for _name, _column, _judge, _text in (
-    ("lmp-anchors", "LMP anchors", True, "LMP with the extended goal form (anchors, dx, dy)"),
-    ("lmp-anchors-jf", "LMP anchors J/F", False, "LMP anchors without the judge"),
-):
+_BEYOND_THE_PAPER: tuple[tuple[str, str, bool, str, str, GoalForm], ...] = (
+    (
+        "lmp-rollout",
+        "LMP+rollout",
+        True,
+        "LMP whose generator may roll its DMPs out first (--generator-tools rollout)",
+        "rollout",
+        GoalForm.PAPER,
+    ),
+    (
+        "lmp-jf-rollout",
+        "LMP J/F+rollout",
+        False,
+        "LMP J/F whose generator may roll out first (--generator-tools rollout)",
+        "rollout",
+        GoalForm.PAPER,
+    ),
+    (
+        "lmp-anchors",
+        "LMP anchors",
+        True,
+        "LMP with the extended goal form (anchors, dx, dy)",
+        "none",
+        GoalForm.EXTENDED,
+    ),
+    (
+        "lmp-anchors-jf",
+        "LMP anchors J/F",
+        False,
+        "LMP anchors without the judge",
+        "none",
+        GoalForm.EXTENDED,
+    ),
+)
+"""LMP variants beyond the paper, measured against ``lmp`` and ``lmp-jf``: name, column, judged,
+description, ``--generator-tools``, ``--goal-form``."""
+for _name, _column, _judge, _text, _tools, _goal_form in _BEYOND_THE_PAPER:
     register_method(
         Method(
             _name,
@@ -208,7 +227,13 @@ for _name, _column, _judge, _text in (
             _text,
             uses_model=True,
             uses_judge=_judge,
-            make_spec=partial(lmp_spec, decomposer=True, judge=_judge, goal_form=GoalForm.EXTENDED),
+            make_spec=partial(
+                lmp_spec,
+                decomposer=True,
+                judge=_judge,
+                generator_tools=_tools,
+                goal_form=_goal_form,
+            ),
         )
     )
 register_method(
