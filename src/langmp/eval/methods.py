@@ -167,59 +167,28 @@ def parse_methods(text: str) -> tuple[Method, ...]:
     return tuple(dict.fromkeys(get_method(n) for n in names))
 
 
-for _name, _column, _decomposer, _judge, _text in (
-    ("lmp", "LMP", True, True, "the model decomposes and generates; the judge refines"),
-    ("lmp-jf", "LMP J/F", True, False, "LMP without the judge"),
-    ("lmp-df", "LMP D/F", False, True, "the model generates the whole task; the judge refines"),
-    ("lmp-jf-df", "LMP J/F D/F", False, False, "LMP without the judge and the decomposer"),
-):
-    register_method(
-        Method(
-            _name,
-            _column,
-            _text,
-            uses_model=True,
-            uses_judge=_judge,
-            make_spec=partial(lmp_spec, decomposer=_decomposer, judge=_judge),
-        )
-    )
-_BEYOND_THE_PAPER: tuple[tuple[str, str, bool, str, str, GoalForm], ...] = (
-    (
-        "lmp-rollout",
-        "LMP+rollout",
-        True,
-        "LMP whose generator may roll its DMPs out first (--generator-tools rollout)",
-        "rollout",
-        GoalForm.PAPER,
-    ),
-    (
-        "lmp-jf-rollout",
-        "LMP J/F+rollout",
-        False,
-        "LMP J/F whose generator may roll out first (--generator-tools rollout)",
-        "rollout",
-        GoalForm.PAPER,
-    ),
-    (
-        "lmp-anchors",
-        "LMP anchors",
-        True,
-        "LMP with the extended goal form (anchors, dx, dy)",
-        "none",
-        GoalForm.EXTENDED,
-    ),
-    (
-        "lmp-anchors-jf",
-        "LMP anchors J/F",
-        False,
-        "LMP anchors without the judge",
-        "none",
-        GoalForm.EXTENDED,
-    ),
-)
-"""LMP variants beyond the paper, measured against ``lmp`` and ``lmp-jf``: name, column, judged,
-description, ``--generator-tools``, ``--goal-form``."""
-for _name, _column, _judge, _text, _tools, _goal_form in _BEYOND_THE_PAPER:
+_PAPER, _EXTENDED = GoalForm.PAPER, GoalForm.EXTENDED
+_LMP_METHODS: tuple[tuple[str, str, bool, bool, str, str, GoalForm], ...] = (
+    # name, column, decomposer, judge, description, --generator-tools, --goal-form
+    ("lmp", "LMP", True, True, "the model decomposes and generates; the judge refines", "none",
+     _PAPER),
+    ("lmp-jf", "LMP J/F", True, False, "LMP without the judge", "none", _PAPER),
+    ("lmp-df", "LMP D/F", False, True, "the model generates the whole task; the judge refines",
+     "none", _PAPER),
+    ("lmp-jf-df", "LMP J/F D/F", False, False, "LMP without the judge and the decomposer", "none",
+     _PAPER),
+    # beyond the paper, measured against lmp and lmp-jf
+    ("lmp-rollout", "LMP+rollout", True, True,
+     "LMP whose generator may roll its DMPs out first (--generator-tools rollout)", "rollout",
+     _PAPER),
+    ("lmp-jf-rollout", "LMP J/F+rollout", True, False,
+     "LMP J/F whose generator may roll out first (--generator-tools rollout)", "rollout", _PAPER),
+    ("lmp-anchors", "LMP anchors", True, True,
+     "LMP with the extended goal form (anchors, dx, dy)", "none", _EXTENDED),
+    ("lmp-anchors-jf", "LMP anchors J/F", True, False, "LMP anchors without the judge", "none",
+     _EXTENDED),
+)  # fmt: skip
+for _name, _column, _decomposer, _judge, _text, _tools, _goal_form in _LMP_METHODS:
     register_method(
         Method(
             _name,
@@ -229,7 +198,7 @@ for _name, _column, _judge, _text, _tools, _goal_form in _BEYOND_THE_PAPER:
             uses_judge=_judge,
             make_spec=partial(
                 lmp_spec,
-                decomposer=True,
+                decomposer=_decomposer,
                 judge=_judge,
                 generator_tools=_tools,
                 goal_form=_goal_form,
