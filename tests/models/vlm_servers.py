@@ -160,28 +160,34 @@ THOUGHT_SIGNATURE = base64.b64encode(b"opaque-signature").decode()
 """What the Gemini server attaches to each function call; it must come back with the call."""
 
 
+def _chat_completion(
+    body: dict[str, Any], message: dict[str, Any], finish_reason: str, usage: dict[str, int]
+) -> dict[str, Any]:
+    """An OpenAI chat-completion response with one choice."""
+    return {
+        "id": "chatcmpl-test",
+        "object": "chat.completion",
+        "created": int(time.time()),
+        "model": body.get("model", "?"),
+        "choices": [{"index": 0, "message": message, "finish_reason": finish_reason}],
+        "usage": usage,
+    }
+
+
 def success_body(path: str, body: dict[str, Any], step: Step) -> dict[str, Any]:
     if step.tool_calls:
         return tool_call_body(path, body, step)
     if path.endswith("/chat/completions"):
-        return {
-            "id": "chatcmpl-test",
-            "object": "chat.completion",
-            "created": int(time.time()),
-            "model": body.get("model", "?"),
-            "choices": [
-                {
-                    "index": 0,
-                    "message": {"role": "assistant", "content": step.text},
-                    "finish_reason": "stop",
-                }
-            ],
-            "usage": {
+        return _chat_completion(
+            body,
+            {"role": "assistant", "content": step.text},
+            "stop",
+            {
                 "prompt_tokens": step.input_tokens,
                 "completion_tokens": step.output_tokens,
                 "total_tokens": step.input_tokens + step.output_tokens,
             },
-        }
+        )
     if ":generateContent" in path:
         return {
             "candidates": [
@@ -239,20 +245,12 @@ def tool_call_body(path: str, body: dict[str, Any], step: Step) -> dict[str, Any
             }
             for i, (name, arguments) in enumerate(step.tool_calls)
         ]
-        return {
-            "id": "chatcmpl-test",
-            "object": "chat.completion",
-            "created": int(time.time()),
-            "model": body.get("model", "?"),
-            "choices": [
-                {
-                    "index": 0,
-                    "message": {"role": "assistant", "content": None, "tool_calls": calls},
-                    "finish_reason": "tool_calls",
-                }
-            ],
-            "usage": {"prompt_tokens": usage[0], "completion_tokens": usage[1]},
-        }
+        return _chat_completion(
+            body,
+            {"role": "assistant", "content": None, "tool_calls": calls},
+            "tool_calls",
+            {"prompt_tokens": usage[0], "completion_tokens": usage[1]},
+        )
     if ":generateContent" in path:
         parts = [
             {
