@@ -228,6 +228,9 @@ def build_parser() -> argparse.ArgumentParser:
     from langmp.eval.command import add_eval_parsers, eval_command, tasks_command
 
     add_eval_parsers(commands, eval_command, tasks_command)
+    from langmp.demos.command import add_demos_parser
+
+    add_demos_parser(commands)
     return parser
 
 

@@ -24,6 +24,7 @@ if TYPE_CHECKING:
     from langmp.app.compose import Policies
     from langmp.app.run import RunOutcome
     from langmp.policy.calls import PolicyCall
+    from langmp.sim import SimRobot
 from langmp.eval.failures import AttemptEvidence, EpisodeEvidence, assign_failure
 from langmp.eval.methods import Method, MethodOptions
 from langmp.eval.suite import Task, get_task
@@ -229,11 +230,13 @@ def run_task_episode(
     resume: bool = False,
     thumbnail: Path | None = None,
     policies: Policies | None = None,
+    on_robot: Callable[[SimRobot], None] | None = None,
 ) -> tuple[RunOutcome, EpisodeEvidence]:
     """Run ``task`` on seed ``seed`` into the run folder ``out``; the run's outcome and the
     evidence the failure-mode rules read. ``langmp run --task`` and the harness both run here.
 
     ``policies`` (closed by the caller) are built from ``spec`` for the robot when not given.
+    ``on_robot`` sees the robot before Algorithm 1 starts (a recorder attaching its listeners).
     """
     from langmp.agent.config import AgentConfig
     from langmp.app.compose import build_policies
@@ -244,6 +247,8 @@ def run_task_episode(
     scene = task.scene(seed)
     recorded = out / RECORDED_TRANSCRIPT if resume else None
     with SimRobot(scene) as robot:
+        if on_robot is not None:
+            on_robot(robot)
         true_xy = {
             n: (float(p.position_m[0]), float(p.position_m[1]))
             for n, p in robot.ground_truth_object_poses().items()

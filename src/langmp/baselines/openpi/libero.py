@@ -22,7 +22,7 @@ from scipy.spatial.transform import Rotation
 
 from langmp.constants import GRIPPER, YAW
 from langmp.errors import PolicyServerError
-from langmp.robot import Observation
+from langmp.robot import EndEffectorState, Observation
 from langmp.trajectory import CartesianTrajectory
 
 FloatArray = NDArray[np.float64]
@@ -58,7 +58,11 @@ def hand_axis_angle_rad(yaw_rad: float) -> FloatArray:
 
 
 def libero_state(observation: Observation) -> NDArray[np.float32]:
-    ee = observation.end_effector
+    return libero_state_of(observation.end_effector)
+
+
+def libero_state_of(ee: EndEffectorState) -> NDArray[np.float32]:
+    """(8,) float32: TCP position (m), hand axis-angle (rad), finger joints (+w/2, -w/2 m)."""
     half_m = ee.gripper_width_m / 2
     return np.concatenate(
         [ee.position_m, hand_axis_angle_rad(ee.yaw_rad), [half_m, -half_m]]

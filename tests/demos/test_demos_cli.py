@@ -1,0 +1,97 @@
+"""``langmp demos``: bad input exits 2 and touches nothing; one real episode of the rule-based
+planner (13 s simulated, about 8 s here) becomes a LeRobot episode whose frames match the run's
+own records."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from lerobot_reader import load_episode, load_info
+
+from langmp.agent.records import load_trajectories
+from langmp.app.cli import main
+from langmp.eval.suite import get_task
+from langmp.sim import SimRobot
+
+TASK = "banana-on-plate"
+KEY = "observation.images.front"
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--tasks", "no-such-task"], "unknown task"),
+        (["--per-task", "0"], "--per-task must be in 1..1000"),
+        (["--per-task", "3", "--max-seeds", "2"], "fewer than --per-task"),
+        (["--method", "openpi"], "runs its own episodes"),
+        (["--method", "lmp"], "needs a model"),
+        (["--fps", "0"], "--fps must be a whole number"),
+        (["--resume"], "holds no langmp demos dataset"),
+    ],
+)
+def test_bad_input_exits_2_and_writes_nothing(
+    args: list[str], message: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "demos"
+    assert main(["demos", "--tasks", TASK, *args, "--out", str(out)]) == 2
+    captured = capsys.readouterr()
+    assert message in " ".join((captured.out + captured.err).split())
+    assert not out.exists() or not any(out.iterdir())
+
+
+def test_a_folder_in_use_is_refused_without_overwrite_or_resume(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "demos"
+    out.mkdir()
+    (out / "keep.txt").write_text("mine")
+    assert main(["demos", "--tasks", TASK, "--out", str(out)]) == 2
+    assert "--out" in capsys.readouterr().err and (out / "keep.txt").read_text() == "mine"
+    with pytest.raises(SystemExit) as refused:  # argparse: the two flags exclude each other
+        main(["demos", "--overwrite", "--resume", "--out", str(out)])
+    assert refused.value.code == 2 and (out / "keep.txt").read_text() == "mine"
+
+
+def test_one_successful_episode_becomes_a_lerobot_episode_matching_its_run(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "demos"
+    args = ["demos", "--tasks", TASK, "--per-task", "1", "--max-seeds", "1", "--out", str(out)]
+    assert main(args) == 0
+    assert f"{TASK}: 1/1 demonstrations" in capsys.readouterr().out
+    (tried,) = [json.loads(line) for line in (out / "demos.jsonl").read_text().splitlines()]
+    assert tried["success"] is True and tried["episode_index"] == 0
+    summary = json.loads((out / tried["run_folder"] / "summary.json").read_text())
+    assert summary["success"] is True  # the checker's verdict, on the run's record
+
+    info = load_info(out)
+    loaded = load_episode(out, 0)
+    n = tried["frames"]
+    assert info["total_frames"] == n == len(loaded.rows["index"]) > 50
+    assert loaded.task == get_task(TASK).instruction
+    np.testing.assert_allclose(loaded.rows["timestamp"], np.arange(n) / 10, atol=1e-6)
+
+    # every state after the first is a pose the run recorded, in the order it was measured
+    attempts = sorted((out / tried["run_folder"] / "attempts").glob("*.npz"))
+    saved = [load_trajectories(p) for p in attempts]
+    measured = np.vstack([s.measured_poses for s in saved])
+    states = loaded.rows["observation.state"]
+    gaps = np.abs(measured[None, :, :3] - states[1:, None, :3]).max(axis=2)
+    assert gaps.min(axis=1).max() < 1e-6, "a state is no measured pose of the run"
+    assert np.all(np.diff(gaps.argmin(axis=1)) > 0)
+    # while the first motion runs, the action is its commanded pose one frame (0.1 s) later
+    first = saved[0].commanded
+    inside = np.arange(n - 1)[(np.arange(1, n) / 10) <= first.times_s[-1]]
+    wanted = np.array([first.positions[round((i + 1) * 0.1 / 0.01)] for i in inside])
+    np.testing.assert_allclose(loaded.rows["action"][inside], wanted, atol=2e-4)
+
+    # the video's first frame is the task's scene as a fresh robot sees it; the arm then moves
+    images = loaded.images[KEY]
+    with SimRobot(get_task(TASK).scene(tried["seed"])) as robot:
+        fresh = robot.render_rgb("front").astype(np.float64)
+    mse = np.mean((images[0] - fresh) ** 2)
+    assert 10 * np.log10(255**2 / mse) > 30
+    assert np.mean(np.abs(images[-1] - fresh)) > 2.0
