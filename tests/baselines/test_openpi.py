@@ -4,7 +4,6 @@ handshake, scripted replies; not a policy), and chunks executed on the simulated
 from __future__ import annotations
 
 import json
-import threading
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -12,7 +11,8 @@ from typing import Any
 
 import numpy as np
 import pytest
-from websockets.sync.server import Server, ServerConnection, serve
+from openpi_stand_in import METADATA, Reply, StandIn, send_chunk, still
+from websockets.sync.server import ServerConnection
 
 from langmp.app.cli import main
 from langmp.baselines.openpi.client import PolicyClient, server_uri
@@ -30,36 +30,6 @@ from langmp.eval.harness import EvalSpec, run_eval
 from langmp.eval.methods import MethodOptions, get_method, parse_methods
 from langmp.eval.suite import get_task, select_tasks
 from langmp.sim import ObjectSpec, SceneSpec, SimRobot
-
-Reply = Callable[[ServerConnection, dict[str, Any]], None]
-METADATA = {"policy": "stand-in", "action_horizon": 10}
-
-
-def send_chunk(chunk: np.ndarray) -> Reply:
-    def reply(ws: ServerConnection, _: dict[str, Any]) -> None:
-        ws.send(packb({"actions": chunk, "server_timing": {"infer_ms": 1.0}}))
-
-    return reply
-
-
-class StandIn:
-    """Sends the metadata, records each observation, answers with ``replies`` in turn (the last
-    one repeats)."""
-
-    def __init__(self, replies: list[Reply]) -> None:
-        self.replies = replies
-        self.observations: list[dict[str, Any]] = []
-        self.server: Server = serve(self._handle, "127.0.0.1", 0, compression=None, max_size=None)
-        self.address = f"127.0.0.1:{self.server.socket.getsockname()[1]}"
-        threading.Thread(target=self.server.serve_forever, daemon=True).start()
-
-    def _handle(self, ws: ServerConnection) -> None:
-        ws.send(packb(METADATA))
-        for message in ws:
-            assert isinstance(message, bytes)
-            self.observations.append(unpackb(message))
-            index = min(len(self.observations), len(self.replies)) - 1
-            self.replies[index](ws, self.observations[-1])
 
 
 @pytest.fixture
@@ -79,10 +49,6 @@ def stand_in() -> Iterator[Callable[[list[Reply]], StandIn]]:
 def robot() -> Iterator[SimRobot]:
     with SimRobot(SceneSpec((ObjectSpec("can", "can", (0.55, 0.1)),))) as r:
         yield r
-
-
-def still(n: int = 10) -> np.ndarray:
-    return np.zeros((n, 7), dtype=np.float32)
 
 
 def test_wire_matches_openpi_msgpack_numpy() -> None:
