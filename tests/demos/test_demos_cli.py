@@ -95,3 +95,9 @@ def test_one_successful_episode_becomes_a_lerobot_episode_matching_its_run(
     mse = np.mean((images[0] - fresh) ** 2)
     assert 10 * np.log10(255**2 / mse) > 30
     assert np.mean(np.abs(images[-1] - fresh)) > 2.0
+
+    # a resume of a finished run runs nothing; one with other settings is refused
+    log = (out / "demos.jsonl").read_text()
+    assert main([*args, "--resume"]) == 0 and (out / "demos.jsonl").read_text() == log
+    assert main([*args, "--resume", "--fps", "5"]) == 2
+    assert load_info(out)["total_episodes"] == 1

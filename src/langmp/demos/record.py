@@ -128,11 +128,17 @@ def check_out(spec: DemosSpec) -> None:
 
 
 def read_tried(out: Path) -> list[Tried]:
+    """The episodes ``demos.jsonl`` records, the last line of each (task, seed)."""
     path = out / DEMOS_LOG
     if not path.is_file():
         return []
     lines = path.read_text("utf-8").splitlines()
-    return [Tried(**json.loads(line)) for line in lines if line.strip()]
+    last: dict[tuple[str, int], Tried] = {}
+    for line in lines:
+        if line.strip():
+            tried = Tried(**json.loads(line))
+            last[(tried.task, tried.seed)] = tried
+    return list(last.values())
 
 
 def record_demos(
@@ -177,20 +183,21 @@ def record_demos(
                 )
                 success = outcome.summary.success is True
                 frames = sampler.frames()
-                written = writer.add_episode(frames, task.instruction) if success else None
-                successes += success
                 record = Tried(
                     task.name,
                     seed,
                     success,
                     outcome.summary.check,
                     job.folder,
-                    written.episode_index if written else None,
+                    len(writer.episodes) if success else None,
                     len(frames),
                 )
-                log.write(json.dumps(asdict(record)) + "\n")
+                log.write(json.dumps(asdict(record)) + "\n")  # first: see _kept
                 log.flush()
                 os.fsync(log.fileno())
+                if success:
+                    writer.add_episode(frames, task.instruction)
+                successes += success
                 seed += 1
                 if on_episode is not None:
                     on_episode(record, TaskDemos(task.name, successes, seed, spec.per_task))
@@ -199,6 +206,6 @@ def record_demos(
 
 
 def _kept(tried: Tried, episodes: int) -> bool:
-    """A logged success whose dataset episode was not finished (a crash in between) is
-    forgotten, so its seed runs again."""
+    """A success is logged before its episode is written; one whose episode the dataset does
+    not hold (killed in between) is forgotten, so its seed runs again and logs anew."""
     return not tried.success or (tried.episode_index is not None and tried.episode_index < episodes)
