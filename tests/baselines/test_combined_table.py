@@ -107,6 +107,9 @@ def test_one_eval_prints_one_table_with_lmp_trajgen_openpi_and_the_planner(
     verdicts = {r["method"]: r["success"] for r in rows}
     assert verdicts == {"lmp": True, "trajgen": True, "openpi": False, "rule-based": True}
     assert policy_server.observations, "openpi's episode never asked the policy server"
+    openpi = next(r for r in rows if r["method"] == "openpi")
+    record = json.loads((out / openpi["run_folder"] / "openpi.json").read_text())
+    assert record["time_limit_s"] == 0.5 and 0.5 <= openpi["sim_s"] < 1.0  # --time-limit held
 
     table = (out / "table.md").read_text()
     header = next(line for line in table.splitlines() if line.startswith("| task"))

@@ -1,5 +1,5 @@
 """``langmp demos``: bad input exits 2 and touches nothing; one real episode of the rule-based
-planner (13 s simulated, about 8 s here) becomes a LeRobot episode whose frames match the run's
+planner (about 5 s here) becomes a LeRobot episode whose frames match the run's
 own records."""
 
 from __future__ import annotations
@@ -10,13 +10,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 from lerobot_reader import load_episode, load_info
+from openpi_stand_in import StandIn, send_chunk, still
 
 from langmp.agent.records import load_trajectories
 from langmp.app.cli import main
 from langmp.eval.suite import get_task
 from langmp.sim import SimRobot
 
-TASK = "banana-on-plate"
+TASK = "pick-left-chip-bag"  # the rule-based planner solves it in 6.7 s of simulated time
 KEY = "observation.images.front"
 
 
@@ -26,7 +27,7 @@ KEY = "observation.images.front"
         (["--tasks", "no-such-task"], "unknown task"),
         (["--per-task", "0"], "--per-task must be in 1..1000"),
         (["--per-task", "3", "--max-seeds", "2"], "fewer than --per-task"),
-        (["--method", "openpi"], "runs its own episodes"),
+        (["--method", "openpi"], "needs a running openpi policy server"),
         (["--method", "lmp"], "needs a model"),
         (["--fps", "0"], "--fps must be a whole number"),
         (["--resume"], "holds no langmp demos dataset"),
@@ -42,7 +43,7 @@ def test_bad_input_exits_2_and_writes_nothing(
     assert not out.exists() or not any(out.iterdir())
 
 
-def test_a_folder_in_use_is_refused_without_overwrite_or_resume(
+def test_a_folder_in_use_is_refused_and_only_a_demos_dataset_is_overwritten(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     out = tmp_path / "demos"
@@ -50,6 +51,8 @@ def test_a_folder_in_use_is_refused_without_overwrite_or_resume(
     (out / "keep.txt").write_text("mine")
     assert main(["demos", "--tasks", TASK, "--out", str(out)]) == 2
     assert "--out" in capsys.readouterr().err and (out / "keep.txt").read_text() == "mine"
+    assert main(["demos", "--tasks", TASK, "--overwrite", "--out", str(out)]) == 2
+    assert "not removed" in capsys.readouterr().err and (out / "keep.txt").read_text() == "mine"
     with pytest.raises(SystemExit) as refused:  # argparse: the two flags exclude each other
         main(["demos", "--overwrite", "--resume", "--out", str(out)])
     assert refused.value.code == 2 and (out / "keep.txt").read_text() == "mine"
@@ -101,3 +104,27 @@ def test_one_successful_episode_becomes_a_lerobot_episode_matching_its_run(
     assert main([*args, "--resume"]) == 0 and (out / "demos.jsonl").read_text() == log
     assert main([*args, "--resume", "--fps", "5"]) == 2
     assert load_info(out)["total_episodes"] == 1
+
+
+def test_a_task_the_method_never_solves_gets_no_episode_and_says_so(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """openpi driven by a stand-in that never moves: the checker fails it, nothing is written."""
+    server = StandIn([send_chunk(still())])
+    out = tmp_path / "demos"
+    try:
+        code = main(
+            [
+                "demos", "--tasks", TASK, "--method", "openpi", "--policy-server", server.address,
+                "--time-limit", "0.3", "--per-task", "1", "--max-seeds", "1", "--out", str(out),
+            ]
+        )  # fmt: skip
+    finally:
+        server.server.shutdown()
+    assert code == 1 and server.observations
+    assert f"{TASK}: 0/1 demonstrations short: 1 seeds tried" in " ".join(
+        capsys.readouterr().out.split()
+    )
+    (tried,) = [json.loads(line) for line in (out / "demos.jsonl").read_text().splitlines()]
+    assert tried["success"] is False and tried["episode_index"] is None
+    assert load_info(out)["total_episodes"] == 0 and not (out / "data").exists()

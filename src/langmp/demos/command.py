@@ -30,10 +30,16 @@ def add_demos_parser(commands: Any) -> None:
     demos.add_argument(
         "--max-seeds", type=int, default=20, help="seeds tried per task at most (default 20)"
     )
-    demos.add_argument("--method", default="rule-based", help="any harness method but openpi")
+    demos.add_argument("--method", default="rule-based", help="a harness method (langmp eval)")
     demos.add_argument("--model", default=None, help="model string of an lmp method or trajgen")
     demos.add_argument("--judge", default="none", help="judge of a method that takes one")
     demos.add_argument("--detector", default="sim", help="sim or vlm:MODEL")
+    demos.add_argument(
+        "--policy-server", metavar="HOST:PORT", default=None, help="openpi's policy server"
+    )
+    demos.add_argument(
+        "--time-limit", type=float, default=60.0, help="robot seconds of an openpi episode"
+    )
     demos.add_argument(
         "--fps", type=int, default=10, help="frames per second of simulated time (default 10)"
     )
@@ -52,7 +58,9 @@ def parse_demos_spec(args: argparse.Namespace) -> Any:
     return DemosSpec(
         tasks=select_tasks(args.tasks),
         method=get_method(args.method),
-        options=MethodOptions(args.model, args.judge, args.detector),
+        options=MethodOptions(
+            args.model, args.judge, args.detector, args.policy_server, args.time_limit
+        ),
         per_task=args.per_task,
         max_seeds=args.max_seeds,
         out=Path(args.out),

@@ -54,11 +54,10 @@ class DemosSpec:
             )
         if self.overwrite and self.resume:
             raise InvalidInputError("pass --overwrite or --resume, not both")
-        if self.method.run_episode is not None:
+        if self.method.run_episode is not None and self.method.name != "openpi":
             raise InvalidInputError(
-                f"--method {self.method.name} runs its own episodes outside Algorithm 1's "
-                "runner, which the demonstration recorder attaches to; use rule-based, an lmp "
-                "method or trajgen"
+                f"--method {self.method.name} runs its own episodes, which the demonstration "
+                "recorder cannot attach to; use rule-based, an lmp method, trajgen or openpi"
             )
         self.method.spec(self.options)
 
@@ -69,6 +68,7 @@ class DemosSpec:
             "model": self.options.model,
             "judge": self.options.judge,
             "detector": self.options.detector,
+            "policy_server": self.options.policy_server,
             "fps": self.fps,
             "camera": self.camera,
         }
@@ -124,6 +124,11 @@ def check_out(spec: DemosSpec) -> None:
             "replace it"
         )
     elif used:
+        if not (out / SETTINGS).is_file():
+            raise InvalidInputError(
+                f"--overwrite {str(out)!r}: it holds no langmp demos dataset ({SETTINGS}), so "
+                "it is not removed; pass an empty or new --out"
+            )
         remove_dataset(out)
 
 
@@ -148,7 +153,7 @@ def record_demos(
     from langmp.agent.records import write_json_atomically
     from langmp.demos.frames import FrameSampler
     from langmp.demos.lerobot_v3 import LeRobotWriter
-    from langmp.eval.episode import EpisodeJob, episode_options, run_command, run_task_episode
+    from langmp.eval.episode import EpisodeJob
 
     check_out(spec)
     spec.out.mkdir(parents=True, exist_ok=True)
@@ -167,27 +172,14 @@ def record_demos(
             seed = max((t.seed for t in mine), default=-1) + 1
             while successes < spec.per_task and seed < spec.max_seeds:
                 job = EpisodeJob(task.name, spec.method, seed, spec.options, spec.out)
-                policy = spec.method.spec(episode_options(job))
-                folder = spec.out / job.folder
                 sampler = FrameSampler(spec.fps, spec.camera)
-                outcome, _ = run_task_episode(
-                    task,
-                    policy,
-                    seed,
-                    folder,
-                    video_fps=None,
-                    command=run_command(task.name, seed, policy, folder, None, plots=False),
-                    plots=False,
-                    overwrite=True,
-                    on_robot=sampler.attach,
-                )
-                success = outcome.summary.success is True
+                success, check = run_recorded(task, job, sampler.attach)
                 frames = sampler.frames()
                 record = Tried(
                     task.name,
                     seed,
                     success,
-                    outcome.summary.check,
+                    check,
                     job.folder,
                     len(writer.episodes) if success else None,
                     len(frames),
@@ -203,6 +195,41 @@ def record_demos(
                     on_episode(record, TaskDemos(task.name, successes, seed, spec.per_task))
             tallies.append(TaskDemos(task.name, successes, seed, spec.per_task))
     return tallies
+
+
+def run_recorded(task: Task, job: Any, on_robot: Callable[[Any], None]) -> tuple[bool, str]:
+    """Run ``job`` (an ``EpisodeJob``) the way the harness does, ``on_robot`` attached to its
+    robot; the checker's verdict and its line."""
+    from langmp.eval.episode import episode_options, run_command, run_task_episode
+
+    folder = job.out / job.folder
+    options = job.options
+    if job.method.name == "openpi":
+        from langmp.baselines.openpi.episode import OpenpiConfig
+        from langmp.baselines.openpi.task_run import run_openpi_task
+
+        result = run_openpi_task(
+            task,
+            job.seed,
+            options.policy_server,
+            folder,
+            config=OpenpiConfig(time_limit_s=options.time_limit_s),
+            on_robot=on_robot,
+        )
+        return result.success, result.check
+    policy = job.method.spec(episode_options(job))
+    outcome, _ = run_task_episode(
+        task,
+        policy,
+        job.seed,
+        folder,
+        video_fps=None,
+        command=run_command(task.name, job.seed, policy, folder, None, plots=False),
+        plots=False,
+        overwrite=True,
+        on_robot=on_robot,
+    )
+    return outcome.summary.success is True, outcome.summary.check
 
 
 def _kept(tried: Tried, episodes: int) -> bool:

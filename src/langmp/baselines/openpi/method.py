@@ -24,6 +24,7 @@ def openpi_spec(options: MethodOptions) -> PolicySpec:
 
 
 def run_openpi_episode(job: EpisodeJob) -> EpisodeRecord:
+    from langmp.baselines.openpi.episode import OpenpiConfig
     from langmp.baselines.openpi.task_run import run_openpi_task
     from langmp.eval.episode import EpisodeRecord
     from langmp.eval.suite import get_task
@@ -33,7 +34,14 @@ def run_openpi_episode(job: EpisodeJob) -> EpisodeRecord:
     if server is None:
         raise InvalidInputError("method 'openpi' needs --policy-server HOST:PORT")
     started = time.monotonic()
-    result = run_openpi_task(task, job.seed, server, job.out / job.folder, video_fps=job.video_fps)
+    result = run_openpi_task(
+        task,
+        job.seed,
+        server,
+        job.out / job.folder,
+        config=OpenpiConfig(time_limit_s=job.options.time_limit_s),
+        video_fps=job.video_fps,
+    )
     episode_s = time.monotonic() - started
     return EpisodeRecord(
         task=task.name,

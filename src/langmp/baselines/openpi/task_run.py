@@ -9,12 +9,16 @@ rate, ``video.mp4`` of the front camera.
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from langmp.baselines.openpi.episode import OpenpiConfig, run_openpi
 from langmp.eval.task import Task
+
+if TYPE_CHECKING:
+    from langmp.sim import SimRobot
 
 
 @dataclass(frozen=True)
@@ -37,8 +41,10 @@ def run_openpi_task(
     config: OpenpiConfig = OpenpiConfig(),
     video_fps: float | None = None,
     timeout_s: float = 30.0,
+    on_robot: Callable[[SimRobot], None] | None = None,
 ) -> OpenpiTaskResult:
-    """Run ``task`` on seed ``seed`` against ``policy_server`` (HOST:PORT) into ``out``."""
+    """Run ``task`` on seed ``seed`` against ``policy_server`` (HOST:PORT) into ``out``;
+    ``on_robot`` sees the robot before the first query (a recorder attaching its listeners)."""
     from langmp.baselines.openpi.client import PolicyClient
     from langmp.sim import SimRobot
     from langmp.video import VideoRecorder
@@ -46,6 +52,8 @@ def run_openpi_task(
     scene = task.scene(seed)
     out.mkdir(parents=True, exist_ok=True)
     with SimRobot(scene) as robot, PolicyClient(policy_server, timeout_s=timeout_s) as client:
+        if on_robot is not None:
+            on_robot(robot)
         checker = task.make_checker(scene)
         checker.attach(robot)
         recorder = VideoRecorder(robot, config.camera, video_fps) if video_fps else None
