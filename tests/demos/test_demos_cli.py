@@ -128,3 +128,24 @@ def test_a_task_the_method_never_solves_gets_no_episode_and_says_so(
     (tried,) = [json.loads(line) for line in (out / "demos.jsonl").read_text().splitlines()]
     assert tried["success"] is False and tried["episode_index"] is None
     assert load_info(out)["total_episodes"] == 0 and not (out / "data").exists()
+
+
+def test_a_kill_between_log_and_dataset_reruns_only_that_seed(tmp_path: Path) -> None:
+    """A kill mid-line leaves a torn last line, which is cut; a kill after the line, before
+    the episode was written, leaves a success the dataset lacks, which is forgotten. Either
+    way the next seed to run is the killed one; the last line of a seed wins."""
+    from langmp.demos.record import DEMOS_LOG, _drop_torn_tail, _kept, read_tried
+
+    def line(seed: int, success: bool, episode: int | None) -> str:
+        record = {"task": TASK, "seed": seed, "success": success, "check": "", "frames": 3}
+        return json.dumps(record | {"run_folder": f"s{seed}", "episode_index": episode}) + "\n"
+
+    log = tmp_path / DEMOS_LOG
+    done = line(0, False, None) + line(0, True, 0) + line(1, False, None)  # seed 0 rerun once
+    for tail in (line(2, True, 1)[:20], line(2, True, 1)):  # torn, then whole but unwritten
+        log.write_text(done + tail)
+        _drop_torn_tail(log)
+        assert log.read_text().endswith("\n")
+        kept = [t for t in read_tried(tmp_path) if _kept(t, 1)]  # the dataset has 1 episode
+        assert [(t.seed, t.success) for t in kept] == [(0, True), (1, False)]
+        assert max(t.seed for t in kept) + 1 == 2

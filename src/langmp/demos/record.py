@@ -133,16 +133,21 @@ def check_out(spec: DemosSpec) -> None:
 
 
 def read_tried(out: Path) -> list[Tried]:
-    """The episodes ``demos.jsonl`` records, the last line of each (task, seed)."""
+    """The episodes ``demos.jsonl`` records, the last line of each (task, seed); a last line
+    torn by a kill is dropped (its seed runs again)."""
     path = out / DEMOS_LOG
     if not path.is_file():
         return []
-    lines = path.read_text("utf-8").splitlines()
+    lines = [line for line in path.read_text("utf-8").splitlines() if line.strip()]
     last: dict[tuple[str, int], Tried] = {}
-    for line in lines:
-        if line.strip():
+    for number, line in enumerate(lines, 1):
+        try:
             tried = Tried(**json.loads(line))
-            last[(tried.task, tried.seed)] = tried
+        except (json.JSONDecodeError, TypeError):
+            if number == len(lines):
+                break
+            raise InvalidInputError(f"{path}: line {number} is not an episode record") from None
+        last[(tried.task, tried.seed)] = tried
     return list(last.values())
 
 
@@ -163,6 +168,7 @@ def record_demos(
         writer = LeRobotWriter(spec.out, spec.fps, ROBOT_TYPE)
         writer.create()
         write_json_atomically(spec.out / SETTINGS, json.dumps(spec.settings(), indent=2) + "\n")
+    _drop_torn_tail(spec.out / DEMOS_LOG)
     tried = [t for t in read_tried(spec.out) if _kept(t, len(writer.episodes))]
     tallies = []
     with (spec.out / DEMOS_LOG).open("a", encoding="utf-8") as log:
@@ -230,6 +236,14 @@ def run_recorded(task: Task, job: Any, on_robot: Callable[[Any], None]) -> tuple
         on_robot=on_robot,
     )
     return outcome.summary.success is True, outcome.summary.check
+
+
+def _drop_torn_tail(path: Path) -> None:
+    """Cut a last line a kill left without its newline, so that appends start a line."""
+    if path.is_file():
+        data = path.read_bytes()
+        if data and not data.endswith(b"\n"):
+            path.write_bytes(data[: data.rfind(b"\n") + 1])
 
 
 def _kept(tried: Tried, episodes: int) -> bool:
