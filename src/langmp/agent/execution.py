@@ -28,7 +28,7 @@ from langmp.errors import (
 from langmp.perception.scene import SceneObject, SceneState
 from langmp.policy.generator import MotionPlan
 from langmp.policy.goal import anchor_pose, offset_goal
-from langmp.robot import ContactEvent, ExecutionResult, Robot
+from langmp.robot import ContactEvent, ExecutionResult, Robot, StepCallback
 from langmp.safety import EnvelopeViolationError, check_trajectory
 from langmp.trajectory import CartesianTrajectory, without_settled_tail
 
@@ -172,16 +172,24 @@ class CheckedExecution:
 
 
 def execute_checked(
-    robot: Robot[Any], trajectory: CartesianTrajectory, start_pose: FloatArray
+    robot: Robot[Any],
+    trajectory: CartesianTrajectory,
+    start_pose: FloatArray,
+    on_step: StepCallback | None = None,
 ) -> CheckedExecution:
     """Check ``trajectory`` against the robot's envelope from ``start_pose`` (the pose the robot
-    reports now, in the policy's view) and execute it if it passes."""
+    reports now, in the policy's view) and execute it if it passes; ``on_step`` may replace the
+    rest of it while it runs (LMP-Adapt; the robot checks each replacement too)."""
     report = check_trajectory(trajectory, robot.description.envelope, start_pose)
     if not report.ok:
         return CheckedExecution(None, report.summary(), report.feedback())
     started = time.monotonic()
     try:
-        result = robot.execute(trajectory)
+        result = (
+            robot.execute(trajectory)
+            if on_step is None
+            else robot.execute(trajectory, on_step=on_step)
+        )
     except EnvelopeViolationError as error:
         return CheckedExecution(
             None, str(error), error.report.feedback(), time.monotonic() - started

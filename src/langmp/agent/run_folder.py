@@ -34,7 +34,7 @@ import time
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from PIL import Image
@@ -58,6 +58,9 @@ from langmp.policy.generator import MotionPlan
 from langmp.policy.motion_evidence import MotionEvidence
 from langmp.robot import ExecutionResult
 from langmp.trajectory import CartesianTrajectory
+
+if TYPE_CHECKING:
+    from langmp.agent.adapt.records import AdaptSummary
 
 
 @dataclass
@@ -180,6 +183,10 @@ class RunSummary:
     cwd: str = ""
     replayed_calls: int = 0
     """Model calls a resumed run answered from the earlier runs' transcript, not the provider."""
+    scene_script: str = ""
+    """What a reactive task's script changes while the run goes (``langmp.sim.scene_script``)."""
+    adapt: AdaptSummary | None = None
+    """LMP-Adapt's settings and measures (``langmp.agent.adapt``); None without adaptation."""
 
 
 RECORDED_TRANSCRIPT = "transcript.previous.jsonl"

@@ -191,6 +191,21 @@ def build_parser() -> argparse.ArgumentParser:
         help="robot seconds of a --policy-server episode (default 60)",
     )
     run.add_argument(
+        "--adapt",
+        action="store_true",
+        help="LMP-Adapt: each motion follows its target (perception at 20 Hz, a "
+        "constant-velocity filter moves the DMP's goal) and the generator re-shapes it while "
+        "it runs",
+    )
+    run.add_argument(
+        "--model-latency",
+        default=None,
+        metavar="S|real",
+        help="with --adapt: release each re-generation reply S seconds of simulated time after "
+        "its request, or real: pace the simulator to the wall clock (default: 1 for the "
+        "rule-based planner and replay:, real for a live model)",
+    )
+    run.add_argument(
         "--robot",
         default=None,
         metavar="MODULE:FACTORY",
@@ -278,6 +293,9 @@ def parse_run_spec(args: argparse.Namespace) -> RunSpec:
         goal_form=args.goal_form,
         image_view=ImageView(overlay=args.image_overlay, width_px=args.image_width),
     )
+    policies = _with_adapt(
+        policies, getattr(args, "adapt", False), getattr(args, "model_latency", None)
+    )
     out = Path(args.out) if args.out else _default_out(instruction)
     scene = args.scene or DEFAULT_SCENE
     return RunSpec(
@@ -291,6 +309,30 @@ def parse_run_spec(args: argparse.Namespace) -> RunSpec:
         args.robot,
         plots=not args.no_plots,
     )
+
+
+def _with_adapt(policies: PolicySpec, adapt: bool, latency: str | None) -> PolicySpec:
+    """``--adapt`` (and ``--model-latency``) on the run's policies."""
+    from dataclasses import replace
+
+    from langmp.agent.adapt.settings import (
+        AdaptSettings,
+        default_model_latency,
+        parse_model_latency,
+    )
+
+    if not adapt and policies.adapt is None:
+        if latency is not None:
+            raise InvalidInputError("--model-latency goes with --adapt (LMP-Adapt)")
+        return policies
+    if latency is None and policies.adapt is not None:
+        return policies
+    seconds = (
+        parse_model_latency(latency)
+        if latency is not None
+        else default_model_latency(policies.generator.model)
+    )
+    return replace(policies, adapt=AdaptSettings(model_latency_s=seconds))
 
 
 def _method_spec(args: argparse.Namespace) -> PolicySpec | None:

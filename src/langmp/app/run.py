@@ -64,6 +64,7 @@ def run_agent(
     plots: bool = True,
     command: Sequence[str] = (),
     resume: bool = False,
+    scene_script: str = "",
 ) -> RunOutcome:
     """Run ``instruction`` on ``robot`` and write the run folder ``out``.
 
@@ -71,7 +72,7 @@ def run_agent(
     decides success; without one success is unknown. ``recorder`` records video through the
     robot's frame hook into ``out/video.mp4``. ``scene`` (a ``SceneSpec`` or its name) and
     ``seed`` are recorded in the summary, and ``command`` (the ``langmp`` arguments, if any) so
-    the run can be resumed.
+    the run can be resumed; ``scene_script`` says what a reactive task changes while it runs.
     ``out`` must be new or empty unless ``overwrite``; ``resume`` keeps its recorded
     transcript (``RECORDED_TRANSCRIPT``). ``--judge sim`` (``policies.spec``) builds the
     simulator judge here, from ``robot``, ``checker`` and ``scene`` (a ``SceneSpec`` then).
@@ -99,6 +100,7 @@ def run_agent(
         robot=robot.description.name,
         command=list(command),
         cwd=str(Path.cwd()) if command else "",
+        scene_script=scene_script,
     )
     keep = (RECORDED_TRANSCRIPT,) if resume else ()
     folder = RunFolder(out, summary, overwrite=overwrite, keep=keep)
@@ -168,6 +170,7 @@ def run_scene(
     model_options: dict[str, Any] | None = None,
     command: Sequence[str] = (),
     resume: bool = False,
+    scene_script: str = "",
 ) -> RunOutcome:
     """``run_agent`` on the MuJoCo tabletop holding ``scene`` (a ``SceneSpec``, or a built-in
     scene's name or a scene file, loaded with ``seed``), with video at ``video_fps`` (None:
@@ -246,6 +249,22 @@ def _agent(
             folder=folder,
             progress=progress,
             on_call=policies.notify,
+            on_restore=on_restore,
+        )
+    if policies.spec.adapt is not None:
+        from langmp.agent.adapt.agent import AdaptiveLMPAgent
+
+        return AdaptiveLMPAgent(
+            robot,
+            policies.decomposer,
+            policies.generator,
+            judge,
+            settings=policies.spec.adapt,
+            config=config,
+            dmp=policies.dmp,
+            folder=folder,
+            progress=progress,
+            plots=plots,
             on_restore=on_restore,
         )
     return LMPAgent(

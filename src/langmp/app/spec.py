@@ -20,6 +20,7 @@ from enum import StrEnum
 from pathlib import Path
 from typing import Final, Literal
 
+from langmp.agent.adapt.settings import AdaptSettings
 from langmp.agent.config import ablation_name
 from langmp.errors import InvalidInputError
 from langmp.models.registry import parse_model_string
@@ -192,7 +193,8 @@ def parse_goal_form(text: str) -> GoalForm:
 class PolicySpec:
     """Every policy role of a run. ``decomposer`` None is the D/F ablation; a judge of kind
     "none" is J/F. ``agent`` says which loop uses them. ``goal_form`` is what a model generator
-    may say about its goal (the rule-based planner anchors to objects, the paper's form)."""
+    may say about its goal (the rule-based planner anchors to objects, the paper's form).
+    ``adapt`` turns LMP-Adapt on."""
 
     decomposer: PolicySource | None = PolicySource()
     generator: PolicySource = PolicySource()
@@ -201,6 +203,9 @@ class PolicySpec:
     agent: AgentKind = AgentKind.LMP
     goal_form: GoalForm = GoalForm.PAPER
     image_view: ImageView = field(default_factory=ImageView)
+    adapt: AdaptSettings | None = None
+    """LMP-Adapt (``--adapt``): motions follow their target and are re-generated while they
+    run; None runs each motion as planned."""
 
     def __post_init__(self) -> None:
         if self.agent is AgentKind.TRAJGEN and (
@@ -209,6 +214,10 @@ class PolicySpec:
             raise InvalidInputError(
                 "TrajGen needs a model to write its programs (--model PROVIDER:MODEL) and takes "
                 "no decomposer and no judge"
+            )
+        if self.adapt is not None and self.agent is not AgentKind.LMP:
+            raise InvalidInputError(
+                f"--adapt is LMP-Adapt: it adapts LMP's DMPs, not {self.agent.value}'s motions"
             )
         if self.goal_form is not GoalForm.PAPER and self.generator.rule_based:
             raise InvalidInputError(

@@ -73,7 +73,16 @@ def add_eval_parsers(commands: Any, eval_handler: Any, tasks_handler: Any) -> No
     evaluate.add_argument(
         "--tasks",
         default="all",
-        help="all, a tag (semantic, obstacle, spatial) or names joined by ',' (see langmp tasks)",
+        help="all (Table I), a tag (semantic, obstacle, spatial) or names joined by ',', and "
+        "moving, dynamic: the reactive tasks of Tables II and III (see langmp tasks)",
+    )
+    evaluate.add_argument(
+        "--model-latency",
+        default=None,
+        metavar="S|real",
+        help="lmp-adapt: release each re-generation reply S seconds of simulated time after its "
+        "request (deterministic), or real: pace the simulator to the wall clock (default: 1 for "
+        "the rule-based planner and replay:, real for a live model)",
     )
     evaluate.add_argument("--trials", type=int, default=5, help="seeds 0..trials-1 (default 5)")
     evaluate.add_argument("--workers", type=int, default=1, help="parallel episodes (default 1)")
@@ -113,7 +122,12 @@ def parse_eval_spec(args: argparse.Namespace) -> Any:
         tasks=select_tasks(args.tasks),
         methods=parse_methods(args.methods),
         options=MethodOptions(
-            args.model, args.judge, args.detector, args.policy_server, args.time_limit
+            args.model,
+            args.judge,
+            args.detector,
+            args.policy_server,
+            args.time_limit,
+            args.model_latency,
         ),
         trials=args.trials,
         out=Path(args.out),
@@ -180,7 +194,7 @@ def tasks_command(args: argparse.Namespace, console: Console) -> int:
     """One block per task (readable at any terminal width)."""
     from langmp.eval.suite import tasks
 
-    for task in tasks():
+    for task in tasks(reactive=True):
         console.print(
             f"[bold cyan]{escape(task.name)}[/bold cyan]  tags: "
             f"{escape(', '.join(task.tag_names) or 'none (Table I ticks no category)')}; "
@@ -188,10 +202,21 @@ def tasks_command(args: argparse.Namespace, console: Console) -> int:
         )
         console.print(f"  instruction: {escape(task.instruction)!r}", soft_wrap=True)
         if task.paper_row:
-            console.print(f"  Table I row: {escape(task.paper_row)}", soft_wrap=True)
+            table = {None: "Table I", "moving": "Table II", "dynamic": "Table III"}[
+                task.dynamics.value if task.dynamics else None
+            ]
+            console.print(f"  {table} row: {escape(task.paper_row)}", soft_wrap=True)
+        if task.script is not None:
+            example = task.script(task.scene(0), 0).describe()
+            console.print(
+                f"  scripted ({task.dynamics.value if task.dynamics else ''}, drawn from the "
+                f"seed; seed 0): {escape(example)}",
+                soft_wrap=True,
+            )
         console.print(f"  checker: {escape(task.checker_line)}", soft_wrap=True)
         console.print(f"  approximations: {escape(task.approximations or 'none')}", soft_wrap=True)
     console.print(
-        f"{len(tasks())} tasks (langmp run --task NAME --seed N; langmp eval --tasks ...)"
+        f"{len(tasks(reactive=True))} tasks (langmp run --task NAME --seed N; langmp eval "
+        "--tasks ...)"
     )
     return EXIT_OK

@@ -90,6 +90,8 @@ class EpisodeRecord:
     check: str
     error: str | None
     evidence: dict[str, Any] = field(default_factory=dict)
+    adapt: dict[str, Any] | None = None
+    """LMP-Adapt's measures (``AdaptSummary.measures``); None without adaptation."""
 
     def to_json(self) -> dict[str, Any]:
         return asdict(self)
@@ -126,6 +128,7 @@ def episode_options(job: EpisodeJob) -> MethodOptions:
         o.detector,
         o.policy_server,
         o.time_limit_s,
+        o.model_latency,
     )
 
 
@@ -159,6 +162,9 @@ def run_command(
         command.append("--image-overlay")
     if spec.image_view.width_px is not None:
         command += ["--image-width", str(spec.image_view.width_px)]
+    if spec.adapt is not None:
+        latency = spec.adapt.model_latency_s
+        command += ["--adapt", "--model-latency", "real" if latency is None else f"{latency:g}"]
     command += ["--out", str(out), "--overwrite"]
     command += ["--no-video"] if fps is None else ["--fps", f"{fps:g}"]
     return command if plots else [*command, "--no-plots"]
@@ -239,6 +245,7 @@ def run_task_episode(
     from langmp.app.compose import build_policies
     from langmp.app.run import run_agent
     from langmp.sim import SimRobot
+    from langmp.sim.scene_script import ScriptDriver
     from langmp.video import VideoRecorder
 
     scene = task.scene(seed)
@@ -248,6 +255,10 @@ def run_task_episode(
             n: (float(p.position_m[0]), float(p.position_m[1]))
             for n, p in robot.ground_truth_object_poses().items()
         }
+        script = task.script(scene, seed) if task.script is not None else None
+        driver = ScriptDriver(robot, script) if script is not None else None
+        if driver is not None:
+            driver.attach()
         owned = policies is None
         if policies is None:
             policies = build_policies(
@@ -274,6 +285,7 @@ def run_task_episode(
                 command=command,
                 resume=resume,
                 plots=plots,
+                scene_script=script.describe() if script is not None else "",
             )
             if thumbnail is not None:
                 frames = recorder.frames if recorder is not None else []
@@ -283,6 +295,12 @@ def run_task_episode(
             if owned:
                 policies.close()
     summary = outcome.summary
+    if driver is not None and summary.adapt is not None and driver.event_times_s:
+        from langmp.agent.adapt.records import reaction
+
+        latency, motion = reaction(summary.adapt, min(driver.event_times_s.values()))
+        summary.adapt.reaction_latency_s, summary.adapt.change_motion = latency, motion
+        outcome.folder.write_summary()
     labels = {o.name: o.resolved_label for o in scene.objects}
     evidence = EpisodeEvidence(
         task_objects=task.objects(scene),
@@ -351,4 +369,5 @@ def run_episode(job: EpisodeJob) -> EpisodeRecord:
         check=summary.check,
         error=summary.error,
         evidence=evidence.to_json(),
+        adapt=summary.adapt.measures() if summary.adapt is not None else None,
     )

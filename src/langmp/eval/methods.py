@@ -14,11 +14,12 @@ process, so its ``make_spec`` must be importable (a module-level function, not a
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import partial
 from importlib.metadata import entry_points
 from typing import Any
 
+from langmp.agent.adapt.settings import AdaptSettings, default_model_latency, parse_model_latency
 from langmp.app.spec import RULE_BASED, AgentKind, PolicySpec
 from langmp.baselines.openpi.method import openpi_spec, run_openpi_episode
 from langmp.errors import InvalidInputError, UnknownNameError
@@ -31,14 +32,17 @@ ENTRY_POINT_GROUP = "langmp.methods"
 class MethodOptions:
     """What the command line gives every method: ``model`` (a model string, or None),
     ``judge`` (a ``--judge`` string), ``detector`` (a ``--detector`` string),
-    ``policy_server`` (``--policy-server HOST:PORT``, or None) and ``time_limit_s`` (robot
-    seconds of an episode of a method that drives the robot itself)."""
+    ``policy_server`` (``--policy-server HOST:PORT``, or None), ``time_limit_s`` (robot
+    seconds of an episode of a method that drives the robot itself) and ``model_latency``."""
 
     model: str | None = None
     judge: str = "none"
     detector: str = "sim"
     policy_server: str | None = None
     time_limit_s: float = 60.0
+    model_latency: str | None = None
+    """``--model-latency`` of LMP-Adapt: seconds of simulated latency, ``real``, or None (the
+    default for the generator, ``langmp.agent.adapt.settings.default_model_latency``)."""
 
 
 @dataclass(frozen=True)
@@ -96,6 +100,18 @@ def lmp_spec(
         generator_tools=generator_tools,
         goal_form=goal_form,
     )
+
+
+def lmp_adapt_spec(options: MethodOptions, *, judge: bool) -> PolicySpec:
+    """LMP-Adapt: LMP whose motions follow their target and are re-generated while they run,
+    with the model latency of ``--model-latency``."""
+    spec = lmp_spec(options, decomposer=True, judge=judge)
+    latency = (
+        parse_model_latency(options.model_latency)
+        if options.model_latency is not None
+        else default_model_latency(spec.generator.model)
+    )
+    return replace(spec, adapt=AdaptSettings(model_latency_s=latency))
 
 
 def rule_based_spec(options: MethodOptions) -> PolicySpec:
@@ -203,6 +219,22 @@ for _name, _column, _decomposer, _judge, _text, _tools, _goal_form in _LMP_METHO
                 generator_tools=_tools,
                 goal_form=_goal_form,
             ),
+        )
+    )
+for _name, _column, _judge, _text in (
+    ("lmp-adapt", "LMP-Adapt", True,
+     "LMP whose motions follow their target and are re-generated while they run "
+     "(--model-latency)"),
+    ("lmp-adapt-jf", "LMP-Adapt J/F", False, "LMP-Adapt without the judge"),
+):  # fmt: skip
+    register_method(
+        Method(
+            _name,
+            _column,
+            _text,
+            uses_model=True,
+            uses_judge=_judge,
+            make_spec=partial(lmp_adapt_spec, judge=_judge),
         )
     )
 register_method(

@@ -1,13 +1,15 @@
 """The task suite: one registry of ``Task`` that ``langmp eval``, ``langmp tasks`` and
 ``langmp run --task`` read. It starts with the 31 rows of Table I (``TABLE_ONE``), in the
-paper's order; other tasks join through ``register_task``.
+paper's order, then the reactive tasks of Tables II and III (``langmp.eval.dynamic``: selected
+by ``moving`` and ``dynamic``, not by ``all``); other tasks join through ``register_task``.
 """
 
 from __future__ import annotations
 
 from langmp.errors import InvalidInputError, UnknownNameError
+from langmp.eval.dynamic import DYNAMIC_TASKS, MOVING_TASKS
 from langmp.eval.table_one import TABLE_ONE
-from langmp.eval.task import Tag, Task
+from langmp.eval.task import Dynamics, Tag, Task
 
 _REGISTRY: dict[str, Task] = {}
 
@@ -20,9 +22,10 @@ def register_task(task: Task) -> Task:
     return task
 
 
-def tasks() -> tuple[Task, ...]:
-    """Every task, in registration order (Table I's row order)."""
-    return tuple(_REGISTRY.values())
+def tasks(*, reactive: bool = False) -> tuple[Task, ...]:
+    """Every static task, in registration order (Table I's row order); with ``reactive``, the
+    reactive tasks of Tables II and III after them."""
+    return tuple(t for t in _REGISTRY.values() if reactive or t.dynamics is None)
 
 
 def get_task(name: str) -> Task:
@@ -35,7 +38,8 @@ def get_task(name: str) -> Task:
 
 
 def select_tasks(selection: str) -> tuple[Task, ...]:
-    """``all``, one tag (``obstacle`` or ``obstacle awareness``), or task names joined by commas."""
+    """``all`` (the static tasks), one tag (``obstacle`` or ``obstacle awareness``), or task
+    names and reactive families (``moving``, ``dynamic``) joined by commas."""
     text = selection.strip()
     if not text:
         raise InvalidInputError("--tasks is empty; pass all, a tag or task names joined by ','")
@@ -47,15 +51,22 @@ def select_tasks(selection: str) -> tuple[Task, ...]:
         pass
     else:
         return tuple(t for t in tasks() if tag in t.tags)
-    names = [n.strip() for n in text.split(",") if n.strip()]
+    families = {d.value: d for d in Dynamics}
+    names = []
+    for item in (n.strip() for n in text.split(",") if n.strip()):
+        if item.lower() in families:
+            names += [t.name for t in tasks(reactive=True) if t.dynamics is families[item.lower()]]
+        else:
+            names.append(item)
     unknown = [n for n in names if n not in _REGISTRY]
     if unknown:
         raise UnknownNameError(
             f"--tasks {selection!r}: unknown task(s) {', '.join(map(repr, unknown))}; use all, "
-            f"a tag ({', '.join(t.value for t in Tag)}) or names from: {', '.join(_REGISTRY)}"
+            f"a tag ({', '.join(t.value for t in Tag)}), moving, dynamic or names from: "
+            f"{', '.join(_REGISTRY)}"
         )
     return tuple(dict.fromkeys(get_task(n) for n in names))
 
 
-for _task in TABLE_ONE:
+for _task in (*TABLE_ONE, *MOVING_TASKS, *DYNAMIC_TASKS):
     register_task(_task)

@@ -24,6 +24,7 @@ from langmp.app.spec import PolicySpec
 from langmp.eval.episode import EpisodeRecord
 from langmp.eval.failures import RULES, FailureMode
 from langmp.eval.methods import Method
+from langmp.eval.reactive_tables import reactive_markdown, reactive_summary
 from langmp.eval.suite import Tag, Task
 from langmp.policy.templates import DEFAULT_VERSION
 
@@ -180,7 +181,8 @@ class Table:
             name = f"**{label}**" if not tags else label
             values = [cells[m.name].text(judged[m.name]) for m in self.methods]
             lines.append("| " + " | ".join([name, *marks, *values]) + " |")
-        return "\n".join(lines) + "\n"
+        reactive = reactive_markdown(self.tasks, self.methods, self.records)
+        return "\n".join(lines) + "\n" + reactive
 
     def csv(self) -> str:
         buffer = io.StringIO()
@@ -243,7 +245,11 @@ class Table:
                 if r.failure_mode is not None
             ],
             "episodes": len(self.records),
-        }
+        } | (
+            {"reactive": reactive_summary(self.tasks, self.methods, self.records)}
+            if any(t.dynamics is not None for t in self.tasks)
+            else {}
+        )
 
 
 def write_tables(table: Table, out: Path) -> None:

@@ -12,7 +12,18 @@ from dataclasses import dataclass
 
 from langmp.checkers.base import TaskChecker
 from langmp.errors import UnknownNameError
+from langmp.sim.scene_script import SceneScript
 from langmp.sim.scene_spec import SceneSpec
+
+
+class Dynamics(enum.Enum):
+    """The reactive-adaptation families (the paper's Tables II and III): ``--tasks moving``,
+    ``--tasks dynamic``."""
+
+    MOVING = "moving"
+    """A target moves while the arm moves (Table II)."""
+    DYNAMIC = "dynamic"
+    """An obstacle appears on the path, or is removed, while the arm moves (Table III)."""
 
 
 class Tag(enum.Enum):
@@ -44,7 +55,8 @@ class Task:
     and subtasks against them); ``paper_row`` is the Table I row it stands for, as the paper
     words it (None: not a row of the paper); ``approximations`` says what the simulation
     simplifies, or is empty. ``tags`` are the row's ticks in Table I's category columns; some
-    rows (place the apple in the bowl) have none.
+    rows (place the apple in the bowl) have none. ``script`` (a reactive task of ``dynamics``)
+    draws what changes while the episode runs (``langmp.sim.scene_script``).
     """
 
     name: str
@@ -57,6 +69,8 @@ class Task:
     objects: Callable[[SceneSpec], tuple[str, ...]]
     paper_row: str | None = None
     approximations: str = ""
+    dynamics: Dynamics | None = None
+    script: Callable[[SceneSpec, int], SceneScript] | None = None
 
     @property
     def tag_names(self) -> tuple[str, ...]:
