@@ -1,0 +1,147 @@
+"""LMP-Adapt end to end on the MuJoCo tabletop with the rule-based planner: the goal follows a
+sliding target, the robot's reference takes each new goal at the next tick, re-generation
+replies are released after their simulated latency, and a request that never returns neither
+blocks the arm nor survives the motion. Every episode writes its record."""
+
+from __future__ import annotations
+
+import json
+import threading
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from langmp.agent.adapt.executor import AdaptiveMotion
+from langmp.agent.adapt.records import MotionAdaptation
+from langmp.agent.adapt.settings import AdaptSettings
+from langmp.agent.config import AgentConfig
+from langmp.agent.execution import execute_checked, rollout_plan
+from langmp.agent.loop import observe_scene
+from langmp.app.spec import PolicySpec
+from langmp.dmp import CartesianDMP
+from langmp.eval.episode import run_task_episode
+from langmp.eval.suite import get_task
+from langmp.policy.generator import MotionPlan
+from langmp.sim import SimRobot
+from langmp.sim.reference import sample_at
+from langmp.sim.scene_script import SceneScript, ScriptDriver, TargetMotion
+
+pytestmark = pytest.mark.slow
+
+
+def _adaptive(
+    robot: SimRobot, plan: MotionPlan, settings: AdaptSettings, call: Any = None
+) -> AdaptiveMotion:
+    config = AgentConfig()
+    seen = observe_scene(robot, config, config.perception)
+    start = seen.scene.end_effector.planning_pose
+    anchored = rollout_plan(plan, seen.scene, start, CartesianDMP(), 100.0, config.settle_tolerance)
+
+    def look(last: Any) -> tuple[Any, float]:
+        perceived = observe_scene(robot, config, config.perception, last)
+        return perceived.scene, perceived.observation.time_s
+
+    return AdaptiveMotion(
+        robot, anchored, start, seen.scene, dmp=CartesianDMP(), rollout_rate_hz=100.0,
+        settle_tolerance=config.settle_tolerance, settings=settings, look=look,
+        regenerate=None if call is None else (lambda scene, phase: call),
+        record=lambda event, **fields: None, motion=MotionAdaptation("test", 0.0),
+    )  # fmt: skip
+
+
+def _plan(goal_object: str, duration_s: float) -> MotionPlan:
+    return MotionPlan(np.zeros((5, 11)), 0.15, 0.0, duration_s, goal_object, label="test")
+
+
+def test_the_goal_follows_a_sliding_target_and_applies_at_the_next_tick() -> None:
+    scene = get_task("apple-in-bowl-moving").scene(0)
+    with SimRobot(scene) as robot:
+        ScriptDriver(robot, SceneScript((TargetMotion("bowl", 0.2, 0.04, 1.5, 2.0),))).attach()
+        motion = _adaptive(robot, _plan("bowl", 3.0), AdaptSettings(regenerate=False))
+        first_goal = motion.running.goal.copy()
+        targets: list[np.ndarray] = []
+        robot.add_tick_listener(lambda r: targets.append(np.array(r._last_target)), 1 / 500)
+        replaced: list[tuple[int, Any]] = []
+
+        def on_step(k: int, state: Any) -> Any:
+            rest = motion.on_step(k, state)
+            if rest is not None:
+                replaced.append((k, rest))
+            return rest
+
+        offset = len(targets)
+        run = execute_checked(
+            robot, motion.current, robot.end_effector_state().planning_pose, on_step
+        )
+        bowl = robot.ground_truth_object_poses()["bowl"].position_m
+    assert run.result is not None and run.result.completed, run.unsafe
+    assert motion.motion.goal_updates >= 5 and len(replaced) == motion.motion.goal_updates
+    for k, rest in replaced:
+        expected = sample_at(rest, np.array([rest.times_s[0] + 1 / 500]))[0]
+        np.testing.assert_allclose(targets[offset + k + 1][:3], expected[:3], atol=1e-9)
+    # the goal ended over the bowl where it went (8 cm away), not where it was first seen
+    assert np.linalg.norm(first_goal[:2] - bowl[:2]) > 0.06
+    assert np.linalg.norm(motion.running.goal[:2] - bowl[:2]) < 0.015
+    assert np.linalg.norm(run.result.measured_poses[-1, :2] - bowl[:2]) < 0.02
+
+
+def test_a_request_that_never_returns_blocks_nothing_and_is_dropped() -> None:
+    scene = get_task("banana-on-plate-obstacle-appears").scene(0)
+    never = threading.Event()
+    plan = _plan("plate", 4.0)
+    with SimRobot(scene) as robot:
+        motion = _adaptive(
+            robot, plan, AdaptSettings(model_latency_s=None), lambda: never.wait() and plan
+        )
+        run = execute_checked(
+            robot, motion.current, robot.end_effector_state().planning_pose, motion.on_step
+        )
+        assert run.result is not None and run.result.completed
+        motion.finish(len(run.result.measured_poses))
+    assert motion.motion.requests == 1 and motion.motion.dropped == 1
+    assert motion.motion.weight_updates == 0
+    assert motion.motion.longest_request_path_ms < 100.0  # a wait would last for ever
+    never.set()
+
+
+def test_replies_arrive_at_the_simulated_latency() -> None:
+    scene = get_task("banana-on-plate-obstacle-appears").scene(0)
+    plan = _plan("plate", 5.0)
+    with SimRobot(scene) as robot:
+        motion = _adaptive(robot, plan, AdaptSettings(model_latency_s=0.5), lambda: plan)
+        run = execute_checked(
+            robot, motion.current, robot.end_effector_state().planning_pose, motion.on_step
+        )
+        assert run.result is not None
+        motion.finish(len(run.result.measured_poses))
+    m = motion.motion
+    gaps = np.array(m.swap_times_s) - np.array(m.swap_request_times_s)
+    np.testing.assert_allclose(
+        gaps, 0.5 + 1 / 500, atol=1e-6
+    )  # released 0.5 s on, applied next tick
+    assert m.weight_updates >= 6 and m.shape_changes == 0  # same plan: same weights
+    assert m.per_dof_diff == [0.0, 0.0, 0.0, 0.0]
+
+
+def test_an_adaptive_episode_records_its_adaptation(tmp_path: Path) -> None:
+    task = get_task("banana-on-plate-obstacle-appears")
+    spec = replace(PolicySpec.parse(), adapt=AdaptSettings(model_latency_s=0.3))
+    outcome, _ = run_task_episode(
+        task, spec, 1, tmp_path / "run", video_fps=None, command=[], plots=False
+    )
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    adapt = summary["adapt"]
+    assert adapt["model_latency_s"] == 0.3 and adapt["latency_mode"] == "simulated"
+    assert "bottle appears" in summary["scene_script"]
+    assert adapt["requests"] >= adapt["weight_updates"] >= 3
+    assert adapt["reaction_latency_s"] is not None and adapt["reaction_latency_s"] > 0.3
+    events = [json.loads(line)["event"] for line in (tmp_path / "run" / "transcript.jsonl").open()]
+    assert events.count("adapt.swap") == adapt["weight_updates"]
+    assert events.count("adapt.request") == adapt["requests"]
+    carry = adapt["motions"][adapt["change_motion"]]
+    assert carry["per_dof_diff"][2] > 0.0  # the re-generated carry changed its height
+    assert sorted((tmp_path / "run").glob("adapt-*.npz"))
+    assert outcome.summary.success is not None

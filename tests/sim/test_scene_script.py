@@ -1,0 +1,58 @@
+"""Scripted scene changes on the MuJoCo tabletop: an obstacle waits out of sight until its time
+and then stands at its scene pose; a target slides as drawn; a restored snapshot replays it."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from langmp.eval.suite import get_task
+from langmp.sim import SimRobot
+from langmp.sim.scene_script import (
+    PARKED_M,
+    ObstacleChange,
+    ObstacleEvent,
+    SceneScript,
+    ScriptDriver,
+    TargetMotion,
+)
+
+
+def test_an_obstacle_appears_at_its_time_a_target_slides_and_a_restore_replays_it() -> None:
+    scene = get_task("banana-on-plate-obstacle-appears").scene(0)
+    with SimRobot(scene) as robot:
+        scene_xy = robot.ground_truth_object_poses()["bottle"].position_m[:2].copy()
+        plate_xy = robot.ground_truth_object_poses()["plate"].position_m[:2].copy()
+        script = SceneScript(
+            motions=(TargetMotion("plate", 0.1, 0.05, 0.0, 0.6),),
+            events=(ObstacleEvent("bottle", ObstacleChange.APPEARS, 0.3),),
+        )
+        driver = ScriptDriver(robot, script)
+        driver.attach()
+        t0 = robot.ground_truth_time_s()
+
+        def bottle() -> np.ndarray:
+            return robot.ground_truth_object_poses()["bottle"].position_m
+
+        index = [o.name for o in scene.objects].index("bottle")
+
+        def seen() -> bool:
+            segmentation = robot.render("front").segmentation
+            assert segmentation is not None
+            return bool(np.any(segmentation == index))
+
+        np.testing.assert_allclose(bottle(), PARKED_M, atol=1e-6)
+        assert not seen()  # out of the camera's sight
+        robot.hold(0.2)
+        np.testing.assert_allclose(bottle(), PARKED_M, atol=0.01)  # held there against gravity
+        before = robot.snapshot()
+        robot.hold(0.3)
+        np.testing.assert_allclose(bottle()[:2], scene_xy, atol=1e-3)
+        assert seen()
+        assert abs(driver.event_times_s["bottle"] - (t0 + 0.3)) < 0.003
+        robot.hold(0.4)
+        moved = robot.ground_truth_object_poses()["plate"].position_m[:2] - plate_xy
+        np.testing.assert_allclose(moved, [0.03, 0.0], atol=0.003)  # 0.6 s at 5 cm/s along +x
+        robot.restore(before)
+        robot.hold(0.002)
+        np.testing.assert_allclose(bottle(), PARKED_M, atol=0.01)
+        assert "bottle" not in driver.event_times_s  # the restore undid the change
