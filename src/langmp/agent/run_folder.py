@@ -30,6 +30,7 @@ from __future__ import annotations
 import json
 import re
 import shutil
+import threading
 import time
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
@@ -255,6 +256,7 @@ class RunFolder:
         prepare_run_folder(self.root, overwrite, keep)
         (self.root / "plots").mkdir(exist_ok=True)
         (self.root / "attempts").mkdir(exist_ok=True)
+        self._lock = threading.RLock()
         self.summary = summary
         self.usage = UsageTracker()
         self.summary.started_at = time.strftime("%Y-%m-%dT%H:%M:%S")
@@ -297,8 +299,9 @@ class RunFolder:
             handle.write(f"\n## {heading}\n\n{description}\n")
 
     def add_call(self, line: str) -> None:
-        self.summary.calls.append(line)
-        self.write_summary()
+        with self._lock:
+            self.summary.calls.append(line)
+            self.write_summary()
 
     def attempt_stem(self, index: int, attempt: int, subtask: str) -> str:
         """File name stem shared by an attempt's plot, parameters and trajectories."""
@@ -376,11 +379,14 @@ class RunFolder:
         return path
 
     def write_summary(self) -> None:
-        self.summary.wall_s = time.monotonic() - self._started
-        if self.usage.records():
-            self.summary.model_usage = self.usage.summary()
-        data: dict[str, Any] = asdict(self.summary)
-        write_json_atomically(self.summary_path, json.dumps(data, indent=2, default=_jsonable))
+        """Replace ``summary.json``; thread-safe (LMP-Adapt's requests record from workers)."""
+        with self._lock:
+            self.summary.wall_s = time.monotonic() - self._started
+            if self.usage.records():
+                self.summary.model_usage = self.usage.summary()
+            data: dict[str, Any] = asdict(self.summary)
+            text = json.dumps(data, indent=2, default=_jsonable)
+            write_json_atomically(self.summary_path, text)
 
 
 def _jsonable(value: object) -> object:
