@@ -17,7 +17,16 @@ CASES = [
     (["run", "--task", "banana-on-plate", "--adapt", "--model-latency", "soon"], "real"),
     (["run", "--task", "banana-on-plate", "--adapt", "--model-latency", "-1"], ">= 0"),
     (
-        ["run", "--task", "banana-on-plate", "--adapt", "--method", "trajgen", "--model", "openai:x"],
+        [
+            "run",
+            "--task",
+            "banana-on-plate",
+            "--adapt",
+            "--method",
+            "trajgen",
+            "--model",
+            "openai:x",
+        ],
         "--adapt is LMP-Adapt",
     ),
     (["eval", "--tasks", "moving,flying", "--out", "OUT"], "unknown task(s) 'flying'"),
