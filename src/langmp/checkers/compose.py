@@ -1,4 +1,5 @@
-"""One task's check from its parts: every constituent condition holds, and nothing was disturbed.
+"""One task's check from its parts: every constituent condition holds, and nothing was disturbed
+(or, with ``AnyOf``, one of several conditions holds).
 
 A Table I task is several conditions (the banana rests on the plate; the bottle stayed standing
 and untouched); ``AllOf`` runs them side by side and fails with every reason that applies.
@@ -49,3 +50,34 @@ class AllOf:
                 tuple(p for r in failed for p in r.problems),
             )
         return CheckResult(True, "; ".join(r.details for r in results), metrics)
+
+
+@dataclass(frozen=True)
+class AnyOf:
+    """Succeeds when one part does ("a block in the drawer": whichever block); when none does,
+    the details and problems are those of the part with the fewest problems (the first such)."""
+
+    parts: tuple[TaskChecker, ...]
+    label: str
+
+    @property
+    def name(self) -> str:
+        return self.label
+
+    def attach(self, robot: GroundTruthRobot) -> None:
+        for part in self.parts:
+            part.attach(robot)
+
+    def check(self, robot: GroundTruthRobot) -> CheckResult:
+        results = [part.check(robot) for part in self.parts]
+        metrics = {
+            f"{p.name}: {k}": v
+            for p, r in zip(self.parts, results, strict=True)
+            for k, v in r.metrics.items()
+        }
+        passed = [r for r in results if r.success]
+        if passed:
+            return CheckResult(True, passed[0].details, metrics)
+        return CheckResult(
+            False, f"no part holds: {results[0].details}", metrics, results[0].problems
+        )

@@ -66,7 +66,9 @@ from typing import Final
 import mujoco
 import numpy as np
 
+from langmp.desk_geometry import DRAWER_SIZE_M
 from langmp.errors import UnknownNameError
+from langmp.sim import desk
 
 Size = tuple[float, float, float]
 RGBA = tuple[float, float, float, float]
@@ -599,6 +601,10 @@ BOTTLE_FRICTION: Final = 0.35
 """PET on a wooden or laminate table top, dry (0.3 to 0.4)."""
 
 
+_WOOD: Final = (0.55, 0.4, 0.28, 1.0)
+_WOOD_LIGHT: Final = (0.72, 0.58, 0.42, 1.0)
+
+
 @dataclass(frozen=True)
 class ObjectKind:
     """A library entry: how to build one kind and its defaults."""
@@ -719,6 +725,41 @@ LIBRARY: Final[dict[str, ObjectKind]] = {
             round=True,
         ),
         ObjectKind("marker", _marker, (0.018, 0.018, 0.13), (0.1, 0.1, 0.6, 1), 0.02, round=True),
+        # the CALVIN-style desk (langmp.sim.desk)
+        ObjectKind("block", _box, (0.05, 0.05, 0.05), (0.85, 0.1, 0.1, 1), 0.1),
+        ObjectKind(
+            "desk", desk.build_desk, (0.21, 0.23, desk.HOUSING_TOP_M), _WOOD, 2.0, fixed=True
+        ),
+        ObjectKind("drawer", desk.build_drawer, DRAWER_SIZE_M, _WOOD_LIGHT, 0.4, fixed=True),
+        ObjectKind(
+            "sliding door", desk.build_sliding_door, (0.015, 0.12, 0.1), _WOOD_LIGHT, 0.3, True
+        ),
+        ObjectKind("button", desk.build_button, (0.05, 0.05, 0.04), (0.3, 0.3, 0.32, 1), 0.1, True),
+        ObjectKind(
+            "switch",
+            desk.build_switch,
+            (0.03, 0.03, desk.HOUSING_TOP_M + 0.03),
+            (0.2, 0.2, 0.8, 1),
+            0.05,
+            True,
+        ),
+        ObjectKind(
+            "led",
+            desk.build_led,
+            (0.03, 0.03, desk.HOUSING_TOP_M + 0.008),
+            desk.LED_OFF_RGBA,
+            0.01,
+            True,
+        ),
+        ObjectKind(
+            "light bulb",
+            desk.build_light_bulb,
+            (0.05, 0.05, desk.HOUSING_TOP_M + 0.07),
+            desk.BULB_OFF_RGBA,
+            0.05,
+            fixed=True,
+            round=True,
+        ),
     )
 }
 """Every kind by name; ``kind`` in a scene spec must be one of these keys."""

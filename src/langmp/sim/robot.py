@@ -379,6 +379,10 @@ class SimRobot:
         ``"<object>/plug_slide"``). For task checkers only."""
         return self.world.joint_value(joint)
 
+    def ground_truth_light_on(self, light: str) -> bool:
+        """Whether the desk's LED or light bulb named ``light`` is lit (``langmp.sim.desk``)."""
+        return self.world.light_on(light)
+
     def ground_truth_traces(self) -> dict[str, FloatArray]:
         """Where marker tips and the gripper pads touched the table. For task checkers only."""
         return self.world.traces()

@@ -26,6 +26,7 @@ from langmp.ground_truth import GroundTruthPose
 from langmp.robot import ContactEvent
 from langmp.sim.assets.panda import LINK_PREFIX, add_panda
 from langmp.sim.camera import FRONT_CAMERA, CameraSpec, add_camera
+from langmp.sim.desk import USERDATA_SIZE, DeskLights
 from langmp.sim.objects import (
     CAP_HINGE_SUFFIX,
     CAP_UNSCREW_RAD,
@@ -141,6 +142,8 @@ def build_spec(scene: SceneSpec, config: WorldConfig) -> mujoco.MjSpec:
         conaffinity=0,
     )
     add_panda(spec)
+    if any(o.kind in ("button", "switch") for o in scene.objects):
+        spec.nuserdata = USERDATA_SIZE  # the desk's light state (langmp.sim.desk.DeskLights)
     for obj in scene.objects:
         kind = get_kind(obj.kind)
         body = spec.worldbody.add_body(
@@ -365,6 +368,7 @@ class World:
             if (name := self.model.eq(e).name).endswith(THREAD_SUFFIX)
         ]
         """(equality, hinge qpos address) of each screwed cap: released once turned free."""
+        self.lights = DeskLights(self.model, {o.name: o.kind for o in scene.objects})
         self._state = np.zeros(mujoco.mj_stateSize(self.model, STATE_SPEC))
         mujoco.mj_forward(self.model, self.data)
 
@@ -386,6 +390,7 @@ class World:
         for eq, hinge in self._threads:
             if self.data.eq_active[eq] and self.data.qpos[hinge] >= CAP_UNSCREW_RAD:
                 self.data.eq_active[eq] = 0
+        self.lights.step(self.model, self.data)
         self._record_traces()
 
     def _record_traces(self) -> None:
@@ -426,6 +431,21 @@ class World:
         """Position of a named 1-DoF joint (cap hinge, plug slide), for checkers."""
         return float(self.data.qpos[self.model.joint(joint).qposadr[0]])
 
+    def light_on(self, light: str) -> bool:
+        """Whether the desk's LED or bulb named ``light`` is lit, for checkers."""
+        return self.lights.is_on(self.data, light)
+
+    def set_parts(self, joints_m: dict[str, float], led_on: bool | None = None) -> None:
+        """Start the desk's parts elsewhere than at rest: each named slide at its value (m) and
+        the LED on or off (None: as it is), standing still (a CALVIN scene's start state)."""
+        for joint, value in joints_m.items():
+            self.data.qpos[self.model.joint(joint).qposadr[0]] = value
+            self.data.qvel[self.model.joint(joint).dofadr[0]] = 0.0
+        if led_on is not None:
+            self.lights.set_led(self.model, self.data, led_on)
+        mujoco.mj_forward(self.model, self.data)
+        self.lights.paint(self.model, self.data)
+
     def snapshot(self) -> WorldSnapshot:
         mujoco.mj_getState(self.model, self.data, self._state, STATE_SPEC)
         return WorldSnapshot(
@@ -442,6 +462,7 @@ class World:
         mujoco.mj_setState(self.model, self.data, snapshot.physics, STATE_SPEC)
         self.contacts.set_state(snapshot.active_contacts)
         self._traces = {k: list(v) for k, v in snapshot.traces}
+        self.lights.paint(self.model, self.data)
 
     def reset(self, scene: SceneSpec) -> None:
         """Put the world back to its freshly compiled state with ``scene``'s poses, without
@@ -469,3 +490,4 @@ class World:
         self.contacts.reset()
         self._traces.clear()
         mujoco.mj_forward(self.model, self.data)
+        self.lights.paint(self.model, self.data)

@@ -18,6 +18,7 @@ from langmp.errors import PlanningError
 from langmp.perception.scene import SceneObject, SceneState
 from langmp.policy.calls import CallListener, PolicyCall, notify
 from langmp.policy.decomposer import DecompositionRequest
+from langmp.policy.rule_based.desk import desk_subtasks, is_desk
 from langmp.policy.rule_based.grammar import (
     DRAWING_TOOLS,
     STIRRING_TOOLS,
@@ -247,6 +248,8 @@ class _Compiler:
 
 def compile_task(task: str, scene: SceneState) -> tuple[Subtask, ...]:
     """Every subtask of ``task`` in this scene, in order; ``PlanningError`` if it cannot."""
+    if is_desk(scene) and (planned := desk_subtasks(task, scene)) is not None:
+        return planned
     intents = parse_instruction(task)
     compiler = _Compiler(scene, [], scene.held_object)
     for intent in intents:

@@ -21,6 +21,7 @@ from typing import Final
 import numpy as np
 from numpy.typing import NDArray
 
+from langmp import desk_geometry
 from langmp.angles import half_turn_near, wrap_half_turn
 from langmp.constants import GRIPPER, N_CARTESIAN_DOFS, YAW, Z
 from langmp.dmp import (
@@ -36,6 +37,7 @@ from langmp.perception.scene import SceneObject, SceneState
 from langmp.policy.calls import CallListener, PolicyCall, notify
 from langmp.policy.generator import GenerationRequest, MotionPlan, SequenceRequest, plan_summary
 from langmp.policy.goal import anchor_goal, object_yaw
+from langmp.policy.rule_based import desk
 from langmp.policy.rule_based.decomposer import compile_task
 from langmp.policy.rule_based.feedback import NO_CORRECTION, Correction, interpret_feedback
 from langmp.policy.rule_based.fit_check import (
@@ -368,6 +370,9 @@ def _place(ctx: _Context) -> _Built:
     yaw = float(start[YAW])
     release_xy = _xy(target)
     bottom = float(target.top_height_m) + 0.01
+    if target.label == desk.DRAWER:  # over the open tray, clear of its front panel
+        release_xy = desk.drop_xy_m(target)
+        bottom = max(bottom, desk_geometry.DRAWER_FRONT_M + 0.02)
     if relation is not None:
         release_xy = _beside_xy(ctx, held, target, relation.side)
         bottom = ctx.table_z + BESIDE_RELEASE_ABOVE_TABLE_M
@@ -381,6 +386,8 @@ def _place(ctx: _Context) -> _Built:
     release_z = max(ctx.min_z, bottom + ctx.hang_m + ctx.dz_m)
     if action in (Action.INSERT, Action.HANG):
         yaw, release_z = _to_fixture(ctx, held, target, yaw, release_z)
+    elif desk.is_block(held) and desk.is_block(target):  # stacked along, not across the base
+        yaw = fixture_yaw(held, target, yaw)
     builder = PathBuilder(start)
     _travel(builder, ctx, release_xy, yaw, float(target.top_height_m))
     builder.move_to([release_xy[0], release_xy[1], release_z, yaw], speed_m_s=APPROACH_SPEED_M_S)
@@ -391,8 +398,10 @@ def _place(ctx: _Context) -> _Built:
         builder.gripper(0.0)
         end_z = max(release_z + 0.08, float(target.top_height_m) + 0.05)
         builder.move_to([release_xy[0], release_xy[1], end_z, yaw], speed_m_s=APPROACH_SPEED_M_S)
-    dyaw = float(wrap_half_turn(yaw - object_yaw(target)))
-    goal = anchor_goal(target, end_z - float(target.position_m[2]), dyaw, yaw)
+    end_yaw = yaw if action is Action.CARRY else _end_yaw(ctx, release_xy, yaw)
+    dyaw = float(wrap_half_turn(end_yaw - object_yaw(target)))
+    current = yaw if end_yaw == yaw else float(start[YAW])
+    goal = anchor_goal(target, end_z - float(target.position_m[2]), dyaw, current)
     builder.move_to(goal, speed_m_s=APPROACH_SPEED_M_S)
     return _Built(builder.build(), target, f"release at z {release_z:.3f} m")
 
@@ -611,11 +620,12 @@ def _push(ctx: _Context, *, slide: bool) -> _Built:
         travel = max(0.02, distance - reach - PUSH_STOP_SHORT_M)
     else:
         direction = (ctx.subtask.direction or Direction.FORWARD).unit_xy
-        travel = PUSH_TRAVEL_M
+        travel = desk.PUSH_TRAVEL_M.get(obj.label, PUSH_TRAVEL_M)
     radius = _half_extent_along(obj, direction)
     if not slide:
         _refuse_tall_push_home(ctx, obj, direction)
-    yaw = float(start[YAW]) if slide else _push_yaw(direction, float(start[YAW]))
+    yaw_reference = _mid_wrist_yaw(ctx, center) if desk.is_desk(ctx.scene) else float(start[YAW])
+    yaw = float(start[YAW]) if slide else _push_yaw(direction, yaw_reference)
     builder = PathBuilder(start)
     builder.gripper(1.0, settle_s=0.4)
     if slide:
@@ -635,8 +645,10 @@ def _push(ctx: _Context, *, slide: bool) -> _Built:
     anchor = target if target is not None else obj
     end_z = max(float(anchor.top_height_m), float(obj.top_height_m)) + 0.08
     builder.move_to([finish[0], finish[1], end_z, yaw], speed_m_s=APPROACH_SPEED_M_S)
-    dyaw = float(wrap_half_turn(yaw - object_yaw(anchor)))
-    goal = anchor_goal(anchor, end_z - float(anchor.position_m[2]), dyaw, yaw)
+    end_yaw = _end_yaw(ctx, finish, yaw)
+    dyaw = float(wrap_half_turn(end_yaw - object_yaw(anchor)))
+    current = yaw if end_yaw == yaw else float(start[YAW])
+    goal = anchor_goal(anchor, end_z - float(anchor.position_m[2]), dyaw, current)
     builder.move_to(goal, speed_m_s=TRAVEL_SPEED_M_S)
     return _Built(builder.build(), anchor, f"push {travel:.3f} m")
 
@@ -677,10 +689,12 @@ def _press(ctx: _Context) -> _Built:
     builder.gripper(1.0, settle_s=0.4)
     hover = float(obj.top_height_m) + 0.06
     _travel(builder, ctx, _xy(obj), yaw, float(obj.top_height_m))
-    press_z = max(ctx.min_z, float(obj.top_height_m) + ctx.finger_m - 0.01 + ctx.dz_m)
+    depth = desk.PRESS_BELOW_TOP_M if obj.label == desk.BUTTON else 0.01
+    press_z = max(ctx.min_z, float(obj.top_height_m) + ctx.finger_m - depth + ctx.dz_m)
     builder.move_to([*(_xy(obj) + ctx.shift), press_z, yaw], speed_m_s=0.05)
     builder.dwell(0.3)
-    goal = anchor_goal(obj, hover - float(obj.position_m[2]), ctx.keep_yaw(obj), yaw)
+    dyaw = float(wrap_half_turn(_end_yaw(ctx, _xy(obj), yaw) - object_yaw(obj)))
+    goal = anchor_goal(obj, hover - float(obj.position_m[2]), dyaw, yaw)
     builder.move_to(goal, speed_m_s=APPROACH_SPEED_M_S)
     return _Built(builder.build(), obj, f"press to z {press_z:.3f} m")
 
@@ -696,6 +710,8 @@ def _open_close(ctx: _Context, *, open_: bool) -> _Built:
     """Open: the held handle or plug is pulled straight up and let go; a bottle or a jar would
     need its cap unscrewed, which one DMP cannot do. Close: pushed shut from its near side."""
     obj = ctx.obj(ctx.subtask.object)
+    if obj.label == desk.DRAWER:
+        return _drawer(ctx, obj, open_=open_)
     start = ctx.arm.pose
     yaw = float(start[YAW])
     radial = _away_from_base(_xy(obj))
@@ -728,6 +744,97 @@ def _open_close(ctx: _Context, *, open_: bool) -> _Built:
     goal = anchor_goal(obj, end_z - float(obj.position_m[2]), ctx.keep_yaw(obj), yaw)
     builder.move_to(goal, speed_m_s=APPROACH_SPEED_M_S)
     return _Built(builder.build(), obj, "open" if open_ else "close")
+
+
+def _mid_wrist_yaw(ctx: _Context, xy: FloatArray) -> float:
+    """The yaw at ``xy`` in the middle of what the wrist turns through there (the envelope's
+    ``yaw_from_azimuth_range_rad``), or the current yaw when the robot states no such range: a
+    hand that works a handle turned from there does not run the wrist into its stop."""
+    turn = ctx.robot.envelope.yaw_from_azimuth_range_rad
+    if turn is None:
+        return float(ctx.arm.pose[YAW])
+    return float(np.arctan2(xy[1], xy[0]) + (turn[0] + turn[1]) / 2)
+
+
+YAW_GOAL_MARGIN_RAD: Final = 0.15
+
+
+def _within_half_turn(yaw_rad: float, start_yaw_rad: float) -> float:
+    """``yaw_rad``, or the yaw on the way back from it to the start that is a quarter turn (less
+    a margin) from the start: a DMP's goal yaw is the half turn of its anchored yaw nearest the
+    start yaw (``anchor_goal``), so a path must end within a quarter turn of where it began."""
+    limit = np.pi / 2 - YAW_GOAL_MARGIN_RAD
+    offset = yaw_rad - start_yaw_rad
+    return yaw_rad if abs(offset) <= limit else start_yaw_rad + float(np.sign(offset)) * limit
+
+
+def _end_yaw(ctx: _Context, xy: FloatArray, work_yaw_rad: float) -> float:
+    """The yaw a path ends at: its working yaw, except on the desk, where a chain's next task
+    starts where this one ends: there it turns back toward the middle of the wrist's range (as
+    far as a path may end from its start yaw), so that the wrist does not creep to its stop
+    task by task."""
+    if not desk.is_desk(ctx.scene):
+        return work_yaw_rad
+    return _within_half_turn(_mid_wrist_yaw(ctx, xy), float(ctx.arm.pose[YAW]))
+
+
+def _drawer(ctx: _Context, drawer: SceneObject, *, open_: bool) -> _Built:
+    """The desk's drawer by its handle, the gripper closed and its narrow side along the slide:
+    to open, down into the gap behind the bar and pulled toward the robot; to close, down in
+    front of the bar and pushed in to the housing's front (``langmp.policy.rule_based.desk``)."""
+    start = ctx.arm.pose
+    pull = np.array([-1.0, 0.0])
+    yaw = _push_yaw(pull, _mid_wrist_yaw(ctx, _xy(drawer)))
+    builder = PathBuilder(start)
+    builder.gripper(1.0, settle_s=0.4)
+    front = desk.handle_front_x_m(drawer)
+    hand_z = max(ctx.min_z, desk_geometry.DRAWER_HANDLE_Z_M + ctx.dz_m)
+    y = float(drawer.position_m[1])
+    if open_:
+        begin = desk.hook_xy_m(drawer) + ctx.shift
+        finish = begin + pull * desk.DRAWER_PULL_M
+    else:
+        closed = desk.closed_handle_front_x_m(ctx.obj(desk.HOUSING))
+        begin = np.array([front - PALM_LEAD_M - 0.01, y]) + ctx.shift
+        finish = begin + np.array([closed - front + desk.DRAWER_OVERPUSH_M, 0.0])
+    top = max(float(drawer.top_height_m), desk_geometry.DRAWER_FRONT_M)
+    cruise = _travel(builder, ctx, begin, yaw, top)
+    builder.move_to([begin[0], begin[1], cruise, yaw])
+    builder.move_to([begin[0], begin[1], hand_z, yaw], speed_m_s=APPROACH_SPEED_M_S)
+    builder.mark("the hand at the drawer's handle", WORK_TOLERANCE_M)
+    builder.move_to([finish[0], finish[1], hand_z, yaw], speed_m_s=PUSH_SPEED_M_S)
+    end_z = top + 0.08
+    builder.move_to([finish[0], finish[1], end_z, yaw], speed_m_s=APPROACH_SPEED_M_S)
+    end_yaw = _end_yaw(ctx, finish, yaw)
+    dyaw = float(wrap_half_turn(end_yaw - object_yaw(drawer)))
+    goal = anchor_goal(drawer, end_z - float(drawer.position_m[2]), dyaw, float(start[YAW]))
+    builder.move_to(goal, speed_m_s=APPROACH_SPEED_M_S)
+    moved = float(np.linalg.norm(finish - begin))
+    return _Built(
+        builder.build(), drawer, f"{'pull' if open_ else 'push'} the handle {moved:.3f} m"
+    )
+
+
+def _rotate(ctx: _Context) -> _Built:
+    """Turn the held block about z where it stands, set it down and let go: left is
+    counter-clockwise seen from above."""
+    obj = ctx.obj(ctx.subtask.object)
+    start = ctx.arm.pose
+    sign = 1.0 if ctx.subtask.direction is not Direction.RIGHT else -1.0
+    turned = float(start[YAW]) + sign * desk.ROTATE_TURN_RAD
+    builder = PathBuilder(start)
+    builder.move_by(dz=0.01, speed_m_s=0.04)
+    here = builder.current
+    builder.move_to([here[0], here[1], here[Z], turned], speed_m_s=APPROACH_SPEED_M_S)
+    builder.move_by(dz=-0.01, speed_m_s=0.04)
+    builder.mark(f"the {obj.name} turned", WORK_TOLERANCE_M)
+    builder.gripper(0.0)
+    end_z = float(start[Z]) + 0.08
+    builder.move_by(dz=0.08, speed_m_s=APPROACH_SPEED_M_S)
+    dyaw = float(wrap_half_turn(_end_yaw(ctx, _xy(obj), turned) - object_yaw(obj)))
+    goal = anchor_goal(obj, end_z - float(obj.position_m[2]), dyaw, float(start[YAW]))
+    builder.move_to(goal, speed_m_s=APPROACH_SPEED_M_S)
+    return _Built(builder.build(), obj, f"turn {np.degrees(sign * desk.ROTATE_TURN_RAD):.0f} deg")
 
 
 def _draw(ctx: _Context) -> _Built:
@@ -791,6 +898,7 @@ ACTION_BUILDERS: dict[Action, Builder] = {
     Action.CLOSE: lambda ctx: _open_close(ctx, open_=False),
     Action.DRAW: _draw,
     Action.RELEASE: _release,
+    Action.ROTATE: _rotate,
 }
 GRASPS: Final = frozenset({Action.GRASP, Action.PICK})
 
