@@ -124,6 +124,16 @@ class AttemptOutcome:
         return describe_execution(self.result, self.scene) if self.result is not None else ""
 
 
+@dataclass(frozen=True)
+class History:
+    """What a run leaves the next one in the same scene (the tasks of a chain): the subtasks
+    completed in the earlier tasks, in order, which the decomposer is told, and the last look,
+    into which the next task's first look is merged (what the hand holds or hides)."""
+
+    subtasks: tuple[Subtask, ...] = ()
+    scene: SceneState | None = None
+
+
 @dataclass
 class _Run:
     """Algorithm 1's running state: Pi, the subtasks the judge left unresolved, the rounds."""
@@ -189,6 +199,8 @@ class LMPAgent:
         self._looks = 0
         self._scene: SceneState | None = None
         """The last look, into which the next is merged (``langmp.perception.memory``)."""
+        self._earlier: tuple[Subtask, ...] = ()
+        """The subtasks of the earlier tasks in this scene (``History``)."""
         self._run = _Run()
         if folder is not None:
             folder.summary.detector = describe_detector(self.config.detector)
@@ -306,10 +318,12 @@ class LMPAgent:
 
     # --- Algorithm 1 --------------------------------------------------------------------------
 
-    def run(self, task: str) -> RunResult:
-        """Run the task to ``done`` (or to an error, which is recorded, not raised)."""
+    def run(self, task: str, history: History | None = None) -> RunResult:
+        """Run the task to ``done`` (or to an error, which is recorded, not raised), after the
+        earlier tasks of ``history`` in the same scene, if any."""
         self._run = _Run()
-        self._scene = None
+        self._scene = history.scene if history is not None else None
+        self._earlier = history.subtasks if history is not None else ()
         try:
             if self.decomposer is not None:
                 self._run_decomposed(task)
@@ -326,6 +340,10 @@ class LMPAgent:
             raise
         self._finish()
         return self._run.result(True)
+
+    def history(self) -> History:
+        """What the last run leaves the next task in this scene."""
+        return History((*self._earlier, *self._run.completed), self._scene)
 
     def _run_decomposed(self, task: str) -> None:
         run = self._run
@@ -359,6 +377,7 @@ class LMPAgent:
                 tuple(run.completed),
                 before.image,
                 tuple(feedback),
+                earlier=self._earlier,
             )
             subtask = decomposer.next_subtask(request)
             self.recorder.decomposer(decomposer.name, request, subtask)

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from langmp.agent.config import AgentConfig
-from langmp.agent.loop import LMPAgent, RunResult
+from langmp.agent.loop import History, LMPAgent, RunResult
 from langmp.agent.run_folder import (
     RECORDED_TRANSCRIPT,
     RunFolder,
@@ -45,6 +45,8 @@ class RunOutcome:
     summary: RunSummary
     folder: RunFolder
     check: CheckResult | None = None
+    history: History | None = None
+    """What the run leaves a next task in the same scene (None: a TrajGen run)."""
 
 
 def run_agent(
@@ -64,6 +66,7 @@ def run_agent(
     plots: bool = True,
     command: Sequence[str] = (),
     resume: bool = False,
+    history: History | None = None,
 ) -> RunOutcome:
     """Run ``instruction`` on ``robot`` and write the run folder ``out``.
 
@@ -71,7 +74,8 @@ def run_agent(
     decides success; without one success is unknown. ``recorder`` records video through the
     robot's frame hook into ``out/video.mp4``. ``scene`` (a ``SceneSpec`` or its name) and
     ``seed`` are recorded in the summary, and ``command`` (the ``langmp`` arguments, if any) so
-    the run can be resumed.
+    the run can be resumed. ``history`` carries an earlier task's run in the same scene over
+    (a chain's tasks; LMP agents only).
     ``out`` must be new or empty unless ``overwrite``; ``resume`` keeps its recorded
     transcript (``RECORDED_TRANSCRIPT``). ``--judge sim`` (``policies.spec``) builds the
     simulator judge here, from ``robot``, ``checker`` and ``scene`` (a ``SceneSpec`` then).
@@ -111,6 +115,7 @@ def run_agent(
     policies.listeners.append(record_call)
     started = time.monotonic()
     judge = None
+    carried: History | None = None
     result = RunResult((), False, 0)
     check: CheckResult | None = None
     try:
@@ -121,10 +126,12 @@ def run_agent(
         agent = _agent(robot, policies, judge, config, folder, progress, plots, checker)
         if recorder is not None:
             with recorder:
-                result = agent.run(instruction)
+                result = _run(agent, instruction, history)
             recorder.save(folder.video_path)
         else:
-            result = agent.run(instruction)
+            result = _run(agent, instruction, history)
+        if isinstance(agent, LMPAgent):
+            carried = agent.history()
         if isinstance(robot, GroundTruthRobot):
             summary.sim_s = robot.ground_truth_time_s()
         if checker is not None:
@@ -147,7 +154,15 @@ def run_agent(
             judge.close()
         policies.listeners.remove(record_call)
         folder.close()
-    return RunOutcome(result, summary, folder, check)
+    return RunOutcome(result, summary, folder, check, carried)
+
+
+def _run(agent: LMPAgent | TrajGenAgent, instruction: str, history: History | None) -> RunResult:
+    if isinstance(agent, LMPAgent):
+        return agent.run(instruction, history)
+    if history is not None:
+        raise InvalidInputError("a TrajGen run cannot carry an earlier task's history over")
+    return agent.run(instruction)
 
 
 def run_scene(
@@ -168,6 +183,7 @@ def run_scene(
     model_options: dict[str, Any] | None = None,
     command: Sequence[str] = (),
     resume: bool = False,
+    history: History | None = None,
 ) -> RunOutcome:
     """``run_agent`` on the MuJoCo tabletop holding ``scene`` (a ``SceneSpec``, or a built-in
     scene's name or a scene file, loaded with ``seed``), with video at ``video_fps`` (None:

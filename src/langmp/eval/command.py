@@ -75,6 +75,16 @@ def add_eval_parsers(commands: Any, eval_handler: Any, tasks_handler: Any) -> No
         default="all",
         help="all, a tag (semantic, obstacle, spatial) or names joined by ',' (see langmp tasks)",
     )
+    evaluate.add_argument(
+        "--suite",
+        choices=("table-one", "chains"),
+        default="table-one",
+        help="table-one: the tasks of --tasks (default); chains: --chains 5-task chains on the "
+        "CALVIN-style desk, S1..S5 per method",
+    )
+    evaluate.add_argument(
+        "--chains", type=int, default=10, help="chains of --suite chains, seeds 0..N-1 (10)"
+    )
     evaluate.add_argument("--trials", type=int, default=5, help="seeds 0..trials-1 (default 5)")
     evaluate.add_argument("--workers", type=int, default=1, help="parallel episodes (default 1)")
     evaluate.add_argument("--backend", choices=BACKENDS, default="process")
@@ -127,6 +137,11 @@ def parse_eval_spec(args: argparse.Namespace) -> Any:
 
 def eval_command(args: argparse.Namespace, console: Console) -> int:
     from langmp.eval.harness import run_eval
+
+    if getattr(args, "suite", "table-one") == "chains":
+        from langmp.eval.chains.command import chains_command
+
+        return chains_command(args, console)
 
     spec = parse_eval_spec(args)
     total = len(spec.tasks) * len(spec.methods) * spec.trials

@@ -39,6 +39,8 @@ class DecompositionRequest:
     completed: tuple[Subtask, ...] = ()
     image: NDArray[np.uint8] | None = field(default=None, repr=False)
     feedback: tuple[str, ...] = ()
+    earlier: tuple[Subtask, ...] = ()
+    """Subtasks done for earlier tasks in the same scene, before this task began (a chain)."""
 
 
 class Decomposer(Protocol):
@@ -48,6 +50,16 @@ class Decomposer(Protocol):
     def name(self) -> str: ...
 
     def next_subtask(self, request: DecompositionRequest) -> Subtask: ...
+
+
+def _completed_text(request: DecompositionRequest) -> str:
+    """Pi for the prompt; a chain's earlier subtasks follow, said to be for earlier tasks (the
+    text is unchanged without them, so recorded replies still replay)."""
+    done = ", ".join(s.text for s in request.completed) or "none"
+    if not request.earlier:
+        return done
+    earlier = ", ".join(s.text for s in request.earlier)
+    return f"{done} (before this task, for earlier tasks in this scene: {earlier})"
 
 
 class SubtaskReply(BaseModel):
@@ -87,7 +99,7 @@ class VLMDecomposer:
         system = load_prompt("decomposer", self.prompt_version).render()
         text = load_prompt("decomposer_user", self.prompt_version).render(
             task=request.task,
-            completed=", ".join(s.text for s in request.completed) or "none",
+            completed=_completed_text(request),
             description=request.description,
             other_names=describe_names(request.scene),
             feedback=_feedback_text(request.feedback),

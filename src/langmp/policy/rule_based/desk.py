@@ -45,7 +45,7 @@ half its 8.8 cm stroke for the switch (to about 7 cm, short of its stop)."""
 PRESS_BELOW_TOP_M: Final = desk.BUTTON_STROKE_M * 0.85
 """How deep a press takes the fingertips below the button's top: past its trigger (half the
 stroke), short of its end."""
-ROTATE_TURN_RAD: Final = float(np.radians(80))
+ROTATE_TURN_RAD: Final = float(np.radians(70))
 """How far a ROTATE turns the held block (CALVIN counts 60 degrees; the rest is for the turn
 the block keeps back in the pinch)."""
 

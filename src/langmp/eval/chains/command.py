@@ -1,0 +1,71 @@
+"""``langmp eval --suite chains``: the chains harness on the command line, parsed into a
+``ChainSpec`` before anything runs (bad input exits 2 with a message)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from rich.console import Console
+from rich.markup import escape
+
+from langmp.errors import InvalidInputError
+
+if TYPE_CHECKING:
+    from langmp.eval.chains.harness import ChainSpec
+
+EXIT_OK = 0
+EXIT_CRASHED = 1
+
+
+def parse_chain_spec(args: argparse.Namespace) -> ChainSpec:
+    from langmp.app.spec import validate_fps
+    from langmp.eval.chains.harness import ChainSpec
+    from langmp.eval.methods import MethodOptions, parse_methods
+
+    if args.tasks != "all":
+        raise InvalidInputError("--suite chains draws its own tasks; leave --tasks out")
+    if args.backend != "process" or args.ray_address:
+        raise InvalidInputError("--suite chains runs in local processes; leave --backend out")
+    return ChainSpec(
+        methods=parse_methods(args.methods),
+        options=MethodOptions(
+            args.model, args.judge, args.detector, args.policy_server, args.time_limit
+        ),
+        chains=args.chains,
+        out=Path(args.out),
+        workers=args.workers,
+        video_fps=None if args.no_video else validate_fps(args.fps),
+        plots=args.plots,
+    )
+
+
+def chains_command(args: argparse.Namespace, console: Console) -> int:
+    from langmp.eval.chains.harness import run_chains
+    from langmp.eval.chains.runner import ChainRecord
+
+    spec = parse_chain_spec(args)
+    console.print(
+        f"[bold]langmp eval --suite chains[/bold]: {spec.chains} chains x {len(spec.methods)} "
+        f"methods, {spec.workers} workers into [green]{escape(str(spec.out))}[/green]"
+    )
+
+    def on_progress(record: ChainRecord | None, done: int, total: int) -> None:
+        if record is None:
+            console.print(f"{done} of {total} chains finished earlier")
+            return
+        console.print(
+            f"[{done}/{total}] {record.method} chain {record.seed}: {record.completed}/"
+            f"{len(record.tasks)} ({', '.join(record.tasks)}) in {record.chain_s:.0f} s"
+        )
+
+    outcome = run_chains(spec, on_progress=on_progress)
+    console.print(
+        f"ran {outcome.ran} chains, skipped {outcome.skipped} finished earlier; "
+        f"[green]{escape(str(spec.out / 'table.md'))}[/green], report.html"
+    )
+    console.print(outcome.table.markdown(), markup=False, highlight=False)
+    for line in outcome.crashed:
+        console.print(f"[red]crashed:[/red] {escape(line)}")
+    return EXIT_CRASHED if outcome.crashed else EXIT_OK

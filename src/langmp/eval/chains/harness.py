@@ -1,0 +1,172 @@
+"""``run_chains``: N chains per method into one evaluation folder, resumably, then the S1..S5
+table, ``summary.json`` and the report.
+
+Layout of ``out``::
+
+    eval.json            what was asked (suite, model, judge, detector, video): a rerun must match
+    chains.jsonl         one line per finished chain (``ChainRecord``), appended as it ends
+    runs/METHOD/chain-N/K-TASK/   each task's run folder, as ``langmp run`` writes it
+    table.md, table.csv, summary.json, report.html
+
+A rerun with the same ``out`` skips the chains that have a line; a chain that crashed has none
+and runs again.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Final
+
+from langmp.agent.records import write_json_atomically
+from langmp.errors import InvalidInputError
+from langmp.eval.chains.runner import ChainJob, ChainRecord, run_chain
+from langmp.eval.chains.table import ChainTable, write_chain_outputs
+from langmp.eval.methods import Method, MethodOptions
+
+MAX_CHAINS: Final = 1000
+RESULTS: Final = "chains.jsonl"
+
+
+@dataclass(frozen=True)
+class ChainSpec:
+    """One ``langmp eval --suite chains``: the chains of seeds 0..chains-1 for every method."""
+
+    methods: tuple[Method, ...]
+    options: MethodOptions
+    chains: int
+    out: Path
+    workers: int = 1
+    video_fps: float | None = None
+    plots: bool = False
+
+    def __post_init__(self) -> None:
+        if not self.methods:
+            raise InvalidInputError("an evaluation needs at least one method")
+        if not 1 <= self.chains <= MAX_CHAINS:
+            raise InvalidInputError(f"--chains must be in 1..{MAX_CHAINS}, got {self.chains}")
+        if self.workers < 1:
+            raise InvalidInputError(f"--workers must be at least 1, got {self.workers}")
+        driving = [m.name for m in self.methods if m.run_episode is not None]
+        if driving:
+            raise InvalidInputError(
+                f"{', '.join(driving)} drive the robot themselves for one task and cannot run "
+                "a chain of tasks; chains run the LMP methods, the rule-based planner and trajgen"
+            )
+
+    def jobs(self) -> list[ChainJob]:
+        return [
+            ChainJob(seed, m, self.options, self.out, self.video_fps, self.plots)
+            for m in self.methods
+            for seed in range(self.chains)
+        ]
+
+    def settings(self) -> dict[str, Any]:
+        return {
+            "suite": "chains",
+            "model": self.options.model,
+            "judge": self.options.judge,
+            "detector": self.options.detector,
+            "video_fps": self.video_fps,
+        }
+
+
+@dataclass
+class ChainOutcome:
+    table: ChainTable
+    ran: int
+    skipped: int
+    crashed: list[str] = field(default_factory=list)
+
+
+def _check_settings(spec: ChainSpec) -> None:
+    path = spec.out / "eval.json"
+    wanted = spec.settings()
+    if path.is_file():
+        recorded = json.loads(path.read_text("utf-8"))
+        differ = sorted(k for k in wanted if recorded.get(k) != wanted[k])
+        if differ:
+            shown = ", ".join(f"{k} {recorded.get(k)!r} (now {wanted[k]!r})" for k in differ)
+            raise InvalidInputError(
+                f"--out {str(spec.out)!r} holds an evaluation with {shown}; rerun with the same "
+                "settings to resume it, or pass a new --out"
+            )
+    spec.out.mkdir(parents=True, exist_ok=True)
+    write_json_atomically(path, json.dumps(wanted, indent=2) + "\n")
+
+
+def read_chains(path: Path) -> dict[tuple[str, int], ChainRecord]:
+    """The finished chains of ``chains.jsonl`` by (method, seed); a torn last line (a crash
+    while writing it) is skipped: that chain runs again."""
+    found: dict[tuple[str, int], ChainRecord] = {}
+    if not path.is_file():
+        return found
+    for line in path.read_text("utf-8").splitlines():
+        try:
+            record = ChainRecord.from_json(json.loads(line))
+        except (json.JSONDecodeError, KeyError, TypeError):
+            continue
+        found[(record.method, record.seed)] = record
+    return found
+
+
+def _append(path: Path, record: ChainRecord) -> None:
+    with path.open("a", encoding="utf-8") as stream:
+        stream.write(json.dumps(record.to_json()) + "\n")
+        stream.flush()
+        os.fsync(stream.fileno())
+
+
+Progress = Callable[[ChainRecord | None, int, int], None]
+
+
+def run_chains(spec: ChainSpec, *, on_progress: Progress | None = None) -> ChainOutcome:
+    """Run every unfinished chain of ``spec``, then write the table and the report."""
+    for method in spec.methods:
+        method.spec(spec.options)
+    _check_settings(spec)
+    path = spec.out / RESULTS
+    finished = read_chains(path)
+    jobs = spec.jobs()
+    todo = [j for j in jobs if j.key not in finished]
+    done = len(jobs) - len(todo)
+    crashed: list[str] = []
+    if on_progress is not None:
+        on_progress(None, done, len(jobs))
+
+    def record(result: ChainRecord) -> None:
+        nonlocal done
+        _append(path, result)
+        finished[(result.method, result.seed)] = result
+        done += 1
+        if on_progress is not None:
+            on_progress(result, done, len(jobs))
+
+    if spec.workers == 1:
+        for job in todo:
+            try:
+                result = run_chain(job)
+            except Exception as error:  # a bug: say which chain, run the others
+                crashed.append(f"{job.folder}: {type(error).__name__}: {error}")
+                continue
+            record(result)
+    else:
+        with ProcessPoolExecutor(spec.workers) as pool:
+            futures = {pool.submit(run_chain, job): job for job in todo}
+            for future in as_completed(futures):
+                try:
+                    result = future.result()
+                except Exception as error:
+                    crashed.append(f"{futures[future].folder}: {type(error).__name__}: {error}")
+                    continue
+                record(result)
+    order = {j.key: i for i, j in enumerate(jobs)}
+    chosen = sorted(
+        (r for k, r in finished.items() if k in order), key=lambda r: order[(r.method, r.seed)]
+    )
+    table = write_chain_outputs(spec, chosen)
+    return ChainOutcome(table, len(todo) - len(crashed), len(jobs) - len(todo), crashed)
