@@ -33,8 +33,9 @@ DRAWER_PULL_M: Final = 0.17
 lag and the hook's play)."""
 DRAWER_OVERPUSH_M: Final = 0.02
 """How far past its closed place a CLOSE pushes the handle: into the slide's stop."""
-BLOCK_PUSH_M: Final = 0.13
-"""How far a block is pushed: past CALVIN's 10 cm, short of the table's edge of the view."""
+BLOCK_PUSH_M: Final = 0.16
+"""How far a push plans to move a block: CALVIN counts 10 cm; a block pushed by the palm slides
+about 2 cm less than planned."""
 PUSH_TRAVEL_M: Final = {
     DOOR: 0.2,
     SWITCH: 0.075,
@@ -101,10 +102,8 @@ def desk_subtasks(task: str, scene: SceneState) -> tuple[Subtask, ...] | None:
     if (m := _ROTATE.search(text)) is not None:
         block = m.group(1)
         side = Direction[m.group(2).upper()]
-        return (
-            *_grasped(scene, block),
-            Subtask(Action.ROTATE, block, reason=f"turn the {block} {m.group(2)}", qualifier=side),
-        )
+        words = f"grasp the {block} and turn it {m.group(2)}"
+        return (Subtask(Action.ROTATE, block, reason=words, qualifier=side),)
     if (m := _PLACE.search(text)) is not None:
         block = _held(scene, m.group(1))
         return (
