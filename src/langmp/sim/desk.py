@@ -208,6 +208,8 @@ LED_KIND: Final = "led"
 BULB_KIND: Final = "light bulb"
 BUTTON_KIND: Final = "button"
 SWITCH_KIND: Final = "switch"
+WIRED_KINDS: Final = frozenset({LED_KIND, BULB_KIND, BUTTON_KIND, SWITCH_KIND})
+"""Kinds whose scene keeps the lights' state in ``data.userdata``."""
 USERDATA_SIZE: Final = 2
 """``data.userdata`` holds [button pressed last step (0/1), LED on (0/1)]: part of MuJoCo's
 integration state, so world snapshots keep the LED's state with the physics."""

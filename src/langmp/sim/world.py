@@ -26,7 +26,7 @@ from langmp.ground_truth import GroundTruthPose
 from langmp.robot import ContactEvent
 from langmp.sim.assets.panda import LINK_PREFIX, add_panda
 from langmp.sim.camera import FRONT_CAMERA, CameraSpec, add_camera
-from langmp.sim.desk import USERDATA_SIZE, DeskLights
+from langmp.sim.desk import USERDATA_SIZE, WIRED_KINDS, DeskLights
 from langmp.sim.objects import (
     CAP_HINGE_SUFFIX,
     CAP_UNSCREW_RAD,
@@ -142,7 +142,7 @@ def build_spec(scene: SceneSpec, config: WorldConfig) -> mujoco.MjSpec:
         conaffinity=0,
     )
     add_panda(spec)
-    if any(o.kind in ("button", "switch") for o in scene.objects):
+    if any(o.kind in WIRED_KINDS for o in scene.objects):
         spec.nuserdata = USERDATA_SIZE  # the desk's light state (langmp.sim.desk.DeskLights)
     for obj in scene.objects:
         kind = get_kind(obj.kind)
