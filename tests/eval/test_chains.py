@@ -42,15 +42,23 @@ def _green_pixels(robot: SimRobot) -> int:
     return int(np.sum((rgb[..., 1] > 180) & (rgb[..., 0] < 80) & (rgb[..., 2] < 80)))
 
 
-def test_the_button_toggles_the_led_the_camera_sees_it_and_snapshots_keep_it() -> None:
+def _perceived_line(robot: SimRobot, name: str) -> str:
+    described = observe_scene(robot, AgentConfig(), PerceptionConfig()).description
+    return next(line for line in described.splitlines() if line.startswith(f"- {name}:"))
+
+
+def test_the_button_toggles_the_led_perception_sees_it_and_snapshots_keep_it() -> None:
     with SimRobot(desk_scene(0)) as robot:
         oracle = LightSwitched(LED, on=True)
         oracle.attach(robot)
         dark = _green_pixels(robot)
+        assert "; not lit" in _perceived_line(robot, LED)
         _push_body(robot, f"{BUTTON}/plunger", (0.0, 0.0, -8.0), 0.3)  # one press
         assert robot.ground_truth_joint_value(JOINTS[BUTTON]) < 0.002  # sprung back up
         assert oracle.check(robot).success and robot.ground_truth_light_on(LED)
         assert _green_pixels(robot) > dark + 10
+        assert "; lit" in _perceived_line(robot, LED)  # perception sees it too
+        assert "; not lit" in _perceived_line(robot, BULB)
         snapshot = robot.snapshot()
         _push_body(robot, f"{BUTTON}/plunger", (0.0, 0.0, -8.0), 0.3)  # a second press
         assert not robot.ground_truth_light_on(LED)

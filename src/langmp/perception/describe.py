@@ -80,6 +80,7 @@ def describe_object(obj: SceneObject) -> str:
         f"and {orientation}; "
         f"top at z {_fmt(obj.top_height_m)} m; size {_fmt(length)} x {_fmt(width)} x "
         f"{_fmt(height)} m (length along yaw x width x height)"
+        f"{'' if obj.lit is None else ('; lit' if obj.lit else '; not lit')}"
         f"{VISIBILITY_NOTES[obj.visibility]}."
     )
 

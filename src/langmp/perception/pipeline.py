@@ -33,6 +33,7 @@ from langmp.perception.describe import (
     scene_order_key,
 )
 from langmp.perception.detector import Detection, Detector
+from langmp.perception.lights import LIGHT_LABELS, is_lit
 from langmp.perception.pose import TABLE_SNAP_M, ObjectPose, estimate_pose
 from langmp.perception.scene import Relation, SceneObject, SceneState, Support
 from langmp.perception.sim_segmentation import SimSegmentationDetector
@@ -259,6 +260,9 @@ def perceive_frame(
                     n_pixels=pose.n_points,
                     score=detection.score,
                     support=None if found is None else Support(found[0], names[found[1]]),
+                    lit=is_lit(frame.rgb, detection.mask)
+                    if detection.label in LIGHT_LABELS
+                    else None,
                 )
                 for name, (detection, pose), found in zip(names, placed, supports, strict=True)
             ),

@@ -82,6 +82,8 @@ class SceneObject:
     score: float = 1.0
     visibility: Visibility = Visibility.SEEN
     support: Support | None = None
+    lit: bool | None = None
+    """For a light (``langmp.perception.lights``): whether the camera sees it lit; else None."""
 
 
 @dataclass(frozen=True)
