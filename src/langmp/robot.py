@@ -125,6 +125,9 @@ class EndEffectorState:
     velocity: FloatArray
     gripper_width_m: float
     gripper_command: float
+    orientation_wxyz: FloatArray | None = None
+    """The measured tool orientation (w, x, y, z), base frame, from a backend that tracks full
+    orientations (the quaternion option); None from one that tracks yaw only."""
 
     @property
     def position_m(self) -> FloatArray:

@@ -40,6 +40,13 @@ from scipy.interpolate import PchipInterpolator
 from langmp.angles import unwrap_near
 from langmp.constants import GRIPPER, TCP_MIN_HEIGHT_M, YAW
 from langmp.errors import SafetyViolationError
+from langmp.orientation import (
+    angle_between_rad,
+    angular_velocity_rad_s,
+    tilt_rad,
+    tool_quaternion,
+    turned_about_z,
+)
 from langmp.trajectory import CartesianTrajectory
 
 FloatArray = NDArray[np.float64]
@@ -90,6 +97,9 @@ class SafetyEnvelope:
     max_yaw_accel_rad_s2: float = 40.0
     max_start_offset_m: float = 0.01
     max_start_yaw_offset_rad: float = 0.1
+    max_tilt_rad: float = 0.5
+    max_angular_speed_rad_s: float = 3.0
+    max_angular_accel_rad_s2: float = 40.0
 
     @property
     def floor_m(self) -> float:
@@ -320,6 +330,18 @@ def _advice(v: Violation, phase: tuple[str, float]) -> tuple[str, str] | None:
             "yaw weights (they turn the wrist on top of the goal's yaw), or a dyaw that turns "
             "less far from the gripper's yaw now."
         )
+    if limit.startswith("tilt"):
+        return "tilt", (
+            f"The tool tilts {v.excess:.2f} rad past {v.bound:.2f} rad from pointing straight "
+            f"down {when}: smaller rx and ry weights there, or a goal rotation closer to "
+            "straight down."
+        )
+    if limit.startswith("angular"):
+        factor = _slower_by(v)
+        return "turn", (
+            f"The tool rotates too fast {when}: increase duration_s about {factor:.1f} times, "
+            "or smaller rx, ry, rz weights."
+        )
     if limit.startswith("gripper"):
         return "gripper", "The gripper weights add up beyond fully open or closed: smaller steps."
     if limit.startswith("yaw"):
@@ -429,9 +451,12 @@ def check_trajectory(
     trajectory: CartesianTrajectory,
     envelope: SafetyEnvelope,
     start_pose: FloatArray | None = None,
+    start_orientation: FloatArray | None = None,
 ) -> SafetyReport:
     """Every sample that leaves ``envelope``; ``start_pose`` (5,) also checks the first sample is
-    where the robot's reference is now (a jump would mean unbounded speed).
+    where the robot's reference is now (a jump would mean unbounded speed), and
+    ``start_orientation`` (w, x, y, z) the same for the full orientation (a five-DoF trajectory
+    starts pointing down), for a robot whose tool may be tilted.
 
     Limits checked on the positions themselves are reported at the first sample of the segment
     (or at the middle sample of the pair of segments) they belong to.
@@ -521,8 +546,52 @@ def check_trajectory(
                     e.max_start_yaw_offset_rad,
                 )
             )
+    if trajectory.orientations is not None:
+        _orientation_limits(out, t, trajectory.orientations, e)
+    if start_orientation is not None:
+        first = trajectory.orientations
+        q0 = first[0] if first is not None else tool_quaternion(float(p[0, YAW]))
+        turn = float(angle_between_rad(q0, start_orientation))
+        if turn > e.max_start_yaw_offset_rad:
+            out.append(
+                Violation(
+                    0,
+                    float(t[0]),
+                    "start orientation offset from robot (rad)",
+                    turn,
+                    e.max_start_yaw_offset_rad,
+                )
+            )
     return SafetyReport(
         tuple(sorted(out, key=lambda x: (x.sample_index, x.limit))), (float(t[0]), float(t[-1]))
+    )
+
+
+def _angular_rates(q: FloatArray, t: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Mean angular speed per segment (N-1,) and the acceleration between segments (N-2,)."""
+    omega = angular_velocity_rad_s(q, t)
+    h = np.diff(t)
+    accel = 2.0 * np.diff(omega, axis=0) / (h[:-1] + h[1:])[:, None]
+    return np.linalg.norm(omega, axis=1), np.linalg.norm(accel, axis=1)
+
+
+def _orientation_limits(
+    out: list[Violation], t: FloatArray, q: FloatArray, e: SafetyEnvelope
+) -> None:
+    """Tilt at the samples, angular speed and acceleration between them (the robot interpolates
+    neighbouring samples along the short arc, a few milliradians, so the samples bound it)."""
+    _exceed(out, t, tilt_rad(q), e.max_tilt_rad, "tilt from tool-down (rad)", upper=True)
+    speed, accel = _angular_rates(q, t)
+    _exceed(
+        out, t[:-1], speed, e.max_angular_speed_rad_s, "angular speed between samples (rad/s)", True
+    )
+    _exceed(
+        out,
+        t[1:-1],
+        accel,
+        e.max_angular_accel_rad_s2,
+        "angular acceleration between samples (rad/s^2)",
+        upper=True,
     )
 
 
@@ -628,6 +697,16 @@ def clamp_trajectory(
         a = np.gradient(v, t, axis=0)
     rates = sampled_rates(CartesianTrajectory(t, p, v, a))
     h = rates.segment_s
+    q = trajectory.orientations
+    turn: list[float] = []
+    if q is not None:
+        # A clipped wrist yaw turns the whole orientation with it; a tilt is never clamped.
+        q = turned_about_z(q, p[:, YAW] - trajectory.positions[:, YAW])
+        speed, accel = _angular_rates(q, t)
+        turn = [
+            float(speed.max()) / e.max_angular_speed_rad_s,
+            float(np.sqrt(np.max(accel, initial=0.0) / e.max_angular_accel_rad_s2)),
+        ]
     # Stretching time by s divides speeds by s, accelerations by s^2, and the mismatch by s
     # while its bound (max accel * h / 2) grows by s.
     stretch = max(
@@ -642,12 +721,14 @@ def clamp_trajectory(
         float(np.sqrt(np.max(rates.yaw_accel_rad_s2, initial=0.0) / e.max_yaw_accel_rad_s2)),
         float(np.sqrt((2 * rates.velocity_mismatch_m_s / (e.max_accel_m_s2 * h)).max())),
         float(np.sqrt((2 * rates.yaw_rate_mismatch_rad_s / (e.max_yaw_accel_rad_s2 * h)).max())),
+        *turn,
     ) * (1.0 + 1e-6)
     clamped = CartesianTrajectory(
         times_s=trajectory.times_s[0] + t * stretch,
         positions=p,
         velocities=v / stretch,
         accelerations=a / stretch**2,
+        orientations=q,
     )
     return clamped, report
 
@@ -658,17 +739,18 @@ def admit_trajectory(
     start_pose: FloatArray,
     *,
     clamp: bool,
+    start_orientation: FloatArray | None = None,
 ) -> CartesianTrajectory:
-    """What a robot may track: ``trajectory`` if it passes ``envelope`` from ``start_pose``, else
-    (``clamp``) its clamped version if that passes; otherwise ``EnvelopeViolationError``. Every
-    backend admits trajectories through this one function."""
-    report = check_trajectory(trajectory, envelope, start_pose)
+    """What a robot may track: ``trajectory`` if it passes ``envelope`` from ``start_pose`` (and
+    ``start_orientation``), else (``clamp``) its clamped version if that passes; otherwise
+    ``EnvelopeViolationError``. Every backend admits trajectories through this one function."""
+    report = check_trajectory(trajectory, envelope, start_pose, start_orientation)
     if report.ok:
         return trajectory
     if not clamp:
         raise EnvelopeViolationError(report)
     clamped, _ = clamp_trajectory(trajectory, envelope)
-    clamped_report = check_trajectory(clamped, envelope, start_pose)
+    clamped_report = check_trajectory(clamped, envelope, start_pose, start_orientation)
     if not clamped_report.ok:
         raise EnvelopeViolationError(clamped_report)
     return clamped

@@ -11,8 +11,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from langmp.constants import CARTESIAN_DOFS, N_CARTESIAN_DOFS
+from langmp.constants import CARTESIAN_DOFS, N_CARTESIAN_DOFS, YAW
 from langmp.errors import InvalidInputError
+from langmp.orientation import angle_between_rad, heading_rad
 
 FloatArray = NDArray[np.float64]
 
@@ -24,12 +25,18 @@ class CartesianTrajectory:
     Columns follow ``CARTESIAN_DOFS``: x, y, z in meters in the robot base frame, yaw in radians
     about base z (gripper pointing down), gripper closure in [0, 1]. ``velocities`` and
     ``accelerations`` are the exact time derivatives of ``positions`` (per second).
+
+    ``orientations`` (n, 4), the quaternion option (``--orientation quaternion``): the tool's
+    full orientation, unit quaternions (w, x, y, z) in the base frame, which a robot tracks
+    instead of "pointing down, turned by yaw"; the yaw column is then its heading
+    (``langmp.orientation.heading_rad``, continuous). None: the five-DoF (Euler) trajectory.
     """
 
     times_s: FloatArray = field(repr=False)
     positions: FloatArray = field(repr=False)
     velocities: FloatArray = field(repr=False)
     accelerations: FloatArray = field(repr=False)
+    orientations: FloatArray | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         times = np.asarray(self.times_s, dtype=np.float64)
@@ -49,6 +56,40 @@ class CartesianTrajectory:
                 raise InvalidInputError(f"{name} contains NaN or inf")
             object.__setattr__(self, name, values)
         object.__setattr__(self, "times_s", times)
+        if self.orientations is not None:
+            object.__setattr__(self, "orientations", self._checked_orientations(n))
+
+    def _checked_orientations(self, n: int) -> FloatArray:
+        q = np.asarray(self.orientations, dtype=np.float64)
+        if q.shape != (n, 4) or not np.all(np.isfinite(q)):
+            raise InvalidInputError(
+                f"orientations must be {n} finite quaternions (w, x, y, z), shape ({n}, 4); got "
+                f"shape {q.shape}"
+            )
+        norm = np.linalg.norm(q, axis=1)
+        if np.any(np.abs(norm - 1.0) > 1e-6):
+            worst = int(np.argmax(np.abs(norm - 1.0)))
+            raise InvalidInputError(
+                f"orientations must be unit quaternions; sample {worst} has norm {norm[worst]:.6g}"
+            )
+        q = q / norm[:, None]
+        # Where the tool's x axis is near vertical its heading is undefined; nowhere else may
+        # the yaw column disagree with the quaternions.
+        w, x, y, z = q.T
+        horizontal = np.hypot(1 - 2 * (y * y + z * z), 2 * (x * y + w * z))
+        gap = np.angle(np.exp(1j * (self.positions[:, YAW] - heading_rad(q))))
+        off = np.flatnonzero((horizontal > 0.2) & (np.abs(gap) > 1e-3))
+        if off.size:
+            raise InvalidInputError(
+                f"the yaw column must be the orientations' heading; sample {int(off[0])} differs "
+                f"by {float(gap[off[0]]):.4f} rad"
+            )
+        return q
+
+    @property
+    def oriented(self) -> bool:
+        """Whether the trajectory carries a full orientation (the quaternion option)."""
+        return self.orientations is not None
 
     @property
     def n_samples(self) -> int:
@@ -79,6 +120,10 @@ def without_settled_tail(
             f"tolerance must be {N_CARTESIAN_DOFS} non-negative values, got {tolerance}"
         )
     away = np.any(np.abs(trajectory.positions - trajectory.positions[-1]) > tolerance, axis=1)
+    if trajectory.orientations is not None:
+        # The yaw tolerance bounds the whole rotation: a tilt still settling keeps its samples.
+        turn = angle_between_rad(trajectory.orientations, trajectory.orientations[-1])
+        away |= turn > tolerance[YAW]
     moving = np.flatnonzero(away)
     end = max(2, int(moving[-1]) + 2) if moving.size else 2
     if end >= trajectory.n_samples:
@@ -88,4 +133,5 @@ def without_settled_tail(
         trajectory.positions[:end],
         trajectory.velocities[:end],
         trajectory.accelerations[:end],
+        None if trajectory.orientations is None else trajectory.orientations[:end],
     )

@@ -3,7 +3,8 @@
 A DMP here is a small frozen configuration (``DMPConfig``, ``CartesianDMP``) plus pure functions
 of arrays: ``rollout`` (one or a batch, exact integration), ``step`` (closed loop),
 ``fit_weights`` (imitation), ``basis_effects`` (what a weight does, for prompts), and
-``cartesian_rollout`` for the paper's five-DoF end-effector DMP.
+``cartesian_rollout`` for the paper's five-DoF end-effector DMP, ``oriented_rollout`` for its
+quaternion alternative.
 """
 
 from langmp.dmp.basis import BasisKind, basis_centers, forcing_matrix, gated_phase
@@ -27,12 +28,19 @@ from langmp.dmp.facts import (
     worst_case_final_error,
 )
 from langmp.dmp.fit import FitResult, fit_weights
+from langmp.dmp.oriented import (
+    ORIENTATION_DOFS,
+    OrientationParameters,
+    oriented_rollout,
+    unit_quaternion,
+)
 from langmp.dmp.quaternion import orientation_rollout
 from langmp.dmp.rollout import Rollout, SampleGrid, check_weights, rollout, sample_grid
 from langmp.dmp.stepper import DMPState, step
 
 __all__ = [
     "DEFAULT_WEIGHT_BOUNDS",
+    "ORIENTATION_DOFS",
     "SUPERPOSITION_PHASES",
     "BasisEffect",
     "BasisKind",
@@ -41,6 +49,7 @@ __all__ = [
     "DMPParameters",
     "DMPState",
     "FitResult",
+    "OrientationParameters",
     "Rollout",
     "SampleGrid",
     "StepEffect",
@@ -54,11 +63,13 @@ __all__ = [
     "forcing_matrix",
     "gated_phase",
     "orientation_rollout",
+    "oriented_rollout",
     "rollout",
     "sample_grid",
     "saturated_gripper_weights",
     "step",
     "step_effects",
     "superposition_table",
+    "unit_quaternion",
     "worst_case_final_error",
 ]

@@ -13,47 +13,22 @@ from numpy.typing import ArrayLike, NDArray
 from langmp.dmp.config import DMPConfig
 from langmp.dmp.rollout import rollout
 from langmp.errors import InvalidInputError
+from langmp.orientation import (
+    quaternion_conjugate,
+    quaternion_exp,
+    quaternion_log,
+    quaternion_multiply,
+)
 
 FloatArray = NDArray[np.float64]
 
-
-def quaternion_multiply(a: FloatArray, b: FloatArray) -> FloatArray:
-    """Hamilton product of (..., 4) arrays."""
-    aw, ax, ay, az = np.moveaxis(a, -1, 0)
-    bw, bx, by, bz = np.moveaxis(b, -1, 0)
-    return np.stack(
-        (
-            aw * bw - ax * bx - ay * by - az * bz,
-            aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw,
-        ),
-        axis=-1,
-    )
-
-
-def quaternion_conjugate(q: FloatArray) -> FloatArray:
-    return q * np.array([1.0, -1.0, -1.0, -1.0])
-
-
-def quaternion_exp(rotation_vector_rad: FloatArray) -> FloatArray:
-    """Unit quaternion (..., 4) of the rotation by |r| radians about r/|r|."""
-    r = np.asarray(rotation_vector_rad, dtype=np.float64)
-    angle = np.linalg.norm(r, axis=-1, keepdims=True)
-    half = 0.5 * angle
-    scale = np.where(angle > 1e-12, np.sin(half) / np.maximum(angle, 1e-300), 0.5)
-    return np.concatenate((np.cos(half), scale * r), axis=-1)
-
-
-def quaternion_log(q: FloatArray) -> FloatArray:
-    """Rotation vector (..., 3), radians, of unit quaternions; the shorter rotation is taken."""
-    q = np.asarray(q, dtype=np.float64)
-    q = np.where(q[..., :1] < 0, -q, q)
-    vector = q[..., 1:]
-    sin_half = np.linalg.norm(vector, axis=-1, keepdims=True)
-    angle = 2.0 * np.arctan2(sin_half, q[..., :1])
-    scale = np.where(sin_half > 1e-12, angle / np.maximum(sin_half, 1e-300), 2.0)
-    return scale * vector
+__all__ = [
+    "orientation_rollout",
+    "quaternion_conjugate",
+    "quaternion_exp",
+    "quaternion_log",
+    "quaternion_multiply",
+]
 
 
 def _unit(name: str, q: ArrayLike) -> FloatArray:

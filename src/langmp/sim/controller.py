@@ -3,7 +3,9 @@
 Each control tick turns an end-effector target (x, y, z, yaw, gripper) into joint commands:
 
 1. ``mink`` solves one differential-IK step on a kinematic copy of the arm for the target pose
-   (gripper pointing down, rotated by yaw about base z), starting from the *commanded* joint
+   (gripper pointing down, rotated by yaw about base z; with the quaternion option a target
+   of 9 numbers, whose last four are the full tool orientation (w, x, y, z), which then
+   replaces "down, turned by yaw"), starting from the *commanded* joint
    configuration, not the measured one. The IK configuration is therefore an exact kinematic
    reference trajectory, and its velocity ``v`` is the joint velocity feed-forward.
 2. The arm's position actuators implement joint impedance
@@ -41,6 +43,9 @@ from langmp.sim.assets.panda import (
 )
 
 FloatArray = NDArray[np.float64]
+
+ORIENTED_TARGET_START: Final = 5
+"""Where a 9-number control target's orientation (w, x, y, z) begins."""
 
 DOWN: Final = np.diag([1.0, -1.0, -1.0])
 """TCP orientation at yaw 0: tool z points down, fingers close along base y."""
@@ -178,12 +183,24 @@ class CartesianController:
         t = self._config.get_transform_frame_to_world(TCP_SITE, "site").as_matrix()
         return np.array([*t[:3, 3], yaw_from_rotation(t[:3, :3])])
 
+    def commanded_orientation(self) -> FloatArray:
+        """The TCP orientation (w, x, y, z) that the commanded configuration reaches."""
+        transform = self._config.get_transform_frame_to_world(TCP_SITE, "site")
+        return np.array(transform.wxyz_xyz[:4], dtype=np.float64)
+
     def arm_qpos(self, data: mujoco.MjData) -> FloatArray:
         return np.array(data.qpos[self._qadr])
 
     def command(self, data: mujoco.MjData, target: FloatArray) -> None:
-        """Set ``data.ctrl`` and the feed-forward for the tick that ends at pose ``target`` (5,)."""
-        self._frame_task.set_target(tcp_target(target, float(target[YAW])))
+        """Set ``data.ctrl`` and the feed-forward for the tick that ends at pose ``target`` (5,),
+        or (9,) with the tool orientation (w, x, y, z) last (the quaternion option)."""
+        if len(target) > ORIENTED_TARGET_START:
+            orientation = target[ORIENTED_TARGET_START : ORIENTED_TARGET_START + 4]
+            self._frame_task.set_target(
+                mink.SE3(np.array([*orientation, *target[:3]], dtype=np.float64))
+            )
+        else:
+            self._frame_task.set_target(tcp_target(target, float(target[YAW])))
         velocity = self._ik_velocity()
         self._config.integrate_inplace(velocity, self.control_dt_s)
         acceleration = (velocity[:7] - self._velocity[:7]) / self.control_dt_s

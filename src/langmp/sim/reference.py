@@ -10,6 +10,7 @@ from numpy.typing import NDArray
 
 from langmp.angles import min_jerk_blend
 from langmp.constants import GRIPPER, YAW
+from langmp.orientation import heading_rad, nlerp, turned_about_z
 from langmp.safety import SafetyEnvelope, check_trajectory
 from langmp.trajectory import CartesianTrajectory
 
@@ -31,6 +32,39 @@ def sample_at(trajectory: CartesianTrajectory, times_s: FloatArray) -> FloatArra
     h01 = -2 * s**3 + 3 * s**2
     h11 = s**3 - s**2
     return h00 * p0 + h10 * m0 + h01 * p1 + h11 * m1
+
+
+def sample_oriented_at(trajectory: CartesianTrajectory, times_s: FloatArray) -> FloatArray:
+    """``sample_at``'s positions (N, 5), followed for an oriented trajectory by its orientations
+    (N, 4) interpolated along the short arc between samples: the controller's 9-number targets.
+    A five-DoF trajectory gives ``sample_at``'s (N, 5) alone."""
+    positions = sample_at(trajectory, times_s)
+    q = trajectory.orientations
+    if q is None:
+        return positions
+    knots = trajectory.times_s
+    t = np.clip(np.asarray(times_s, float), knots[0], knots[-1])
+    i = np.clip(np.searchsorted(knots, t, side="right") - 1, 0, len(knots) - 2)
+    s = ((t - knots[i]) / (knots[i + 1] - knots[i]))[:, None]
+    return np.hstack((positions, nlerp(q[i], q[i + 1], s)))
+
+
+def holding_orientation(
+    trajectory: CartesianTrajectory, orientation_wxyz: FloatArray
+) -> CartesianTrajectory:
+    """``trajectory`` with the tool held at ``orientation_wxyz``'s tilt, turned about base z as
+    its yaw column turns from its first sample: a stop after an oriented reference keeps the
+    tool's tilt instead of snapping back to pointing down."""
+    yaw = trajectory.positions[:, YAW]
+    # Heading matched to the first yaw exactly (they differ by interpolation error at most).
+    turn = yaw - yaw[0] + float(np.angle(np.exp(1j * (yaw[0] - heading_rad(orientation_wxyz)))))
+    return CartesianTrajectory(
+        trajectory.times_s,
+        trajectory.positions,
+        trajectory.velocities,
+        trajectory.accelerations,
+        turned_about_z(np.broadcast_to(orientation_wxyz, (len(turn), 4)), turn),
+    )
 
 
 def min_jerk(

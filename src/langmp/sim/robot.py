@@ -25,7 +25,9 @@ from langmp.camera import RGBDFrame
 from langmp.constants import GRIPPER, YAW
 from langmp.errors import InvalidInputError
 from langmp.ground_truth import GroundTruthContact, GroundTruthPose, TickListener
+from langmp.orientation import angle_between_rad
 from langmp.robot import (
+    TRACKING_YAW_BOUND_RAD,
     AbortKind,
     AbortReport,
     EndEffectorState,
@@ -56,7 +58,13 @@ from langmp.sim.assets.panda import (
 )
 from langmp.sim.camera import CameraRenderer
 from langmp.sim.controller import CartesianController, ControllerState, yaw_from_rotation
-from langmp.sim.reference import envelope_stop, min_jerk, min_jerk_duration, sample_at
+from langmp.sim.reference import (
+    envelope_stop,
+    holding_orientation,
+    min_jerk,
+    min_jerk_duration,
+    sample_oriented_at,
+)
 from langmp.sim.scene_spec import SceneSpec
 from langmp.sim.world import (
     TABLE,
@@ -85,6 +93,8 @@ class SimSnapshot:
     gripper_closure: float
     last_pose: FloatArray
     last_velocity: FloatArray
+    orientation: FloatArray | None = None
+    """The last oriented target's orientation (the quaternion option), None after a five-DoF."""
 
 
 def _contact_classes(
@@ -125,7 +135,11 @@ def on_yaw_branch(trajectory: CartesianTrajectory, yaw_rad: float) -> CartesianT
     positions = trajectory.positions.copy()
     positions[:, YAW] += 2 * np.pi * turns
     return CartesianTrajectory(
-        trajectory.times_s, positions, trajectory.velocities, trajectory.accelerations
+        trajectory.times_s,
+        positions,
+        trajectory.velocities,
+        trajectory.accelerations,
+        trajectory.orientations,
     )
 
 
@@ -264,6 +278,7 @@ class SimRobot:
             gripper_closure=self._closure,
             last_pose=self._last_pose.copy(),
             last_velocity=self._last_velocity.copy(),
+            orientation=None if self._orientation is None else self._orientation.copy(),
         )
 
     def restore(self, snapshot: SimSnapshot) -> None:
@@ -272,6 +287,7 @@ class SimRobot:
         self._closure = snapshot.gripper_closure
         self._last_pose = snapshot.last_pose.copy()
         self._last_velocity = snapshot.last_velocity.copy()
+        self._orientation = None if snapshot.orientation is None else snapshot.orientation.copy()
 
     # --- Convenience motions ----------------------------------------------------------------
 
@@ -302,13 +318,24 @@ class SimRobot:
         pose[YAW] = unwrap_near(float(pose[YAW]), wrist_yaw_rad(pose[:2], q7))
         return np.array([*pose, self._closure])
 
+    def commanded_orientation(self) -> FloatArray:
+        """The TCP orientation (w, x, y, z) the controller is commanding (the quaternion option's
+        start; pointing down at the commanded yaw while only five-DoF trajectories ran)."""
+        return self.controller.commanded_orientation()
+
     def end_effector_state(self) -> EndEffectorState:
         return EndEffectorState(
             pose=self._last_pose.copy(),
             velocity=self._last_velocity.copy(),
             gripper_width_m=float(sum(self.world.data.qpos[self._fingers])),
             gripper_command=self._closure,
+            orientation_wxyz=self._measured_orientation(),
         )
+
+    def _measured_orientation(self) -> FloatArray:
+        quat = np.zeros(4)
+        mujoco.mju_mat2Quat(quat, self.world.data.site_xmat[self._tcp])
+        return quat
 
     def render(self, camera: str = "front") -> RGBDFrame:
         return self._renderer.render(self.world.data, camera)
@@ -409,6 +436,7 @@ class SimRobot:
         self._last_target = self.commanded_pose()
         self._target_velocity = np.zeros(5)
         """Finite difference of the last two targets: the reference's velocity within execute."""
+        self._orientation = None
         self.hold(self.world.config.settle_s)
 
     # --- internals --------------------------------------------------------------------------
@@ -421,9 +449,19 @@ class SimRobot:
         """
         # Continuity is checked against the reference: a jump in it would mean unbounded speed,
         # while measured and commanded differ when the arm is pressed on something.
+        held = start is not None
         start = self.commanded_pose() if start is None else start
         trajectory = on_yaw_branch(trajectory, float(start[YAW]))
-        return admit_trajectory(trajectory, self.envelope, start, clamp=clamp)
+        # Once the tool may be tilted (an oriented target ran), every trajectory's first
+        # orientation is checked too: a five-DoF one starts pointing down.
+        orientation = None
+        if trajectory.oriented or self._orientation is not None:
+            orientation = (
+                self._measured_orientation() if held else self.controller.commanded_orientation()
+            )
+        return admit_trajectory(
+            trajectory, self.envelope, start, clamp=clamp, start_orientation=orientation
+        )
 
     def _held_start(self, trajectory: CartesianTrajectory) -> FloatArray | None:
         """The measured pose when ``trajectory`` starts there while contact holds the arm off
@@ -438,6 +476,16 @@ class SimRobot:
         abort = tracking_abort(self._last_pose, target, now)
         if abort is not None:
             return abort
+        if len(target) > 5:
+            turn = float(angle_between_rad(self._measured_orientation(), target[5:9]))
+            if turn > TRACKING_YAW_BOUND_RAD:
+                return AbortReport(
+                    AbortKind.WATCHDOG,
+                    now,
+                    f"tracking lost at t = {now:.3f} s: measured tool orientation {turn:.3f} rad "
+                    f"off the reference (bound {TRACKING_YAW_BOUND_RAD} rad)",
+                    yaw_error_rad=turn,
+                )
         data = self.world.data
         geoms = data.contact.geom[: data.ncon]
         if not len(geoms):
@@ -487,12 +535,14 @@ class SimRobot:
         stop, duration_s = envelope_stop(
             self._last_target,
             self._target_velocity,
-            path,
+            path[:, :5],
             self.envelope,
             self.commanded_pose(),
             self._dt,
         )
         if stop is not None:
+            if self._orientation is not None:
+                stop = holding_orientation(stop, self._orientation)
             return self._track(self._resample(stop))
         measured = []
         for _ in range(round(duration_s / self._dt)):
@@ -512,7 +562,9 @@ class SimRobot:
         n = max(1, round(trajectory.duration_s / self._dt))
         times = trajectory.times_s[0] + self._dt * np.arange(1, n + 1)
         # Whole turns only: the reference keeps its shape, starting near the commanded yaw.
-        return sample_at(on_yaw_branch(trajectory, float(self.commanded_pose()[YAW])), times)
+        return sample_oriented_at(
+            on_yaw_branch(trajectory, float(self.commanded_pose()[YAW])), times
+        )
 
     def _hold_tick(self) -> None:
         for _ in range(self._substeps):
@@ -528,8 +580,10 @@ class SimRobot:
         self.world.after_step()
         for _ in range(self._substeps - 1):
             self.world.step()
-        self._target_velocity = (target - self._last_target) / self._dt
-        self._last_target = np.array(target, dtype=np.float64)
+        pose = target[:5]
+        self._target_velocity = (pose - self._last_target) / self._dt
+        self._last_target = np.array(pose, dtype=np.float64)
+        self._orientation = np.array(target[5:9], dtype=np.float64) if len(target) > 5 else None
         self._after_tick()
 
     def _after_tick(self) -> None:
