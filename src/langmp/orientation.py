@@ -81,6 +81,12 @@ def tilt_rad(q: ArrayLike) -> FloatArray:
     return np.asarray(np.arccos(np.clip(down, -1.0, 1.0)), dtype=np.float64)
 
 
+def tool_axis(q: ArrayLike) -> FloatArray:
+    """The tool's z axis (..., 3) in the base frame: where the fingertips point (down at tilt 0)."""
+    w, x, y, z = np.moveaxis(np.asarray(q, dtype=np.float64), -1, 0)
+    return np.stack((2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)), axis=-1)
+
+
 def turned_about_z(q: ArrayLike, angle_rad: ArrayLike) -> FloatArray:
     """``q`` turned by ``angle_rad`` about base z (its heading grows by the angle, tilt kept)."""
     half = 0.5 * np.asarray(angle_rad, dtype=np.float64)

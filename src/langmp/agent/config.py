@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from langmp.dmp.oriented import Orientation
 from langmp.errors import InvalidInputError
 from langmp.perception.detector import Detector
 from langmp.perception.pipeline import PerceptionConfig
@@ -40,6 +41,9 @@ class AgentConfig:
         1e-3,
     )
     camera: str = "front"
+    orientation: Orientation = Orientation.EULER
+    """How each DMP sets the tool's orientation (``--orientation``): the generator's schema and
+    s_G follow it; a plan carries its own, so the rollout follows the plan."""
     detector: Detector = field(default_factory=SimSegmentationDetector)
     perception: PerceptionConfig = field(default_factory=PerceptionConfig)
 

@@ -177,7 +177,9 @@ class LMPAgent:
         self.progress = progress
         self.on_restore = on_restore
         self.on_subtask_done = on_subtask_done
-        self.grounding = render_grounding(self.dmp, description=self.description)
+        self.grounding = render_grounding(
+            self.dmp, description=self.description, orientation=self.config.orientation
+        )
         self.recorder = RunRecorder(
             folder,
             self.dmp,
@@ -228,6 +230,7 @@ class LMPAgent:
             self.dmp,
             self.config.rollout_rate_hz,
             self.config.settle_tolerance,
+            self.robot.end_effector_state().orientation_wxyz,
         )
         attempt.goal = [float(v) for v in anchored.parameters.goal]
         stem = self.recorder.planned(index, attempt, label, anchored, start)

@@ -150,6 +150,11 @@ class RunRecorder:
                 dmp=self.dmp,
                 rollout_rate_hz=self.rollout_rate_hz,
                 settle_tolerance=self.settle_tolerance,
+                orientation=anchored.orientation,
+                goal_rotation_rad=(
+                    None if plan.orientation is None else plan.orientation.goal_rotation_rad
+                ),
+                start_wxyz=anchored.start_orientation,
             ),
         )
         self.folder.write_summary()

@@ -13,13 +13,22 @@ from __future__ import annotations
 import os
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 from pydantic import BaseModel, ConfigDict
 
 from langmp.constants import CARTESIAN_DOFS, DOF_UNITS, N_CARTESIAN_DOFS
-from langmp.dmp import CartesianDMP, DMPConfig, DMPParameters, cartesian_rollout
+from langmp.dmp import (
+    ORIENTATION_DOFS,
+    CartesianDMP,
+    DMPConfig,
+    DMPParameters,
+    OrientationParameters,
+    cartesian_rollout,
+    oriented_rollout,
+)
 from langmp.errors import InvalidInputError
 from langmp.robot import ContactEvent
 from langmp.trajectory import CartesianTrajectory, without_settled_tail
@@ -64,6 +73,17 @@ class StartPose(_Frozen):
     gripper_closure: float
 
 
+class OrientationRecord(_Frozen):
+    """The quaternion option's orientation DMP (``langmp.dmp.oriented``): rx, ry, rz weights
+    (rad), the goal rotation the generator wrote, and the anchored goal and the start as unit
+    quaternions (w, x, y, z)."""
+
+    weights: dict[str, DoFWeights]
+    goal_rotation_rad: tuple[float, float, float]
+    goal_wxyz: tuple[float, float, float, float]
+    start_wxyz: tuple[float, float, float, float]
+
+
 class DMPSettings(_Frozen):
     """The DMP's hyper-parameters (``DMPConfig`` fields) for the shaped DoFs and the gripper."""
 
@@ -91,6 +111,8 @@ class AttemptParameters(_Frozen):
     settle_tolerance: tuple[float, float, float, float, float] | None = None
     """The agent's ``settle_tolerance``: the commanded trajectory is the rollout without its
     settled tail (``langmp.trajectory.without_settled_tail``); None, the whole horizon."""
+    orientation: OrientationRecord | None = None
+    """The orientation DMP in place of yaw (``--orientation quaternion``); None: yaw."""
 
     @property
     def dt_s(self) -> float:
@@ -98,9 +120,21 @@ class AttemptParameters(_Frozen):
 
     def commanded(self) -> CartesianTrajectory:
         """The trajectory the agent sent, rolled out again from these parameters."""
-        trajectory = cartesian_rollout(
-            self.parameters(), self.start_array(), self.cartesian_dmp(), dt_s=self.dt_s
-        )
+        if self.orientation is None:
+            trajectory = cartesian_rollout(
+                self.parameters(), self.start_array(), self.cartesian_dmp(), dt_s=self.dt_s
+            )
+        else:
+            record = self.orientation
+            weights = [record.weights[name].values for name in ORIENTATION_DOFS]
+            trajectory = oriented_rollout(
+                self.parameters(),
+                OrientationParameters(np.array(weights), np.array(record.goal_wxyz)),
+                self.start_array(),
+                np.array(record.start_wxyz),
+                self.cartesian_dmp(),
+                dt_s=self.dt_s,
+            )
         if self.settle_tolerance is None:
             return trajectory
         return without_settled_tail(trajectory, np.array(self.settle_tolerance))
@@ -141,8 +175,12 @@ def attempt_parameters(
     dmp: CartesianDMP,
     rollout_rate_hz: float,
     settle_tolerance: tuple[float, float, float, float, float] | None = None,
+    orientation: OrientationParameters | None = None,
+    goal_rotation_rad: FloatArray | None = None,
+    start_wxyz: FloatArray | None = None,
 ) -> AttemptParameters:
-    """The record of one anchored DMP (pure: arrays in, a frozen model out)."""
+    """The record of one anchored DMP (pure: arrays in, a frozen model out); ``orientation``,
+    ``goal_rotation_rad`` and ``start_wxyz`` together for a quaternion-option DMP."""
     weights = np.asarray(parameters.weights, dtype=np.float64)
     if weights.shape[0] != N_CARTESIAN_DOFS:
         raise InvalidInputError(f"weights must have {N_CARTESIAN_DOFS} rows, got {weights.shape}")
@@ -172,6 +210,30 @@ def attempt_parameters(
         ),
         rollout_rate_hz=float(rollout_rate_hz),
         settle_tolerance=settle_tolerance,
+        orientation=_orientation_record(orientation, goal_rotation_rad, start_wxyz),
+    )
+
+
+def _orientation_record(
+    orientation: OrientationParameters | None,
+    goal_rotation_rad: FloatArray | None,
+    start_wxyz: FloatArray | None,
+) -> OrientationRecord | None:
+    if orientation is None:
+        return None
+    if goal_rotation_rad is None or start_wxyz is None:
+        raise InvalidInputError("an orientation record needs its goal rotation and its start")
+    r = [float(v) for v in goal_rotation_rad]
+    g = [float(v) for v in orientation.goal_wxyz]
+    q = [float(v) for v in start_wxyz]
+    return OrientationRecord(
+        weights={
+            name: DoFWeights(unit="rad", values=tuple(float(w) for w in row))
+            for name, row in zip(ORIENTATION_DOFS, orientation.weights_rad, strict=True)
+        },
+        goal_rotation_rad=(r[0], r[1], r[2]),
+        goal_wxyz=(g[0], g[1], g[2], g[3]),
+        start_wxyz=(q[0], q[1], q[2], q[3]),
     )
 
 
@@ -239,9 +301,13 @@ def save_trajectories(
         )
     path = Path(path)
     temporary = path.with_name(path.name + ".tmp")
+    orientations: dict[str, Any] = {}
+    if commanded.orientations is not None:
+        orientations["commanded_orientations_wxyz"] = commanded.orientations
     with temporary.open("wb") as handle:
         np.savez_compressed(
             handle,
+            **orientations,
             dofs=np.array(CARTESIAN_DOFS),
             units=np.array(DOF_UNITS),
             commanded_times_s=commanded.times_s,
@@ -268,6 +334,7 @@ def load_trajectories(path: Path) -> SavedTrajectories:
             data["commanded_positions"],
             data["commanded_velocities"],
             data["commanded_accelerations"],
+            data.get("commanded_orientations_wxyz", None),
         )
         return SavedTrajectories(
             commanded,

@@ -153,6 +153,8 @@ class RunSummary:
     ablation: str
     goal_form: str = "paper"
     """What the generator could say about its goals: "paper" or "extended" (``GoalForm``)."""
+    orientation: str = "euler"
+    """How the DMPs set the tool's orientation: "euler" (yaw) or "quaternion" (``Orientation``)."""
     image_view: str = ""
     """How the generator was sent the image (``ImageView.describe``)."""
     robot: str = ""

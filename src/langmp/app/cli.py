@@ -164,6 +164,14 @@ def build_parser() -> argparse.ArgumentParser:
         "table's center, edges and corners or between two objects",
     )
     run.add_argument(
+        "--orientation",
+        default="euler",
+        choices=("euler", "quaternion"),
+        help="euler (default, the paper's): each DMP turns the downward gripper by yaw; "
+        "quaternion: the full orientation on unit quaternions (rx, ry, rz weights and a goal "
+        "rotation), tilt bounded by the safety envelope",
+    )
+    run.add_argument(
         "--image-overlay",
         action="store_true",
         help="draw the base frame's axes and a 0.1 m grid on the table over the image the model "
@@ -277,6 +285,7 @@ def parse_run_spec(args: argparse.Namespace) -> RunSpec:
         max_tool_calls=args.max_tool_calls,
         goal_form=args.goal_form,
         image_view=ImageView(overlay=args.image_overlay, width_px=args.image_width),
+        orientation=args.orientation,
     )
     out = Path(args.out) if args.out else _default_out(instruction)
     scene = args.scene or DEFAULT_SCENE
@@ -319,7 +328,9 @@ def _method_spec(args: argparse.Namespace) -> PolicySpec | None:
             f"--method {args.method} sets the policies itself; drop " + ", ".join(clashes)
         )
     method = get_method(args.method)
-    return method.spec(MethodOptions(args.model, args.judge, args.detector))
+    return method.spec(
+        MethodOptions(args.model, args.judge, args.detector, orientation=args.orientation)
+    )
 
 
 def resume_arguments(folder: Path) -> tuple[argparse.Namespace, Path]:

@@ -111,7 +111,14 @@ def build_policies(
     dmp = dmp or CartesianDMP()
     options = dict(model_options or {})
     models: dict[str, StructuredModel] = {}
-    policies = Policies(spec, None, RuleBasedGenerator(dmp), None, SimSegmentationDetector(), dmp)
+    policies = Policies(
+        spec,
+        None,
+        RuleBasedGenerator(dmp, orientation=spec.orientation),
+        None,
+        SimSegmentationDetector(),
+        dmp,
+    )
 
     def model(name: str) -> StructuredModel:
         if name not in models:
@@ -131,7 +138,10 @@ def build_policies(
             policies.programmer = model(generator_source.model)
         elif generator_source.model is None:
             policies.generator = RuleBasedGenerator(
-                dmp, description=description or TABLETOP_DESCRIPTION, on_call=on_call
+                dmp,
+                description=description or TABLETOP_DESCRIPTION,
+                on_call=on_call,
+                orientation=spec.orientation,
             )
         else:
             envelope = (description or TABLETOP_DESCRIPTION).envelope
@@ -144,6 +154,7 @@ def build_policies(
                 goal_form=spec.goal_form,
                 robot=description,
                 image_view=spec.image_view,
+                orientation=spec.orientation,
             )
         if spec.judge.kind == "human":
             policies.judge = HumanJudge(on_call=on_call)

@@ -84,8 +84,8 @@ def run_agent(
     scene_spec = scene if isinstance(scene, SceneSpec) else None
     check_sim_judge(policies.spec, robot, scene_spec)
     config = config or AgentConfig()
-    config = replace(config, detector=policies.detector)
     spec = policies.spec
+    config = replace(config, detector=policies.detector, orientation=spec.orientation)
     summary = RunSummary(
         task=instruction,
         scene=scene_spec.name if scene_spec is not None else str(scene),
@@ -95,6 +95,7 @@ def run_agent(
         judge=spec.judge.describe(),
         ablation=spec.ablation,
         goal_form=spec.goal_form.value,
+        orientation=spec.orientation.value,
         image_view=spec.image_view.describe(),
         robot=robot.description.name,
         command=list(command),

@@ -7,6 +7,7 @@ judge-free, J/F), "human", "human:DIR" (the manual provider), "vlm:MODEL" or "si
 simulator judge, scripted, on a robot with ground truth). ``--detector``: "sim" (labels and masks
 from the simulator's segmentation render) or "vlm:MODEL" (``VLMLabelerDetector``).
 ``--goal-form``: "paper" (default) or "extended" (``langmp.policy.goal.GoalForm``).
+``--orientation``: "euler" (default, the paper's yaw) or "quaternion" (``langmp.dmp.Orientation``).
 ``--image-overlay`` and ``--image-width``: how the generator sees the image (``ImageView``).
 Everything below this module receives these objects, never the strings.
 """
@@ -21,6 +22,7 @@ from pathlib import Path
 from typing import Final, Literal
 
 from langmp.agent.config import ablation_name
+from langmp.dmp import Orientation
 from langmp.errors import InvalidInputError
 from langmp.models.registry import parse_model_string
 from langmp.policy.generator import DEFAULT_MAX_TOOL_CALLS
@@ -201,8 +203,15 @@ class PolicySpec:
     agent: AgentKind = AgentKind.LMP
     goal_form: GoalForm = GoalForm.PAPER
     image_view: ImageView = field(default_factory=ImageView)
+    orientation: Orientation = Orientation.EULER
+    """How every DMP sets the tool's orientation: yaw (the paper's) or the full quaternion."""
 
     def __post_init__(self) -> None:
+        if self.agent is AgentKind.TRAJGEN and self.orientation is not Orientation.EULER:
+            raise InvalidInputError(
+                "--orientation quaternion sets the DMPs' orientation; TrajGen writes waypoints "
+                "with yaw (--orientation euler)"
+            )
         if self.agent is AgentKind.TRAJGEN and (
             self.generator.rule_based or self.decomposer is not None or self.judge.enabled
         ):
@@ -235,6 +244,7 @@ class PolicySpec:
         max_tool_calls: int | None = None,
         goal_form: str = GoalForm.PAPER,
         image_view: ImageView | None = None,
+        orientation: str = Orientation.EULER,
     ) -> PolicySpec:
         """``generator_tools``: ``--generator-tools`` (none, or rollout); ``max_tool_calls``
         None is ``DEFAULT_MAX_TOOL_CALLS``."""
@@ -257,6 +267,7 @@ class PolicySpec:
             agent,
             parse_goal_form(goal_form),
             image_view or ImageView(),
+            Orientation.parse(orientation),
         )
 
     @property

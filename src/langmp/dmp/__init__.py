@@ -30,6 +30,7 @@ from langmp.dmp.facts import (
 from langmp.dmp.fit import FitResult, fit_weights
 from langmp.dmp.oriented import (
     ORIENTATION_DOFS,
+    Orientation,
     OrientationParameters,
     oriented_rollout,
     unit_quaternion,
@@ -49,6 +50,7 @@ __all__ = [
     "DMPParameters",
     "DMPState",
     "FitResult",
+    "Orientation",
     "OrientationParameters",
     "Rollout",
     "SampleGrid",

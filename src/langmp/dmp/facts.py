@@ -7,6 +7,7 @@ the number of bases, alpha or gamma change.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Final
 
 import numpy as np
 from numpy.typing import NDArray
@@ -139,3 +140,106 @@ def constant_weight_gain(config: DMPConfig = DMPConfig()) -> float:
     """Peak displacement per unit weight when every basis of a DoF has the same weight."""
     _, responses = _unit_responses(config, BasisKind.GAUSSIAN)
     return float(np.max(np.abs(responses.sum(axis=1))))
+
+
+ORIENTATION_PROBE_RAD = 0.1
+"""The weight ``orientation_facts`` puts on one basis to measure what a rotation weight does."""
+ORIENTATION_START_RAD = 0.4
+"""The start-to-goal rotation whose remaining fraction ``orientation_facts`` reports."""
+
+
+@dataclass(frozen=True)
+class OrientationFacts:
+    """What the quaternion option's orientation DMP does, measured through
+    ``orientation_rollout`` itself (angles between sampled quaternions, not the linear model).
+
+    ``peak_angle_per_rad`` (n_basis,): largest angle from the goal per radian of weight on that
+    basis about one axis, with start = goal (``ORIENTATION_PROBE_RAD`` of weight, divided back),
+    at ``peak_phase``; ``remaining`` (n_phases,): fraction of a start-to-goal rotation still
+    left at ``phases`` with zero weights; ``worst_case_final_rad``: the largest angle from the
+    goal at the end of the horizon with every weight at the bound (signs that add up);
+    ``composed``: a goal rotation applied to the tool pointing down at heading 0:
+    (rotation vector (3,), its tilt from straight down, its heading, where the fingertips point).
+    """
+
+    peak_angle_per_rad: tuple[float, ...]
+    peak_phase: tuple[float, ...]
+    phases: tuple[float, ...]
+    remaining: tuple[float, ...]
+    weight_bound_rad: float
+    worst_case_final_rad: float
+    composed: tuple[
+        tuple[tuple[float, float, float], float, float, tuple[float, float, float]], ...
+    ]
+
+
+COMPOSED_EXAMPLES: Final = ((0.0, 0.0, 0.5), (0.3, 0.0, 0.0), (0.0, -0.3, 0.0), (0.3, 0.0, 0.5))
+"""Goal rotations (rad about base x, y, z) whose tilt and heading ``orientation_facts`` reports."""
+
+
+def orientation_facts(
+    config: DMPConfig = DMPConfig(),
+    weight_bound_rad: float = float(np.pi),
+    phases: tuple[float, ...] = SUPERPOSITION_PHASES,
+) -> OrientationFacts:
+    """Measure the orientation DMP for the grounding prompt (``OrientationFacts``)."""
+    from langmp.dmp.quaternion import orientation_rollout
+    from langmp.orientation import (
+        angle_between_rad,
+        heading_rad,
+        quaternion_exp,
+        quaternion_multiply,
+        tilt_rad,
+        tool_axis,
+        tool_quaternion,
+    )
+
+    down = tool_quaternion(0.0)
+    duration = 1.0
+    n = config.n_basis
+    peaks, peak_phases = [], []
+    for index in range(n):
+        weights = np.zeros((3, n))
+        weights[0, index] = ORIENTATION_PROBE_RAD
+        times, q = orientation_rollout(
+            weights, down, down, duration, config, n_samples=_N_SAMPLES, weight_bound_rad=np.inf
+        )
+        angle = angle_between_rad(q, down)
+        peak = int(np.argmax(angle))
+        peaks.append(float(angle[peak]) / ORIENTATION_PROBE_RAD)
+        peak_phases.append(float(times[peak] / duration))
+    start = quaternion_multiply(quaternion_exp(np.array([ORIENTATION_START_RAD, 0.0, 0.0])), down)
+    times, q = orientation_rollout(
+        np.zeros((3, n)), start, down, duration, config, n_samples=_N_SAMPLES
+    )
+    index = np.rint(np.asarray(phases) / (times[1] - times[0])).astype(int)
+    if np.any(index >= len(times)):
+        raise InvalidInputError(f"phases must lie in [0, {config.horizon_phase:g}], got {phases}")
+    remaining = angle_between_rad(q[index], down) / ORIENTATION_START_RAD
+    _, responses = _unit_responses(config, BasisKind.GAUSSIAN)
+    signs = np.sign(responses[-1])
+    worst = np.tile(weight_bound_rad * signs, (3, 1))
+    _, q = orientation_rollout(
+        worst, down, down, duration, config, n_samples=_N_SAMPLES, weight_bound_rad=np.inf
+    )
+    composed = []
+    for r in COMPOSED_EXAMPLES:
+        goal = quaternion_multiply(quaternion_exp(np.asarray(r)), down)
+        axis = tool_axis(goal)
+        composed.append(
+            (
+                r,
+                float(tilt_rad(goal)),
+                float(heading_rad(goal)),
+                (float(axis[0]), float(axis[1]), float(axis[2])),
+            )
+        )
+    return OrientationFacts(
+        peak_angle_per_rad=tuple(peaks),
+        peak_phase=tuple(peak_phases),
+        phases=tuple(phases),
+        remaining=tuple(float(v) for v in remaining),
+        weight_bound_rad=float(weight_bound_rad),
+        worst_case_final_rad=float(angle_between_rad(q[-1], down)),
+        composed=tuple(composed),
+    )

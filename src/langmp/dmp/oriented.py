@@ -11,6 +11,7 @@ sampled orientation, so everything that reads yaw (the wrist range, the watchdog
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from enum import StrEnum
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -25,6 +26,26 @@ from langmp.orientation import continuous_signs, heading_rad
 from langmp.trajectory import CartesianTrajectory
 
 FloatArray = NDArray[np.float64]
+
+
+class Orientation(StrEnum):
+    """How an action sets the tool's orientation (``--orientation``): the paper's Euler angle
+    (yaw about base z, tool pointing down) or the full orientation on unit quaternions."""
+
+    EULER = "euler"
+    QUATERNION = "quaternion"
+
+    @classmethod
+    def parse(cls, text: str) -> Orientation:
+        try:
+            return cls(text.strip().lower())
+        except ValueError:
+            raise InvalidInputError(
+                f"--orientation {text!r} is not valid; use euler (yaw, the tool pointing down: "
+                "the paper's default) or quaternion (the full orientation: rx, ry, rz weights "
+                "and a goal rotation)"
+            ) from None
+
 
 ORIENTATION_DOFS = ("rx", "ry", "rz")
 """The orientation DMP's DoFs: rotation about base x, y and z, radians."""

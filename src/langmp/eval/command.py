@@ -73,7 +73,16 @@ def add_eval_parsers(commands: Any, eval_handler: Any, tasks_handler: Any) -> No
     evaluate.add_argument(
         "--tasks",
         default="all",
-        help="all, a tag (semantic, obstacle, spatial) or names joined by ',' (see langmp tasks)",
+        help="all, a tag (semantic, obstacle, spatial), rotational (the 11 spatial tasks that "
+        "need rotational alignment: quaternion against Euler) or names joined by ',' (see "
+        "langmp tasks)",
+    )
+    evaluate.add_argument(
+        "--orientation",
+        default="euler",
+        choices=("euler", "quaternion"),
+        help="how the DMP methods set the gripper's orientation: euler (default, yaw) or "
+        "quaternion (the full orientation); methods named *-quat always use quaternion",
     )
     evaluate.add_argument("--trials", type=int, default=5, help="seeds 0..trials-1 (default 5)")
     evaluate.add_argument("--workers", type=int, default=1, help="parallel episodes (default 1)")
@@ -113,7 +122,12 @@ def parse_eval_spec(args: argparse.Namespace) -> Any:
         tasks=select_tasks(args.tasks),
         methods=parse_methods(args.methods),
         options=MethodOptions(
-            args.model, args.judge, args.detector, args.policy_server, args.time_limit
+            args.model,
+            args.judge,
+            args.detector,
+            args.policy_server,
+            args.time_limit,
+            orientation=args.orientation,
         ),
         trials=args.trials,
         out=Path(args.out),

@@ -24,6 +24,7 @@ if TYPE_CHECKING:
     from langmp.app.compose import Policies
     from langmp.app.run import RunOutcome
     from langmp.policy.calls import PolicyCall
+from langmp.dmp import Orientation
 from langmp.eval.failures import AttemptEvidence, EpisodeEvidence, assign_failure
 from langmp.eval.methods import Method, MethodOptions
 from langmp.eval.suite import Task, get_task
@@ -155,6 +156,8 @@ def run_command(
         command += ["--max-tool-calls", str(spec.generator.max_tool_calls)]
     if spec.goal_form is not GoalForm.PAPER:
         command += ["--goal-form", spec.goal_form.value]
+    if spec.orientation is not Orientation.EULER:
+        command += ["--orientation", spec.orientation.value]
     if spec.image_view.overlay:
         command.append("--image-overlay")
     if spec.image_view.width_px is not None:

@@ -173,7 +173,9 @@ def write_outputs(spec: EvalSpec, records: Sequence[EpisodeRecord]) -> Table:
         (r for r in records if (r.task, r.method, r.seed) in order),
         key=lambda r: order[(r.task, r.method, r.seed)],
     )
-    provenance = make_provenance(spec.methods, spec.options.model, spec.options.judge, spec.trials)
+    provenance = make_provenance(
+        spec.methods, spec.options.model, spec.options.judge, spec.trials, spec.options
+    )
     table = Table(spec.tasks, spec.methods, tuple(chosen), provenance)
     write_tables(table, spec.out)
     write_report(table, spec.out)

@@ -21,6 +21,7 @@ from typing import Any
 
 from langmp.app.spec import RULE_BASED, AgentKind, PolicySpec
 from langmp.baselines.openpi.method import openpi_spec, run_openpi_episode
+from langmp.dmp import Orientation
 from langmp.errors import InvalidInputError, UnknownNameError
 from langmp.policy.goal import GoalForm
 
@@ -31,14 +32,16 @@ ENTRY_POINT_GROUP = "langmp.methods"
 class MethodOptions:
     """What the command line gives every method: ``model`` (a model string, or None),
     ``judge`` (a ``--judge`` string), ``detector`` (a ``--detector`` string),
-    ``policy_server`` (``--policy-server HOST:PORT``, or None) and ``time_limit_s`` (robot
-    seconds of an episode of a method that drives the robot itself)."""
+    ``policy_server`` (``--policy-server HOST:PORT``, or None), ``time_limit_s`` (robot
+    seconds of an episode of a method that drives the robot itself) and ``orientation``
+    (``--orientation``: euler or quaternion, for the DMP methods that do not fix their own)."""
 
     model: str | None = None
     judge: str = "none"
     detector: str = "sim"
     policy_server: str | None = None
     time_limit_s: float = 60.0
+    orientation: str = Orientation.EULER
 
 
 @dataclass(frozen=True)
@@ -58,6 +61,12 @@ class Method:
     uses_judge: bool
     make_spec: Callable[[MethodOptions], PolicySpec]
     run_episode: Callable[[Any], Any] | None = None
+    orientation: Orientation | None = None
+    """The orientation the method fixes (the ``*-quat`` methods); None: ``--orientation``."""
+
+    def orientation_for(self, options: MethodOptions) -> Orientation:
+        """What this method's DMPs use under ``options``."""
+        return self.orientation or Orientation.parse(options.orientation)
 
     def spec(self, options: MethodOptions) -> PolicySpec:
         """The run's policies, after checking that the options give what this method needs."""
@@ -82,10 +91,11 @@ def lmp_spec(
     judge: bool,
     generator_tools: str = "none",
     goal_form: str = GoalForm.PAPER,
+    orientation: str | None = None,
 ) -> PolicySpec:
     """LMP with its ablation switches: the model decomposes (unless D/F) and generates, with
     ``generator_tools`` offered to the generator (``--generator-tools``), and the paper's goals
-    or the extended ones."""
+    or the extended ones; ``orientation`` None follows ``--orientation``."""
     model = options.model or RULE_BASED
     return PolicySpec.parse(
         model,
@@ -95,12 +105,20 @@ def lmp_spec(
         decomposer_free=not decomposer,
         generator_tools=generator_tools,
         goal_form=goal_form,
+        orientation=orientation or options.orientation,
     )
 
 
-def rule_based_spec(options: MethodOptions) -> PolicySpec:
-    """The rule-based planner decomposes and generates; it does not take a judge."""
-    return PolicySpec.parse(RULE_BASED, RULE_BASED, "none", options.detector)
+def rule_based_spec(options: MethodOptions, orientation: str | None = None) -> PolicySpec:
+    """The rule-based planner decomposes and generates; it does not take a judge.
+    ``orientation`` None follows ``--orientation``."""
+    return PolicySpec.parse(
+        RULE_BASED,
+        RULE_BASED,
+        "none",
+        options.detector,
+        orientation=orientation or options.orientation,
+    )
 
 
 def trajgen_spec(options: MethodOptions) -> PolicySpec:
@@ -215,6 +233,31 @@ register_method(
         make_spec=rule_based_spec,
     )
 )
+_QUAT = Orientation.QUATERNION
+_QuaternionRow = tuple[str, str, str, bool, Callable[..., PolicySpec], dict[str, Any]]
+_QUATERNION_METHODS: tuple[_QuaternionRow, ...] = (
+    # name, column, description, uses_judge, spec, its switches; uses_model follows the spec
+    ("rule-based-quat", "rule-based quat", "the rule-based planner, quaternion orientation "
+     "(--orientation quaternion)", False, rule_based_spec, {}),
+    ("lmp-quat", "LMP quat", "LMP with the quaternion orientation (--orientation quaternion)",
+     True, lmp_spec, {"decomposer": True, "judge": True}),
+    ("lmp-jf-quat", "LMP J/F quat", "LMP J/F with the quaternion orientation", False, lmp_spec,
+     {"decomposer": True, "judge": False}),
+)  # fmt: skip
+"""The paper's "Other Action Representations": methods fixed to quaternion orientation, so that
+one table shows them beside their Euler (yaw) originals."""
+for _name, _column, _text, _judge, _spec, _switches in _QUATERNION_METHODS:
+    register_method(
+        Method(
+            _name,
+            _column,
+            _text,
+            uses_model=_spec is lmp_spec,
+            uses_judge=_judge,
+            make_spec=partial(_spec, orientation=_QUAT, **_switches),
+            orientation=_QUAT,
+        )
+    )
 register_method(
     Method(
         "trajgen",

@@ -6,6 +6,7 @@ paper's order; other tasks join through ``register_task``.
 from __future__ import annotations
 
 from langmp.errors import InvalidInputError, UnknownNameError
+from langmp.eval.rotational import ROTATIONAL_SELECTION, ROTATIONAL_TASKS
 from langmp.eval.table_one import TABLE_ONE
 from langmp.eval.task import Tag, Task
 
@@ -35,12 +36,15 @@ def get_task(name: str) -> Task:
 
 
 def select_tasks(selection: str) -> tuple[Task, ...]:
-    """``all``, one tag (``obstacle`` or ``obstacle awareness``), or task names joined by commas."""
+    """``all``, one tag (``obstacle`` or ``obstacle awareness``), ``rotational`` (the
+    quaternion-against-Euler set, ``langmp.eval.rotational``), or task names joined by commas."""
     text = selection.strip()
     if not text:
         raise InvalidInputError("--tasks is empty; pass all, a tag or task names joined by ','")
     if text.lower() == "all":
         return tasks()
+    if text.lower() == ROTATIONAL_SELECTION:
+        return tuple(get_task(t.task) for t in ROTATIONAL_TASKS)
     try:
         tag = Tag.parse(text)
     except UnknownNameError:

@@ -23,7 +23,7 @@ from langmp.agent.records import write_json_atomically
 from langmp.app.spec import PolicySpec
 from langmp.eval.episode import EpisodeRecord
 from langmp.eval.failures import RULES, FailureMode
-from langmp.eval.methods import Method
+from langmp.eval.methods import Method, MethodOptions
 from langmp.eval.suite import Tag, Task
 from langmp.policy.templates import DEFAULT_VERSION
 
@@ -41,6 +41,8 @@ class Provenance:
     git_dirty: bool | None
     grounding_prompt: str
     date: str
+    orientation: str = "euler"
+    """How the DMP methods set the gripper's orientation (``--orientation``, ``*-quat``)."""
 
     def lines(self) -> list[str]:
         dirty = {True: " (dirty: uncommitted changes)", False: "", None: " (dirty: unknown)"}
@@ -51,6 +53,7 @@ class Provenance:
             f"trials: {self.trials} per task and method, seeds {self.seeds}",
             f"code: git {self.git_commit}{dirty[self.git_dirty]}",
             f"grounding prompt: {self.grounding_prompt}",
+            f"orientation: {self.orientation}",
             f"date: {self.date}",
         ]
 
@@ -75,8 +78,21 @@ def git_version(where: Path | None = None) -> tuple[str, bool | None]:
     return commit, bool(status.strip())
 
 
+def describe_orientation(methods: Sequence[Method], options: MethodOptions) -> str:
+    """Each orientation and the methods that used it: "euler (rule-based); quaternion
+    (rule-based-quat)"."""
+    used: dict[str, list[str]] = {}
+    for method in methods:
+        used.setdefault(method.orientation_for(options).value, []).append(method.name)
+    return "; ".join(f"{name} ({', '.join(names)})" for name, names in used.items())
+
+
 def make_provenance(
-    methods: Sequence[Method], model: str | None, judge: str, trials: int
+    methods: Sequence[Method],
+    model: str | None,
+    judge: str,
+    trials: int,
+    options: MethodOptions | None = None,
 ) -> Provenance:
     commit, dirty = git_version()
     planners = [m.name for m in methods if not m.uses_model]
@@ -96,6 +112,7 @@ def make_provenance(
         git_dirty=dirty,
         grounding_prompt=f"grounding.{DEFAULT_VERSION}",
         date=time.strftime("%Y-%m-%d %H:%M:%S %Z"),
+        orientation=describe_orientation(methods, options or MethodOptions()),
     )
 
 

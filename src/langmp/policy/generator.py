@@ -23,8 +23,8 @@ from numpy.typing import NDArray
 from pydantic import BaseModel, Field, create_model
 
 from langmp.camera import CameraModel
-from langmp.constants import CARTESIAN_DOFS
-from langmp.dmp import CartesianDMP, DMPParameters
+from langmp.constants import CARTESIAN_DOFS, YAW
+from langmp.dmp import ORIENTATION_DOFS, CartesianDMP, DMPParameters, Orientation
 from langmp.errors import InvalidInputError, PlanningError, UnknownObjectError
 from langmp.models import ImagePart, ModelRequest, TextPart, Tool, VisionLanguageModel
 from langmp.perception.scene import SceneState
@@ -56,6 +56,49 @@ DXY_RANGE_M = (-0.50, 0.50)
 """Horizontal goal offsets a generator may ask for in the extended goal form."""
 
 
+GOAL_ROTATION_MAX_RAD: Final = math.pi
+"""Largest |goal_rotation_rad|: every orientation is a rotation by at most pi."""
+
+
+@dataclass(frozen=True)
+class OrientationPlan:
+    """The orientation of a plan in the quaternion action space (``Orientation.QUATERNION``).
+
+    ``weights_rad`` (3, n_basis) shape the rotation vector about base x, y and z (``rx, ry,
+    rz``); ``goal_rotation_rad`` (3,) is the goal orientation: the tool pointing down at the goal
+    object's yaw (the Euler goal with dyaw 0), rotated by this rotation vector (base frame). A
+    rotation vector rather than a quaternion, because a model can write any three numbers and
+    each is an angle about a named axis; its norm is at most pi.
+    """
+
+    weights_rad: FloatArray = field(repr=False)
+    goal_rotation_rad: FloatArray
+
+    def __post_init__(self) -> None:
+        weights = np.asarray(self.weights_rad, dtype=np.float64)
+        rotation = np.asarray(self.goal_rotation_rad, dtype=np.float64)
+        if weights.ndim != 2 or weights.shape[0] != len(ORIENTATION_DOFS):
+            raise InvalidInputError(
+                f"orientation weights must have shape (3, n_basis) for {ORIENTATION_DOFS}, got "
+                f"{weights.shape}"
+            )
+        if rotation.shape != (3,):
+            raise InvalidInputError(
+                f"goal_rotation_rad must be 3 numbers (rx, ry, rz), got shape {rotation.shape}"
+            )
+        for name, array in (("orientation weights", weights), ("goal_rotation_rad", rotation)):
+            if not np.all(np.isfinite(array)):
+                raise InvalidInputError(f"{name} contain NaN or inf: {array.tolist()}")
+        norm = float(np.linalg.norm(rotation))
+        if norm > GOAL_ROTATION_MAX_RAD + 1e-9:
+            raise InvalidInputError(
+                f"goal_rotation_rad {rotation.tolist()} turns {norm:.3f} rad; a rotation vector "
+                f"turns at most pi ({math.pi:.4f}) rad: use the same rotation the short way round"
+            )
+        object.__setattr__(self, "weights_rad", weights)
+        object.__setattr__(self, "goal_rotation_rad", rotation)
+
+
 @dataclass(frozen=True)
 class MotionPlan:
     """One DMP action before it is anchored: weights (5, n_basis) and the goal offsets.
@@ -78,6 +121,9 @@ class MotionPlan:
     dx_m: float = 0.0
     dy_m: float = 0.0
     offset_frame: OffsetFrame = OffsetFrame.BASE
+    orientation: OrientationPlan | None = None
+    """The quaternion action space's orientation; None: yaw (the paper's Euler angle). With it,
+    the yaw weights and ``dyaw_rad`` are zero."""
 
     def __post_init__(self) -> None:
         # The goal is only known once anchored; DMPParameters checks the weights' shape and
@@ -87,6 +133,21 @@ class MotionPlan:
             if not math.isfinite(getattr(self, name)):
                 raise InvalidInputError(f"{name} must be finite, got {getattr(self, name)}")
         object.__setattr__(self, "weights", checked.weights)
+        if self.orientation is not None:
+            if np.any(checked.weights[YAW] != 0.0) or self.dyaw_rad != 0.0:
+                raise InvalidInputError(
+                    "a quaternion-orientation plan sets rx, ry, rz weights and goal_rotation_rad; "
+                    "its yaw weights and dyaw_rad must be zero"
+                )
+            if self.orientation.weights_rad.shape[1] != checked.weights.shape[1]:
+                raise InvalidInputError(
+                    f"orientation weights have {self.orientation.weights_rad.shape[1]} bases, "
+                    f"the other DoFs {checked.weights.shape[1]}"
+                )
+
+    @property
+    def orientation_mode(self) -> Orientation:
+        return Orientation.EULER if self.orientation is None else Orientation.QUATERNION
 
     @property
     def goal_anchor(self) -> GoalAnchor:
@@ -170,10 +231,24 @@ def _extended_fields() -> dict[str, Any]:
     }
 
 
-def _action_fields(n_basis: int, bounds: tuple[float, ...], form: GoalForm) -> dict[str, Any]:
+def _action_fields(
+    n_basis: int,
+    bounds: tuple[float, ...],
+    form: GoalForm,
+    orientation: Orientation = Orientation.EULER,
+) -> dict[str, Any]:
     units = ("m", "m", "m", "rad", "closure steps")
     fields: dict[str, Any] = {}
     for dof, unit, bound in zip(CARTESIAN_DOFS, units, bounds, strict=True):
+        if dof == CARTESIAN_DOFS[YAW] and orientation is Orientation.QUATERNION:
+            for axis, name in zip("xyz", ORIENTATION_DOFS, strict=True):
+                fields[f"{name}_weights"] = _weight_field(
+                    n_basis,
+                    bound,
+                    f"{n_basis} weights in rad rotating the gripper about base {axis}, each "
+                    f"within +-{bound:g}",
+                )
+            continue
         fields[f"{dof}_weights"] = _weight_field(
             n_basis, bound, f"{n_basis} {dof} weights in {unit}, each within +-{bound:g}"
         )
@@ -187,10 +262,22 @@ def _action_fields(n_basis: int, bounds: tuple[float, ...], form: GoalForm) -> d
             description="goal height relative to the anchor (the goal object's center), m",
         ),
     )
-    fields["dyaw_rad"] = (
-        float,
-        Field(ge=-math.pi, le=math.pi, description="goal yaw relative to the object's yaw, rad"),
-    )
+    if orientation is Orientation.QUATERNION:
+        angle = Annotated[float, Field(ge=-math.pi, le=math.pi, allow_inf_nan=False)]
+        fields["goal_rotation_rad"] = (
+            Annotated[list[angle], Field(min_length=3, max_length=3)],
+            Field(
+                description="goal orientation: the gripper pointing down at the object's yaw, "
+                "rotated by this rotation vector [rx, ry, rz] (rad, base axes; norm <= pi)"
+            ),
+        )
+    else:
+        fields["dyaw_rad"] = (
+            float,
+            Field(
+                ge=-math.pi, le=math.pi, description="goal yaw relative to the object's yaw, rad"
+            ),
+        )
     fields["duration_s"] = (
         float,
         Field(ge=DURATION_RANGE_S[0], le=DURATION_RANGE_S[1], description="T in seconds"),
@@ -200,26 +287,34 @@ def _action_fields(n_basis: int, bounds: tuple[float, ...], form: GoalForm) -> d
 
 @cache
 def dmp_action_schema(
-    n_basis: int, bounds: tuple[float, ...], form: GoalForm = GoalForm.PAPER
+    n_basis: int,
+    bounds: tuple[float, ...],
+    form: GoalForm = GoalForm.PAPER,
+    orientation: Orientation = Orientation.EULER,
 ) -> type[BaseModel]:
-    """Pydantic model of one DMP action for ``n_basis`` bases and per-DoF weight bounds."""
+    """Pydantic model of one DMP action for ``n_basis`` bases and per-DoF weight bounds; with
+    ``Orientation.QUATERNION`` the yaw weights and dyaw_rad become rx, ry, rz weights and
+    goal_rotation_rad."""
     return create_model(
         "DMPAction",
         reasoning=(str, Field(description="short reasoning about the motion, first")),
-        **_action_fields(n_basis, bounds, form),
+        **_action_fields(n_basis, bounds, form, orientation),
     )
 
 
 @cache
 def dmp_sequence_schema(
-    n_basis: int, bounds: tuple[float, ...], form: GoalForm = GoalForm.PAPER
+    n_basis: int,
+    bounds: tuple[float, ...],
+    form: GoalForm = GoalForm.PAPER,
+    orientation: Orientation = Orientation.EULER,
 ) -> type[BaseModel]:
     """Pydantic model of a whole task as DMPs, each with its goal object (D/F ablation)."""
     step = create_model(
         "DMPStep",
         label=(str, Field(description="what this DMP does, e.g. GRASP(sponge)")),
         goal_object=(str, Field(description="scene name of the object anchoring the goal")),
-        **_action_fields(n_basis, bounds, form),
+        **_action_fields(n_basis, bounds, form, orientation),
     )
     return create_model(
         "DMPSequence",
@@ -228,8 +323,12 @@ def dmp_sequence_schema(
     )
 
 
-def schema_for_dmp(dmp: CartesianDMP, form: GoalForm = GoalForm.PAPER) -> type[BaseModel]:
-    return dmp_action_schema(dmp.n_basis, tuple(dmp.weight_bounds), form)
+def schema_for_dmp(
+    dmp: CartesianDMP,
+    form: GoalForm = GoalForm.PAPER,
+    orientation: Orientation = Orientation.EULER,
+) -> type[BaseModel]:
+    return dmp_action_schema(dmp.n_basis, tuple(dmp.weight_bounds), form, orientation)
 
 
 def plan_from_values(
@@ -242,11 +341,19 @@ def plan_from_values(
     """A ``MotionPlan`` from a validated ``DMPAction`` (or ``DMPStep``); the extended form's
     offsets are read when the schema has them, its ``anchor`` already parsed."""
     data = values.model_dump()
+    orientation = None
+    if "goal_rotation_rad" in data:
+        rotation = [data[f"{name}_weights"] for name in ORIENTATION_DOFS]
+        n_basis = len(rotation[0])
+        data[f"{CARTESIAN_DOFS[YAW]}_weights"] = [0.0] * n_basis
+        data["dyaw_rad"] = 0.0
+        orientation = OrientationPlan(np.asarray(rotation), np.asarray(data["goal_rotation_rad"]))
     weights = np.array([data[f"{dof}_weights"] for dof in CARTESIAN_DOFS], dtype=np.float64)
     return MotionPlan(
         weights=weights,
         dz_m=float(data["dz_m"]),
         dyaw_rad=float(data["dyaw_rad"]),
+        orientation=orientation,
         duration_s=float(data["duration_s"]),
         goal_object=goal_object,
         reason=reason or str(data.get("reasoning", "")),
@@ -283,9 +390,12 @@ class VLMGenerator:
         goal_form: GoalForm = GoalForm.PAPER,
         robot: RobotDescription | None = None,
         image_view: ImageView | None = None,
+        orientation: Orientation = Orientation.EULER,
     ) -> None:
         """``tools`` gives each request's tools (``rollout_tool.generator_tools``); the model may
-        call them ``max_tool_calls`` times per subtask before it answers."""
+        call them ``max_tool_calls`` times per subtask before it answers. ``orientation``
+        QUATERNION asks for rx, ry, rz weights and a goal rotation instead of yaw
+        (prompts/generator_quaternion.v1.md)."""
         from langmp.policy.rule_based.tabletop import TABLETOP_DESCRIPTION
 
         self.model = model
@@ -299,6 +409,7 @@ class VLMGenerator:
         self.robot = robot or TABLETOP_DESCRIPTION
         """Whose table the table anchors and the image overlay lie on."""
         self.image_view = image_view or ImageView()
+        self.orientation = orientation
 
     @property
     def name(self) -> str:
@@ -312,7 +423,7 @@ class VLMGenerator:
         user = load_prompt("generator_user", self.prompt_version).render(
             task=request.task,
             subtask=subtask.text,
-            goal_formula=_goal_formula(self.goal_form, goal_object),
+            goal_formula=_goal_formula(self.goal_form, goal_object, self.orientation),
             goal_rule=_goal_rule(subtask),
             completed=", ".join(s.text for s in request.completed) or "none",
             description=request.description,
@@ -329,7 +440,7 @@ class VLMGenerator:
             ModelRequest(
                 system=self._system(request.grounding),
                 user=self._user_parts(user, request.image, request.camera),
-                output_schema=schema_for_dmp(self.dmp, self.goal_form),
+                output_schema=schema_for_dmp(self.dmp, self.goal_form, self.orientation),
                 purpose="generator",
                 temperature=self.temperature,
                 **self._tool_options(request),
@@ -355,14 +466,14 @@ class VLMGenerator:
     def generate_sequence(self, request: SequenceRequest) -> tuple[MotionPlan, ...]:
         user = load_prompt("generator_sequence", self.prompt_version).render(
             task=request.task,
-            goal_formula=_sequence_goal_formula(self.goal_form),
+            goal_formula=_sequence_goal_formula(self.goal_form, self.orientation),
             names=", ".join(request.scene.names),
             description=request.description,
             other_names=describe_names(request.scene),
             feedback=_feedback_text(request.feedback),
         )
         schema = dmp_sequence_schema(
-            self.dmp.n_basis, tuple(self.dmp.weight_bounds), self.goal_form
+            self.dmp.n_basis, tuple(self.dmp.weight_bounds), self.goal_form, self.orientation
         )
         scene = request.scene
 
@@ -420,7 +531,8 @@ class VLMGenerator:
         return (TextPart(text), ImagePart(shown, label=label))
 
     def _system(self, grounding: str) -> str:
-        system = load_prompt("generator", self.prompt_version).render(
+        name = "generator" if self.orientation is Orientation.EULER else "generator_quaternion"
+        system = load_prompt(name, self.prompt_version).render(
             grounding=grounding, n_basis=self.dmp.n_basis
         )
         if self.goal_form is GoalForm.PAPER:
@@ -448,7 +560,23 @@ def render_goal_forms(robot: RobotDescription, version: str = DEFAULT_VERSION) -
     )
 
 
-def _goal_formula(form: GoalForm, goal_object: str) -> str:
+QUATERNION_GOAL_NOTE: Final = (
+    " Its orientation is the gripper pointing down at p_yaw, rotated by goal_rotation_rad."
+)
+
+
+def _goal_formula(
+    form: GoalForm, goal_object: str, orientation: Orientation = Orientation.EULER
+) -> str:
+    if orientation is Orientation.QUATERNION:
+        if form is GoalForm.PAPER:
+            position = f"The goal is (p_x, p_y, p_z + dz_m) of the pose p of {goal_object}."
+        else:
+            position = (
+                "The goal is (a_x + dx, a_y + dy, a_z + dz_m) of the pose a of the anchor you "
+                f'choose; anchor "{TARGET_ANCHOR}" is {goal_object}.'
+            )
+        return position + QUATERNION_GOAL_NOTE.replace("p_yaw", "that pose's yaw")
     if form is GoalForm.PAPER:
         return (
             f"The goal is (p_x, p_y, p_z + dz_m, p_yaw + dyaw_rad) of the pose p of {goal_object}."
@@ -459,7 +587,12 @@ def _goal_formula(form: GoalForm, goal_object: str) -> str:
     )
 
 
-def _sequence_goal_formula(form: GoalForm) -> str:
+def _sequence_goal_formula(form: GoalForm, orientation: Orientation = Orientation.EULER) -> str:
+    if orientation is Orientation.QUATERNION:
+        return (
+            "its goal position is (p_x, p_y, p_z + dz_m) of its anchor's pose p as it is now, in "
+            "this scene (with the extended form, plus dx, dy)." + QUATERNION_GOAL_NOTE
+        )
     if form is GoalForm.PAPER:
         return (
             "its goal is (p_x, p_y, p_z + dz_m, p_yaw + dyaw_rad) of that object's pose p as it\n"
@@ -504,9 +637,12 @@ def _plan_summary(plan: MotionPlan) -> str:
             f"{plan.anchor.text} + (dx {plan.dx_m:+.3f}, dy {plan.dy_m:+.3f}) m "
             f"in the {plan.offset_frame} frame"
         )
-    return (
-        f"goal {anchor} dz {plan.dz_m:+.3f} m, dyaw {plan.dyaw_rad:+.2f} rad, "
-        f"T {plan.duration_s:.1f} s" + (f", gripper {' '.join(gripper)}" if gripper else "")
+    turn = f"dyaw {plan.dyaw_rad:+.2f} rad"
+    if plan.orientation is not None:
+        rotation = ", ".join(f"{v:+.2f}" for v in plan.orientation.goal_rotation_rad)
+        turn = f"goal rotation [{rotation}] rad"
+    return f"goal {anchor} dz {plan.dz_m:+.3f} m, {turn}, T {plan.duration_s:.1f} s" + (
+        f", gripper {' '.join(gripper)}" if gripper else ""
     )
 
 

@@ -20,6 +20,7 @@ from langmp.dmp import (
     BasisEffect,
     CartesianDMP,
     DMPParameters,
+    Orientation,
     StepEffect,
     SuperpositionTable,
     basis_centers,
@@ -31,6 +32,7 @@ from langmp.dmp import (
     superposition_table,
     worst_case_final_error,
 )
+from langmp.dmp.facts import OrientationFacts, orientation_facts
 from langmp.policy.templates import DEFAULT_VERSION, load_prompt
 from langmp.robot import RobotDescription
 
@@ -270,16 +272,82 @@ GROUNDING_CLEARANCE_M = 0.005
 """Margin the prompt asks for above the envelope's floor."""
 
 
-def render_grounding(
+def _orientation_basis_table(facts: OrientationFacts) -> str:
+    lines = [
+        "| basis | largest angle from the goal per rad of weight | at (of T) |",
+        "|---|---|---|",
+    ]
+    for index, (gain, phase) in enumerate(
+        zip(facts.peak_angle_per_rad, facts.peak_phase, strict=True)
+    ):
+        lines.append(f"| {index} | {gain:.3f} | {phase:.2f} |")
+    return "\n".join(lines)
+
+
+def _remaining_table(facts: OrientationFacts) -> str:
+    shown = [(p, r) for p, r in zip(facts.phases, facts.remaining, strict=True) if p <= 1.0]
+    return "\n".join(
+        [
+            "| t (of T) | " + " | ".join(f"{p:.1f}" for p, _ in shown) + " |",
+            "|---" * (len(shown) + 1) + "|",
+            "| rotation left | " + " | ".join(f"{r:.3f}" for _, r in shown) + " |",
+        ]
+    )
+
+
+def _composed_table(facts: OrientationFacts) -> str:
+    lines = [
+        "  | goal_rotation_rad | tilt from down (rad) | heading (rad) | fingertips point along |",
+        "  |---|---|---|---|",
+    ]
+    for rotation, tilt, heading, axis in facts.composed:
+        lines.append(
+            f"  | {_vector(np.asarray(rotation), 2)} | {tilt:.3f} | {heading:.3f} | "
+            f"{_vector(np.asarray(axis), 3)} |"
+        )
+    return "\n".join(lines)
+
+
+def render_orientation_grounding(
     dmp: CartesianDMP = CartesianDMP(),
     version: str = DEFAULT_VERSION,
     description: RobotDescription | None = None,
 ) -> str:
-    """The grounding prompt s_G for ``dmp`` on the robot ``description`` (default: the
-    simulated tabletop's): its table height and tool geometry are quoted, not assumed."""
+    """The quaternion option's section of s_G: every number measured from the orientation DMP
+    (``langmp.dmp.facts.orientation_facts``) and the robot's envelope."""
     from langmp.policy.rule_based.tabletop import TABLETOP_DESCRIPTION
 
     robot = description or TABLETOP_DESCRIPTION
+    bound = dmp.weight_bounds[YAW]
+    facts = orientation_facts(dmp.config, bound)
+    envelope = robot.envelope
+    return load_prompt("grounding_orientation", version).render(
+        composed_table=_composed_table(facts),
+        max_tilt_rad=f"{envelope.max_tilt_rad:g}",
+        max_angular_speed=f"{envelope.max_angular_speed_rad_s:g}",
+        weight_bound=f"{bound:.3f}",
+        worst_case_final_rad=f"{facts.worst_case_final_rad:.4f}",
+        orientation_basis_table=_orientation_basis_table(facts),
+        remaining_table=_remaining_table(facts),
+    )
+
+
+def render_grounding(
+    dmp: CartesianDMP = CartesianDMP(),
+    version: str = DEFAULT_VERSION,
+    description: RobotDescription | None = None,
+    orientation: Orientation = Orientation.EULER,
+) -> str:
+    """The grounding prompt s_G for ``dmp`` on the robot ``description`` (default: the
+    simulated tabletop's): its table height and tool geometry are quoted, not assumed. With
+    ``Orientation.QUATERNION`` the orientation section (``render_orientation_grounding``)
+    follows."""
+    from langmp.policy.rule_based.tabletop import TABLETOP_DESCRIPTION
+
+    robot = description or TABLETOP_DESCRIPTION
+    if orientation is Orientation.QUATERNION:
+        euler = render_grounding(dmp, version, robot)
+        return euler + "\n\n" + render_orientation_grounding(dmp, version, robot)
     facts = grounding_facts(dmp)
     template = load_prompt("grounding", version)
     return template.render(

@@ -422,7 +422,14 @@ class PyBulletRobot:
     ) -> CartesianTrajectory:
         """``trajectory`` (on the wrist's yaw branch) if it passes the envelope from ``start``
         (default: the commanded pose), else (``clamp``) its clamped version if that passes;
-        otherwise ``EnvelopeViolationError``."""
+        otherwise ``EnvelopeViolationError``. A trajectory with full orientations (the
+        quaternion option) is refused: this backend tracks the tool pointing down, turned by
+        yaw."""
+        if trajectory.oriented:
+            raise InvalidInputError(
+                "the PyBullet Panda tracks yaw only (the tool pointing down); run "
+                "--orientation quaternion on the MuJoCo robot"
+            )
         start = self.commanded_pose() if start is None else start
         trajectory = on_yaw_branch(trajectory, float(start[YAW]))
         return admit_trajectory(trajectory, self.envelope, start, clamp=clamp)

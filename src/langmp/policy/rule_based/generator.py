@@ -15,7 +15,7 @@ higher, the two corrections a judge most often asks for.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Final
 
 import numpy as np
@@ -27,6 +27,7 @@ from langmp.dmp import (
     CartesianDMP,
     DMPParameters,
     FitResult,
+    Orientation,
     basis_centers,
     cartesian_rollout,
     fit_weights,
@@ -53,6 +54,7 @@ from langmp.policy.rule_based.grasp import (
     rim_grasp,
     seam_pinch,
 )
+from langmp.policy.rule_based.orientation_fit import in_quaternion_space
 from langmp.policy.rule_based.paths import (
     Obstacle,
     PathBuilder,
@@ -890,11 +892,13 @@ def fit_motion(
     dmp: CartesianDMP,
     correction: Correction = NO_CORRECTION,
     robot: RobotDescription = TABLETOP_DESCRIPTION,
+    orientation: Orientation = Orientation.EULER,
 ) -> FittedMotion:
     """Build the subtask's path from ``arm`` (with the feedback's ``correction``) and fit it.
 
     Each of ``ROUTINGS`` is tried until the rolled-out DMP follows the path (``fit_check``);
-    ``PlanningError`` says where the best one still misses.
+    ``PlanningError`` says where the best one still misses. With ``Orientation.QUATERNION`` the
+    path's orientation is fitted by the orientation DMP instead of yaw (``orientation_fit``).
     """
     build = builder_for(subtask.action)
     tried: list[tuple[FitCheck, _Built, PathPlan, FitResult]] = []
@@ -947,6 +951,12 @@ def fit_motion(
         + (f"; feedback: {correction.note()}" if correction.note() else ""),
         label=subtask.text,
     )
+    if orientation is Orientation.QUATERNION:
+        anchor_yaw = float(anchor_goal(anchor, dz, 0.0, float(arm.pose[YAW]))[YAW])
+        plan, turn_error = in_quaternion_space(plan, sample_path(path, 201), anchor_yaw, dmp)
+        plan = replace(
+            plan, reason=f"{plan.reason}; orientation fit error {turn_error * 1000:.1f} mrad"
+        )
     held = arm.held
     hang = arm.hang_m
     if any(e.closure > 0.5 for e in path.events) and subtask.action in GRASPS:
@@ -969,10 +979,12 @@ class RuleBasedGenerator:
         *,
         description: RobotDescription = TABLETOP_DESCRIPTION,
         on_call: CallListener | None = None,
+        orientation: Orientation = Orientation.EULER,
     ) -> None:
         self.dmp = dmp
         self.description = description
         self.on_call = on_call
+        self.orientation = orientation
 
     @property
     def name(self) -> str:
@@ -989,6 +1001,7 @@ class RuleBasedGenerator:
             self.dmp,
             interpret_feedback(request.feedback),
             self.description,
+            self.orientation,
         )
         notify(
             self.on_call,
@@ -1003,7 +1016,15 @@ class RuleBasedGenerator:
         correction = interpret_feedback(request.feedback)
         plans = []
         for subtask in subtasks:
-            motion = fit_motion(subtask, request.scene, arm, self.dmp, correction, self.description)
+            motion = fit_motion(
+                subtask,
+                request.scene,
+                arm,
+                self.dmp,
+                correction,
+                self.description,
+                self.orientation,
+            )
             plans.append(motion.plan)
             arm = motion.end_state
         notify(
