@@ -219,6 +219,10 @@ class PolicySpec:
                 "TrajGen needs a model to write its programs (--model PROVIDER:MODEL) and takes "
                 "no decomposer and no judge"
             )
+        if self.generator.tools and self.orientation is not Orientation.EULER:
+            raise InvalidInputError(
+                "--generator-tools rollout rolls out yaw DMPs; use it with --orientation euler"
+            )
         if self.goal_form is not GoalForm.PAPER and self.generator.rule_based:
             raise InvalidInputError(
                 f"--goal-form {self.goal_form} is for a model generator; the rule-based planner "
