@@ -75,3 +75,44 @@ def test_sim_robot_tracks_a_tilted_orientation_dmp_and_refuses_too_much_tilt() -
     with pytest.raises(EnvelopeViolationError, match="tilt from tool-down") as refused:
         robot.execute(steep)
     assert "rx and ry weights" in refused.value.report.feedback()
+
+
+def test_an_abort_mid_rotation_stops_with_the_tool_still_tilted() -> None:
+    """A refused replacement stops the reference smoothly along its direction: the stop keeps
+    the tilt the tool had (a five-DoF stop would swing it back to pointing down)."""
+    robot = SimRobot(SceneSpec(objects=()))
+    dmp = CartesianDMP()
+    start = robot.commanded_pose()
+    goal_q = _tilted_goal(0.4, 0.0)
+    trajectory = oriented_rollout(
+        DMPParameters(np.zeros((5, dmp.n_basis)), np.array([0.55, 0.0, 0.3, 0.0]), 2.0),
+        OrientationParameters(np.zeros((3, dmp.n_basis)), goal_q),
+        start,
+        robot.commanded_orientation(),
+        dmp,
+        dt_s=0.01,
+    )
+    far = oriented_rollout(
+        DMPParameters(np.zeros((5, dmp.n_basis)), np.array([0.6, 0.2, 0.3, 0.0]), 2.0),
+        OrientationParameters(np.zeros((3, dmp.n_basis)), goal_q),
+        np.array([0.6, 0.2, 0.3, 0.0, 0.0]),
+        goal_q,
+        dmp,
+        dt_s=0.01,
+    )
+    tilts: list[float] = []
+
+    def replace_midway(tick: int, state: object) -> object:
+        del state
+        tilts.append(float(tilt_rad(robot.end_effector_state().orientation_wxyz)))
+        return far if tick == 250 else None  # 0.5 s in, while the tool is tilting
+
+    result = robot.execute(trajectory, on_step=replace_midway)  # type: ignore[arg-type]
+    assert result.abort is not None and "replacement trajectory refused" in result.abort.message
+    at_abort = tilts[250]
+    assert 0.05 < at_abort < 0.35
+    final = float(tilt_rad(robot.end_effector_state().orientation_wxyz))
+    # It comes to rest near the tilt it had, a little further along its rotation, not at 0.
+    assert at_abort - 0.01 < final < at_abort + 0.15
+    commanded = float(tilt_rad(robot.commanded_orientation()))
+    assert abs(commanded - final) < 0.01
