@@ -7,6 +7,7 @@ judge-free, J/F), "human", "human:DIR" (the manual provider), "vlm:MODEL" or "si
 simulator judge, scripted, on a robot with ground truth). ``--detector``: "sim" (labels and masks
 from the simulator's segmentation render) or "vlm:MODEL" (``VLMLabelerDetector``).
 ``--goal-form``: "paper" (default) or "extended" (``langmp.policy.goal.GoalForm``).
+``--orientation``: "euler" (default, the paper's yaw) or "quaternion" (``langmp.dmp.Orientation``).
 ``--image-overlay`` and ``--image-width``: how the generator sees the image (``ImageView``).
 Everything below this module receives these objects, never the strings.
 """
@@ -22,6 +23,7 @@ from typing import Final, Literal
 
 from langmp.agent.adapt.settings import AdaptSettings
 from langmp.agent.config import ablation_name
+from langmp.dmp import Orientation
 from langmp.errors import InvalidInputError
 from langmp.models.registry import parse_model_string
 from langmp.policy.generator import DEFAULT_MAX_TOOL_CALLS
@@ -206,8 +208,15 @@ class PolicySpec:
     adapt: AdaptSettings | None = None
     """LMP-Adapt (``--adapt``): motions follow their target and are re-generated while they
     run; None runs each motion as planned."""
+    orientation: Orientation = Orientation.EULER
+    """How every DMP sets the tool's orientation: yaw (the paper's) or the full quaternion."""
 
     def __post_init__(self) -> None:
+        if self.agent is AgentKind.TRAJGEN and self.orientation is not Orientation.EULER:
+            raise InvalidInputError(
+                "--orientation quaternion sets the DMPs' orientation; TrajGen writes waypoints "
+                "with yaw (--orientation euler)"
+            )
         if self.agent is AgentKind.TRAJGEN and (
             self.generator.rule_based or self.decomposer is not None or self.judge.enabled
         ):
@@ -218,6 +227,14 @@ class PolicySpec:
         if self.adapt is not None and self.agent is not AgentKind.LMP:
             raise InvalidInputError(
                 f"--adapt is LMP-Adapt: it adapts LMP's DMPs, not {self.agent.value}'s motions"
+            )
+        if self.adapt is not None and self.orientation is not Orientation.EULER:
+            raise InvalidInputError(
+                "--adapt steps yaw DMPs at the control rate; use it with --orientation euler"
+            )
+        if self.generator.tools and self.orientation is not Orientation.EULER:
+            raise InvalidInputError(
+                "--generator-tools rollout rolls out yaw DMPs; use it with --orientation euler"
             )
         if self.goal_form is not GoalForm.PAPER and self.generator.rule_based:
             raise InvalidInputError(
@@ -244,6 +261,7 @@ class PolicySpec:
         max_tool_calls: int | None = None,
         goal_form: str = GoalForm.PAPER,
         image_view: ImageView | None = None,
+        orientation: str = Orientation.EULER,
     ) -> PolicySpec:
         """``generator_tools``: ``--generator-tools`` (none, or rollout); ``max_tool_calls``
         None is ``DEFAULT_MAX_TOOL_CALLS``."""
@@ -266,6 +284,7 @@ class PolicySpec:
             agent,
             parse_goal_form(goal_form),
             image_view or ImageView(),
+            orientation=Orientation.parse(orientation),
         )
 
     @property

@@ -73,8 +73,9 @@ def add_eval_parsers(commands: Any, eval_handler: Any, tasks_handler: Any) -> No
     evaluate.add_argument(
         "--tasks",
         default="all",
-        help="all (Table I), a tag (semantic, obstacle, spatial) or names joined by ',', and "
-        "moving, dynamic: the reactive tasks of Tables II and III (see langmp tasks)",
+        help="all (Table I), a tag (semantic, obstacle, spatial), rotational (the 11 spatial tasks "
+        "that need rotational alignment: quaternion against Euler), moving, dynamic (the reactive "
+        "tasks of Tables II and III) or names joined by ',' (see langmp tasks)",
     )
     evaluate.add_argument(
         "--model-latency",
@@ -93,6 +94,13 @@ def add_eval_parsers(commands: Any, eval_handler: Any, tasks_handler: Any) -> No
     )
     evaluate.add_argument(
         "--chains", type=int, default=10, help="chains of --suite chains, seeds 0..N-1 (10)"
+    )
+    evaluate.add_argument(
+        "--orientation",
+        default="euler",
+        choices=("euler", "quaternion"),
+        help="how the DMP methods set the gripper's orientation: euler (default, yaw) or "
+        "quaternion (the full orientation); methods named *-quat always use quaternion",
     )
     evaluate.add_argument("--trials", type=int, default=5, help="seeds 0..trials-1 (default 5)")
     evaluate.add_argument("--workers", type=int, default=1, help="parallel episodes (default 1)")
@@ -138,6 +146,7 @@ def parse_eval_spec(args: argparse.Namespace) -> Any:
             args.policy_server,
             args.time_limit,
             args.model_latency,
+            orientation=args.orientation,
         ),
         trials=args.trials,
         out=Path(args.out),

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from langmp.errors import InvalidInputError, UnknownNameError
 from langmp.eval.dynamic import DYNAMIC_TASKS, MOVING_TASKS
+from langmp.eval.rotational import ROTATIONAL_SELECTION, ROTATIONAL_TASKS
 from langmp.eval.table_one import TABLE_ONE
 from langmp.eval.task import Dynamics, Tag, Task
 
@@ -38,13 +39,16 @@ def get_task(name: str) -> Task:
 
 
 def select_tasks(selection: str) -> tuple[Task, ...]:
-    """``all`` (the static tasks), one tag (``obstacle`` or ``obstacle awareness``), or task
-    names and reactive families (``moving``, ``dynamic``) joined by commas."""
+    """``all`` (the static tasks), one tag (``obstacle`` or ``obstacle awareness``),
+    ``rotational`` (the quaternion-against-Euler set, ``langmp.eval.rotational``), or task names
+    and reactive families (``moving``, ``dynamic``) joined by commas."""
     text = selection.strip()
     if not text:
         raise InvalidInputError("--tasks is empty; pass all, a tag or task names joined by ','")
     if text.lower() == "all":
         return tasks()
+    if text.lower() == ROTATIONAL_SELECTION:
+        return tuple(get_task(t.task) for t in ROTATIONAL_TASKS)
     try:
         tag = Tag.parse(text)
     except UnknownNameError:
@@ -62,7 +66,8 @@ def select_tasks(selection: str) -> tuple[Task, ...]:
     if unknown:
         raise UnknownNameError(
             f"--tasks {selection!r}: unknown task(s) {', '.join(map(repr, unknown))}; use all, "
-            f"a tag ({', '.join(t.value for t in Tag)}), moving, dynamic or names from: "
+            f"a tag ({', '.join(t.value for t in Tag)}), rotational, moving, dynamic or names "
+            "from: "
             f"{', '.join(_REGISTRY)}"
         )
     return tuple(dict.fromkeys(get_task(n) for n in names))
