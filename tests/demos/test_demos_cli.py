@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -149,3 +150,35 @@ def test_a_kill_between_log_and_dataset_reruns_only_that_seed(tmp_path: Path) ->
         kept = [t for t in read_tried(tmp_path) if _kept(t, 1)]  # the dataset has 1 episode
         assert [(t.seed, t.success) for t in kept] == [(0, True), (1, False)]
         assert max(t.seed for t in kept) + 1 == 2
+
+
+def test_a_seed_whose_scene_cannot_be_drawn_is_logged_and_the_next_seed_runs(
+    tmp_path: Path,
+) -> None:
+    """Seed 0 cannot be drawn; seed 1 runs (openpi on a still stand-in: short, and failed)."""
+    from dataclasses import replace
+
+    from langmp.demos.record import DemosSpec, read_tried, record_demos
+    from langmp.errors import InvalidInputError
+    from langmp.eval.methods import MethodOptions, get_method
+
+    real = get_task(TASK)
+
+    def scene(seed: int) -> Any:
+        if seed == 0:
+            raise InvalidInputError(f"scene {real.scene_name!r}: no acceptable layout for seed 0")
+        return real.scene(seed)
+
+    server = StandIn([send_chunk(still())])
+    options = MethodOptions(policy_server=server.address, time_limit_s=0.3)
+    spec = DemosSpec(
+        (replace(real, scene=scene),), get_method("openpi"), options, 1, 2, tmp_path / "demos"
+    )
+    try:
+        (tally,) = record_demos(spec)
+    finally:
+        server.server.shutdown()
+    assert (tally.successes, tally.seeds_tried) == (0, 2) and server.observations
+    first, second = read_tried(spec.out)
+    assert first.error is not None and "no acceptable layout" in first.error
+    assert (second.seed, second.error, second.success) == (1, None, False) and second.frames > 1

@@ -83,6 +83,11 @@ def demos_command(args: argparse.Namespace, console: Console) -> int:
     )
 
     def on_episode(tried: Any, tally: Any) -> None:
+        if tried.error is not None:
+            console.print(
+                f"{escape(tried.task)} seed {tried.seed}: [red]not run[/red]: {escape(tried.error)}"
+            )
+            return
         verdict = "[green]success[/green]" if tried.success else "[red]failure[/red]"
         console.print(
             f"{escape(tried.task)} seed {tried.seed}: {verdict} ({tried.frames} frames); "

@@ -14,9 +14,9 @@ import os
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any, Final
+from typing import IO, Any, Final
 
-from langmp.errors import InvalidInputError
+from langmp.errors import InvalidInputError, LangmpError
 from langmp.eval.methods import Method, MethodOptions
 from langmp.eval.suite import Task
 
@@ -85,6 +85,8 @@ class Tried:
     run_folder: str
     episode_index: int | None
     frames: int
+    error: str | None = None
+    """Why the episode could not run (a seed whose scene cannot be drawn), if it could not."""
 
 
 @dataclass(frozen=True)
@@ -179,7 +181,15 @@ def record_demos(
             while successes < spec.per_task and seed < spec.max_seeds:
                 job = EpisodeJob(task.name, spec.method, seed, spec.options, spec.out)
                 sampler = FrameSampler(spec.fps, spec.camera)
-                success, check = run_recorded(task, job, sampler.attach)
+                try:
+                    success, check = run_recorded(task, job, sampler.attach)
+                except LangmpError as error:  # this seed only: the next one may run
+                    record = Tried(task.name, seed, False, "", job.folder, None, 0, str(error))
+                    _append(log, record)
+                    seed += 1
+                    if on_episode is not None:
+                        on_episode(record, TaskDemos(task.name, successes, seed, spec.per_task))
+                    continue
                 frames = sampler.frames()
                 record = Tried(
                     task.name,
@@ -190,9 +200,7 @@ def record_demos(
                     len(writer.episodes) if success else None,
                     len(frames),
                 )
-                log.write(json.dumps(asdict(record)) + "\n")  # first: see _kept
-                log.flush()
-                os.fsync(log.fileno())
+                _append(log, record)  # first: see _kept
                 if success:
                     writer.add_episode(frames, task.instruction)
                 successes += success
@@ -236,6 +244,12 @@ def run_recorded(task: Task, job: Any, on_robot: Callable[[Any], None]) -> tuple
         on_robot=on_robot,
     )
     return outcome.summary.success is True, outcome.summary.check
+
+
+def _append(log: IO[str], record: Tried) -> None:
+    log.write(json.dumps(asdict(record)) + "\n")
+    log.flush()
+    os.fsync(log.fileno())
 
 
 def _drop_torn_tail(path: Path) -> None:
