@@ -77,15 +77,23 @@ def test_sim_robot_tracks_a_tilted_orientation_dmp_and_refuses_too_much_tilt() -
     assert "rx and ry weights" in refused.value.report.feedback()
 
 
-def test_an_abort_mid_rotation_stops_with_the_tool_still_tilted() -> None:
-    """A refused replacement stops the reference smoothly along its direction: the stop keeps
-    the tilt the tool had (a five-DoF stop would swing it back to pointing down)."""
+ABORT_TICK = 100
+
+
+@pytest.mark.parametrize("reach_x_m", [0.55, None], ids=["moving", "turning-in-place"])
+def test_an_abort_mid_rotation_brings_the_rotation_to_rest_without_snapping_down(
+    reach_x_m: float | None,
+) -> None:
+    """A refused replacement stops the reference smoothly: the rotation decelerates along its
+    axis and the tool keeps its tilt (a five-DoF stop would swing it back to pointing down, and
+    a turn in place would stop dead)."""
     robot = SimRobot(SceneSpec(objects=()))
     dmp = CartesianDMP()
     start = robot.commanded_pose()
+    goal = np.array([reach_x_m if reach_x_m is not None else start[0], *start[1:3], 0.0])
     goal_q = _tilted_goal(0.4, 0.0)
     trajectory = oriented_rollout(
-        DMPParameters(np.zeros((5, dmp.n_basis)), np.array([0.55, 0.0, 0.3, 0.0]), 2.0),
+        DMPParameters(np.zeros((5, dmp.n_basis)), goal, 2.0),
         OrientationParameters(np.zeros((3, dmp.n_basis)), goal_q),
         start,
         robot.commanded_orientation(),
@@ -105,14 +113,14 @@ def test_an_abort_mid_rotation_stops_with_the_tool_still_tilted() -> None:
     def replace_midway(tick: int, state: object) -> object:
         del state
         tilts.append(float(tilt_rad(robot.end_effector_state().orientation_wxyz)))
-        return far if tick == 250 else None  # 0.5 s in, while the tool is tilting
+        return far if tick == ABORT_TICK else None  # 0.2 s in, while the tool turns fast
 
     result = robot.execute(trajectory, on_step=replace_midway)  # type: ignore[arg-type]
     assert result.abort is not None and "replacement trajectory refused" in result.abort.message
-    at_abort = tilts[250]
+    at_abort = tilts[ABORT_TICK]
     assert 0.05 < at_abort < 0.35
+    robot.hold(0.2)
     final = float(tilt_rad(robot.end_effector_state().orientation_wxyz))
-    # It comes to rest near the tilt it had, a little further along its rotation, not at 0.
-    assert at_abort - 0.01 < final < at_abort + 0.15
-    commanded = float(tilt_rad(robot.commanded_orientation()))
-    assert abs(commanded - final) < 0.01
+    # It comes to rest a little further along its rotation (decelerating), not at 0.
+    assert at_abort + 0.005 < final < at_abort + 0.15
+    assert abs(float(tilt_rad(robot.commanded_orientation())) - final) < 0.01

@@ -8,9 +8,15 @@ from typing import Final
 import numpy as np
 from numpy.typing import NDArray
 
-from langmp.angles import min_jerk_blend
+from langmp.angles import min_jerk_blend, unwrap_near
 from langmp.constants import GRIPPER, YAW
-from langmp.orientation import heading_rad, nlerp, turned_about_z
+from langmp.orientation import (
+    heading_rad,
+    nlerp,
+    quaternion_exp,
+    quaternion_multiply,
+    turned_about_z,
+)
 from langmp.safety import SafetyEnvelope, check_trajectory
 from langmp.trajectory import CartesianTrajectory
 
@@ -65,6 +71,47 @@ def holding_orientation(
         trajectory.accelerations,
         turned_about_z(np.broadcast_to(orientation_wxyz, (len(turn), 4)), turn),
     )
+
+
+def oriented_stop(
+    stop: CartesianTrajectory | None,
+    pose: FloatArray,
+    orientation_wxyz: FloatArray,
+    angular_velocity_rad_s: FloatArray,
+    envelope: SafetyEnvelope,
+    start: FloatArray,
+    dt_s: float,
+) -> CartesianTrajectory | None:
+    """The stop of an oriented reference: ``stop`` (the five-DoF stop of its position, or None
+    when it does not move) with the rotation at ``angular_velocity_rad_s`` (3,), base frame,
+    brought to rest too, along its axis, by the same minimum-jerk deceleration at half the
+    envelope's angular acceleration limit; the yaw column follows the orientation's heading.
+    None when nothing moves or the stop leaves ``envelope`` from ``start``."""
+    omega = np.asarray(angular_velocity_rad_s, dtype=np.float64)
+    rate = float(np.linalg.norm(omega))
+    turn_s = MIN_JERK_PEAK_RATE * rate / (0.5 * envelope.max_angular_accel_rad_s2)
+    if stop is None and rate < 1e-6:
+        return None
+    duration = max(turn_s, 0.0 if stop is None else stop.duration_s, 2 * dt_s)
+    n = int(np.ceil(duration / dt_s)) + 1
+    t = np.linspace(0.0, duration, n)
+    if stop is None:
+        positions = np.tile(np.asarray(pose, dtype=np.float64), (n, 1))
+    else:
+        positions = sample_at(stop, t - t[0] + stop.times_s[0])
+    s = np.clip(t / max(turn_s, 1e-9), 0.0, 1.0)
+    travelled = turn_s * (s - (2.5 * s**4 - 3 * s**5 + s**6))
+    q = quaternion_multiply(quaternion_exp(travelled[:, None] * omega), orientation_wxyz)
+    yaw = np.unwrap(heading_rad(q))
+    positions[:, YAW] = yaw + (unwrap_near(float(yaw[0]), float(pose[YAW])) - yaw[0])
+    velocities = np.gradient(positions, t, axis=0)
+    velocities[-1] = 0.0
+    if stop is not None:
+        velocities[0, :YAW] = stop.velocities[0, :YAW]
+    trajectory = CartesianTrajectory(
+        t, positions, velocities, np.gradient(velocities, t, axis=0), q
+    )
+    return trajectory if check_trajectory(trajectory, envelope, start).ok else None
 
 
 def min_jerk(

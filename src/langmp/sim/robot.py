@@ -25,7 +25,7 @@ from langmp.camera import RGBDFrame
 from langmp.constants import GRIPPER, YAW
 from langmp.errors import InvalidInputError
 from langmp.ground_truth import GroundTruthContact, GroundTruthPose, TickListener
-from langmp.orientation import angle_between_rad
+from langmp.orientation import angle_between_rad, angular_velocity_rad_s
 from langmp.robot import (
     TRACKING_YAW_BOUND_RAD,
     AbortKind,
@@ -63,6 +63,7 @@ from langmp.sim.reference import (
     holding_orientation,
     min_jerk,
     min_jerk_duration,
+    oriented_stop,
     sample_oriented_at,
 )
 from langmp.sim.scene_spec import SceneSpec
@@ -437,6 +438,8 @@ class SimRobot:
         self._target_velocity = np.zeros(5)
         """Finite difference of the last two targets: the reference's velocity within execute."""
         self._orientation = None
+        self._angular_velocity = np.zeros(3)
+        """Of the last two oriented targets (rad/s, base frame): what a stop brings to rest."""
         self.hold(self.world.config.settle_s)
 
     # --- internals --------------------------------------------------------------------------
@@ -540,9 +543,22 @@ class SimRobot:
             self.commanded_pose(),
             self._dt,
         )
-        if stop is not None:
-            if self._orientation is not None:
+        if self._orientation is not None:
+            # The rotation comes to rest too; else the stop holds the tilt the tool has.
+            oriented = oriented_stop(
+                stop,
+                self._last_target,
+                self._orientation,
+                self._angular_velocity,
+                self.envelope,
+                self.commanded_pose(),
+                self._dt,
+            )
+            if oriented is not None:
+                return self._track(self._resample(oriented))
+            if stop is not None:
                 stop = holding_orientation(stop, self._orientation)
+        if stop is not None:
             return self._track(self._resample(stop))
         measured = []
         for _ in range(round(duration_s / self._dt)):
@@ -583,7 +599,15 @@ class SimRobot:
         pose = target[:5]
         self._target_velocity = (pose - self._last_target) / self._dt
         self._last_target = np.array(pose, dtype=np.float64)
-        self._orientation = np.array(target[5:9], dtype=np.float64) if len(target) > 5 else None
+        orientation = np.array(target[5:9], dtype=np.float64) if len(target) > 5 else None
+        self._angular_velocity = (
+            angular_velocity_rad_s(
+                np.stack((self._orientation, orientation)), np.array([0, self._dt])
+            )[0]
+            if orientation is not None and self._orientation is not None
+            else np.zeros(3)
+        )
+        self._orientation = orientation
         self._after_tick()
 
     def _after_tick(self) -> None:
