@@ -163,9 +163,12 @@ def test_one_chain_runs_without_reset_records_each_task_and_resumes(tmp_path: Pa
     ran = record["results"]
     assert record["completed"] == next((k for k, r in enumerate(ran) if not r["success"]), len(ran))
     assert len(ran) == min(record["completed"] + 1, CHAIN_LENGTH)  # stops at its first failure
-    for result in ran:
+    for k, result in enumerate(ran):
         summary = json.loads((out / result["run_folder"] / "summary.json").read_text("utf-8"))
         assert summary["success"] == result["success"]
+        transcript = (out / result["run_folder"] / "transcript.jsonl").read_text("utf-8")
+        first = next(json.loads(line) for line in transcript.splitlines() if '"decomposer"' in line)
+        assert bool(first.get("earlier")) == (k > 0)  # the earlier tasks' subtasks carry over
     rates = json.loads((out / "summary.json").read_text("utf-8"))["methods"]["rule-based"]["S"]
     assert rates == list(success_rates([record["completed"]]))
     assert "GPT-5.2 LMP" in (out / "table.md").read_text("utf-8")

@@ -73,6 +73,7 @@ class RunRecorder:
             subtask=subtask.text,
             done=subtask.done,
             reason=subtask.reason,
+            **({"earlier": [s.text for s in request.earlier]} if request.earlier else {}),
         )
         self.folder.write_summary()
 
