@@ -23,10 +23,9 @@ BUTTON_TRIGGER_M: Final = BUTTON_STROKE_M / 2
 SWITCH_TRIGGER_M: Final = SWITCH_STROKE_M / 2
 
 HOUSING_TOP_M: Final = 0.095
-"""Top of the drawer's housing above the table (the LED and the bulb stand on it)."""
+"""Top of the drawer's housing above the table (the LED, the bulb and the switch are on it)."""
 DRAWER_HANDLE_GAP_M: Final = 0.04
-"""Gap between the drawer's front and its handle bar: the closed fingers hook in there (CALVIN's
-handle stands 3 to 4 cm off its drawer)."""
+"""Gap between the drawer's front and its handle bar: the closed fingers hook in there."""
 DRAWER_FRONT_M: Final = 0.13
 """Top of the drawer's front panel above the table, 3.5 cm over the housing."""
 DRAWER_HANDLE_Z_M: Final = 0.11
@@ -37,4 +36,5 @@ PANEL_PROUD_M: Final = 0.009
 """The closed drawer's front panel (8 mm thick, wider than the housing) stands this far out of
 the housing's front."""
 DRAWER_SIZE_M: Final = (0.18, 0.2, 0.07)
-"""The drawer's tray: 18 cm deep, 20 cm wide, 7 cm tall (CALVIN's is about 22 x 30 cm)."""
+"""The drawer's tray: 18 cm deep, 20 cm wide, 7 cm tall (sized for the tabletop's reach, not
+measured from CALVIN's meshes)."""
