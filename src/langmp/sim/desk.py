@@ -3,10 +3,9 @@ LED, a switch wired to a light bulb, and the desk (housing) they are mounted on.
 
 Each moving part is its own scene object (so perception sees "drawer", "sliding door", "button",
 "switch" by name) on one slide joint instead of a free joint (the button's plunger slides in
-its fixed base); the world
-reads the joints and keeps the lights' state (``langmp.sim.world``). Strokes follow CALVIN's
-desk (``calvin_table_D.urdf`` under its scene's 0.8 scaling); where the tabletop differs, the
-constant's docstring says so. Frames: the desk is built with yaw 0, x away from the robot.
+its fixed base); the world reads the joints and keeps the lights' state (``langmp.sim.world``).
+Dimensions are ``langmp.desk_geometry``'s. Frames: the desk is built with yaw 0, x away from
+the robot.
 """
 
 from __future__ import annotations
