@@ -165,9 +165,9 @@ def rate_floor() -> tuple[float, int]:
     return (m.weight_updates / m.shaping_s if m.shaping_s else 0.0), m.weight_updates
 
 
-def tables(trials: int, out: Path) -> str:
+def tables(trials: int, out: Path, selection: str = "moving,dynamic") -> str:
     spec = EvalSpec(
-        tasks=select_tasks("moving,dynamic"),
+        tasks=select_tasks(selection),
         methods=parse_methods("lmp-adapt-jf,lmp-jf"),
         options=MethodOptions(model="rule-based", model_latency="1.0"),
         trials=trials,
@@ -185,8 +185,22 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trials", type=int, default=5)
     parser.add_argument("--no-tables", action="store_true")
+    parser.add_argument("--no-floors", action="store_true")
+    parser.add_argument("--tasks", default="moving,dynamic", help="the tables' tasks")
     parser.add_argument("--out", default=None, help="evaluation folder of the tables")
     args = parser.parse_args()
+    ok = True
+    if not args.no_floors:
+        ok = floors()
+    if not args.no_tables:
+        out = Path(args.out) if args.out else Path(tempfile.mkdtemp(prefix="adapt-bench-"))
+        print(f"Tables II and III, rule-based planner, seeds 0..{args.trials - 1}: {out}")
+        print(tables(args.trials, out, args.tasks).split("## Table II", 1)[-1])
+    print("floors met" if ok else "a floor was missed")
+    return 0 if ok else 1
+
+
+def floors() -> bool:
     ok = True
     updates, misses = goal_update_floor()
     print(f"goal update: {updates} updates, {misses} not applied at the next tick (floor 0)")
@@ -204,12 +218,7 @@ def main() -> int:
     rate, n = rate_floor()
     print(f"update rate at 1 s simulated latency: {rate:.2f} Hz over {n} updates (floor 0.9)")
     ok &= rate >= 0.9
-    if not args.no_tables:
-        out = Path(args.out) if args.out else Path(tempfile.mkdtemp(prefix="adapt-bench-"))
-        print(f"Tables II and III, rule-based planner, seeds 0..{args.trials - 1}: {out}")
-        print(tables(args.trials, out).split("## Table II", 1)[-1])
-    print("floors met" if ok else "a floor was missed")
-    return 0 if ok else 1
+    return ok
 
 
 if __name__ == "__main__":

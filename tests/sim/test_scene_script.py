@@ -56,3 +56,26 @@ def test_an_obstacle_appears_at_its_time_a_target_slides_and_a_restore_replays_i
         robot.hold(0.002)
         np.testing.assert_allclose(bottle(), PARKED_M, atol=0.01)
         assert "bottle" not in driver.event_times_s  # the restore undid the change
+
+
+def test_a_removed_obstacle_is_forgotten_once_its_place_is_seen_empty() -> None:
+    from langmp.agent.config import AgentConfig
+    from langmp.agent.loop import observe_scene
+    from langmp.perception.scene import Visibility
+    from langmp.perception.tracker import without_vanished
+
+    scene = get_task("ball-into-cup-obstacle-removed").scene(0)
+    config = AgentConfig()
+    with SimRobot(scene) as robot:
+        first = observe_scene(robot, config, config.perception)
+        assert first.scene.get("bottle").visibility is Visibility.SEEN
+        kept, gone = without_vanished(first.scene, first.observation.frames["front"])
+        assert gone == () and kept == first.scene  # a bottle in view stays
+        script = SceneScript(events=(ObstacleEvent("bottle", ObstacleChange.REMOVED, 0.05),))
+        ScriptDriver(robot, script).attach()
+        robot.hold(0.1)
+        later = observe_scene(robot, config, config.perception, first.scene)
+    assert later.scene.get("bottle").visibility is Visibility.HIDDEN  # the memory keeps it
+    forgotten, gone = without_vanished(later.scene, later.observation.frames["front"])
+    assert gone == ("bottle",)
+    assert "bottle" not in forgotten.names and "cup" in forgotten.names

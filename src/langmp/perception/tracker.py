@@ -5,16 +5,18 @@ tracking model). Each look gives the scene's objects; ``associate`` picks the on
 continues the track (same label, nearest the prediction, within a gate), and a Kalman filter
 with a constant-velocity model (``cv_predict``, ``cv_update``: state (position_m (3,),
 velocity_m_s (3,)) smooths it. ``TargetTracker`` keeps one track per target name.
+``without_vanished`` forgets a remembered object whose place the camera sees empty.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numpy.typing import NDArray
 
+from langmp.camera import RGBDFrame, project_points
 from langmp.errors import InvalidInputError
 from langmp.perception.scene import SceneObject, SceneState, Visibility
 
@@ -125,3 +127,34 @@ class TargetTracker:
                 self.misses += 1
             self.tracks[name] = predicted
         return dict(self.tracks)
+
+
+def seen_gone(obj: SceneObject, frame: RGBDFrame, margin_m: float = 0.03) -> bool:
+    """Whether ``frame`` sees through where ``obj`` would be: at its top's center and its
+    middle, every pixel in the image measures a depth beyond the object by ``margin_m`` (the
+    table or the floor behind it). Something in front (the arm) proves nothing, so it is kept."""
+    center = np.asarray(obj.position_m, dtype=np.float64)
+    points = np.array([[center[0], center[1], obj.top_height_m], [center[0], center[1], center[2]]])
+    uv, expected_m = project_points(points, frame.camera)
+    h, w = frame.depth_m.shape
+    inside = (expected_m > 0) & (uv[:, 0] >= 0) & (uv[:, 0] < w) & (uv[:, 1] >= 0) & (uv[:, 1] < h)
+    if not np.any(inside):
+        return False
+    measured = frame.depth_m[uv[inside, 1].astype(int), uv[inside, 0].astype(int)]
+    valid = np.isfinite(measured) & (measured > 0)
+    return bool(np.all(valid) and np.all(measured > expected_m[inside] + margin_m))
+
+
+def without_vanished(scene: SceneState, frame: RGBDFrame) -> tuple[SceneState, tuple[str, ...]]:
+    """``scene`` less the objects the memory keeps as hidden but ``frame`` sees gone (an
+    obstacle taken away), and their names. The perception memory keeps what it does not see;
+    a motion adapting to the scene must also notice what left it."""
+    gone = tuple(
+        o.name
+        for o in scene.objects
+        if o.visibility is Visibility.HIDDEN and o.name != scene.held_object and seen_gone(o, frame)
+    )
+    if not gone:
+        return scene, ()
+    kept = tuple(o for o in scene.objects if o.name not in gone)
+    return replace(scene, objects=kept), gone

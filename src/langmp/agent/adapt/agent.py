@@ -25,6 +25,7 @@ from langmp.agent.execution import AnchoredPlan, CheckedExecution, execute_check
 from langmp.agent.loop import LMPAgent, observe_scene
 from langmp.perception import describe_scene
 from langmp.perception.scene import SceneState
+from langmp.perception.tracker import without_vanished
 from langmp.policy.generator import GenerationRequest, Generator, MotionPlan, SequenceRequest
 from langmp.policy.motion_evidence import KEY_FRAMES_PER_MOTION
 
@@ -108,7 +109,13 @@ class AdaptiveLMPAgent(LMPAgent):
         def look(last: SceneState | None) -> tuple[SceneState, float]:
             perceived = observe_scene(self.robot, self.config, self.perception, last)
             self._latest_image = perceived.image
-            return perceived.scene, perceived.observation.time_s
+            frame = perceived.observation.frames[self.config.camera]
+            scene, gone = without_vanished(perceived.scene, frame)
+            if gone:
+                self._record("adapt.vanished", objects=list(gone),
+                             sim_s=round(perceived.observation.time_s, 4))  # fmt: skip
+            self._scene = scene  # the newest look, which the next one merges into
+            return scene, perceived.observation.time_s
 
         regenerate = None
         if self.settings.regenerate and template is not None:
