@@ -72,8 +72,11 @@ def test_a_removed_obstacle_is_forgotten_once_its_place_is_seen_empty() -> None:
         kept, gone = without_vanished(first.scene, first.observation.frames["front"])
         assert gone == () and kept == first.scene  # a bottle in view stays
         script = SceneScript(events=(ObstacleEvent("bottle", ObstacleChange.REMOVED, 0.05),))
-        ScriptDriver(robot, script).attach()
+        driver = ScriptDriver(robot, script)
+        driver.attach()
+        t0 = robot.ground_truth_time_s()
         robot.hold(0.1)
+        assert abs(driver.event_times_s["bottle"] - (t0 + 0.05)) < 0.003  # when, not the last tick
         later = observe_scene(robot, config, config.perception, first.scene)
     assert later.scene.get("bottle").visibility is Visibility.HIDDEN  # the memory keeps it
     forgotten, gone = without_vanished(later.scene, later.observation.frames["front"])

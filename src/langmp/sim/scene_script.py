@@ -268,10 +268,11 @@ class ScriptDriver:
                 data.qvel[v : v + 2] = motion.velocity_m_s(t)
         for event in self.script.events:
             present = event.present(self._clock_s(now, event.after_lift))
-            if self._present.get(event.object) == present and present:
+            previous = self._present.get(event.object)
+            if previous == present and present:
                 continue
-            self._place(event.object, present)
-            if event.object in self._present:  # a change, not the first placement
+            self._place(event.object, present)  # a parked obstacle is held there every tick
+            if previous is not None and previous != present:  # a change, not the first placement
                 if present is (event.change is ObstacleChange.APPEARS):
                     self.event_times_s[event.object] = self.robot.world.time_s
                 else:
