@@ -208,8 +208,9 @@ def floors() -> bool:
     for kind in ("none", "slow", "hang"):
         waited, path_ms, stalled, late, ticks, worst, lag, requests, dropped = loop_floor(kind)
         print(
-            f"control loop, requests {kind:>4}: {waited} of {ticks} ticks waited on a request "
-            f"(longest request path {path_ms:.2f} ms, period 8 ms; floor 0); {requests} requests, "
+            f"control loop, requests {kind:>4}: request path over the 8 ms period in {waited} of "
+            f"{ticks} ticks (longest {path_ms:.2f} ms: a thread start on a loaded machine; a wait "
+            f"for the model would last 3 s or for ever; floor 100 ms); {requests} requests, "
             f"{dropped} dropped; for reference, ticks over their period for any reason: "
             f"{stalled} (longest {1e3 * worst:.0f} ms), behind the clock: {late} (worst "
             f"{1e3 * lag:.0f} ms, perception's renders and this machine's load included)"
