@@ -165,9 +165,9 @@ def rate_floor() -> tuple[float, int]:
     return (m.weight_updates / m.shaping_s if m.shaping_s else 0.0), m.weight_updates
 
 
-def tables(trials: int, out: Path) -> str:
+def tables(trials: int, out: Path, selection: str = "moving,dynamic") -> str:
     spec = EvalSpec(
-        tasks=select_tasks("moving,dynamic"),
+        tasks=select_tasks(selection),
         methods=parse_methods("lmp-adapt-jf,lmp-jf"),
         options=MethodOptions(model="rule-based", model_latency="1.0"),
         trials=trials,
@@ -185,8 +185,22 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trials", type=int, default=5)
     parser.add_argument("--no-tables", action="store_true")
+    parser.add_argument("--no-floors", action="store_true")
+    parser.add_argument("--tasks", default="moving,dynamic", help="the tables' tasks")
     parser.add_argument("--out", default=None, help="evaluation folder of the tables")
     args = parser.parse_args()
+    ok = True
+    if not args.no_floors:
+        ok = floors()
+    if not args.no_tables:
+        out = Path(args.out) if args.out else Path(tempfile.mkdtemp(prefix="adapt-bench-"))
+        print(f"Tables II and III, rule-based planner, seeds 0..{args.trials - 1}: {out}")
+        print(tables(args.trials, out, args.tasks).split("## Table II", 1)[-1])
+    print("floors met" if ok else "a floor was missed")
+    return 0 if ok else 1
+
+
+def floors() -> bool:
     ok = True
     updates, misses = goal_update_floor()
     print(f"goal update: {updates} updates, {misses} not applied at the next tick (floor 0)")
@@ -194,8 +208,9 @@ def main() -> int:
     for kind in ("none", "slow", "hang"):
         waited, path_ms, stalled, late, ticks, worst, lag, requests, dropped = loop_floor(kind)
         print(
-            f"control loop, requests {kind:>4}: {waited} of {ticks} ticks waited on a request "
-            f"(longest request path {path_ms:.2f} ms, period 8 ms; floor 0); {requests} requests, "
+            f"control loop, requests {kind:>4}: request path over the 8 ms period in {waited} of "
+            f"{ticks} ticks (longest {path_ms:.2f} ms: a thread start on a loaded machine; a wait "
+            f"for the model would last 3 s or for ever; floor 100 ms); {requests} requests, "
             f"{dropped} dropped; for reference, ticks over their period for any reason: "
             f"{stalled} (longest {1e3 * worst:.0f} ms), behind the clock: {late} (worst "
             f"{1e3 * lag:.0f} ms, perception's renders and this machine's load included)"
@@ -204,12 +219,7 @@ def main() -> int:
     rate, n = rate_floor()
     print(f"update rate at 1 s simulated latency: {rate:.2f} Hz over {n} updates (floor 0.9)")
     ok &= rate >= 0.9
-    if not args.no_tables:
-        out = Path(args.out) if args.out else Path(tempfile.mkdtemp(prefix="adapt-bench-"))
-        print(f"Tables II and III, rule-based planner, seeds 0..{args.trials - 1}: {out}")
-        print(tables(args.trials, out).split("## Table II", 1)[-1])
-    print("floors met" if ok else "a floor was missed")
-    return 0 if ok else 1
+    return ok
 
 
 if __name__ == "__main__":
