@@ -205,11 +205,12 @@ def _drive(starts: Starts, n_replies: int, n_executed: int, seed: int) -> Counte
         )
         assert _excess_m(tracked, envelope) < 1e-6
         assert _yaw_excess_rad(tracked, envelope) < 1e-6
-        if trajectory.duration_s <= 6.0:
-            accepted.append((which, trajectory))
-    order = rng.permutation(len(accepted))[:n_executed]
-    for index in order:
-        which, trajectory = accepted[index]
+        accepted.append((which, trajectory))
+    # The shortest accepted motions keep the test quick; which replies are accepted varies with
+    # the scene the perception describes, so a fixed duration cut could leave fewer than wanted.
+    shortest = sorted(accepted, key=lambda entry: entry[1].duration_s)[:n_executed]
+    for index in rng.permutation(len(shortest)):
+        which, trajectory = shortest[index]
         robot.restore(starts.snapshots[which][0])
         result = robot.execute(trajectory)  # the robot accepts what the agent's check accepted
         counts["executed"] += 1

@@ -25,7 +25,8 @@ def test_tasks_lists_every_task_with_its_tags_scene_and_checker(
     capsys: pytest.CaptureFixture[str],
 ) -> None:
     code, text = _run(["tasks"], capsys)
-    assert code == 0 and "31 tasks" in text
+    assert code == 0 and "31 Table I tasks and 9 reactive tasks" in text
+    assert "25 chain tasks" in text and "open_drawer: 'open the drawer'" in text
     for word in ("banana-plate-obstacle", "obstacle awareness", "wipe-plate", "12 cm"):
         assert word in text
 

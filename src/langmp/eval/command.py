@@ -239,8 +239,19 @@ def tasks_command(args: argparse.Namespace, console: Console) -> int:
             )
         console.print(f"  checker: {escape(task.checker_line)}", soft_wrap=True)
         console.print(f"  approximations: {escape(task.approximations or 'none')}", soft_wrap=True)
+    from langmp.eval.chains.tasks import DESK_TASKS
+
+    console.print("[bold]chain tasks on the CALVIN-style desk[/bold] (langmp eval --suite chains):")
+    for desk_task in DESK_TASKS:
+        console.print(
+            f"  {escape(desk_task.name)}: {escape(desk_task.instruction)!r}; checker: "
+            f"{escape(desk_task.checker_line)}",
+            soft_wrap=True,
+        )
+    static = len(tasks())
     console.print(
-        f"{len(tasks(reactive=True))} tasks (langmp run --task NAME --seed N; langmp eval "
-        "--tasks ...)"
+        f"{static} Table I tasks and {len(tasks(reactive=True)) - static} reactive tasks (Tables "
+        "II and III): langmp run --task NAME --seed N; langmp eval --tasks ...; "
+        f"{len(DESK_TASKS)} chain tasks"
     )
     return EXIT_OK
