@@ -165,14 +165,14 @@ def rate_floor() -> tuple[float, int]:
     return (m.weight_updates / m.shaping_s if m.shaping_s else 0.0), m.weight_updates
 
 
-def tables(trials: int, out: Path, selection: str = "moving,dynamic") -> str:
+def tables(trials: int, out: Path, selection: str = "moving,dynamic", workers: int = 1) -> str:
     spec = EvalSpec(
         tasks=select_tasks(selection),
         methods=parse_methods("lmp-adapt-jf,lmp-jf"),
         options=MethodOptions(model="rule-based", model_latency="1.0"),
         trials=trials,
         out=out,
-        workers=1,
+        workers=workers,
         video_fps=None,
     )
     started = time.monotonic()
@@ -188,6 +188,7 @@ def main() -> int:
     parser.add_argument("--no-floors", action="store_true")
     parser.add_argument("--tasks", default="moving,dynamic", help="the tables' tasks")
     parser.add_argument("--out", default=None, help="evaluation folder of the tables")
+    parser.add_argument("--workers", type=int, default=1, help="parallel episodes of the tables")
     args = parser.parse_args()
     ok = True
     if not args.no_floors:
@@ -195,7 +196,7 @@ def main() -> int:
     if not args.no_tables:
         out = Path(args.out) if args.out else Path(tempfile.mkdtemp(prefix="adapt-bench-"))
         print(f"Tables II and III, rule-based planner, seeds 0..{args.trials - 1}: {out}")
-        print(tables(args.trials, out, args.tasks).split("## Table II", 1)[-1])
+        print(tables(args.trials, out, args.tasks, args.workers).split("## Table II", 1)[-1])
     print("floors met" if ok else "a floor was missed")
     return 0 if ok else 1
 
