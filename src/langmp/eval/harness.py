@@ -95,19 +95,20 @@ class EvalOutcome:
     crashed: list[str] = field(default_factory=list)
 
 
-def _check_settings(spec: EvalSpec) -> None:
-    path = spec.out / "eval.json"
-    wanted = spec.settings()
+def check_settings(out: Path, wanted: dict[str, Any]) -> None:
+    """Refuse an ``out`` whose recorded settings differ from ``wanted`` (its episodes could not
+    be resumed into the same tables), then record ``wanted`` there."""
+    path = out / "eval.json"
     if path.is_file():
         recorded = json.loads(path.read_text("utf-8"))
         differ = sorted(k for k in wanted if recorded.get(k) != wanted[k])
         if differ:
             shown = ", ".join(f"{k} {recorded.get(k)!r} (now {wanted[k]!r})" for k in differ)
             raise InvalidInputError(
-                f"--out {str(spec.out)!r} holds an evaluation with {shown}; rerun with the same "
+                f"--out {str(out)!r} holds an evaluation with {shown}; rerun with the same "
                 "settings to resume it, or pass a new --out"
             )
-    spec.out.mkdir(parents=True, exist_ok=True)
+    out.mkdir(parents=True, exist_ok=True)
     write_json_atomically(path, json.dumps(wanted, indent=2) + "\n")
 
 
@@ -134,7 +135,7 @@ def run_eval(
     """
     for method in spec.methods:
         method.spec(spec.options)
-    _check_settings(spec)
+    check_settings(spec.out, spec.settings())
     check_methods(spec)
     results = ResultsFile(spec.out / "results.jsonl")
     jobs = spec.jobs()

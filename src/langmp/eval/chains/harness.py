@@ -22,10 +22,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Final
 
-from langmp.agent.records import write_json_atomically
 from langmp.errors import InvalidInputError
 from langmp.eval.chains.runner import ChainJob, ChainRecord, run_chain
 from langmp.eval.chains.table import ChainTable, write_chain_outputs
+from langmp.eval.harness import check_settings
 from langmp.eval.methods import Method, MethodOptions
 
 MAX_CHAINS: Final = 1000
@@ -83,22 +83,6 @@ class ChainOutcome:
     crashed: list[str] = field(default_factory=list)
 
 
-def _check_settings(spec: ChainSpec) -> None:
-    path = spec.out / "eval.json"
-    wanted = spec.settings()
-    if path.is_file():
-        recorded = json.loads(path.read_text("utf-8"))
-        differ = sorted(k for k in wanted if recorded.get(k) != wanted[k])
-        if differ:
-            shown = ", ".join(f"{k} {recorded.get(k)!r} (now {wanted[k]!r})" for k in differ)
-            raise InvalidInputError(
-                f"--out {str(spec.out)!r} holds an evaluation with {shown}; rerun with the same "
-                "settings to resume it, or pass a new --out"
-            )
-    spec.out.mkdir(parents=True, exist_ok=True)
-    write_json_atomically(path, json.dumps(wanted, indent=2) + "\n")
-
-
 def read_chains(path: Path) -> dict[tuple[str, int], ChainRecord]:
     """The finished chains of ``chains.jsonl`` by (method, seed); a torn last line (a crash
     while writing it) is skipped: that chain runs again."""
@@ -128,7 +112,7 @@ def run_chains(spec: ChainSpec, *, on_progress: Progress | None = None) -> Chain
     """Run every unfinished chain of ``spec``, then write the table and the report."""
     for method in spec.methods:
         method.spec(spec.options)
-    _check_settings(spec)
+    check_settings(spec.out, spec.settings())
     path = spec.out / RESULTS
     finished = read_chains(path)
     jobs = spec.jobs()
