@@ -564,7 +564,7 @@ def run_command(args: argparse.Namespace, console: Console) -> int:
         else:
             assert robot is not None
             from langmp.agent.config import AgentConfig
-            from langmp.checkers import checker_for_scene
+            from langmp.app.scenes import scene_checker
             from langmp.video import VideoRecorder
 
             camera = AgentConfig().camera
@@ -575,7 +575,7 @@ def run_command(args: argparse.Namespace, console: Console) -> int:
                 policies,
                 out=spec.out,
                 overwrite=spec.overwrite,
-                checker=checker_for_scene(scene.name) if checked else None,
+                checker=scene_checker(scene.name, spec.instruction) if checked else None,
                 recorder=recorder,
                 scene=scene,
                 seed=spec.seed,
@@ -737,6 +737,7 @@ def plot_command(args: argparse.Namespace, console: Console) -> int:
 
 
 def scenes_command(args: argparse.Namespace, console: Console) -> int:
+    from langmp.app.scenes import DESK_SCENE
     from langmp.checkers import SCENE_TASKS
     from langmp.sim.builtin_scenes import builtin_scenes
 
@@ -753,6 +754,15 @@ def scenes_command(args: argparse.Namespace, console: Console) -> int:
             scene.description,
             task.instruction if task else "-",
         )
+    from langmp.eval.chains.desk_scene import BLOCKS as DESK_BLOCKS
+    from langmp.eval.chains.desk_scene import FIXTURES
+
+    table.add_row(
+        DESK_SCENE,
+        ", ".join((*(o.name for o in FIXTURES), *DESK_BLOCKS)),
+        "the CALVIN-style desk of langmp eval --suite chains, at rest",
+        "any desk task's (langmp tasks)",
+    )
     console.print(table)
     return EXIT_SUCCESS
 

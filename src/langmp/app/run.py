@@ -187,8 +187,6 @@ def run_scene(
     model_options: dict[str, Any] | None = None,
     command: Sequence[str] = (),
     resume: bool = False,
-    scene_script: str = "",
-    history: History | None = None,
 ) -> RunOutcome:
     """``run_agent`` on the MuJoCo tabletop holding ``scene`` (a ``SceneSpec``, or a built-in
     scene's name or a scene file, loaded with ``seed``), with video at ``video_fps`` (None:
@@ -197,8 +195,7 @@ def run_scene(
 
     Give ``policies`` (closed by the caller) or a ``spec`` to build them from (closed here).
     """
-    from langmp.app.scenes import is_builtin, load_scene
-    from langmp.checkers import checker_for_scene
+    from langmp.app.scenes import is_builtin, load_scene, scene_checker
     from langmp.sim import SimRobot
 
     if isinstance(scene, str):
@@ -215,7 +212,7 @@ def run_scene(
                 spec or PolicySpec(), description=robot.description, model_options=model_options
             )
         try:
-            checker = checker_for_scene(scene.name) if checked else None
+            checker = scene_checker(scene.name, instruction) if checked else None
             camera = (config or AgentConfig()).camera
             recorder = VideoRecorder(robot, camera, video_fps) if video_fps else None
             return run_agent(

@@ -3,7 +3,9 @@
 A scene file is JSON: ``{"name": "mine", "objects": [{"name": "cube", "kind": "box",
 "xy_m": [0.5, 0.1], "yaw_rad": 0.3}, ...]}``. Objects that give ``xy_m`` stand exactly there
 (validated: finite, on the reachable table region, no overlaps); the others are placed from the
-seed around them. ``--randomize`` re-draws every pose from the seed.
+seed around them. ``--randomize`` re-draws every pose from the seed. ``calvin-desk`` is the
+CALVIN-style desk of the chains (``langmp.eval.chains.desk_scene``), its blocks drawn from the
+seed; an instruction that is one of its tasks' is judged by that task's oracle.
 """
 
 from __future__ import annotations
@@ -12,11 +14,15 @@ import json
 from pathlib import Path
 from typing import Any, Final
 
+from langmp.checkers.base import TaskChecker
+from langmp.checkers.registry import checker_for_scene
 from langmp.errors import InvalidInputError, UnknownNameError
 from langmp.sim.builtin_scenes import builtin_scenes, get_scene
 from langmp.sim.scene_spec import ObjectSpec, SceneSpec, placement_problems, randomize_poses
 
 MAX_SCENE_FILE_BYTES: Final = 1_000_000
+DESK_SCENE: Final = "calvin-desk"
+"""The chains' desk (``langmp.eval.chains.desk_scene.SCENE_NAME``, checked by a test)."""
 _EXAMPLE: Final = (
     '{"name": "mine", "objects": [{"name": "cube", "kind": "box", "xy_m": [0.5, 0.1]}]}'
 )
@@ -77,6 +83,10 @@ def load_scene(source: str, seed: int, *, randomize: bool = False) -> SceneSpec:
     if not path.is_file():
         if path.suffix == ".json" or "/" in source:
             raise UnknownNameError(f"scene file {source!r} does not exist")
+        if source == DESK_SCENE:
+            from langmp.eval.chains.desk_scene import desk_scene
+
+            return desk_scene(seed)
         return get_scene(source, seed)
     scene, placed = read_scene_file(path)
     keep = () if randomize else placed
@@ -91,4 +101,19 @@ def load_scene(source: str, seed: int, *, randomize: bool = False) -> SceneSpec:
 
 
 def is_builtin(source: str) -> bool:
-    return not Path(source).exists() and source in {s.name for s in builtin_scenes()}
+    names = {s.name for s in builtin_scenes()} | {DESK_SCENE}
+    return not Path(source).exists() and source in names
+
+
+def scene_checker(scene_name: str, instruction: str) -> TaskChecker | None:
+    """A fresh checker for a run of ``instruction`` in the built-in scene ``scene_name``: the
+    scene's own task, or on the desk the task whose instruction it is; None if there is none."""
+    if scene_name != DESK_SCENE:
+        return checker_for_scene(scene_name)
+    from langmp.eval.chains.tasks import DESK_TASKS
+
+    def words(text: str) -> str:
+        return " ".join(text.lower().split())
+
+    wanted = words(instruction)
+    return next((t.make_checker() for t in DESK_TASKS if words(t.instruction) == wanted), None)
