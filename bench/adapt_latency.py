@@ -197,7 +197,8 @@ def main() -> int:
         out = Path(args.out) if args.out else Path(tempfile.mkdtemp(prefix="adapt-bench-"))
         print(f"Tables II and III, rule-based planner, seeds 0..{args.trials - 1}: {out}")
         print(tables(args.trials, out, args.tasks, args.workers).split("## Table II", 1)[-1])
-    print("floors met" if ok else "a floor was missed")
+    if not args.no_floors:
+        print("floors met" if ok else "a floor was missed")
     return 0 if ok else 1
 
 
