@@ -206,11 +206,16 @@ def _drive(starts: Starts, n_replies: int, n_executed: int, seed: int) -> Counte
         assert _excess_m(tracked, envelope) < 1e-6
         assert _yaw_excess_rad(tracked, envelope) < 1e-6
         accepted.append((which, trajectory))
-    # The shortest accepted motions keep the test quick; which replies are accepted varies with
-    # the scene the perception describes, so a fixed duration cut could leave fewer than wanted.
-    shortest = sorted(accepted, key=lambda entry: entry[1].duration_s)[:n_executed]
-    for index in rng.permutation(len(shortest)):
-        which, trajectory = shortest[index]
+    # Motions of at most 6 s keep the test quick. Which replies are accepted varies with the
+    # scene the perception describes, so when too few are that short the shortest others fill in.
+    short = [entry for entry in accepted if entry[1].duration_s <= 6.0]
+    longer = sorted(
+        (entry for entry in accepted if entry[1].duration_s > 6.0),
+        key=lambda entry: entry[1].duration_s,
+    )
+    chosen = [short[i] for i in rng.permutation(len(short))[:n_executed]]
+    chosen += longer[: n_executed - len(chosen)]
+    for which, trajectory in chosen:
         robot.restore(starts.snapshots[which][0])
         result = robot.execute(trajectory)  # the robot accepts what the agent's check accepted
         counts["executed"] += 1
