@@ -115,7 +115,10 @@ def write_request_folder(folder: Path, request: WireRequest) -> None:
                 names.append(name)
     (folder / "schema.json").write_text(json.dumps(request.json_schema, indent=2) + "\n")
     (folder / "request.json").write_text(json.dumps(request.canonical(), indent=1) + "\n")
-    (folder / "request.md").write_text(render_request(request, names))
+    # Renamed into place, so that whoever watches for request.md never reads half of it.
+    partial = folder / "request.md.partial"
+    partial.write_text(render_request(request, names))
+    partial.replace(folder / "request.md")
 
 
 class ManualBackend:
