@@ -17,8 +17,8 @@ if TYPE_CHECKING:
 
 
 @dataclass(frozen=True)
-class AllOf:
-    """Succeeds when every part does; details and problems are those of the failing parts."""
+class _Parts:
+    """What a checker made of parts forwards to each of them: the robot, and the restore."""
 
     parts: tuple[TaskChecker, ...]
     label: str
@@ -38,6 +38,11 @@ class AllOf:
             if restart is not None:
                 restart()
 
+
+@dataclass(frozen=True)
+class AllOf(_Parts):
+    """Succeeds when every part does; details and problems are those of the failing parts."""
+
     def check(self, robot: GroundTruthRobot) -> CheckResult:
         results = [part.check(robot) for part in self.parts]
         metrics = {k: v for r in results for k, v in r.metrics.items()}
@@ -53,20 +58,9 @@ class AllOf:
 
 
 @dataclass(frozen=True)
-class AnyOf:
+class AnyOf(_Parts):
     """Succeeds when one part does ("a block in the drawer": whichever block); when none does,
     the details and problems are those of the part with the fewest problems (the first such)."""
-
-    parts: tuple[TaskChecker, ...]
-    label: str
-
-    @property
-    def name(self) -> str:
-        return self.label
-
-    def attach(self, robot: GroundTruthRobot) -> None:
-        for part in self.parts:
-            part.attach(robot)
 
     def check(self, robot: GroundTruthRobot) -> CheckResult:
         results = [part.check(robot) for part in self.parts]
