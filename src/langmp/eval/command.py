@@ -8,6 +8,7 @@ time left.
 from __future__ import annotations
 
 import argparse
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -204,14 +205,31 @@ def eval_command(args: argparse.Namespace, console: Console) -> int:
 
     with progress:
         outcome = run_eval(spec, on_progress=on_progress)
+    return report_outcome(
+        console, "episodes", outcome.ran, outcome.skipped, spec.out, outcome.table.markdown(),
+        outcome.crashed,
+    )  # fmt: skip
+
+
+def report_outcome(
+    console: Console,
+    units: str,
+    ran: int,
+    skipped: int,
+    out: Path,
+    table_markdown: str,
+    crashed: Sequence[str],
+) -> int:
+    """The end of an evaluation (Table I's or the chains'): what ran, where the tables are,
+    the table itself and the crashes; the exit code says whether anything crashed."""
     console.print(
-        f"ran {outcome.ran} episodes, skipped {outcome.skipped} finished earlier; "
-        f"[green]{escape(str(spec.out / 'table.md'))}[/green], report.html"
+        f"ran {ran} {units}, skipped {skipped} finished earlier; "
+        f"[green]{escape(str(out / 'table.md'))}[/green], report.html"
     )
-    console.print(outcome.table.markdown(), markup=False, highlight=False)
-    for line in outcome.crashed:
+    console.print(table_markdown, markup=False, highlight=False)
+    for line in crashed:
         console.print(f"[red]crashed:[/red] {escape(line)}")
-    return EXIT_CRASHED if outcome.crashed else EXIT_OK
+    return EXIT_CRASHED if crashed else EXIT_OK
 
 
 def tasks_command(args: argparse.Namespace, console: Console) -> int:

@@ -11,12 +11,10 @@ from rich.console import Console
 from rich.markup import escape
 
 from langmp.errors import InvalidInputError
+from langmp.eval.command import report_outcome
 
 if TYPE_CHECKING:
     from langmp.eval.chains.harness import ChainSpec
-
-EXIT_OK = 0
-EXIT_CRASHED = 1
 
 
 def parse_chain_spec(args: argparse.Namespace) -> ChainSpec:
@@ -61,11 +59,7 @@ def chains_command(args: argparse.Namespace, console: Console) -> int:
         )
 
     outcome = run_chains(spec, on_progress=on_progress)
-    console.print(
-        f"ran {outcome.ran} chains, skipped {outcome.skipped} finished earlier; "
-        f"[green]{escape(str(spec.out / 'table.md'))}[/green], report.html"
-    )
-    console.print(outcome.table.markdown(), markup=False, highlight=False)
-    for line in outcome.crashed:
-        console.print(f"[red]crashed:[/red] {escape(line)}")
-    return EXIT_CRASHED if outcome.crashed else EXIT_OK
+    return report_outcome(
+        console, "chains", outcome.ran, outcome.skipped, spec.out, outcome.table.markdown(),
+        outcome.crashed,
+    )  # fmt: skip
