@@ -24,6 +24,7 @@ lint: $(BIN)/.installed
 	$(BIN)/ruff check src tests bench
 	$(BIN)/ruff format --check src tests bench
 	$(BIN)/mypy
+	$(BIN)/lint-imports
 
 # Debian's headless Chromium, which the report test of langmp eval opens (installed when missing).
 browser:

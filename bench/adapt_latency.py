@@ -40,16 +40,18 @@ from langmp.agent.adapt.executor import AdaptiveMotion
 from langmp.agent.adapt.records import MotionAdaptation
 from langmp.agent.adapt.settings import AdaptSettings
 from langmp.agent.config import AgentConfig
-from langmp.agent.execution import execute_checked, rollout_plan
+from langmp.agent.execution import execute_checked
 from langmp.agent.loop import observe_scene
+from langmp.config.options import MethodOptions
 from langmp.dmp import CartesianDMP
 from langmp.eval.harness import EvalSpec, run_eval
-from langmp.eval.methods import MethodOptions, parse_methods
-from langmp.eval.suite import get_task, select_tasks
+from langmp.methods.registry import parse_methods
+from langmp.policy.anchored import rollout_plan
 from langmp.policy.generator import MotionPlan
 from langmp.sim import SimRobot
 from langmp.sim.reference import sample_at
 from langmp.sim.scene_script import SceneScript, ScriptDriver, TargetMotion
+from langmp.tasks.suite import get_task, select_tasks
 
 
 def _motion(
@@ -169,7 +171,7 @@ def tables(trials: int, out: Path, selection: str = "moving,dynamic", workers: i
     spec = EvalSpec(
         tasks=select_tasks(selection),
         methods=parse_methods("lmp-adapt-jf,lmp-jf"),
-        options=MethodOptions(model="rule-based", model_latency="1.0"),
+        options=MethodOptions.parse(model="rule-based", model_latency="1.0"),
         trials=trials,
         out=out,
         workers=workers,

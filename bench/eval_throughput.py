@@ -32,12 +32,13 @@ from typing import Any
 os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("PYOPENGL_PLATFORM", os.environ["MUJOCO_GL"])
 
+from langmp.config.options import MethodOptions
 from langmp.eval.backends import ProcessBackend
 from langmp.eval.episode import EpisodeJob, EpisodeRecord, run_episode
 from langmp.eval.harness import EvalSpec, run_eval, write_outputs
-from langmp.eval.methods import MethodOptions, parse_methods
 from langmp.eval.results import read_results
-from langmp.eval.suite import select_tasks
+from langmp.methods.registry import parse_methods
+from langmp.tasks.suite import select_tasks
 
 CORES = 2
 STAGES: dict[str, list[tuple[str, str]]] = {
@@ -48,9 +49,9 @@ STAGES: dict[str, list[tuple[str, str]]] = {
     "DMP plots": [("langmp.agent.run_folder", "plot_trajectories")],
     "video encoding": [("langmp.video", "write_mp4")],
     "harness (evidence, thumbnail, record)": [
-        ("langmp.eval.episode", "_attempt_evidence"),
-        ("langmp.eval.episode", "seen_positions"),
-        ("langmp.eval.episode", "_save_thumbnail"),
+        ("langmp.run.task", "_attempt_evidence"),
+        ("langmp.run.task", "seen_positions"),
+        ("langmp.run.task", "_save_thumbnail"),
         ("langmp.eval.episode", "assign_failure"),
     ],
 }
@@ -109,7 +110,7 @@ def timed_episode(job: EpisodeJob) -> EpisodeRecord:
 
 def _spec(out: Path, tasks: str, trials: int) -> EvalSpec:
     return EvalSpec(
-        select_tasks(tasks), parse_methods("rule-based"), MethodOptions(), trials, out, CORES
+        select_tasks(tasks), parse_methods("rule-based"), MethodOptions.parse(), trials, out, CORES
     )
 
 

@@ -21,12 +21,17 @@ import numpy as np
 import pytest
 from pydantic import ValidationError
 
-from langmp.agent.execution import rollout_plan
 from langmp.constants import CARTESIAN_DOFS
 from langmp.dmp import CartesianDMP
 from langmp.errors import InvalidInputError, PlanningError
 from langmp.perception.scene import SceneObject, SceneState
-from langmp.policy.generator import DURATION_RANGE_S, DZ_RANGE_M, plan_from_values, schema_for_dmp
+from langmp.policy.anchored import rollout_plan
+from langmp.policy.generator_schema import (
+    DURATION_RANGE_S,
+    DZ_RANGE_M,
+    plan_from_values,
+    schema_for_dmp,
+)
 from langmp.robot import (
     ENVELOPE_TOLERANCE_M,
     TRACKING_POSITION_BOUND_M,

@@ -15,7 +15,7 @@ from langmp.orientation import (
     tilt_rad,
     tool_quaternion,
 )
-from langmp.safety import SafetyEnvelope, check_trajectory, clamp_trajectory
+from langmp.safety import Limit, SafetyEnvelope, check_trajectory, clamp_trajectory
 from langmp.trajectory import CartesianTrajectory, without_settled_tail
 
 
@@ -54,12 +54,12 @@ def test_envelope_refuses_tilt_and_fast_rotation_and_the_five_dof_path_is_untouc
     envelope = SafetyEnvelope()
     assert check_trajectory(_turning(0.3, 2.0), envelope).ok
     steep = check_trajectory(_turning(0.8, 4.0), envelope)
-    assert {v.limit for v in steep.violations} == {"tilt from tool-down (rad)"}
+    assert {v.limit for v in steep.violations} == {Limit.TILT}
     assert "rx and ry weights" in steep.feedback()
     fast = check_trajectory(_turning(0.45, 0.15), envelope)
     limits = {v.limit for v in fast.violations}
-    assert "angular speed between samples (rad/s)" in limits
-    assert "angular acceleration between samples (rad/s^2)" in limits
+    assert Limit.ANGULAR_SPEED_BETWEEN in limits
+    assert Limit.ANGULAR_ACCEL_BETWEEN in limits
     assert "rotates too fast" in fast.feedback()
     # The first orientation must be the robot's, tilt included.
     start = np.array([0.5, 0.0, 0.3, 0.0, 0.0])
@@ -69,7 +69,7 @@ def test_envelope_refuses_tilt_and_fast_rotation_and_the_five_dof_path_is_untouc
         quaternion_exp(np.array([0.3, 0.0, 0.0])), tool_quaternion(0)
     )
     refused = check_trajectory(_turning(0.3, 2.0), envelope, start, tilted_robot)
-    assert [v.limit for v in refused.violations] == ["start orientation offset from robot (rad)"]
+    assert [v.limit for v in refused.violations] == [Limit.START_ORIENTATION_OFFSET]
     # A five-DoF trajectory starts pointing down: from a tilted tool it is refused too.
     plain = CartesianTrajectory(
         np.array([0.0, 1.0]), np.tile(start, (2, 1)), np.zeros((2, 5)), np.zeros((2, 5))

@@ -7,9 +7,9 @@ grasp itself, a half turn (the fingers are symmetric). These are the one place f
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
-FloatArray = NDArray[np.float64]
+from langmp.arrays import FloatArray
 
 
 def unwrap_near(angle_rad: float, reference_rad: float) -> float:

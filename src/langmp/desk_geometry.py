@@ -1,5 +1,5 @@
 """The CALVIN-style desk's dimensions, shared by the simulator that builds it
-(``langmp.sim.desk``) and the rule-based planner that works it: what a person reads off a
+(``langmp.sim.objects.desk``) and the rule-based planner that works it: what a person reads off a
 desk's drawings, in meters. Strokes follow CALVIN's desk (``calvin_table_D.urdf`` at its scene's
 0.8 scaling); where the tabletop's differ, the docstring says so.
 """

@@ -77,6 +77,15 @@ class PlanningError(LangmpError):
     """The policy could not turn the instruction into a subtask or DMP parameters."""
 
 
+class RunBoundError(PlanningError):
+    """A run reached one of Algorithm 1's bounds (``AgentConfig``: subtasks, attempts, model
+    requests, exhaustions of one subtask) and stopped as a failure; ``bound`` names the option."""
+
+    def __init__(self, bound: str, message: str) -> None:
+        super().__init__(message)
+        self.bound = bound
+
+
 class ExecutionError(LangmpError):
     """The robot could not execute a trajectory."""
 

@@ -12,11 +12,9 @@ from dataclasses import dataclass, field
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
-from numpy.typing import NDArray
 
+from langmp.arrays import FloatArray
 from langmp.robot import RobotDescription
-
-FloatArray = NDArray[np.float64]
 
 
 def quat_to_matrix(quat_wxyz: FloatArray) -> FloatArray:

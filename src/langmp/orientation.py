@@ -10,9 +10,9 @@ of its x axis, ``atan2(R[1, 0], R[0, 0])`` as ``langmp.sim.controller.yaw_from_r
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
-FloatArray = NDArray[np.float64]
+from langmp.arrays import FloatArray
 
 
 def quaternion_multiply(a: FloatArray, b: FloatArray) -> FloatArray:

@@ -42,13 +42,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from langmp.angles import unwrap_near
+from langmp.arrays import FloatArray
 from langmp.camera import RGBDFrame
 from langmp.constants import GRIPPER_MAX_OPENING_M, YAW
 from langmp.errors import InvalidInputError
 from langmp.safety import SafetyEnvelope
 from langmp.trajectory import CartesianTrajectory
-
-FloatArray = NDArray[np.float64]
 
 YAW_ZERO_CLOSING_AXIS: Final = "y"
 """At yaw 0 the fingers close along this base axis (see the module docstring)."""
@@ -376,6 +375,18 @@ class Robot(Protocol[SnapshotT]):
         its reference within the watchdog's bounds (the reference settles onto the arm first).
         The tracking watchdog and forbidden contacts abort it smoothly into ``abort`` (see the
         module docstring for the bounds every backend uses).
+
+        Args:
+            trajectory: the reference, sampled in time, in the base frame (m, rad).
+            on_step: called at every control tick with the tick's state; it may replace the
+                rest of the reference (LMP-Adapt).
+
+        Returns:
+            The measured poses, contacts, and whether and why the motion stopped early.
+
+        Raises:
+            EnvelopeViolationError: the trajectory leaves the robot's safety envelope; the
+                robot has not moved.
         """
         ...
 

@@ -9,13 +9,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from numpy.typing import NDArray
 
+from langmp.arrays import FloatArray
 from langmp.constants import CARTESIAN_DOFS, N_CARTESIAN_DOFS, YAW
 from langmp.errors import InvalidInputError
 from langmp.orientation import angle_between_rad, heading_rad
-
-FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)

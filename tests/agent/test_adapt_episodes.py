@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import json
 import threading
-from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -18,16 +17,19 @@ from langmp.agent.adapt.executor import AdaptiveMotion
 from langmp.agent.adapt.records import MotionAdaptation
 from langmp.agent.adapt.settings import AdaptSettings
 from langmp.agent.config import AgentConfig
-from langmp.agent.execution import execute_checked, rollout_plan
+from langmp.agent.execution import execute_checked
 from langmp.agent.loop import observe_scene
-from langmp.app.spec import PolicySpec
+from langmp.config.options import MethodOptions
+from langmp.config.spec import PolicySpec
 from langmp.dmp import CartesianDMP
-from langmp.eval.episode import run_task_episode
-from langmp.eval.suite import get_task
+from langmp.methods.lmp_adapt import adapt_loop
+from langmp.policy.anchored import rollout_plan
 from langmp.policy.generator import MotionPlan
+from langmp.run.task import run_task_episode
 from langmp.sim import SimRobot
 from langmp.sim.reference import sample_at
 from langmp.sim.scene_script import SceneScript, ScriptDriver, TargetMotion
+from langmp.tasks.suite import get_task
 
 pytestmark = pytest.mark.slow
 
@@ -128,9 +130,10 @@ def test_replies_arrive_at_the_simulated_latency() -> None:
 
 def test_an_adaptive_episode_records_its_adaptation(tmp_path: Path) -> None:
     task = get_task("banana-on-plate-obstacle-appears")
-    spec = replace(PolicySpec.parse(), adapt=AdaptSettings(model_latency_s=0.3))
+    spec = PolicySpec.parse()
+    loop = adapt_loop(spec, MethodOptions(model_latency=0.3))
     outcome, _ = run_task_episode(
-        task, spec, 1, tmp_path / "run", video_fps=None, command=[], plots=False
+        task, spec, 1, tmp_path / "run", video_fps=None, command=[], plots=False, loop=loop
     )
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     adapt = summary["adapt"]

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from langmp.agent.records import load_trajectories
-from langmp.app import run_scene
 from langmp.checkers import SCENE_TASKS
 from langmp.models.transcript import read_events
+from langmp.run import run_scene
 from langmp.sim import SceneSpec
 from langmp.sim.builtin_scenes import get_scene
 from records_check import assert_attempt_records, decisions

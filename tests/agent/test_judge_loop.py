@@ -10,6 +10,7 @@ import numpy as np
 from rich.console import Console
 
 from langmp.agent import AgentConfig, LMPAgent, RunFolder, RunSummary
+from langmp.agent.progress import ProgressKind, ProgressLine
 from langmp.policy import HumanJudge, PolicyCall, RuleBasedDecomposer, RuleBasedGenerator
 from langmp.sim import SimRobot
 from langmp.sim.builtin_scenes import get_scene
@@ -38,7 +39,7 @@ def _agent(
 
 def test_feedback_restores_the_snapshot_and_stops_after_three_refinements(tmp_path: Path) -> None:
     """After the third refinement Algorithm 1 moves on (Pi <- Pi u phi_i), but the record says
-    the judge never accepted the subtask."""
+    the judge never accepted the subtask, and it is not counted as completed."""
     robot = SimRobot(get_scene("pick-and-place", 0))
     # GRASP accepted at once; PLACE gets feedback four times: three refinements, then Algorithm 1
     # moves on with the fourth feedback outstanding: recorded as exhausted, not accepted
@@ -60,8 +61,9 @@ def test_feedback_restores_the_snapshot_and_stops_after_three_refinements(tmp_pa
     at_subtask_start: dict[str, np.ndarray] = {}
     restored: list[np.ndarray] = []
 
-    def progress(line: str) -> None:
-        if line.startswith("[subtask 2]") and "retry" not in line:
+    def progress(line: ProgressLine) -> None:
+        starts = line.kind is ProgressKind.STEP and line.text.startswith("[subtask 2]")
+        if starts and "retry" not in line.text:
             at_subtask_start["cube"] = robot.ground_truth_object_poses()["cube"].position_m.copy()
 
     def on_restore() -> None:
@@ -74,7 +76,7 @@ def test_feedback_restores_the_snapshot_and_stops_after_three_refinements(tmp_pa
         result = agent.run("put the cube on the plate")
 
     assert result.finished and result.feedback_rounds == 3
-    assert [s.text for s in result.completed] == ["GRASP(box)", "PLACE(box) TO (plate)"]
+    assert [s.text for s in result.completed] == ["GRASP(box)"]
     assert len(restored) == 3
     for position in restored:  # back in the gripper where PLACE started, not on the plate
         np.testing.assert_allclose(position, at_subtask_start["cube"], atol=1e-9)
@@ -97,6 +99,9 @@ def test_feedback_restores_the_snapshot_and_stops_after_three_refinements(tmp_pa
         ("human", "GRASP(box)", 0, True)
     ] + [("human", "PLACE(box) TO (plate)", k, False) for k in range(4)]
     assert {d["feedback"] for d in judged[1:]} == {"the cube missed the plate"}
+    last = [d for d in decisions(tmp_path) if d["role"] == "decomposer"][-1]
+    assert last["done"] and last["completed"] == ["GRASP(box)"]
+    assert last["exhausted"] == ["PLACE(box) TO (plate)"]  # moved past, not completed
     generated = [d for d in decisions(tmp_path) if d["role"] == "generator"]
     assert [(d["attempt"], d["feedback_rounds"]) for d in generated] == [
         (0, 0),

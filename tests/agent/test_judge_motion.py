@@ -19,9 +19,9 @@ from langmp.constants import CARTESIAN_DOFS
 from langmp.dmp import CartesianDMP
 from langmp.models import RetryPolicy, load_model
 from langmp.policy import HumanJudge
-from langmp.policy.generator import VLMGenerator
 from langmp.policy.judge import JudgeRequest
 from langmp.policy.motion_evidence import MotionEvidence, draw_path_trace
+from langmp.policy.vlm_generator import VLMGenerator
 from langmp.policy.vlm_judge import TRACE_LABEL, VLMJudge
 from langmp.sim import SimRobot
 from langmp.sim.builtin_scenes import get_scene

@@ -8,11 +8,12 @@ from pathlib import Path
 
 from vlm_servers import Step, VLMServer, images_sent, texts_sent
 
-from langmp.app import PolicySpec, run_scene
+from langmp.config import PolicySpec
 from langmp.constants import CARTESIAN_DOFS
 from langmp.perception import perceive
 from langmp.policy.generator import MotionPlan, SequenceRequest
 from langmp.policy.rule_based.generator import RuleBasedGenerator
+from langmp.run import run_scene
 from langmp.sim import SimRobot
 from langmp.sim.builtin_scenes import get_scene
 

@@ -10,9 +10,10 @@ import numpy as np
 from vlm_servers import Step, VLMServer, images_sent, texts_sent
 
 from langmp.agent.config import AgentConfig
-from langmp.app import PolicySpec, run_scene
-from langmp.app.compose import detector_vocabulary
 from langmp.camera import project_points
+from langmp.config import PolicySpec
+from langmp.run import run_scene
+from langmp.run.policies import detector_vocabulary
 from langmp.sim import SimRobot
 from langmp.sim.builtin_scenes import get_scene
 from langmp.sim.objects import LIBRARY

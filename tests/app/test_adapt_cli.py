@@ -8,9 +8,10 @@ from pathlib import Path
 
 import pytest
 
-from langmp.app.cli import EXIT_BAD_INPUT, main
-from langmp.eval.command import parse_eval_spec
-from langmp.eval.episode import EpisodeJob, episode_options, run_command
+from langmp.cli.eval import parse_eval_spec
+from langmp.cli.main import EXIT_BAD_INPUT, main
+from langmp.config.run import RunSpec
+from langmp.eval.episode import EpisodeJob, episode_spec
 
 CASES = [
     (["run", "--task", "banana-on-plate", "--model-latency", "2"], "goes with --adapt"),
@@ -48,7 +49,7 @@ def test_bad_adapt_input_exits_2_with_a_message(
     assert not out.exists()
 
 
-def test_eval_options_reach_the_adaptive_policies_and_their_rerun_command(tmp_path: Path) -> None:
+def test_eval_options_reach_the_adaptive_loop_and_the_episode_spec(tmp_path: Path) -> None:
     args = argparse.Namespace(
         tasks="moving,dynamic", methods="lmp-adapt-jf,lmp-jf", model="rule-based", judge="none",
         detector="sim", policy_server=None, time_limit=60.0, model_latency="3.0", trials=2,
@@ -59,11 +60,8 @@ def test_eval_options_reach_the_adaptive_policies_and_their_rerun_command(tmp_pa
     assert len(spec.tasks) == 9 and [m.name for m in spec.methods] == ["lmp-adapt-jf", "lmp-jf"]
     adapt, plain = spec.methods
     job = EpisodeJob("apple-in-bowl-moving", adapt, 0, spec.options, tmp_path)
-    policies = adapt.spec(episode_options(job))
-    assert policies.adapt is not None and policies.adapt.model_latency_s == 3.0
-    assert plain.spec(episode_options(job)).adapt is None
-    command = run_command(job.task, 0, policies, tmp_path, None)
-    assert command[command.index("--adapt") + 1 : command.index("--adapt") + 3] == [
-        "--model-latency",
-        "3",
-    ]
+    run = episode_spec(job)
+    loop = adapt.loop(run.policies, run.options)
+    assert loop.name == "lmp-adapt" and plain.loop(run.policies, run.options).name == "lmp"
+    saved = RunSpec.from_json(run.to_json())
+    assert saved == run and saved.method == "lmp-adapt-jf" and saved.options.model_latency == 3.0

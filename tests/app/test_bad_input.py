@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from langmp.app.cli import EXIT_BAD_INPUT, main
+from langmp.cli.main import EXIT_BAD_INPUT, main
 
 TASK = "put the banana on the plate"
 
@@ -138,7 +138,7 @@ def _cases(tmp_path: Path) -> list[tuple[list[str], str]]:
             "sets the policies itself",
         ),
         (["run", TASK, "--method", "trajgen", "--model", "openai:gpt-5.2"], "OPENAI_API_KEY"),
-        (["run", "--task", "banana-on-plate", "--method", "openpi"], "needs --policy-server"),
+        (["run", "--task", "banana-on-plate", "--method", "openpi"], "pass --policy-server"),
         (
             ["run", "--task", "banana-on-plate", "--method", "trajgen", "--policy-server", "h:1"],
             "drop --method trajgen",

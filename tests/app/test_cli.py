@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from langmp.app.cli import EXIT_UNCHECKED, main
+from langmp.cli.main import EXIT_UNCHECKED, main
 from records_check import decisions
 
 

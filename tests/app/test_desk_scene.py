@@ -7,10 +7,10 @@ from pathlib import Path
 
 import pytest
 
-from langmp.app.cli import EXIT_UNCHECKED, main
-from langmp.app.scenes import DESK_SCENE, is_builtin, load_scene, scene_checker
-from langmp.eval.chains.desk_scene import SCENE_NAME, desk_scene
-from langmp.eval.chains.tasks import DESK_TASKS
+from langmp.cli.main import EXIT_UNCHECKED, main
+from langmp.run.scenes import DESK_SCENE, is_builtin, load_scene, scene_checker
+from langmp.tasks.desk import DESK_TASKS
+from langmp.tasks.desk_scene import SCENE_NAME, desk_scene
 
 
 def test_the_desk_is_a_builtin_scene_drawn_from_the_seed() -> None:

@@ -14,7 +14,9 @@ from pathlib import Path
 import pytest
 from vlm_servers import Step, VLMServer
 
-from langmp.app.cli import EXIT_BAD_INPUT, EXIT_SUCCESS, EXIT_TASK_FAILED, main, merge_recordings
+from langmp.cli.main import EXIT_BAD_INPUT, EXIT_SUCCESS, EXIT_TASK_FAILED, main
+from langmp.cli.resume import merge_recordings
+from langmp.config import PolicySpec, RunSpec
 
 TASK = "put the cube on the plate"
 
@@ -62,21 +64,27 @@ def test_a_stopped_run_resumes_without_asking_again(
     assert code == EXIT_BAD_INPUT and "finished" in " ".join(capsys.readouterr().err.split())
 
 
+def _spec(cwd: Path) -> str:
+    policies = PolicySpec()
+    return RunSpec(
+        "pick up the cube", "pick-and-place", 0, policies, Path("run"), cwd=cwd
+    ).to_json()
+
+
+def _write(folder: Path, spec: str, summary: str) -> None:
+    (folder / "spec.json").write_text(spec)
+    (folder / "summary.json").write_text(summary)
+
+
 @pytest.mark.parametrize(
     ("make", "message"),
     [
         (lambda d: None, "no langmp run folder"),
-        (lambda d: (d / "summary.json").write_text("{not json"), "no langmp run folder"),
-        (lambda d: (d / "summary.json").write_text('{"task": "x"}'), "no langmp run folder"),
-        (lambda d: (d / "summary.json").write_text('{"command": ["tasks"]}'), "not a run"),
-        (lambda d: (d / "summary.json").write_text('{"command": []}'), "not a run"),
-        (lambda d: (d / "summary.json").write_text('{"command": ["run", "--bogus"]}'), "not a run"),
-        (
-            lambda d: (d / "summary.json").write_text(
-                '{"command": ["run", "pick up the cube"], "cwd": "/no/such/folder"}'
-            ),
-            "which is gone",
-        ),
+        (lambda d: _write(d, "{not json", "{}"), "no langmp run folder"),
+        (lambda d: _write(d, _spec(Path.cwd()), "{not json"), "no langmp run folder"),
+        (lambda d: _write(d, '{"task": "x"}', "{}"), "not a run's spec"),
+        (lambda d: _write(d, '{"instruction": 3}', "{}"), "not a run's spec"),
+        (lambda d: _write(d, _spec(Path("/no/such/folder")), "{}"), "which is gone"),
     ],
 )
 def test_resume_needs_a_run_folder(
@@ -96,7 +104,7 @@ def test_resume_needs_a_run_folder(
 def test_a_killed_run_resumes_to_success(tmp_path: Path) -> None:
     """SIGKILL after the first subtask, then ``--resume``: the run ends as an unbroken one."""
     out = tmp_path / "run"
-    argv = [sys.executable, "-m", "langmp.app.cli", "run", "put the banana on the plate"]
+    argv = [sys.executable, "-m", "langmp.cli.main", "run", "put the banana on the plate"]
     env = {**os.environ, "MUJOCO_GL": "egl", "PYOPENGL_PLATFORM": "egl"}
     process = subprocess.Popen(
         [*argv, "--no-video", "--out", str(out)],
@@ -120,7 +128,7 @@ def test_a_killed_run_resumes_to_success(tmp_path: Path) -> None:
     killed = json.loads((out / "summary.json").read_text())
     assert not killed["finished"] and killed["success"] is None
     resumed = subprocess.run(
-        [sys.executable, "-m", "langmp.app.cli", "run", "--resume", str(out)],
+        [sys.executable, "-m", "langmp.cli.main", "run", "--resume", str(out)],
         env=env,
         capture_output=True,
         text=True,

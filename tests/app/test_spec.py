@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from langmp.app.spec import (
+from langmp.config.run import validate_fps, validate_instruction, validate_seed
+from langmp.config.spec import (
     DetectorSpec,
     JudgeSpec,
     PolicySource,
@@ -12,9 +13,6 @@ from langmp.app.spec import (
     parse_detector,
     parse_judge,
     parse_policy,
-    validate_fps,
-    validate_instruction,
-    validate_seed,
 )
 from langmp.errors import InvalidInputError
 

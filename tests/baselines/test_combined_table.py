@@ -13,15 +13,16 @@ from openpi_stand_in import StandIn, send_chunk, still
 from trajgen_programs import pick_and_place, program_reply, success_reply
 from vlm_servers import Step, VLMServer
 
-from langmp.app.cli import main
+from langmp.cli.main import main
+from langmp.config.options import MethodOptions
 from langmp.constants import CARTESIAN_DOFS
-from langmp.eval.episode import run_task_episode
-from langmp.eval.methods import MethodOptions, get_method
-from langmp.eval.suite import get_task
+from langmp.methods.registry import get_method
 from langmp.perception import perceive
 from langmp.policy.generator import MotionPlan, SequenceRequest
 from langmp.policy.rule_based.generator import RuleBasedGenerator
+from langmp.run.task import run_task_episode
 from langmp.sim import SimRobot
+from langmp.tasks.suite import get_task
 
 TASK = get_task("banana-on-plate")
 COLUMNS = ("LMP", "TrajGen", "pi-0.5", "rule-based")
@@ -71,9 +72,12 @@ def _record(tmp_path: Path) -> Path:
         }
         for name, steps in scripts.items():
             server.script(*steps)
-            spec = get_method(name).spec(MethodOptions(model, judge="sim"))
+            method, options = get_method(name), MethodOptions.parse(model, judge="sim")
+            spec = method.spec(options)
             folder = tmp_path / "recorded" / name
-            outcome, _ = run_task_episode(TASK, spec, 0, folder, video_fps=None, command=[])
+            outcome, _ = run_task_episode(
+                TASK, spec, 0, folder, video_fps=None, command=[], loop=method.loop(spec, options)
+            )
             assert outcome.summary.success, (name, outcome.summary.check, outcome.summary.error)
             assert server.remaining_steps() == 0, name
             transcripts.append((folder / "transcript.jsonl").read_text())

@@ -14,7 +14,6 @@ import pytest
 from openpi_stand_in import METADATA, Reply, StandIn, send_chunk, still
 from websockets.sync.server import ServerConnection
 
-from langmp.app.cli import main
 from langmp.baselines.openpi.client import PolicyClient, server_uri
 from langmp.baselines.openpi.episode import OpenpiConfig, run_openpi
 from langmp.baselines.openpi.libero import (
@@ -25,11 +24,13 @@ from langmp.baselines.openpi.libero import (
     hand_axis_angle_rad,
 )
 from langmp.baselines.openpi.wire import packb, unpackb
+from langmp.cli.main import main
+from langmp.config.options import MethodOptions
 from langmp.errors import InvalidInputError, PolicyServerError
 from langmp.eval.harness import EvalSpec, run_eval
-from langmp.eval.methods import MethodOptions, get_method, parse_methods
-from langmp.eval.suite import get_task, select_tasks
+from langmp.methods.registry import get_method, parse_methods
 from langmp.sim import ObjectSpec, SceneSpec, SimRobot
+from langmp.tasks.suite import get_task, select_tasks
 
 
 @pytest.fixture
@@ -258,11 +259,11 @@ def test_langmp_run_without_a_server_exits_with_bad_input(tmp_path: Path) -> Non
 def test_the_harness_runs_the_openpi_method_into_table_one(stand_in: Any, tmp_path: Path) -> None:
     server = stand_in([send_chunk(still())])
     with pytest.raises(InvalidInputError, match="--policy-server"):
-        get_method("openpi").spec(MethodOptions())
+        get_method("openpi").spec(MethodOptions.parse())
     spec = EvalSpec(
         select_tasks("pick-rightmost-can"),
         parse_methods("openpi"),
-        MethodOptions(policy_server=server.address, time_limit_s=0.5),
+        MethodOptions.parse(policy_server=server.address, time_limit_s=0.5),
         trials=1,
         out=tmp_path / "eval",
         video_fps=None,

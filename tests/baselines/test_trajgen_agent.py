@@ -28,9 +28,9 @@ from langmp.agent.loop import observe_scene
 from langmp.baselines.trajgen.agent import TrajGenAgent, TrajGenConfig
 from langmp.baselines.trajgen.robot_api import RobotApi
 from langmp.baselines.trajgen.sandbox import ProgramStatus, Sandbox, SandboxLimits
-from langmp.eval.suite import get_task
 from langmp.models import load_model
 from langmp.sim import SimRobot
+from langmp.tasks.suite import get_task
 
 FAST = SandboxLimits(cpu_s=1, wall_s=5.0, memory_mb=256)
 TASK = get_task("banana-on-plate")
@@ -128,9 +128,10 @@ def test_errors_go_back_as_tracebacks_and_the_corrections_are_bounded(tmp_path: 
 
 @pytest.mark.slow
 def test_a_canned_program_picks_and_places_then_replays_in_the_harness(tmp_path: Path) -> None:
-    from langmp.eval.episode import run_task_episode
+    from langmp.config.options import MethodOptions
     from langmp.eval.harness import EvalSpec, run_eval
-    from langmp.eval.methods import MethodOptions, get_method, parse_methods
+    from langmp.methods.registry import get_method, parse_methods
+    from langmp.run.task import run_task_episode
 
     folder = tmp_path / "served"
     with VLMServer() as server:
@@ -138,8 +139,10 @@ def test_a_canned_program_picks_and_places_then_replays_in_the_harness(tmp_path:
             Step(program_reply(pick_and_place("banana", "plate"))), Step(success_reply(True))
         )
         model = f"openai-compatible:{server.url}/v1#test-vlm"
-        spec = get_method("trajgen").spec(MethodOptions(model))
-        outcome, _ = run_task_episode(TASK, spec, 0, folder, video_fps=None, command=[])
+        method, options = get_method("trajgen"), MethodOptions.parse(model)
+        spec = method.spec(options)
+        loop = method.loop(spec, options)
+        outcome, _ = run_task_episode(TASK, spec, 0, folder, video_fps=None, command=[], loop=loop)
     assert outcome.check is not None and outcome.check.success, outcome.check
     assert outcome.summary.success and outcome.result.finished
     summary = json.loads((folder / "summary.json").read_text())
@@ -153,7 +156,7 @@ def test_a_canned_program_picks_and_places_then_replays_in_the_harness(tmp_path:
         EvalSpec(
             (TASK,),
             parse_methods("rule-based,trajgen"),
-            MethodOptions(f"replay:{folder / 'transcript.jsonl'}"),
+            MethodOptions.parse(f"replay:{folder / 'transcript.jsonl'}"),
             trials=1,
             out=tmp_path / "eval",
             video_fps=None,

@@ -9,9 +9,9 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np
 
-from langmp.app import run_scene
 from langmp.checkers import SCENE_TASKS, checker_for_scene, default_task
 from langmp.checkers.wipe import WipeChecker
+from langmp.run import run_scene
 from langmp.sim import ObjectSpec, SceneSpec, SimRobot
 from langmp.sim.builtin_scenes import get_scene
 

@@ -14,9 +14,9 @@ from lerobot_reader import load_episode, load_info
 from openpi_stand_in import StandIn, send_chunk, still
 
 from langmp.agent.records import load_trajectories
-from langmp.app.cli import main
-from langmp.eval.suite import get_task
+from langmp.cli.main import main
 from langmp.sim import SimRobot
+from langmp.tasks.suite import get_task
 
 TASK = "pick-left-chip-bag"  # the rule-based planner solves it in 6.7 s of simulated time
 KEY = "observation.images.front"
@@ -158,9 +158,10 @@ def test_a_seed_whose_scene_cannot_be_drawn_is_logged_and_the_next_seed_runs(
     """Seed 0 cannot be drawn; seed 1 runs (openpi on a still stand-in: short, and failed)."""
     from dataclasses import replace
 
+    from langmp.config.options import MethodOptions
     from langmp.demos.record import DemosSpec, read_tried, record_demos
     from langmp.errors import InvalidInputError
-    from langmp.eval.methods import MethodOptions, get_method
+    from langmp.methods.registry import get_method
 
     real = get_task(TASK)
 
@@ -170,7 +171,7 @@ def test_a_seed_whose_scene_cannot_be_drawn_is_logged_and_the_next_seed_runs(
         return real.scene(seed)
 
     server = StandIn([send_chunk(still())])
-    options = MethodOptions(policy_server=server.address, time_limit_s=0.3)
+    options = MethodOptions.parse(policy_server=server.address, time_limit_s=0.3)
     spec = DemosSpec(
         (replace(real, scene=scene),), get_method("openpi"), options, 1, 2, tmp_path / "demos"
     )

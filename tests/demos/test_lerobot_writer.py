@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 import numpy as np
@@ -11,7 +12,7 @@ import pytest
 from lerobot_reader import load_episode, load_info
 
 from langmp.demos.frames import EpisodeFrames, FrameSampler
-from langmp.demos.lerobot_v3 import LeRobotWriter
+from langmp.demos.lerobot_v3 import LeRobotWriter, encode_video
 from langmp.errors import InvalidInputError
 from langmp.sim import ObjectSpec, SceneSpec, SimRobot
 
@@ -121,3 +122,11 @@ def test_the_sampler_keeps_the_branch_the_episode_kept_after_a_restore() -> None
     assert frames.states[-1, 1] > home[1] + 0.05
     np.testing.assert_allclose(frames.actions[-1], aside, atol=1e-3)
     assert frames.images.shape == (7, 240, 320, 3)
+
+
+def test_encoding_leaves_the_scheduling_policy_as_it_was(tmp_path: Path) -> None:
+    """SVT-AV1 raises its caller to SCHED_FIFO 99 where it may (as root); every process started
+    after that inherited it, and busy-waiting BLAS threads then starved the machine."""
+    before = (os.sched_getscheduler(0), os.sched_getparam(0))
+    encode_video(np.zeros((3, 32, 48, 3), np.uint8), tmp_path / "clip.mp4", 10)
+    assert (os.sched_getscheduler(0), os.sched_getparam(0)) == before

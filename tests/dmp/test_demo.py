@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-from langmp.app.cli import main
+from langmp.cli.main import main
 
 
 def test_dmp_demo_writes_a_png_of_all_five_dofs(tmp_path: Path) -> None:

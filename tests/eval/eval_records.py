@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
-from langmp.app.spec import RULE_BASED, PolicySpec
+from dataclasses import dataclass
+
+from langmp.config.options import MethodOptions
+from langmp.config.spec import PolicySource, PolicySpec
 from langmp.eval.episode import EpisodeRecord
-from langmp.eval.methods import MethodOptions
-from langmp.eval.suite import get_task
+from langmp.methods.base import Method
+from langmp.tasks.suite import get_task
 
 
 def episode_record(task: str, method: str, seed: int, success: bool, rounds: int) -> EpisodeRecord:
@@ -31,6 +34,9 @@ def episode_record(task: str, method: str, seed: int, success: bool, rounds: int
     )
 
 
-def rule_based_judged_spec(options: MethodOptions) -> PolicySpec:
+@dataclass(frozen=True)
+class RuleBasedJudged(Method):
     """A method from outside the harness: the rule-based planner refined by ``--judge``."""
-    return PolicySpec.parse(RULE_BASED, RULE_BASED, options.judge, options.detector)
+
+    def make_spec(self, options: MethodOptions) -> PolicySpec:
+        return PolicySpec(PolicySource(), PolicySource(), options.judge, options.detector)

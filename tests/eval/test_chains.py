@@ -12,17 +12,17 @@ import pytest
 
 from langmp.agent.config import AgentConfig
 from langmp.agent.loop import observe_scene
-from langmp.app.cli import main
 from langmp.checkers.desk import JointMoved, LightSwitched
-from langmp.eval.chains.desk_scene import BULB, BUTTON, DRAWER, JOINTS, LED, desk_scene
+from langmp.cli.main import main
 from langmp.eval.chains.sequences import CHAIN_LENGTH, draw_chain, success_rates
 from langmp.eval.chains.start import put_in_state
-from langmp.eval.chains.tasks import DESK_TASKS, DeskState
 from langmp.perception.pipeline import PerceptionConfig
 from langmp.policy.decomposer import DecompositionRequest, _completed_text
 from langmp.policy.rule_based.decomposer import compile_task
 from langmp.policy.subtask import Action, Subtask
 from langmp.sim import SimRobot
+from langmp.tasks.desk import DESK_TASKS, DeskState
+from langmp.tasks.desk_scene import BULB, BUTTON, DRAWER, JOINTS, LED, desk_scene
 
 
 def _push_body(robot: SimRobot, body: str, force_n: tuple[float, float, float], s: float) -> None:

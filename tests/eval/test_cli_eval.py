@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 from eval_records import episode_record
 
-from langmp.app.cli import main
+from langmp.cli.main import main
 from langmp.eval.results import ResultsFile, read_results
 
 

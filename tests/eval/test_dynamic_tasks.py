@@ -6,10 +6,10 @@ from __future__ import annotations
 import numpy as np
 
 from langmp.checkers.undisturbed import Undisturbed
-from langmp.eval.dynamic import DYNAMIC_TASKS, MOVING_TASKS, exempt
-from langmp.eval.suite import select_tasks, tasks
-from langmp.eval.task import Dynamics
 from langmp.sim.scene_script import ObstacleChange, draw_motion
+from langmp.tasks.dynamic import DYNAMIC_TASKS, MOVING_TASKS, exempt
+from langmp.tasks.suite import select_tasks, tasks
+from langmp.tasks.task import Dynamics
 
 
 def test_the_families_select_tables_two_and_three_and_all_stays_table_one() -> None:

@@ -4,13 +4,8 @@ from __future__ import annotations
 
 import dataclasses
 
-from langmp.eval.failures import (
-    RULES,
-    AttemptEvidence,
-    EpisodeEvidence,
-    FailureMode,
-    assign_failure,
-)
+from langmp.eval.failures import RULES, FailureMode, assign_failure
+from langmp.run.evidence import AttemptEvidence, EpisodeEvidence
 
 TRUE = {"banana": (0.57, 0.20), "plate": (0.54, -0.18), "bottle": (0.55, 0.02)}
 
@@ -139,3 +134,20 @@ def test_rules_apply_in_order_perception_first() -> None:
 def test_evidence_round_trips_through_json() -> None:
     evidence = _episode(check_metrics={"offset_m": 0.12})
     assert EpisodeEvidence.from_json(evidence.to_json()) == evidence
+
+
+def test_a_run_stopped_by_a_bound_names_the_bound() -> None:
+    """Its motions may have missed too, but it did not end by itself: the bound says why."""
+    evidence = _episode(
+        finished=False,
+        stopped_by="max_exhaustions_per_subtask",
+        error="stopped: GRASP(banana) was exhausted 2 times",
+        attempts=(AttemptEvidence("GRASP(banana)", "banana", (0.40, 0.40)),),
+    )
+    assignment = assign_failure(evidence)
+    assert assignment is not None
+    assert (assignment.mode, assignment.rule) == (FailureMode.OTHER, "bound")
+    assert "max_exhaustions_per_subtask" in assignment.reason
+    assert EpisodeEvidence.from_json(evidence.to_json()) == evidence
+    old = {k: v for k, v in evidence.to_json().items() if k != "stopped_by"}
+    assert EpisodeEvidence.from_json(old).stopped_by is None  # results.jsonl from before

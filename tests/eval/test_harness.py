@@ -17,9 +17,10 @@ from typing import Any
 
 import pytest
 
+from langmp.config.options import MethodOptions
 from langmp.eval.harness import EvalSpec, run_eval
-from langmp.eval.methods import MethodOptions, parse_methods
-from langmp.eval.suite import select_tasks
+from langmp.methods.registry import parse_methods
+from langmp.tasks.suite import select_tasks
 
 SRC = Path(__file__).resolve().parents[2] / "src"
 TIMES = ("episode_s", "worker_s")
@@ -30,7 +31,7 @@ def _spec(out: Path, **changes: Any) -> EvalSpec:
     return EvalSpec(
         select_tasks("banana-on-plate"),
         parse_methods("rule-based"),
-        MethodOptions(),
+        MethodOptions.parse(),
         trials=2,
         out=out,
         video_fps=2.0,
@@ -49,7 +50,16 @@ def _lines(out: Path) -> list[dict[str, Any]]:
 def _eval(out: Path) -> subprocess.Popen[str]:
     env = dict(os.environ, PYTHONPATH=str(SRC), MUJOCO_GL="egl")
     return subprocess.Popen(
-        [sys.executable, "-m", "langmp.app.cli", "eval", *ARGS, "--out", str(out), "--no-progress"],
+        [
+            sys.executable,
+            "-m",
+            "langmp.cli.main",
+            "eval",
+            *ARGS,
+            "--out",
+            str(out),
+            "--no-progress",
+        ],
         env=env,
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,
@@ -102,7 +112,12 @@ def test_a_killed_eval_resumes_and_keeps_its_finished_episodes(
         folder = out / row["run_folder"]
         summary = json.loads((folder / "summary.json").read_text())
         assert summary["finished"] and summary["success"] == row["success"]
-        assert summary["command"][:3] == ["run", "--task", "banana-on-plate"]
+        spec = json.loads((folder / "spec.json").read_text())
+        assert (spec["task"], spec["method"], spec["seed"]) == (
+            row["task"],
+            "rule-based",
+            row["seed"],
+        )
         assert (folder / "video.mp4").stat().st_size > 0
     for name in (
         "table.md",
@@ -135,17 +150,17 @@ def test_ray_backend_gives_the_results_of_the_process_backend(
 
 def test_a_registered_method_runs_with_the_simulator_judge(tmp_path: Path) -> None:
     """A method registered from outside the harness, judged by ``--judge sim``."""
-    from eval_records import rule_based_judged_spec
+    from eval_records import RuleBasedJudged
 
-    from langmp.eval.methods import Method, register_method
+    from langmp.methods.registry import register_method
 
     method = register_method(
-        Method("planner-sim-judged", "planner+judge", "", False, True, rule_based_judged_spec)
+        RuleBasedJudged("planner-sim-judged", "planner+judge", "", False, True)
     )
     spec = EvalSpec(
         select_tasks("banana-plate-obstacle"),
         (method,),
-        MethodOptions(judge="sim"),
+        MethodOptions.parse(judge="sim"),
         trials=1,
         out=tmp_path / "eval",
         video_fps=None,
@@ -199,7 +214,7 @@ def test_plot_draws_the_plots_an_eval_left_out_from_its_records(
 ) -> None:
     """``langmp eval`` draws no plots by default; ``langmp plot`` draws each attempt's from its
     parameters and trajectories, and points the summary at it."""
-    from langmp.app.cli import main
+    from langmp.cli.main import main
 
     copy = tmp_path / "eval"
     shutil.copytree(parallel / "runs", copy / "runs")

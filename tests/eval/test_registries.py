@@ -8,15 +8,19 @@ import json
 from pathlib import Path
 
 import pytest
-from eval_records import episode_record
+from eval_records import RuleBasedJudged, episode_record
 
+from langmp.config.options import MethodOptions
 from langmp.errors import InvalidInputError, UnknownNameError
-from langmp.eval.episode import EpisodeJob, episode_options
+from langmp.eval.episode import EpisodeJob
 from langmp.eval.harness import EvalSpec
-from langmp.eval.methods import Method, MethodOptions, get_method, parse_methods, rule_based_spec
-from langmp.eval.suite import Tag, get_task, select_tasks, tasks
-from langmp.eval.table_one import ROWS
 from langmp.eval.tables import Provenance, Table, write_tables
+from langmp.methods.registry import (
+    get_method,
+    parse_methods,
+)
+from langmp.tasks.suite import Tag, get_task, select_tasks, tasks
+from langmp.tasks.table_one import ROWS
 
 PAPER_TICKS = (
     "P", "P", "P", "P", "P", "P", "OP", "P", "SP", "", "O", "", "S", "", "O", "", "", "S", "P",
@@ -79,13 +83,13 @@ def test_methods_and_what_they_need() -> None:
         "rule-based",
     ]
     with pytest.raises(InvalidInputError, match="needs a model"):
-        get_method("lmp-jf").spec(MethodOptions())
+        get_method("lmp-jf").spec(MethodOptions.parse())
     with pytest.raises(InvalidInputError, match="lmp-jf"):
-        get_method("lmp").spec(MethodOptions("openai:gpt-5"))
-    spec = get_method("lmp-df").spec(MethodOptions("openai:gpt-5", "vlm:openai:gpt-5"))
+        get_method("lmp").spec(MethodOptions.parse("openai:gpt-5"))
+    spec = get_method("lmp-df").spec(MethodOptions.parse("openai:gpt-5", "vlm:openai:gpt-5"))
     assert spec.decomposer is None and spec.generator.model == "openai:gpt-5"
     assert spec.judge.model == "openai:gpt-5" and spec.ablation == "D/F"
-    jf = get_method("lmp-jf").spec(MethodOptions("openai:gpt-5", "vlm:openai:gpt-5"))
+    jf = get_method("lmp-jf").spec(MethodOptions.parse("openai:gpt-5", "vlm:openai:gpt-5"))
     assert not jf.judge.enabled and jf.decomposer is not None
     with pytest.raises(UnknownNameError, match="rule-based"):
         parse_methods("lmp,octo")
@@ -93,22 +97,24 @@ def test_methods_and_what_they_need() -> None:
 
 def test_manual_models_get_one_request_folder_per_episode(tmp_path: Path) -> None:
     method = get_method("lmp")
-    options = MethodOptions("manual:/answers", "human:/judging")
+    options = MethodOptions.parse("manual:/answers", "human:/judging")
     folders = set()
     for task in ("banana-on-plate", "wipe-plate"):
         for seed in (0, 1):
             job = EpisodeJob(task, method, seed, options, tmp_path)
-            o = episode_options(job)
+            o = job.options.for_episode(job.folder)
             assert o.model == f"manual:/answers/{job.folder}"
-            assert o.judge == f"human:/judging/{job.folder}"
+            assert o.judge.flag() == f"human:/judging/{job.folder}"
             folders.add(o.model)
     assert len(folders) == 4
     with pytest.raises(InvalidInputError, match="console"):
-        EvalSpec(tasks(), (method,), MethodOptions("manual:-", "human"), 1, tmp_path, workers=2)
+        EvalSpec(
+            tasks(), (method,), MethodOptions.parse("manual:-", "human"), 1, tmp_path, workers=2
+        )
 
 
 def test_the_simulator_judge_serves_the_judged_methods_only() -> None:
-    options = MethodOptions("openai:gpt-5", "sim")
+    options = MethodOptions.parse("openai:gpt-5", "sim")
     assert get_method("lmp").spec(options).judge.kind == "sim"
     assert get_method("lmp-df").spec(options).judge.kind == "sim"
     assert not get_method("lmp-jf").spec(options).judge.enabled
@@ -116,7 +122,7 @@ def test_the_simulator_judge_serves_the_judged_methods_only() -> None:
 
 
 def test_table_one_layout_and_numbers_agree_across_files(tmp_path: Path) -> None:
-    lmp = Method("lmp-test", "LMP", "", True, True, rule_based_spec)
+    lmp = RuleBasedJudged("lmp-test", "LMP", "", True, True)
     planner = get_method("rule-based")
     records = (
         episode_record("banana-on-plate", "lmp-test", 0, True, 0),

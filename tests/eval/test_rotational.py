@@ -9,15 +9,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from langmp.app.cli import main
-from langmp.app.spec import PolicySpec
+from langmp.cli.main import main
+from langmp.config.options import MethodOptions
+from langmp.config.spec import JudgeSpec, PolicySpec
 from langmp.dmp import Orientation
 from langmp.errors import InvalidInputError
-from langmp.eval.methods import MethodOptions, get_method
-from langmp.eval.rotational import ROTATIONAL_TASKS
-from langmp.eval.suite import select_tasks
 from langmp.eval.tables import make_provenance
-from langmp.eval.task import Tag
+from langmp.methods.registry import get_method
+from langmp.tasks.rotational import ROTATIONAL_TASKS
+from langmp.tasks.suite import select_tasks
+from langmp.tasks.task import Tag
 
 
 def test_the_rotational_selection_is_eleven_spatial_tasks_each_with_its_reason() -> None:
@@ -31,18 +32,21 @@ def test_the_rotational_selection_is_eleven_spatial_tasks_each_with_its_reason()
 def test_methods_take_the_orientation_and_the_quat_methods_fix_it() -> None:
     euler, quat = get_method("rule-based"), get_method("rule-based-quat")
     assert euler.spec(MethodOptions()).orientation is Orientation.EULER
-    assert euler.spec(MethodOptions(orientation="quaternion")).orientation is Orientation.QUATERNION
+    assert (
+        euler.spec(MethodOptions.parse(orientation="quaternion")).orientation
+        is Orientation.QUATERNION
+    )
     assert quat.spec(MethodOptions()).orientation is Orientation.QUATERNION
-    options = MethodOptions(model="openai:gpt-5.2", judge="sim")
+    options = MethodOptions.parse(model="openai:gpt-5.2", judge="sim")
     assert get_method("lmp-quat").spec(options).orientation is Orientation.QUATERNION
     assert get_method("lmp-jf-quat").uses_model and not get_method("lmp-jf-quat").uses_judge
     with pytest.raises(InvalidInputError, match="--orientation 'roll' is not valid"):
-        euler.spec(MethodOptions(orientation="roll"))
+        euler.spec(MethodOptions.parse(orientation="roll"))
     with pytest.raises(InvalidInputError, match="rolls out yaw DMPs"):
         PolicySpec.parse(
             "rule-based", "openai:gpt-5.2", generator_tools="rollout", orientation="quaternion"
         )
-    provenance = make_provenance((euler, quat), None, "none", 3, MethodOptions())
+    provenance = make_provenance((euler, quat), None, JudgeSpec("none"), 3, MethodOptions())
     assert "orientation: euler (rule-based); quaternion (rule-based-quat)" in provenance.lines()
 
 
@@ -59,7 +63,9 @@ def test_an_eval_of_the_quaternion_planner_records_its_orientation_everywhere(
     summary = json.loads(summary_path.read_text())
     assert summary["orientation"] == "quaternion"
     assert summary["success"] is True  # the simulator's checker
-    assert summary["command"][summary["command"].index("--orientation") + 1] == "quaternion"
+    spec = json.loads((summary_path.parent / "spec.json").read_text())
+    assert spec["method"] == "rule-based-quat"
+    assert spec["policies"]["orientation"] == "quaternion"  # what --resume runs again
     attempts = sorted(summary_path.parent.glob("attempts/*.npz"))
     assert attempts
     for path in attempts:

@@ -8,11 +8,11 @@ import re
 import numpy as np
 import pytest
 
-from langmp.agent.execution import rollout_plan
 from langmp.dmp import CartesianDMP
 from langmp.perception import describe_scene, perceive
 from langmp.perception.describe import describe_held_geometry
 from langmp.perception.scene import SceneObject, SceneState
+from langmp.policy.anchored import rollout_plan
 from langmp.policy.generator import SequenceRequest
 from langmp.policy.rule_based.generator import RuleBasedGenerator
 from langmp.robot import EndEffectorState

@@ -21,7 +21,7 @@ import pytest
 from langmp.agent import LMPAgent
 from langmp.agent.execution import describe_execution
 from langmp.perception import PerceptionConfig, find_held_object
-from langmp.perception.scene import Relation, SceneObject, SceneState, Visibility
+from langmp.perception.scene import SceneObject, SceneState, SupportRelation, Visibility
 from langmp.policy import RuleBasedDecomposer, RuleBasedGenerator
 from langmp.sim import ObjectSpec, SceneSpec, SimRobot
 from langmp.sim.assets.panda import MAX_GRIPPER_WIDTH_M
@@ -172,7 +172,7 @@ def test_a_ball_dropped_into_the_cup_is_in_the_cup() -> None:
     robot.hold(1.0)
     look = agent.perceive("dropped")
     found = _one(look.scene, "ball")
-    assert found.support is not None and found.support.relation is Relation.IN
+    assert found.support is not None and found.support.relation is SupportRelation.IN
     assert "ball in the cup" in look.description
     assert np.linalg.norm(found.position_m[:2] - _true_center(robot, ball)[:2]) < 0.02
 
@@ -184,7 +184,7 @@ def test_a_box_on_the_plate_is_on_the_plate_with_its_own_height() -> None:
     _set_free_pose(robot, "cube", (*PLATE.xy_m, 0.016), np.array([1.0, 0, 0, 0]))
     look = _agent(robot).perceive("stacked")
     found = _one(look.scene, "box")
-    assert found.support is not None and found.support.relation is Relation.ON
+    assert found.support is not None and found.support.relation is SupportRelation.ON
     assert "box on the plate" in look.description
     assert abs(float(found.extent_m[2]) - box.resolved_size_m[2]) < 0.004
     assert abs(float(found.position_m[2]) - _true_center(robot, box)[2]) < 0.004

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 from scenes import banana_scene, obj, scene
 
-from langmp.agent.execution import rollout_plan
 from langmp.constants import GRIPPER, Z
 from langmp.dmp import CartesianDMP
 from langmp.perception.scene import SceneState
+from langmp.policy.anchored import rollout_plan
 from langmp.policy.generator import GenerationRequest
 from langmp.policy.rule_based.feedback import (
     CLEARANCE_STEP_M,
@@ -17,7 +17,9 @@ from langmp.policy.rule_based.feedback import (
     SHIFT_STEP_M,
     interpret_feedback,
 )
-from langmp.policy.rule_based.generator import RuleBasedGenerator, arm_state, fit_motion
+from langmp.policy.rule_based.fitting import fit_motion
+from langmp.policy.rule_based.generator import RuleBasedGenerator
+from langmp.policy.rule_based.motions.context import arm_state
 from langmp.policy.subtask import parse_and_validate
 from langmp.trajectory import CartesianTrajectory
 

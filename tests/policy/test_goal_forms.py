@@ -14,21 +14,16 @@ import pytest
 from scenes import banana_scene, obj, scene
 from vlm_servers import Step, VLMServer, texts_sent
 
-from langmp.agent.execution import rollout_plan
-from langmp.app import run_scene
-from langmp.app.spec import PolicySpec
+from langmp.config.options import MethodOptions
+from langmp.config.spec import PolicySpec
 from langmp.constants import CARTESIAN_DOFS
 from langmp.dmp import CartesianDMP
 from langmp.errors import InvalidInputError, ReplyValidationError, UnknownObjectError
-from langmp.eval.methods import MethodOptions, get_method
+from langmp.methods.registry import get_method
 from langmp.models import RetryPolicy, load_model
 from langmp.perception import perceive
-from langmp.policy.generator import (
-    GenerationRequest,
-    MotionPlan,
-    SequenceRequest,
-    VLMGenerator,
-)
+from langmp.policy.anchored import rollout_plan
+from langmp.policy.generator import GenerationRequest, MotionPlan, SequenceRequest
 from langmp.policy.goal import (
     GoalAnchor,
     GoalForm,
@@ -42,6 +37,8 @@ from langmp.policy.goal import (
 from langmp.policy.rule_based.generator import RuleBasedGenerator
 from langmp.policy.rule_based.tabletop import TABLETOP_DESCRIPTION
 from langmp.policy.subtask import parse_and_validate
+from langmp.policy.vlm_generator import VLMGenerator
+from langmp.run import run_scene
 from langmp.safety import check_trajectory
 from langmp.sim import SimRobot
 from langmp.sim.builtin_scenes import get_scene
@@ -206,7 +203,7 @@ def test_bad_values_are_refused(server: VLMServer) -> None:
 
 
 def test_the_goal_form_is_a_method_variant_and_a_recorded_switch() -> None:
-    options = MethodOptions(model="replay:/nonexistent.jsonl", judge="sim")
+    options = MethodOptions.parse(model="replay:/nonexistent.jsonl", judge="sim")
     assert get_method("lmp").spec(options).goal_form is GoalForm.PAPER
     assert get_method("lmp-anchors").spec(options).goal_form is GoalForm.EXTENDED
     assert get_method("lmp-anchors-jf").spec(options).judge.kind == "none"
@@ -255,7 +252,7 @@ def test_an_lmp_anchors_run_places_from_the_table_center(tmp_path: Path) -> None
             Step(json.dumps({"reasoning": "r", "subtask": "done"})),
         )
         spec = get_method("lmp-anchors-jf").spec(
-            MethodOptions(model=f"openai-compatible:{server.url}/v1#test-vlm")
+            MethodOptions.parse(model=f"openai-compatible:{server.url}/v1#test-vlm")
         )
         outcome = run_scene(
             "put the cube on the plate",
@@ -273,20 +270,20 @@ def test_an_lmp_anchors_run_places_from_the_table_center(tmp_path: Path) -> None
     np.testing.assert_allclose(placed["goal"][:2], plate[:2], atol=1e-6)
 
 
-def test_the_command_line_switches_reach_the_spec_and_the_resume_command(tmp_path: Path) -> None:
-    from langmp.app.cli import build_parser, parse_run_spec
-    from langmp.eval.episode import run_command
+def test_the_command_line_switches_reach_the_spec_and_its_json(tmp_path: Path) -> None:
+    from langmp.cli.main import build_parser
+    from langmp.cli.run import parse_run_spec
+    from langmp.config.run import RunSpec
 
     model = "openai-compatible:http://127.0.0.1:9/v1#m"
     args = build_parser().parse_args(
         ["run", "push the banana", "--decomposer", model, "--generator", model, "--goal-form",
          "extended", "--image-overlay", "--image-width", "640", "--out", str(tmp_path / "r")]
     )  # fmt: skip
-    policies = parse_run_spec(args).policies
+    spec = parse_run_spec(args)
+    policies = spec.policies
     assert policies.goal_form is GoalForm.EXTENDED
     assert policies.image_view.overlay and policies.image_view.width_px == 640
-    command = run_command("push the banana", 0, policies, tmp_path / "r", None)
-    assert command[command.index("--goal-form") + 1] == "extended"
-    assert "--image-overlay" in command and command[command.index("--image-width") + 1] == "640"
-    plain = run_command("push the banana", 0, PolicySpec.parse(model, model), tmp_path, None)
-    assert "--goal-form" not in plain and "--image-overlay" not in plain
+    saved = RunSpec.from_json(spec.to_json()).policies
+    assert saved == policies and saved.goal_form is GoalForm.EXTENDED
+    assert saved.image_view.width_px == 640

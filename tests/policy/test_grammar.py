@@ -6,7 +6,7 @@ import pytest
 from scenes import banana_scene, fruit_scene, obj, scene
 
 from langmp.policy.rule_based.decomposer import compile_task
-from langmp.policy.rule_based.grammar import InstructionParseError, parse_instruction
+from langmp.policy.rule_based.grammar.parser import InstructionParseError, parse_instruction
 from langmp.policy.subtask import Action
 
 

@@ -17,7 +17,7 @@ from langmp.constants import CARTESIAN_DOFS
 from langmp.dmp import CartesianDMP
 from langmp.errors import InvalidInputError
 from langmp.models import RetryPolicy, load_model
-from langmp.policy.generator import GenerationRequest, VLMGenerator
+from langmp.policy.generator import GenerationRequest
 from langmp.policy.image_view import (
     AXIS_COLORS,
     ImageView,
@@ -27,6 +27,7 @@ from langmp.policy.image_view import (
 )
 from langmp.policy.rule_based.tabletop import TABLETOP_DESCRIPTION
 from langmp.policy.subtask import parse_and_validate
+from langmp.policy.vlm_generator import VLMGenerator
 from langmp.sim import SimRobot
 from langmp.sim.builtin_scenes import get_scene
 

@@ -10,7 +10,7 @@ from langmp.constants import TCP_MIN_HEIGHT_M
 from langmp.dmp import CartesianDMP
 from langmp.errors import InvalidInputError
 from langmp.policy.generator import MotionPlan
-from langmp.policy.rule_based.generator import min_path_height_m, min_safe_height_m
+from langmp.policy.rule_based.motions.context import min_path_height_m, min_safe_height_m
 from langmp.safety import SafetyEnvelope
 
 N_BASIS = CartesianDMP().n_basis

@@ -14,7 +14,8 @@ from langmp.errors import PlanningError
 from langmp.perception.scene import SceneObject, SceneState
 from langmp.policy.goal import goal_for
 from langmp.policy.rule_based.fit_check import WAYPOINT_TOLERANCE_M
-from langmp.policy.rule_based.generator import arm_state, fit_motion, min_safe_height_m
+from langmp.policy.rule_based.fitting import fit_motion
+from langmp.policy.rule_based.motions.context import arm_state, min_safe_height_m
 from langmp.policy.rule_based.tabletop import TABLETOP_DESCRIPTION
 from langmp.policy.subtask import parse_and_validate
 from langmp.robot import RobotDescription, ToolGeometry

@@ -17,15 +17,11 @@ from langmp.dmp import CartesianDMP, Orientation
 from langmp.dmp.facts import orientation_facts
 from langmp.errors import InvalidInputError
 from langmp.models import RetryPolicy, load_model
-from langmp.policy.generator import (
-    GenerationRequest,
-    MotionPlan,
-    OrientationPlan,
-    VLMGenerator,
-    schema_for_dmp,
-)
+from langmp.policy.generator import GenerationRequest, MotionPlan, OrientationPlan
+from langmp.policy.generator_schema import schema_for_dmp
 from langmp.policy.grounding import render_grounding
 from langmp.policy.subtask import parse_subtask
+from langmp.policy.vlm_generator import VLMGenerator
 
 FAST = RetryPolicy(max_attempts=2, request_timeout_s=3.0, total_timeout_s=8.0)
 DMP = CartesianDMP()

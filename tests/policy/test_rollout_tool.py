@@ -12,17 +12,18 @@ import numpy as np
 import pytest
 from vlm_servers import Step, VLMServer
 
-from langmp.agent.execution import rollout_plan
-from langmp.app.spec import PolicySpec
+from langmp.config.options import MethodOptions
+from langmp.config.spec import PolicySpec
 from langmp.constants import CARTESIAN_DOFS
 from langmp.dmp import CartesianDMP
 from langmp.errors import InvalidInputError
-from langmp.eval.methods import MethodOptions, get_method
+from langmp.methods.registry import get_method
 from langmp.models import RetryPolicy, load_model
 from langmp.models.transcript import read_events
 from langmp.perception import perceive
+from langmp.policy.anchored import rollout_plan
 from langmp.policy.calls import PolicyCall
-from langmp.policy.generator import GenerationRequest, MotionPlan, VLMGenerator
+from langmp.policy.generator import GenerationRequest, MotionPlan
 from langmp.policy.rollout_tool import (
     GeneratorTool,
     generator_tools,
@@ -31,6 +32,7 @@ from langmp.policy.rollout_tool import (
 )
 from langmp.policy.rule_based.generator import RuleBasedGenerator
 from langmp.policy.subtask import parse_subtask
+from langmp.policy.vlm_generator import VLMGenerator
 from langmp.sim import SimRobot
 from langmp.sim.builtin_scenes import get_scene
 
@@ -146,13 +148,14 @@ def test_tools_are_a_switch_of_model_generators() -> None:
         parse_generator_tools("simulate")
     with pytest.raises(InvalidInputError, match="--max-tool-calls"):
         PolicySpec.parse(model, model, generator_tools="rollout", max_tool_calls=0)
-    options = MethodOptions(model=model, judge="sim")
+    options = MethodOptions.parse(model=model, judge="sim")
     assert get_method("lmp-rollout").spec(options).generator.tools == (GeneratorTool.ROLLOUT,)
     assert get_method("lmp").spec(options).generator.tools == ()
 
 
 def test_langmp_run_takes_the_switch() -> None:
-    from langmp.app.cli import build_parser, parse_run_spec
+    from langmp.cli.main import build_parser
+    from langmp.cli.run import parse_run_spec
 
     argv = ["run", "put the cube on the plate", "--generator", "openai:gpt-test"]
     switches = ["--generator-tools", "rollout", "--max-tool-calls", "3"]
@@ -165,17 +168,18 @@ def test_langmp_run_takes_the_switch() -> None:
     assert parse_run_spec(build_parser().parse_args(argv)).policies.generator.tools == ()
 
 
-def test_the_resume_command_of_an_episode_keeps_the_tools(tmp_path: Path) -> None:
-    """``langmp eval``'s run folders record the ``langmp run`` command that reruns them; a
-    method with the rollout tool must rerun with it."""
-    from langmp.app.cli import _suite_task, build_parser, parse_run_spec
-    from langmp.eval.episode import run_command
-    from langmp.eval.methods import MethodOptions, get_method
+def test_the_spec_of_an_episode_keeps_the_tools(tmp_path: Path) -> None:
+    """``langmp eval``'s run folders hold the ``spec.json`` that ``--resume`` reruns; a method
+    with the rollout tool must rerun with it."""
+    from langmp.config.options import MethodOptions
+    from langmp.config.run import RunSpec
+    from langmp.eval.episode import EpisodeJob, episode_spec
+    from langmp.methods.registry import get_method
 
-    spec = get_method("lmp-jf-rollout").spec(MethodOptions(model="openai:gpt-test"))
-    command = run_command("banana-on-plate", 0, spec, tmp_path / "r", None, plots=False)
-    args = build_parser().parse_args(command)
-    _suite_task(args)
-    rerun = parse_run_spec(args)
-    assert rerun.policies.generator == spec.generator
+    method = get_method("lmp-jf-rollout")
+    options = MethodOptions.parse(model="openai:gpt-test")
+    spec = episode_spec(EpisodeJob("banana-on-plate", method, 0, options, tmp_path))
+    rerun = RunSpec.from_json(spec.to_json())
+    assert rerun.policies.generator == method.spec(options).generator
+    assert rerun.policies.generator.tools == (GeneratorTool.ROLLOUT,)
     assert not rerun.plots

@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 from scenes import obj, scene
 
-from langmp.agent.execution import rollout_plan
 from langmp.constants import GRIPPER, YAW, Z
 from langmp.dmp import CartesianDMP
 from langmp.errors import PlanningError
 from langmp.perception.scene import SceneState
+from langmp.policy.anchored import rollout_plan
 from langmp.policy.generator import GenerationRequest
 from langmp.policy.rule_based.decomposer import compile_task
 from langmp.policy.rule_based.generator import RuleBasedGenerator

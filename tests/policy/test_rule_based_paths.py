@@ -6,13 +6,15 @@ import numpy as np
 import pytest
 from scenes import banana_scene, obj, scene
 
-from langmp.agent.execution import rollout_plan
 from langmp.constants import GRIPPER, Z
 from langmp.dmp import CartesianDMP
 from langmp.perception.scene import SceneState
+from langmp.policy.anchored import rollout_plan
 from langmp.policy.generator import GenerationRequest, SequenceRequest
 from langmp.policy.rule_based.decomposer import compile_task
-from langmp.policy.rule_based.generator import RuleBasedGenerator, arm_state, fit_motion
+from langmp.policy.rule_based.fitting import fit_motion
+from langmp.policy.rule_based.generator import RuleBasedGenerator
+from langmp.policy.rule_based.motions.context import arm_state
 from langmp.policy.subtask import parse_and_validate
 from langmp.safety import check_trajectory
 from langmp.sim.assets.panda import PANDA_TABLETOP_ENVELOPE

@@ -12,14 +12,15 @@ import numpy as np
 import pytest
 
 from langmp.agent import LMPAgent
-from langmp.app.cli import EXIT_BAD_INPUT, main
-from langmp.app.spec import JudgeSpec, parse_judge
 from langmp.checkers import checker_for_scene, default_task
 from langmp.checkers.base import TaskChecker
+from langmp.cli.main import EXIT_BAD_INPUT, main
+from langmp.config.spec import JudgeSpec, parse_judge
 from langmp.policy import RuleBasedDecomposer, RuleBasedGenerator
 from langmp.policy.calls import PolicyCall
 from langmp.policy.judge import JudgeRequest, Verdict
 from langmp.policy.sim_judge import SIM_JUDGE_NAME, SimJudge
+from langmp.policy.subtask import parse_subtask
 from langmp.robot import EndEffectorState, ExecutionResult, Observation, RobotDescription
 from langmp.sim import ObjectSpec, SceneSpec, SimRobot
 from langmp.sim.builtin_scenes import get_scene
@@ -36,7 +37,8 @@ def assert_observer_words(text: str) -> None:
 
 
 def judge_subtask(judge: SimJudge, subtask: str) -> Verdict:
-    verdict = judge.judge(JudgeRequest("the task", subtask, "", ""))
+    request = JudgeRequest("the task", subtask, "", "", parsed_subtask=parse_subtask(subtask))
+    verdict = judge.judge(request)
     assert_observer_words(verdict.feedback or "")
     return verdict
 
@@ -181,19 +183,44 @@ def test_hitting_the_bottle_is_reported() -> None:
         assert_observer_words(text)
 
 
-def test_a_knocked_bystander_and_a_tipped_push_are_described() -> None:
+def _toppled_can() -> Robot:
+    """A push of the can, high and fast: it topples."""
     scene = SceneSpec((ObjectSpec("can", "can", (0.5, 0.0)), ObjectSpec("cup", "cup", (0.5, 0.2))))
     setup = Robot(scene)
     xy = setup.xy("can")
     setup.move(xy + np.array([-0.10, 0.0]), 0.25, 1.0)
     setup.move(xy + np.array([-0.10, 0.0]), 0.10, 1.0)
-    setup.move(xy + np.array([0.12, 0.0]), 0.10, 1.0)  # high and fast: topples it
+    setup.move(xy + np.array([0.12, 0.0]), 0.10, 1.0)
+    return setup
+
+
+def test_a_knocked_bystander_and_a_tipped_push_are_described() -> None:
+    setup = _toppled_can()
     verdict = judge_subtask(setup.judge, "PUSH_FORWARD(can)")
     assert not setup.robot.ground_truth_object_poses()["can"].up_axis[2] > 0.7
     assert verdict.feedback is not None
     assert verdict.feedback.startswith("The can tipped over instead of sliding."), verdict.feedback
     verdict = judge_subtask(setup.judge, "PUSH_FORWARD(cup)")
     assert verdict.feedback == "The cup did not move.", verdict.feedback
+
+
+@pytest.mark.parametrize(
+    ("task", "accepted"),
+    [("knock over the can", True), ("please topple the can", True), ("knock over the cup", False)],
+)
+def test_a_push_that_tips_what_the_task_says_to_knock_over_is_accepted(
+    task: str, accepted: bool
+) -> None:
+    """The subtask is judged by its intent in the task: the same toppling push is a fault when
+    the can should slide, and the goal when the task is to knock the can over."""
+    setup = _toppled_can()
+    subtask = "PUSH_FORWARD(can)"
+    verdict = setup.judge.judge(
+        JudgeRequest(task, subtask, "", "", parsed_subtask=parse_subtask(subtask))
+    )
+    assert verdict.success is accepted, verdict.feedback
+    if not accepted:
+        assert (verdict.feedback or "").startswith("The can tipped over instead of sliding.")
 
 
 def test_sim_parses_as_the_scripted_judge() -> None:
@@ -271,7 +298,7 @@ def test_the_sim_judge_on_a_robot_without_ground_truth_is_refused_before_the_run
 
 
 def _suite_robot(task_name: str, seed: int) -> tuple[Robot, list[str]]:
-    from langmp.eval.suite import get_task
+    from langmp.tasks.suite import get_task
 
     task = get_task(task_name)
     scene = task.scene(seed)

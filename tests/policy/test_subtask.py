@@ -6,8 +6,10 @@ import pytest
 from scenes import banana_scene, fruit_scene
 
 from langmp.errors import PlanningError, UnknownObjectError
-from langmp.policy.rule_based.generator import builder_for
-from langmp.policy.rule_based.grammar import Ordinal, Relative, Superlative, parse_reference
+from langmp.policy.rule_based.grammar.intent import Ordinal, Relative
+from langmp.policy.rule_based.grammar.lexicon import Superlative
+from langmp.policy.rule_based.grammar.parser import parse_reference
+from langmp.policy.rule_based.motions.registry import builder_for
 from langmp.policy.subtask import (
     Action,
     Direction,

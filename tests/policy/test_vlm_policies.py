@@ -18,7 +18,8 @@ from langmp.models import RetryPolicy, load_model
 from langmp.models.transcript import read_events
 from langmp.policy.calls import PolicyCall
 from langmp.policy.decomposer import DecompositionRequest, VLMDecomposer
-from langmp.policy.generator import SequenceRequest, VLMGenerator
+from langmp.policy.generator import SequenceRequest
+from langmp.policy.vlm_generator import VLMGenerator
 
 FAST = RetryPolicy(max_attempts=2, request_timeout_s=3.0, total_timeout_s=8.0)
 

@@ -14,11 +14,12 @@ import numpy as np
 import pytest
 
 from langmp.agent.config import AgentConfig
-from langmp.app import PolicySpec, build_policies, run_agent
-from langmp.app.cli import main
 from langmp.checkers import SCENE_TASKS, checker_for_scene
+from langmp.cli.main import main
+from langmp.config import PolicySpec
 from langmp.constants import GRIPPER
 from langmp.pybullet import PyBulletRobot
+from langmp.run import build_policies, run_agent
 from langmp.sim import SceneSpec, SimRobot
 from langmp.sim.builtin_scenes import get_scene
 from langmp.video import VideoRecorder

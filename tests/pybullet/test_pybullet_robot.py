@@ -10,7 +10,7 @@ from langmp.errors import UnknownNameError
 from langmp.ground_truth import GroundTruthRobot
 from langmp.pybullet import PyBulletRobot
 from langmp.robot import Robot
-from langmp.safety import EnvelopeViolationError
+from langmp.safety import EnvelopeViolationError, Limit
 from langmp.sim import ObjectSpec, SceneSpec, min_jerk
 from langmp.sim.reference import circle_trajectory, sample_at
 
@@ -54,7 +54,7 @@ def test_envelope_violation_is_refused_before_anything_moves() -> None:
         box_before = robot.ground_truth_object_poses()["box"].position_m
         with pytest.raises(EnvelopeViolationError) as refused:
             robot.execute(min_jerk(start, below_table, 2.0))
-        assert {v.limit for v in refused.value.report.violations} == {"height above table (m)"}
+        assert {v.limit for v in refused.value.report.violations} == {Limit.HEIGHT_ABOVE_TABLE}
         assert robot.ground_truth_time_s() == time_before
         assert np.array_equal(robot.ground_truth_object_poses()["box"].position_m, box_before)
         assert np.array_equal(robot.commanded_pose(), start)

@@ -12,6 +12,7 @@ import pytest
 from langmp.dmp import CartesianDMP, DMPParameters, cartesian_rollout
 from langmp.errors import SafetyViolationError
 from langmp.safety import (
+    Limit,
     SafetyEnvelope,
     check_trajectory,
     clamp_trajectory,
@@ -46,7 +47,7 @@ def test_check_reports_where_and_by_how_much() -> None:
     trajectory = min_jerk(*_through_table(start), duration_s=2.0)
     report = check_trajectory(trajectory, PANDA_TABLETOP_ENVELOPE)
     assert not report.ok
-    worst = report.worst()["height above table (m)"]
+    worst = report.worst()[Limit.HEIGHT_ABOVE_TABLE]
     assert worst.sample_index == trajectory.n_samples - 1
     assert worst.excess == pytest.approx(0.06, abs=1e-9)  # -0.05 vs 0.01
     first = min(v.sample_index for v in report.violations if not v.between)
@@ -61,7 +62,7 @@ def test_robot_refuses_before_moving() -> None:
     with pytest.raises(SafetyViolationError) as info:
         robot.execute(min_jerk(*_through_table(start), duration_s=2.0))
     assert "height above table" in str(info.value)
-    assert info.value.report.worst()["height above table (m)"].excess > 0.05  # type: ignore[attr-defined]
+    assert info.value.report.worst()[Limit.HEIGHT_ABOVE_TABLE].excess > 0.05  # type: ignore[attr-defined]
     assert robot.world.time_s == before.world.physics[0]  # nothing moved, no time passed
 
 
@@ -70,7 +71,7 @@ def test_clamp_keeps_above_table_and_slows_down() -> None:
     fast = min_jerk(start, np.array([0.5, 0.3, 0.0, 0.0, 0.0]), duration_s=0.2)
     clamped, report = clamp_trajectory(fast, PANDA_TABLETOP_ENVELOPE)
     limits = set(report.worst())
-    assert {"height above table (m)", "speed (m/s)"} <= limits
+    assert {Limit.HEIGHT_ABOVE_TABLE, Limit.SPEED} <= limits
     assert check_trajectory(clamped, PANDA_TABLETOP_ENVELOPE).ok
     assert clamped.positions[:, 2].min() >= 0.01
     assert clamped.duration_s > fast.duration_s
@@ -95,11 +96,11 @@ def _jump(dt_s: float = 0.01) -> CartesianTrajectory:
 def test_speed_is_checked_on_the_positions_not_only_the_given_velocities() -> None:
     report = check_trajectory(_jump(), PANDA_TABLETOP_ENVELOPE)
     worst = report.worst()
-    assert "speed (m/s)" not in worst  # the given velocities are all zero...
-    assert worst["speed between samples (m/s)"].value == pytest.approx(30.0)  # ...the motion isn't
-    assert worst["speed between samples (m/s)"].sample_index == 9
-    assert worst["velocity mismatch with positions (m/s)"].value == pytest.approx(30.0)
-    assert "acceleration between samples (m/s^2)" in worst
+    assert Limit.SPEED not in worst  # the given velocities are all zero...
+    assert worst[Limit.SPEED_BETWEEN].value == pytest.approx(30.0)  # ...the motion isn't
+    assert worst[Limit.SPEED_BETWEEN].sample_index == 9
+    assert worst[Limit.VELOCITY_MISMATCH].value == pytest.approx(30.0)
+    assert Limit.ACCEL_BETWEEN in worst
     robot = SimRobot(SceneSpec(objects=()))
     jump = _jump()
     shifted = CartesianTrajectory(
@@ -121,14 +122,12 @@ def test_velocities_that_do_not_belong_to_the_positions_are_refused() -> None:
     )
     worst = check_trajectory(still, PANDA_TABLETOP_ENVELOPE).worst()
     assert set(worst) == {
-        "velocity mismatch with positions (m/s)",
-        "yaw rate mismatch with positions (rad/s)",
+        Limit.VELOCITY_MISMATCH,
+        Limit.YAW_RATE_MISMATCH,
     }
     peak_speed = float(np.linalg.norm(good.velocities[:, :3], axis=1).max())
-    assert worst["velocity mismatch with positions (m/s)"].value == pytest.approx(
-        peak_speed, rel=0.01
-    )
-    assert worst["velocity mismatch with positions (m/s)"].bound == pytest.approx(12.0 * 0.01 / 2)
+    assert worst[Limit.VELOCITY_MISMATCH].value == pytest.approx(peak_speed, rel=0.01)
+    assert worst[Limit.VELOCITY_MISMATCH].bound == pytest.approx(12.0 * 0.01 / 2)
 
 
 def test_clamp_slows_a_jump_until_the_positions_fit() -> None:
@@ -147,7 +146,7 @@ def test_high_far_poses_are_refused_by_the_wrist_reach() -> None:
     assert high_far[2] <= envelope.z_max_m
     home = np.array([0.307, 0.0, 0.487, 0.0, 0.0])
     report = check_trajectory(min_jerk(home, high_far, 2.0), envelope)
-    assert set(report.worst()) == {"wrist reach from shoulder (m)"}
+    assert set(report.worst()) == {Limit.WRIST_REACH}
     # The limit is real: without it the controller cannot put the TCP there.
     loose = SafetyEnvelope()  # no arm reach: the box and the xy reach alone
     robot = SimRobot(SceneSpec(objects=()), envelope=loose)
@@ -223,7 +222,7 @@ def _floor_dip() -> CartesianTrajectory:
 def test_check_finds_a_dip_between_samples() -> None:
     trajectory = _floor_dip()
     assert check_trajectory(trajectory, PANDA_TABLETOP_ENVELOPE).ok is False
-    worst = check_trajectory(trajectory, PANDA_TABLETOP_ENVELOPE).worst()["height above table (m)"]
+    worst = check_trajectory(trajectory, PANDA_TABLETOP_ENVELOPE).worst()[Limit.HEIGHT_ABOVE_TABLE]
     assert worst.between and worst.sample_index == 0
     assert worst.excess == pytest.approx(1.25e-4, rel=1e-3)
     assert 0.0 < worst.time_s < 0.01

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from langmp.eval.suite import get_task
 from langmp.sim import SimRobot
 from langmp.sim.scene_script import (
     PARKED_M,
@@ -15,6 +14,7 @@ from langmp.sim.scene_script import (
     ScriptDriver,
     TargetMotion,
 )
+from langmp.tasks.suite import get_task
 
 
 def test_an_obstacle_appears_at_its_time_a_target_slides_and_a_restore_replays_it() -> None:

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from langmp.errors import UnknownNameError
-from langmp.sim import SceneSpec, SimRobot, builtin_scenes, get_scene, randomize_poses
+from langmp.sim import SceneSpec, SimRobot, get_scene, randomize_poses
+from langmp.sim.builtin_scenes import builtin_scenes
 from langmp.sim.objects import LIBRARY
 from langmp.sim.scene_spec import ObjectSpec, PlacementRegion, overlapping_pairs
 

@@ -13,10 +13,10 @@ import numpy as np
 
 from langmp.angles import half_turn_near
 from langmp.checkers.base import CheckResult
-from langmp.eval.suite import get_task
 from langmp.sim import SimRobot
 from langmp.sim.objects import get_kind
 from langmp.sim.scene_spec import SceneSpec
+from langmp.tasks.suite import get_task
 
 Motion = Callable[[SimRobot, SceneSpec], None]
 OPEN, CLOSED = 0.0, 1.0

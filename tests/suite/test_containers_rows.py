@@ -167,7 +167,7 @@ def test_the_ball_carried_over_the_bottle_passes_and_through_it_fails() -> None:
     "task", ["apple-in-bowl", "apple-from-bowl-to-table", "ball-into-cup-obstacle"]
 )
 def test_scenes_are_drawn_from_the_seed(task: str) -> None:
-    from langmp.eval.suite import get_task
+    from langmp.tasks.suite import get_task
 
     scene = get_task(task).scene
     assert scene(3) == scene(3)

@@ -15,16 +15,18 @@ from experts import CLOSED, OPEN, across_yaw, episode, go, pick, xy
 from langmp.checkers.base import CheckResult, ProblemKind
 from langmp.dmp import CartesianDMP
 from langmp.errors import PlanningError
-from langmp.eval.suite import get_task
-from langmp.eval.table_one.mechanisms import BOTTLE, CHARGER, TISSUE
 from langmp.perception.scene import SceneObject, SceneState
-from langmp.policy.rule_based.generator import ArmState, fit_motion
-from langmp.policy.rule_based.grammar import parse_instruction
+from langmp.policy.rule_based.fitting import fit_motion
+from langmp.policy.rule_based.grammar.lexicon import Verb
+from langmp.policy.rule_based.grammar.parser import parse_instruction
+from langmp.policy.rule_based.motions.context import ArmState
 from langmp.policy.subtask import Action, Subtask
 from langmp.robot import EndEffectorState
 from langmp.sim import SimRobot
 from langmp.sim.objects import CAP_UNSCREW_RAD, get_kind
 from langmp.sim.scene_spec import SceneSpec
+from langmp.tasks.suite import get_task
+from langmp.tasks.table_one.mechanisms import BOTTLE, CHARGER, TISSUE
 
 pytestmark = pytest.mark.slow  # minutes of simulation each: `make test-slow`
 
@@ -155,7 +157,7 @@ def test_each_seed_draws_its_own_layout(task: str) -> None:
 def test_the_planner_takes_the_tissue_not_its_source_and_refuses_to_unscrew_with_a_reason() -> None:
     for text in ("take out the tissue from the dispenser", "take the tissue out of the box"):
         (intent,) = parse_instruction(text)
-        assert (intent.verb, intent.obj and intent.obj.words) == ("pick", ("tissue",))
+        assert (intent.verb, intent.obj and intent.obj.words) == (Verb.PICK, ("tissue",))
     bottle = SceneObject(
         "capped bottle", "capped bottle", np.array([0.5, 0.0, 0.1]), 0.2, np.full(3, 0.065), None, 1
     )

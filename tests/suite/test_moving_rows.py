@@ -14,11 +14,11 @@ from experts import CLOSED, OPEN, across_yaw, episode, height_m, xy
 
 from langmp.angles import half_turn_near
 from langmp.checkers.base import CheckResult, ProblemKind
-from langmp.eval.suite import get_task
 from langmp.sim import SimRobot
 from langmp.sim.reference import min_jerk_duration
 from langmp.sim.scene_spec import SceneSpec
 from langmp.sim.world import TABLE_CENTER_XY_M
+from langmp.tasks.suite import get_task
 
 pytestmark = pytest.mark.slow  # minutes of simulation each: `make test-slow`
 

@@ -12,9 +12,9 @@ import pytest
 from experts import across_yaw, episode, height_m, pick, xy
 
 from langmp.checkers.base import ProblemKind
-from langmp.eval.suite import get_task
 from langmp.sim import SimRobot
 from langmp.sim.scene_spec import SceneSpec
+from langmp.tasks.suite import get_task
 
 BAG_FIN_Z_M = 0.043
 """The chip bag's fin seal, which the fingers pinch (``langmp.sim.objects``)."""

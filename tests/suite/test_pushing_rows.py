@@ -17,11 +17,11 @@ from numpy.typing import ArrayLike
 
 from langmp.angles import half_turn_near
 from langmp.checkers.base import CheckResult, ProblemKind
-from langmp.eval.suite import get_task
-from langmp.eval.table_one.layouts import xy as spot
 from langmp.sim import SimRobot
 from langmp.sim.objects import get_kind
 from langmp.sim.scene_spec import SceneSpec
+from langmp.tasks.suite import get_task
+from langmp.tasks.table_one.layouts import xy as spot
 
 pytestmark = pytest.mark.slow  # minutes of simulation each: `make test-slow`
 

@@ -28,10 +28,24 @@ class AgentConfig:
     to its last sample (``langmp.trajectory.without_settled_tail``): the DMP's settling horizon
     is sized for the worst case, and the rest would be the arm holding still. None executes
     the whole horizon.
+
+    Every run ends on its own: these bounds, counted per task (``LMPAgent.run``), stop it as a
+    failure (``RunBoundError``, ``summary.json``'s ``stopped_by``) before it would exceed them.
+    ``max_subtasks`` bounds the subtask slots (accepted, unjudged or exhausted; a slot whose
+    subtask the decomposer replaces on a retry stays one slot), ``max_attempts_total`` the
+    generator's plans over the whole run, ``max_model_requests`` the model calls recorded in the
+    run's ``UsageTracker`` (a call's correction and tool rounds are part of it; rule-based
+    policies and the simulator judge make none). ``max_exhaustions_per_subtask``: after an
+    exhaustion the run goes on, and the decomposer may propose the exhausted subtask again (a
+    new slot, counted like any other), but once one subtask has been exhausted more often than
+    this the run stops.
     """
 
     max_refinements: int = 3
     max_subtasks: int = 12
+    max_attempts_total: int = 24
+    max_model_requests: int = 80
+    max_exhaustions_per_subtask: int = 1
     rollout_rate_hz: float = 100.0
     settle_tolerance: tuple[float, float, float, float, float] | None = (
         5e-4,
@@ -52,6 +66,13 @@ class AgentConfig:
             raise InvalidInputError(f"max_refinements must be >= 0, got {self.max_refinements}")
         if self.max_subtasks < 1:
             raise InvalidInputError(f"max_subtasks must be >= 1, got {self.max_subtasks}")
+        for name in ("max_attempts_total", "max_model_requests"):
+            if getattr(self, name) < 1:
+                raise InvalidInputError(f"{name} must be >= 1, got {getattr(self, name)}")
+        if self.max_exhaustions_per_subtask < 0:
+            raise InvalidInputError(
+                f"max_exhaustions_per_subtask must be >= 0, got {self.max_exhaustions_per_subtask}"
+            )
         if not self.rollout_rate_hz > 0:
             raise InvalidInputError(f"rollout_rate_hz must be > 0, got {self.rollout_rate_hz}")
         if self.settle_tolerance is not None and not all(

@@ -9,8 +9,10 @@ refusal, or a motion the robot's watchdog aborted, is unsafe: it goes back to th
 feedback. Otherwise the judge's feedback r, if any, is added to both prompts and the robot is
 restored to its snapshot from before the subtask, at most ``max_refinements`` times per slot.
 When the judge still objects after the last refinement, Algorithm 1 moves on
-(Pi <- Pi u phi_i); the record says so (status "exhausted", not accepted). If the decomposer
-proposes a different subtask on a retry, it gets a record of its own. The decomposer-free
+(Pi <- Pi u phi_i), but the subtask is *exhausted*, not completed: the record says so, and the
+decomposer is shown it as exhausted with the judge's last feedback. If the decomposer proposes a
+different subtask on a retry, it gets a record of its own, and no feedback on the one it
+replaced. ``RunBounds`` makes every run end (``AgentConfig``'s bounds). The decomposer-free
 ablation (D/F) asks the generator for the whole sequence of DMPs at once and judges the whole
 attempt; both modes share the same attempt step. With a judge, each motion also leaves key
 frames from during it and its path traced over the scene, which the judge sees.
@@ -26,28 +28,23 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from langmp.agent.bounds import RunBounds
 from langmp.agent.config import AgentConfig
-from langmp.agent.execution import (
-    AnchoredPlan,
-    CheckedExecution,
-    describe_execution,
-    execute_checked,
-    rollout_plan,
-)
+from langmp.agent.execution import CheckedExecution, describe_execution, execute_checked
+from langmp.agent.perceived import Perceived, observe_scene
+from langmp.agent.progress import Progress, ProgressKind, ProgressLine
 from langmp.agent.recorder import RunRecorder
-from langmp.agent.run_folder import AttemptRecord, RunFolder, SubtaskRecord
-from langmp.camera import CameraModel
+from langmp.agent.run_folder import AttemptRecord, RunFolder, SubtaskRecord, SubtaskStatus
+from langmp.arrays import FloatArray
 from langmp.dmp import CartesianDMP
-from langmp.errors import LangmpError, PlanningError
-from langmp.perception import describe_scene, perceive
-from langmp.perception.detector import describe_detector
-from langmp.perception.memory import track_scene
-from langmp.perception.pipeline import PerceptionConfig
+from langmp.errors import LangmpError, PlanningError, RunBoundError
+from langmp.perception.detector_name import describe_detector
 from langmp.perception.scene import SceneState
-from langmp.policy.decomposer import Decomposer, DecompositionRequest
+from langmp.policy.anchored import AnchoredPlan, rollout_plan
+from langmp.policy.decomposer import Decomposer, DecompositionRequest, ExhaustedSubtask
 from langmp.policy.generator import GenerationRequest, Generator, MotionPlan, SequenceRequest
 from langmp.policy.grounding import render_grounding
-from langmp.policy.judge import Judge, JudgeRequest
+from langmp.policy.judge import Judge, JudgeRequest, JudgeVerdict
 from langmp.policy.motion_evidence import (
     KEY_FRAMES_PER_MOTION,
     MAX_KEY_FRAMES,
@@ -56,54 +53,22 @@ from langmp.policy.motion_evidence import (
     pick_evenly,
 )
 from langmp.policy.subtask import Subtask
-from langmp.robot import ExecutionResult, Observation, Robot
-
-Progress = Callable[[str], None]
-FloatArray = NDArray[np.float64]
-
-
-@dataclass(frozen=True)
-class Perceived:
-    """One look at the world: the observation, the scene, its text and the RGB image."""
-
-    observation: Observation
-    scene: SceneState
-    description: str
-    image: NDArray[np.uint8]
-    camera: CameraModel
-
-
-def observe_scene(
-    robot: Robot[Any],
-    config: AgentConfig,
-    perception: PerceptionConfig,
-    last: SceneState | None = None,
-) -> Perceived:
-    """One look through ``config.camera``: the observation, and the scene that ``perception``
-    with ``config.detector`` derives from it and the measured end effector, merged with the
-    ``last`` look (``track_scene``: held and hidden objects keep their estimates)."""
-    observation = robot.observe()
-    if config.camera not in observation.frames:
-        raise PlanningError(
-            f"camera {config.camera!r} not on this robot; cameras: " + ", ".join(observation.frames)
-        )
-    frame = observation.frames[config.camera]
-    looked = perceive(frame, observation.end_effector, config.detector, perception)
-    scene = track_scene(last, looked, perception)
-    return Perceived(observation, scene, describe_scene(scene), frame.rgb, frame.camera)
+from langmp.robot import ExecutionResult, Robot
 
 
 @dataclass(frozen=True)
 class RunResult:
-    """How the run ended: the subtasks Algorithm 1 moved past (Pi), whether the decomposer said
-    done, and why not. ``exhausted`` names those of them the judge never accepted. On an error,
-    ``completed`` still holds the subtasks finished before it."""
+    """How the run ended: the subtasks completed (accepted, or unjudged in J/F), whether the
+    decomposer said done, and why not. ``exhausted`` names the subtasks Algorithm 1 moved past
+    that the judge never accepted. On an error, ``completed`` still holds the subtasks finished
+    before it; ``stopped_by`` names the ``AgentConfig`` bound that stopped the run, if one did."""
 
     completed: tuple[Subtask, ...]
     finished: bool
     feedback_rounds: int
     error: str | None = None
     exhausted: tuple[str, ...] = ()
+    stopped_by: str | None = None
 
 
 @dataclass(frozen=True)
@@ -136,14 +101,32 @@ class History:
 
 @dataclass
 class _Run:
-    """Algorithm 1's running state: Pi, the subtasks the judge left unresolved, the rounds."""
+    """Algorithm 1's running state: the subtasks completed, those the judge left unresolved
+    (together Pi), the rounds, and the bounds' counts."""
 
     completed: list[Subtask] = field(default_factory=list)
-    exhausted: list[str] = field(default_factory=list)
+    exhausted: list[ExhaustedSubtask] = field(default_factory=list)
+    exhausted_names: list[str] = field(default_factory=list)
+    """Every exhausted record's subtask, the D/F sequence's too."""
     rounds: int = 0
+    bounds: RunBounds = field(default_factory=lambda: RunBounds(AgentConfig()))
 
-    def result(self, finished: bool, error: str | None = None) -> RunResult:
-        return RunResult(tuple(self.completed), finished, self.rounds, error, tuple(self.exhausted))
+    @property
+    def slots(self) -> int:
+        """The subtask slots ended so far (completed or exhausted)."""
+        return len(self.completed) + len(self.exhausted)
+
+    def result(
+        self, finished: bool, error: str | None = None, stopped_by: str | None = None
+    ) -> RunResult:
+        return RunResult(
+            tuple(self.completed),
+            finished,
+            self.rounds,
+            error,
+            tuple(self.exhausted_names),
+            stopped_by,
+        )
 
 
 class LMPAgent:
@@ -210,16 +193,16 @@ class LMPAgent:
     # --- perception ---------------------------------------------------------------------------
 
     def perceive(self, heading: str) -> Perceived:
+        self._run.bounds.before_model_request()  # a VLM detector asks a model
         perceived = observe_scene(self.robot, self.config, self.perception, self._scene)
         self._scene = perceived.scene
         self._looks += 1
-        if self.folder is not None:
-            self.folder.add_scene(f"{self._looks}. {heading}", perceived.description)
+        self.recorder.look(f"{self._looks}. {heading}", perceived.scene, perceived.description)
         return perceived
 
-    def _say(self, text: str) -> None:
+    def _say(self, text: str, kind: ProgressKind = ProgressKind.INFO) -> None:
         if self.progress is not None:
-            self.progress(text)
+            self.progress(ProgressLine(kind, text))
 
     # --- one attempt: plan to robot -----------------------------------------------------------
 
@@ -256,7 +239,7 @@ class LMPAgent:
         attempt.safety = unsafe
         self.recorder.outcome(stem, index, attempt, label, anchored, result, unsafe)
         if unsafe is not None:
-            self._say(f"  [safety] {unsafe.splitlines()[0]}")
+            self._say(f"  [safety] {unsafe.splitlines()[0]}", ProgressKind.FEEDBACK)
         return AttemptOutcome(anchored, result, unsafe, feedback, tuple(frames), scene)
 
     def _execute(self, anchored: AnchoredPlan, frames: list[NDArray[np.uint8]]) -> CheckedExecution:
@@ -279,17 +262,20 @@ class LMPAgent:
     def _judge(
         self,
         task: str,
-        label: str,
+        subtask: Subtask | None,
         attempt: int,
         before: Perceived,
         execution: str,
         outcomes: Sequence[AttemptOutcome],
     ) -> str | None:
-        """The judge's refinement (None: accepted), recorded; None without a judge (J/F)."""
+        """The judge's refinement (None: accepted) of ``subtask`` (None: the whole task,
+        decomposer-free), recorded; None without a judge (J/F)."""
         if self.judge is None:
             return None
+        label = subtask.text if subtask is not None else f"the whole task: {task}"
         after = self.perceive(f"after {label}")
         motion = self._motion(outcomes, after)
+        self._run.bounds.before_model_request()
         verdict = self.judge.judge(
             JudgeRequest(
                 task=task,
@@ -300,6 +286,7 @@ class LMPAgent:
                 after_image=after.image,
                 execution=execution,
                 motion=motion,
+                parsed_subtask=subtask,
             )
         )
         self.recorder.judge(self.judge.name, label, attempt, verdict, motion)
@@ -324,7 +311,8 @@ class LMPAgent:
     def run(self, task: str, history: History | None = None) -> RunResult:
         """Run the task to ``done`` (or to an error, which is recorded, not raised), after the
         earlier tasks of ``history`` in the same scene, if any."""
-        self._run = _Run()
+        usage = self.folder.usage if self.folder is not None else None
+        self._run = _Run(bounds=RunBounds(self.config, usage))
         self._scene = history.scene if history is not None else None
         self._earlier = history.subtasks if history is not None else ()
         try:
@@ -333,11 +321,13 @@ class LMPAgent:
             else:
                 self._run_sequence(task)
         except LangmpError as error:
-            self._say(f"[error] {error}")
+            self._say(f"[error] {error}", ProgressKind.ERROR)
+            stopped_by = error.bound if isinstance(error, RunBoundError) else None
             if self.folder is not None:
                 self.folder.summary.error = str(error)
+                self.folder.summary.stopped_by = stopped_by
                 self.folder.write_summary()
-            return self._run.result(False, str(error))
+            return self._run.result(False, str(error), stopped_by)
         except BaseException as error:  # a bug or an interrupt: say so in the record, re-raise
             self.recorder.crashed(error)
             raise
@@ -351,26 +341,27 @@ class LMPAgent:
     def _run_decomposed(self, task: str) -> None:
         run = self._run
         while True:
-            subtask = self._subtask_slot(task)
-            if subtask is None:
+            if not self._subtask_slot(task):
                 self._say("[done] the decomposer says the task is done")
                 return
-            run.completed.append(subtask)
             self._update()
             if self.on_subtask_done is not None:
-                self.on_subtask_done(len(run.completed))
+                self.on_subtask_done(run.slots)
 
-    def _subtask_slot(self, task: str) -> Subtask | None:
-        """One subtask phi_i and its refinements; None when the decomposer says done."""
+    def _subtask_slot(self, task: str) -> bool:
+        """One subtask phi_i and its refinements, which ends completed (accepted, or unjudged)
+        or exhausted; False when the decomposer says done."""
         decomposer = self.decomposer
         assert decomposer is not None
         run = self._run
         records = self.folder.summary.subtasks if self.folder else []
         feedback: list[str] = []
+        """The refinements of ``current``'s attempts: never shown for another subtask."""
+        current: Subtask | None = None
         record: SubtaskRecord | None = None
         for retry in range(self.config.max_refinements + 1):
             before = self.perceive(
-                f"before subtask {len(run.completed) + 1}" + (f", retry {retry}" if retry else "")
+                f"before subtask {run.slots + 1}" + (f", retry {retry}" if retry else "")
             )
             started = time.monotonic()
             request = DecompositionRequest(
@@ -381,29 +372,35 @@ class LMPAgent:
                 before.image,
                 tuple(feedback),
                 earlier=self._earlier,
+                exhausted=tuple(run.exhausted),
+                attempted=current if feedback else None,
             )
+            run.bounds.before_model_request()
             subtask = decomposer.next_subtask(request)
             self.recorder.decomposer(decomposer.name, request, subtask)
             if subtask.done:
                 if record is not None:
-                    record.settle("replaced")  # a retry's decomposer said done instead
-                return None
-            if len(run.completed) >= self.config.max_subtasks:
-                raise PlanningError(
-                    f"more than max_subtasks={self.config.max_subtasks} subtasks; stopping"
-                )
+                    record.settle(SubtaskStatus.REPLACED)  # a retry's decomposer said done instead
+                return False
+            if record is None:
+                run.bounds.before_slot(run.slots)
             if record is None or subtask.text != record.subtask:
                 if record is not None:
-                    record.settle("replaced")
+                    record.settle(SubtaskStatus.REPLACED)
                     self._say(f"  [decomposer] {record.subtask} replaced by {subtask.text}")
+                    feedback = []  # it was on the replaced subtask
                 record = SubtaskRecord(subtask.text, subtask.reason)
                 records.append(record)
                 self._update()
+            current = subtask
             self._say(
-                f"[subtask {len(run.completed) + 1}] {subtask.text}"
-                + (f"  (retry {retry}/{self.config.max_refinements})" if retry else "")
+                f"[subtask {run.slots + 1}] {subtask.text}"
+                + (f"  (retry {retry}/{self.config.max_refinements})" if retry else ""),
+                ProgressKind.STEP,
             )
             snapshot = self.robot.snapshot()
+            run.bounds.before_attempt()
+            run.bounds.before_model_request()
             plan = self.generator.generate(
                 GenerationRequest(
                     subtask,
@@ -423,21 +420,24 @@ class LMPAgent:
             attempt.planning_s = time.monotonic() - started
             start = before.scene.end_effector.planning_pose
             outcome = self._attempt(len(records), attempt, subtask.text, plan, before.scene, start)
-            refinement = self._assess(task, subtask.text, before, outcome, (attempt,))
+            refinement = self._assess(task, subtask, before, outcome, (attempt,))
             if refinement is None:
-                record.settle("accepted" if self.judge is not None else "unjudged")
-                return subtask
+                record.settle(
+                    SubtaskStatus.ACCEPTED if self.judge is not None else SubtaskStatus.UNJUDGED
+                )
+                run.completed.append(subtask)
+                return True
             if retry < self.config.max_refinements:
                 self._refine(feedback, refinement, snapshot, before.scene)
                 continue
             if outcome.unsafe is not None:
-                record.settle("unsafe")
+                record.settle(SubtaskStatus.UNSAFE)
                 raise PlanningError(
                     f"{subtask.text}: still unsafe after {retry} refinements: "
                     + outcome.unsafe.splitlines()[0]
                 )
-            self._exhaust(record, retry)
-            return subtask
+            self._exhaust(record, retry, ExhaustedSubtask(subtask, refinement, len(run.completed)))
+            return True
         raise PlanningError("no refinement left")  # the loop returns or raises on its last turn
 
     def _run_sequence(self, task: str) -> None:
@@ -447,8 +447,13 @@ class LMPAgent:
         for retry in range(self.config.max_refinements + 1):
             before = self.perceive("before the task" + (f", retry {retry}" if retry else ""))
             snapshot = self.robot.snapshot()
-            self._say("[sequence] planning the whole task" + (f" (retry {retry})" if retry else ""))
+            self._say(
+                "[sequence] planning the whole task" + (f" (retry {retry})" if retry else ""),
+                ProgressKind.STEP,
+            )
             started = time.monotonic()
+            self._run.bounds.before_attempt()
+            self._run.bounds.before_model_request()
             plans = self.generator.generate_sequence(
                 SequenceRequest(
                     task,
@@ -485,7 +490,7 @@ class LMPAgent:
             assert outcome is not None  # a sequence holds at least one plan
             refinement = self._assess(
                 task,
-                f"the whole task: {task}",
+                None,
                 before,
                 outcome,
                 record.attempts,
@@ -493,14 +498,16 @@ class LMPAgent:
                 outcomes,
             )
             if refinement is None:
-                record.settle("accepted" if self.judge is not None else "unjudged")
+                record.settle(
+                    SubtaskStatus.ACCEPTED if self.judge is not None else SubtaskStatus.UNJUDGED
+                )
                 return
             if retry < self.config.max_refinements:
-                record.settle("replaced")
+                record.settle(SubtaskStatus.REPLACED)
                 self._refine(feedback, refinement, snapshot, before.scene)
                 continue
             if outcome.unsafe is not None:
-                record.settle("unsafe")
+                record.settle(SubtaskStatus.UNSAFE)
                 raise PlanningError(f"sequence still unsafe after {retry} refinements")
             self._exhaust(record, retry)
             return
@@ -510,28 +517,29 @@ class LMPAgent:
     def _assess(
         self,
         task: str,
-        label: str,
+        subtask: Subtask | None,
         before: Perceived,
         outcome: AttemptOutcome,
         attempts: Sequence[AttemptRecord],
         executions: Sequence[str] | None = None,
         outcomes: Sequence[AttemptOutcome] = (),
     ) -> str | None:
-        """The feedback for an attempt: the unsafe motion's, else the judge's (None: done).
-        ``outcomes``: every DMP judged together (default: ``outcome`` alone)."""
+        """The feedback for an attempt at ``subtask`` (None: the whole task): the unsafe motion's,
+        else the judge's (None: done). ``outcomes``: every DMP judged together (default:
+        ``outcome`` alone)."""
         if outcome.unsafe is not None:
             return f"The last motion was unsafe, so it was refused or stopped: {outcome.feedback}"
         t0 = time.monotonic()
         execution = " | ".join(executions) if executions is not None else outcome.execution
         refinement = self._judge(
-            task, label, attempts[0].attempt, before, execution, outcomes or (outcome,)
+            task, subtask, attempts[0].attempt, before, execution, outcomes or (outcome,)
         )
         attempts[0].judge_s = time.monotonic() - t0  # one verdict, timed once
         for attempt in attempts:
             attempt.verdict = (
-                "not judged"
+                JudgeVerdict.NOT_JUDGED
                 if self.judge is None
-                else ("accepted" if refinement is None else "refine")
+                else (JudgeVerdict.ACCEPTED if refinement is None else JudgeVerdict.REFINE)
             )
             attempt.feedback = refinement
         return refinement
@@ -543,23 +551,31 @@ class LMPAgent:
         perception memory goes back with it, to the look taken then."""
         feedback.append(refinement)
         self._run.rounds += 1
-        self._say(f"  [feedback] {refinement}; restoring the scene")
+        self._say(f"  [feedback] {refinement}; restoring the scene", ProgressKind.FEEDBACK)
         self.robot.restore(snapshot)
         self._scene = scene
         if self.on_restore is not None:
             self.on_restore()
         self._update()
 
-    def _exhaust(self, record: SubtaskRecord, retry: int) -> None:
-        """Algorithm 1 moves on after the last refinement; the feedback stays unresolved."""
-        record.settle("exhausted")
-        self._run.exhausted.append(record.subtask)
+    def _exhaust(
+        self, record: SubtaskRecord, retry: int, exhausted: ExhaustedSubtask | None = None
+    ) -> None:
+        """Algorithm 1 moves on after the last refinement; the feedback stays unresolved, and
+        ``exhausted`` (the decomposer's subtask, None in D/F) is shown to the decomposer as such.
+        The run goes on unless the subtask has now been exhausted too often (``RunBounds``)."""
+        record.settle(SubtaskStatus.EXHAUSTED)
+        if exhausted is not None:
+            self._run.exhausted.append(exhausted)
+        self._run.exhausted_names.append(record.subtask)
         if self.folder is not None:
             self.folder.summary.exhausted.append(record.subtask)
         self._say(
             f"  [exhausted] {record.subtask}: the judge still gives feedback after "
             f"{retry} refinements; moving on without its acceptance"
         )
+        self._update()
+        self._run.bounds.after_exhaustion(record.subtask)
 
     def _update(self) -> None:
         if self.folder is not None:

@@ -1,6 +1,7 @@
 """The agent's side of the run record: every decision and every attempt, written as it happens.
 
-``RunRecorder`` turns what Algorithm 1 does into run-folder writes: one transcript line per
+``RunRecorder`` turns what Algorithm 1 does into run-folder writes: each look at the scene
+(``scenes.md`` and ``scene.json``), one transcript line per
 decomposer, generator and judge decision (``decision`` events, whoever made it: a model, the
 rule-based planner or a person), one per safety refusal (``safety``) and one per executed DMP
 (``execution``); per attempt the DMP's parameters (JSON) before it runs and its trajectories
@@ -17,12 +18,14 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from langmp.agent.execution import AnchoredPlan, describe_execution
+from langmp.agent.execution import describe_execution
 from langmp.agent.records import attempt_parameters
 from langmp.agent.run_folder import AttemptRecord, RunFolder
 from langmp.constants import CARTESIAN_DOFS
 from langmp.dmp import CartesianDMP
 from langmp.errors import InvalidInputError
+from langmp.perception.scene import SceneState
+from langmp.policy.anchored import AnchoredPlan
 from langmp.policy.decomposer import DecompositionRequest
 from langmp.policy.generator import MotionPlan
 from langmp.policy.judge import Verdict
@@ -58,6 +61,13 @@ class RunRecorder:
     settle_tolerance: tuple[float, float, float, float, float] | None = None
     _judged: int = field(default=0, init=False)
 
+    # --- looks --------------------------------------------------------------------------------
+
+    def look(self, heading: str, scene: SceneState, description: str) -> None:
+        """One look at the scene: its description and its objects."""
+        if self.folder is not None:
+            self.folder.add_scene(heading, scene, description)
+
     # --- decisions ----------------------------------------------------------------------------
 
     def decomposer(self, source: str, request: DecompositionRequest, subtask: Subtask) -> None:
@@ -74,6 +84,11 @@ class RunRecorder:
             done=subtask.done,
             reason=subtask.reason,
             **({"earlier": [s.text for s in request.earlier]} if request.earlier else {}),
+            **(
+                {"exhausted": [e.subtask.text for e in request.exhausted]}
+                if request.exhausted
+                else {}
+            ),
         )
         self.folder.write_summary()
 

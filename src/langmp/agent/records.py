@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 from pydantic import BaseModel, ConfigDict
 
+from langmp.arrays import FloatArray
 from langmp.constants import CARTESIAN_DOFS, DOF_UNITS, N_CARTESIAN_DOFS
 from langmp.dmp import (
     ORIENTATION_DOFS,
@@ -33,8 +34,6 @@ from langmp.errors import InvalidInputError
 from langmp.robot import ContactEvent
 from langmp.trajectory import CartesianTrajectory, without_settled_tail
 
-FloatArray = NDArray[np.float64]
-
 WEIGHT_UNITS = {
     dof: ("closure step" if dof == "gripper" else unit)
     for dof, unit in zip(CARTESIAN_DOFS, DOF_UNITS, strict=True)
@@ -43,18 +42,20 @@ WEIGHT_UNITS = {
 fully) for the gripper's step bases."""
 
 
-class _Frozen(BaseModel):
+class FrozenRecord(BaseModel):
+    """A run-folder record: immutable, and no field it does not declare."""
+
     model_config = ConfigDict(frozen=True, extra="forbid")
 
 
-class DoFWeights(_Frozen):
+class DoFWeights(FrozenRecord):
     """One DoF's weights, one per basis, in ``unit``."""
 
     unit: str
     values: tuple[float, ...]
 
 
-class GoalPose(_Frozen):
+class GoalPose(FrozenRecord):
     """The absolute DMP goal g in the robot base frame."""
 
     x_m: float
@@ -63,7 +64,7 @@ class GoalPose(_Frozen):
     yaw_rad: float
 
 
-class StartPose(_Frozen):
+class StartPose(FrozenRecord):
     """Where the rollout started: the measured TCP pose and the commanded gripper closure."""
 
     x_m: float
@@ -73,7 +74,7 @@ class StartPose(_Frozen):
     gripper_closure: float
 
 
-class OrientationRecord(_Frozen):
+class OrientationRecord(FrozenRecord):
     """The quaternion option's orientation DMP (``langmp.dmp.oriented``): rx, ry, rz weights
     (rad), the goal rotation the generator wrote, and the anchored goal and the start as unit
     quaternions (w, x, y, z)."""
@@ -84,7 +85,7 @@ class OrientationRecord(_Frozen):
     start_wxyz: tuple[float, float, float, float]
 
 
-class DMPSettings(_Frozen):
+class DMPSettings(FrozenRecord):
     """The DMP's hyper-parameters (``DMPConfig`` fields) for the shaped DoFs and the gripper."""
 
     config: dict[str, float | int | None]
@@ -92,7 +93,7 @@ class DMPSettings(_Frozen):
     weight_bounds: tuple[float, float, float, float, float]
 
 
-class AttemptParameters(_Frozen):
+class AttemptParameters(FrozenRecord):
     """One DMP as the generator set it and the agent anchored and sampled it."""
 
     subtask: str

@@ -4,6 +4,8 @@ Layout::
 
     RUN/summary.json         task, policies, subtasks with every attempt, success, timings
     RUN/scenes.md            every scene description the policy read, in order
+    RUN/scene.json           the same looks as typed data: each detected object's name, label,
+                             position, size, yaw (``langmp.agent.scene_records``)
     RUN/transcript.jsonl     every model call (written by the model layer) and every decision
                              of the decomposer, generator, safety check and judge, model-backed
                              or not (``decision``, ``safety``, ``execution`` events)
@@ -21,8 +23,8 @@ A run folder belongs to one run: ``RunFolder`` refuses an existing folder that i
 it first deletes the files langmp writes there (``LANGMP_FILES``) and leaves anything else.
 
 ``summary.json`` is replaced atomically (temporary file, fsync, ``os.replace``) after every
-event and the transcript is appended and fsynced line by line, so a run stopped halfway still
-explains itself and a crash never loses a finished subtask.
+event, ``scene.json`` after every look, and the transcript is appended and fsynced line by line,
+so a run stopped halfway still explains itself and a crash never loses a finished subtask.
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ import threading
 import time
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
+from enum import StrEnum
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -50,12 +53,15 @@ from langmp.agent.records import (
     save_trajectories,
     write_json_atomically,
 )
+from langmp.agent.scene_records import SceneLook, dump_scene_records, scene_look
 from langmp.dmp import CartesianDMP
 from langmp.dmp.plot import plot_trajectories
 from langmp.errors import InvalidInputError
 from langmp.models.transcript import Transcript
 from langmp.models.usage import UsageSummary, UsageTracker
+from langmp.perception.scene import SceneState
 from langmp.policy.generator import MotionPlan
+from langmp.policy.judge import JudgeVerdict
 from langmp.policy.motion_evidence import MotionEvidence
 from langmp.robot import ExecutionResult
 from langmp.trajectory import CartesianTrajectory
@@ -79,7 +85,7 @@ class AttemptRecord:
     safety: str | None = None
     executed: bool = False
     execution: str = ""
-    verdict: str = ""
+    verdict: JudgeVerdict = JudgeVerdict.NONE
     feedback: str | None = None
     plot: str | None = None
     parameters: str | None = None
@@ -104,20 +110,26 @@ class AttemptRecord:
         )
 
 
-SUBTASK_STATUSES = ("pending", "accepted", "unjudged", "exhausted", "unsafe", "replaced")
-"""How a subtask ended, as ``SubtaskRecord.status`` says:
+class SubtaskStatus(StrEnum):
+    """How a subtask ended, as ``SubtaskRecord.status`` (``summary.json``) says."""
 
-- ``pending``: still being attempted (or the run stopped on an error during it);
-- ``accepted``: the judge accepted its last attempt;
-- ``unjudged``: it ran inside the envelope in a judge-free run (J/F): nothing judged it;
-- ``exhausted``: the judge still had feedback after the last refinement; Algorithm 1 moves on
-  (Pi <- Pi u phi_i) but the feedback is outstanding, so it is *not* accepted;
-- ``unsafe``: the safety check still refused it after the last refinement; the run stopped;
-- ``replaced``: on a retry the decomposer proposed a different subtask (D/F: the generator a
-  new sequence), recorded as a new ``SubtaskRecord``; this one's attempts got feedback. Also
-  when a retry's decomposer said ``done`` instead: then no record follows, and the feedback of
-  the last attempt stays in its record.
-"""
+    PENDING = "pending"
+    """Still being attempted (or the run stopped on an error during it)."""
+    ACCEPTED = "accepted"
+    """The judge accepted its last attempt."""
+    UNJUDGED = "unjudged"
+    """It ran inside the envelope in a judge-free run (J/F): nothing judged it."""
+    EXHAUSTED = "exhausted"
+    """The judge still had feedback after the last refinement; Algorithm 1 moves on
+    (Pi <- Pi u phi_i) but the feedback is outstanding, so it is *not* accepted, nor completed:
+    the decomposer is shown it as exhausted, with that feedback."""
+    UNSAFE = "unsafe"
+    """The safety check still refused it after the last refinement; the run stopped."""
+    REPLACED = "replaced"
+    """On a retry the decomposer proposed a different subtask (D/F: the generator a new
+    sequence), recorded as a new ``SubtaskRecord``; this one's attempts got feedback. Also when a
+    retry's decomposer said ``done`` instead: then no record follows, and the feedback of the
+    last attempt stays in its record."""
 
 
 @dataclass
@@ -126,24 +138,20 @@ class SubtaskRecord:
 
     ``attempts[k].attempt`` is Algorithm 1's retry counter c, which counts refinements of the
     subtask slot: after a ``replaced`` record the next one's first attempt is not 0.
-    ``accepted`` is True only for ``status`` "accepted" and "unjudged" (done with no
-    feedback outstanding).
+    ``accepted`` is True only for ``status`` accepted and unjudged (done with no feedback
+    outstanding).
     """
 
     subtask: str
     reason: str = ""
     attempts: list[AttemptRecord] = field(default_factory=list)
     accepted: bool = False
-    status: str = "pending"
+    status: SubtaskStatus = SubtaskStatus.PENDING
 
-    def settle(self, status: str) -> None:
-        """Set the final ``status`` (one of ``SUBTASK_STATUSES``) and ``accepted`` with it."""
-        if status not in SUBTASK_STATUSES:
-            raise InvalidInputError(
-                f"subtask status {status!r} is not one of {', '.join(SUBTASK_STATUSES)}"
-            )
+    def settle(self, status: SubtaskStatus) -> None:
+        """Set the final ``status`` and ``accepted`` with it."""
         self.status = status
-        self.accepted = status in ("accepted", "unjudged")
+        self.accepted = status in (SubtaskStatus.ACCEPTED, SubtaskStatus.UNJUDGED)
 
 
 @dataclass
@@ -174,6 +182,9 @@ class RunSummary:
     success: bool | None = None
     check: str = ""
     error: str | None = None
+    stopped_by: str | None = None
+    """The ``AgentConfig`` bound that stopped the run as a failure ("max_subtasks",
+    "max_attempts_total", "max_model_requests", "max_exhaustions_per_subtask"); None if none."""
     started_at: str = ""
     wall_s: float = 0.0
     sim_s: float = 0.0
@@ -196,11 +207,16 @@ RECORDED_TRANSCRIPT = "transcript.previous.jsonl"
 """The model calls of the runs a resumed run continues (``langmp run --resume``)."""
 
 SUMMARY_FILE = "summary.json"
+SCENE_FILE = "scene.json"
 
 LANGMP_FILES = (
     SUMMARY_FILE,
     "summary.json.tmp",
+    "spec.json",
+    "spec.json.tmp",
     "scenes.md",
+    SCENE_FILE,
+    f"{SCENE_FILE}.tmp",
     "transcript.jsonl",
     "transcript_images",
     "attempts",
@@ -264,6 +280,8 @@ class RunFolder:
         self.summary.started_at = time.strftime("%Y-%m-%dT%H:%M:%S")
         self._started = time.monotonic()
         self.scenes_path.write_text(f"# Scene descriptions for: {summary.task}\n", "utf-8")
+        self._looks: list[SceneLook] = []
+        write_json_atomically(self.scene_records_path, dump_scene_records(self._looks))
         self.transcript = Transcript(self.transcript_path)
         self.write_summary()
 
@@ -289,6 +307,10 @@ class RunFolder:
         return self.root / "scenes.md"
 
     @property
+    def scene_records_path(self) -> Path:
+        return self.root / SCENE_FILE
+
+    @property
     def transcript_path(self) -> Path:
         return self.root / "transcript.jsonl"
 
@@ -296,9 +318,13 @@ class RunFolder:
     def video_path(self) -> Path:
         return self.root / "video.mp4"
 
-    def add_scene(self, heading: str, description: str) -> None:
+    def add_scene(self, heading: str, scene: SceneState, description: str) -> None:
+        """Append one look: its ``description`` to ``scenes.md``, ``scene`` to ``scene.json``."""
         with self.scenes_path.open("a", encoding="utf-8") as handle:
             handle.write(f"\n## {heading}\n\n{description}\n")
+        with self._lock:
+            self._looks.append(scene_look(heading, scene))
+            write_json_atomically(self.scene_records_path, dump_scene_records(self._looks))
 
     def add_call(self, line: str) -> None:
         with self._lock:

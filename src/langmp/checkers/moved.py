@@ -11,8 +11,8 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
-from numpy.typing import NDArray
 
+from langmp.arrays import FloatArray
 from langmp.checkers.base import CheckProblem, CheckResult, ProblemKind
 from langmp.checkers.undisturbed import is_upright
 
@@ -21,7 +21,6 @@ if TYPE_CHECKING:
 
     from langmp.ground_truth import GroundTruthPose, GroundTruthRobot
 
-FloatArray = NDArray[np.float64]
 
 RESTING_TOL_M: float = 0.03
 """A released object rests within this of its starting height (not held, not on top of

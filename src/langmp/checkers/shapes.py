@@ -10,11 +10,9 @@ from dataclasses import dataclass
 from typing import Final
 
 import numpy as np
-from numpy.typing import NDArray
 
+from langmp.arrays import FloatArray
 from langmp.errors import InvalidInputError
-
-FloatArray = NDArray[np.float64]
 
 STAR_INNER_RATIO: Final = 0.382
 """Inner to outer vertex radius of a regular pentagram ({5/2}: 1 / phi^2)."""

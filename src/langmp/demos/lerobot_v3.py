@@ -26,6 +26,8 @@ from __future__ import annotations
 import json
 import os
 import shutil
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Final
@@ -170,6 +172,22 @@ def _write_atomically(path: Path, write: Any) -> None:
     os.replace(partial, path)
 
 
+@contextmanager
+def _scheduling_kept() -> Iterator[None]:
+    """Restore the calling thread's scheduling policy: SVT-AV1 raises it to SCHED_FIFO 99 when it
+    may (as root), and every process started afterwards inherits that, busy-waiting BLAS
+    threads then starve the machine."""
+    if not hasattr(os, "sched_getscheduler"):
+        yield
+        return
+    policy, param = os.sched_getscheduler(0), os.sched_getparam(0)
+    try:
+        yield
+    finally:
+        if (os.sched_getscheduler(0), os.sched_getparam(0)) != (policy, param):
+            os.sched_setscheduler(0, policy, param)
+
+
 def encode_video(frames: NDArray[np.uint8], path: Path, fps: int) -> None:
     """LeRobot's ``encode_video_frames`` through PyAV, from arrays instead of PNG files."""
 
@@ -184,7 +202,8 @@ def encode_video(frames: NDArray[np.uint8], path: Path, fps: int) -> None:
                 output.mux(stream.encode(av.VideoFrame.from_ndarray(rgb, format="rgb24")))
             output.mux(stream.encode())
 
-    _write_atomically(path, write)
+    with _scheduling_kept():
+        _write_atomically(path, write)
 
 
 def video_info(path: Path) -> dict[str, Any]:

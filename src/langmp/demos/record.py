@@ -16,9 +16,10 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import IO, Any, Final
 
+from langmp.config.options import MethodOptions
 from langmp.errors import InvalidInputError, LangmpError
-from langmp.eval.methods import Method, MethodOptions
-from langmp.eval.suite import Task
+from langmp.methods.base import Method, TaskRequest
+from langmp.tasks.suite import Task
 
 DEMOS_LOG: Final = "demos.jsonl"
 SETTINGS: Final = "demos.json"
@@ -54,11 +55,6 @@ class DemosSpec:
             )
         if self.overwrite and self.resume:
             raise InvalidInputError("pass --overwrite or --resume, not both")
-        if self.method.run_episode is not None and self.method.name != "openpi":
-            raise InvalidInputError(
-                f"--method {self.method.name} runs its own episodes, which the demonstration "
-                "recorder cannot attach to; use rule-based, an lmp method, trajgen or openpi"
-            )
         self.method.spec(self.options)
 
     def settings(self) -> dict[str, Any]:
@@ -66,8 +62,8 @@ class DemosSpec:
         return {
             "method": self.method.name,
             "model": self.options.model,
-            "judge": self.options.judge,
-            "detector": self.options.detector,
+            "judge": self.options.judge.describe(),
+            "detector": self.options.detector.describe(),
             "policy_server": self.options.policy_server,
             "fps": self.fps,
             "camera": self.camera,
@@ -214,36 +210,11 @@ def record_demos(
 def run_recorded(task: Task, job: Any, on_robot: Callable[[Any], None]) -> tuple[bool, str]:
     """Run ``job`` (an ``EpisodeJob``) the way the harness does, ``on_robot`` attached to its
     robot; the checker's verdict and its line."""
-    from langmp.eval.episode import episode_options, run_command, run_task_episode
+    from langmp.eval.episode import episode_spec
 
-    folder = job.out / job.folder
-    options = job.options
-    if job.method.name == "openpi":
-        from langmp.baselines.openpi.episode import OpenpiConfig
-        from langmp.baselines.openpi.task_run import run_openpi_task
-
-        result = run_openpi_task(
-            task,
-            job.seed,
-            options.policy_server,
-            folder,
-            config=OpenpiConfig(time_limit_s=options.time_limit_s),
-            on_robot=on_robot,
-        )
-        return result.success, result.check
-    policy = job.method.spec(episode_options(job))
-    outcome, _ = run_task_episode(
-        task,
-        policy,
-        job.seed,
-        folder,
-        video_fps=None,
-        command=run_command(task.name, job.seed, policy, folder, None, plots=False),
-        plots=False,
-        overwrite=True,
-        on_robot=on_robot,
-    )
-    return outcome.summary.success is True, outcome.summary.check
+    spec = episode_spec(job)
+    outcome = job.method.run_task(TaskRequest(task, spec, spec.out, on_robot=on_robot))
+    return outcome.success is True, outcome.check
 
 
 def _append(log: IO[str], record: Tried) -> None:

@@ -10,11 +10,9 @@ from __future__ import annotations
 from enum import StrEnum
 
 import numpy as np
-from numpy.typing import NDArray
 
+from langmp.arrays import FloatArray
 from langmp.dmp.config import DMPConfig
-
-FloatArray = NDArray[np.float64]
 
 
 class BasisKind(StrEnum):

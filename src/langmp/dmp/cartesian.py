@@ -14,16 +14,15 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from langmp.arrays import FloatArray
 from langmp.constants import GRIPPER, N_CARTESIAN_DOFS
 from langmp.dmp.basis import BasisKind
 from langmp.dmp.config import DMPConfig
 from langmp.dmp.rollout import check_weights, rollout
 from langmp.errors import InvalidInputError
 from langmp.trajectory import CartesianTrajectory
-
-FloatArray = NDArray[np.float64]
 
 DEFAULT_WEIGHT_BOUNDS = (0.5, 0.5, 0.5, math.pi, 1.0)
 """Largest |weight| per DoF: 0.5 m for x, y, z, pi rad for yaw, a full stroke for the gripper."""

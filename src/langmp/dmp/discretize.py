@@ -14,13 +14,11 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 
 import numpy as np
-from numpy.typing import NDArray
 from scipy.linalg import expm
 
+from langmp.arrays import FloatArray
 from langmp.dmp.basis import BasisKind, forcing_matrix
 from langmp.dmp.config import DMPConfig
-
-FloatArray = NDArray[np.float64]
 
 
 def system_matrices(config: DMPConfig) -> tuple[FloatArray, FloatArray]:

@@ -10,14 +10,12 @@ from dataclasses import dataclass
 from typing import Final
 
 import numpy as np
-from numpy.typing import NDArray
 
+from langmp.arrays import FloatArray
 from langmp.dmp.basis import BasisKind, basis_centers
 from langmp.dmp.config import DMPConfig
 from langmp.dmp.discretize import response_matrices
 from langmp.errors import InvalidInputError
-
-FloatArray = NDArray[np.float64]
 
 _N_SAMPLES = 1501
 

@@ -9,15 +9,14 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 from scipy.optimize import lsq_linear
 
+from langmp.arrays import FloatArray
 from langmp.dmp.basis import BasisKind
 from langmp.dmp.config import DMPConfig
 from langmp.dmp.discretize import response_matrices
 from langmp.errors import InvalidInputError
-
-FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)

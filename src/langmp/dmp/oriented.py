@@ -14,9 +14,10 @@ from dataclasses import dataclass, field
 from enum import StrEnum
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from langmp.angles import unwrap_near
+from langmp.arrays import FloatArray
 from langmp.constants import YAW
 from langmp.dmp.cartesian import CartesianDMP, DMPParameters, cartesian_rollout
 from langmp.dmp.quaternion import orientation_rollout
@@ -24,8 +25,6 @@ from langmp.dmp.rollout import check_weights
 from langmp.errors import InvalidInputError
 from langmp.orientation import continuous_signs, heading_rad
 from langmp.trajectory import CartesianTrajectory
-
-FloatArray = NDArray[np.float64]
 
 
 class Orientation(StrEnum):

@@ -8,8 +8,9 @@ angle about a base axis. Quaternions are (w, x, y, z) with w >= 0 for the result
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from langmp.arrays import FloatArray
 from langmp.dmp.config import DMPConfig
 from langmp.dmp.rollout import rollout
 from langmp.errors import InvalidInputError
@@ -19,8 +20,6 @@ from langmp.orientation import (
     quaternion_log,
     quaternion_multiply,
 )
-
-FloatArray = NDArray[np.float64]
 
 __all__ = [
     "orientation_rollout",

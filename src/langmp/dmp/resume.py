@@ -12,8 +12,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from langmp.arrays import FloatArray
 from langmp.constants import GRIPPER, N_CARTESIAN_DOFS
 from langmp.dmp.basis import BasisKind, forcing_matrix
 from langmp.dmp.cartesian import CartesianDMP, DMPParameters, saturated_gripper_weights
@@ -22,8 +23,6 @@ from langmp.dmp.discretize import step_transition
 from langmp.dmp.rollout import check_weights
 from langmp.errors import InvalidInputError
 from langmp.trajectory import CartesianTrajectory
-
-FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)

@@ -10,14 +10,13 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from langmp.arrays import FloatArray
 from langmp.dmp.basis import BasisKind
 from langmp.dmp.config import DMPConfig
 from langmp.dmp.discretize import response_matrices
 from langmp.errors import InvalidInputError, WeightBoundsError
-
-FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)

@@ -27,7 +27,7 @@ OnResult = Callable[[EpisodeRecord], None]
 OnCrash = Callable[[EpisodeJob, BaseException], None]
 
 
-class Backend(Protocol):
+class EpisodeBackend(Protocol):
     def run(self, jobs: Sequence[EpisodeJob], on_result: OnResult, on_crash: OnCrash) -> None: ...
 
 
@@ -111,7 +111,7 @@ class RayBackend:
                 ray.shutdown()
 
 
-def make_backend(name: BackendName, workers: int, ray_address: str | None) -> Backend:
+def make_backend(name: BackendName, workers: int, ray_address: str | None) -> EpisodeBackend:
     if name == "ray":
         return RayBackend(ray_address, workers)
     return ProcessBackend(workers)

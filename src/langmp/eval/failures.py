@@ -1,22 +1,26 @@
 """Failure modes: each failed episode gets one of the paper's five, by rules over its records.
 
 The evidence (``EpisodeEvidence``) is read from the run folder and the episode's ground truth:
-what perception reported at the first look (``scenes.md``) against the true poses, the
+what perception reported at the first look (``scene.json``) against the true poses, the
 subtasks the decomposer proposed, each subtask's last attempt (its goal object, where the
 motion ended, its contacts) and the checker's verdict and metrics. ``assign_failure`` applies
 ``RULES`` in order and returns the first that matches, with the reason, so a person can audit
-every assignment in ``summary.json``.
+every assignment in ``summary.json``. A run stopped by one of Algorithm 1's bounds (``stopped_by``)
+is "other", by the rule that names the bound: only a perception error comes before it, since a
+planner misled by perception may go round in circles.
 """
 
 from __future__ import annotations
 
 import enum
 import re
-from collections.abc import Callable, Mapping
-from dataclasses import asdict, dataclass, field
-from typing import Any, Final
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Final
 
 import numpy as np
+
+from langmp.run.evidence import EpisodeEvidence
 
 PERCEPTION_TOLERANCE_M: Final = 0.03
 """A task object seen further than this (horizontally) from its true position is a perception
@@ -35,63 +39,6 @@ class FailureMode(enum.Enum):
     DMP_GENERATION = "DMP weight generation"
     EXECUTION = "execution or collision"
     OTHER = "other"
-
-
-@dataclass(frozen=True)
-class AttemptEvidence:
-    """The last attempt at one subtask: ``goal_object`` the generator aimed at, ``end_xy_m``
-    where the measured motion ended (None: it did not run), ``contacts`` the pairs of bodies
-    that touched while it ran, ``unsafe`` the safety check refused it."""
-
-    subtask: str
-    goal_object: str
-    end_xy_m: tuple[float, float] | None
-    contacts: tuple[tuple[str, str], ...] = ()
-    unsafe: bool = False
-
-
-@dataclass(frozen=True)
-class EpisodeEvidence:
-    """Everything the rules read about one episode (JSON-able; stored in ``results.jsonl``)."""
-
-    task_objects: tuple[str, ...]
-    scene_objects: tuple[str, ...]
-    labels: Mapping[str, str]
-    """Each scene object's label: what a detector calls it, and so what subtasks may say."""
-    true_xy_m: Mapping[str, tuple[float, float]]
-    """Every object's true position when the episode started."""
-    seen_xy_m: Mapping[str, tuple[float, float]]
-    """Where the first scene description placed each object it reported."""
-    subtasks: tuple[str, ...]
-    attempts: tuple[AttemptEvidence, ...]
-    finished: bool
-    success: bool | None
-    check: str
-    check_metrics: Mapping[str, float] = field(default_factory=dict)
-    error: str | None = None
-
-    def to_json(self) -> dict[str, Any]:
-        return asdict(self)
-
-    @classmethod
-    def from_json(cls, data: Mapping[str, Any]) -> EpisodeEvidence:
-        values = dict(data)
-        values["attempts"] = tuple(
-            AttemptEvidence(
-                a["subtask"],
-                a["goal_object"],
-                tuple(a["end_xy_m"]) if a["end_xy_m"] is not None else None,
-                tuple(tuple(c) for c in a["contacts"]),
-                a["unsafe"],
-            )
-            for a in data["attempts"]
-        )
-        for key in ("task_objects", "scene_objects", "subtasks"):
-            values[key] = tuple(data[key])
-        values["labels"] = dict(data["labels"])
-        for key in ("true_xy_m", "seen_xy_m"):
-            values[key] = {k: tuple(v) for k, v in data[key].items()}
-        return cls(**values)
 
 
 @dataclass(frozen=True)
@@ -122,6 +69,12 @@ def _goal_distance_m(e: EpisodeEvidence, goal: str, xy: tuple[float, float]) -> 
         n for n in e.true_xy_m if e.labels.get(n) == goal
     ]
     return min((_distance_m(xy, e.true_xy_m[n]) for n in named), default=None)
+
+
+def bound_rule(e: EpisodeEvidence) -> str | None:
+    if e.stopped_by is not None:
+        return f"the run hit the bound {e.stopped_by}: {e.error}"
+    return None
 
 
 def perception_rule(e: EpisodeEvidence) -> str | None:
@@ -213,6 +166,13 @@ RULES: Final = (
         f"a task object was missing from the first scene description, or seen more than "
         f"{PERCEPTION_TOLERANCE_M} m from its true position",
         perception_rule,
+    ),
+    Rule(
+        "bound",
+        FailureMode.OTHER,
+        "the run did not end by itself: it hit one of Algorithm 1's bounds (max_subtasks, "
+        "max_attempts_total, max_model_requests, max_exhaustions_per_subtask)",
+        bound_rule,
     ),
     Rule(
         "wrong-object-subtask",

@@ -21,15 +21,16 @@ from pathlib import Path
 from typing import Any
 
 from langmp.agent.records import write_json_atomically
-from langmp.app.compose import build_policies
+from langmp.config.options import MethodOptions
 from langmp.errors import InvalidInputError
-from langmp.eval.backends import Backend, BackendName, make_backend
-from langmp.eval.episode import EpisodeJob, EpisodeRecord, episode_options
-from langmp.eval.methods import Method, MethodOptions
+from langmp.eval.backends import BackendName, EpisodeBackend, make_backend
+from langmp.eval.episode import EpisodeJob, EpisodeRecord
 from langmp.eval.report import write_report
 from langmp.eval.results import ResultsFile
-from langmp.eval.suite import Task
 from langmp.eval.tables import Table, make_provenance, write_tables
+from langmp.methods.registry import Method
+from langmp.run.policies import build_policies
+from langmp.tasks.suite import Task
 
 MAX_TRIALS = 1000
 
@@ -58,7 +59,7 @@ class EvalSpec:
             raise InvalidInputError(f"--workers must be at least 1, got {self.workers}")
         console = [
             text
-            for text in (self.options.model, self.options.judge)
+            for text in (self.options.model, self.options.judge.flag())
             if text is not None and text.strip().lower() in ("manual:-", "human")
         ]
         if console and self.workers > 1:
@@ -81,8 +82,8 @@ class EvalSpec:
         """What every episode in ``out`` must share, whatever tasks and methods a rerun adds."""
         return {
             "model": self.options.model,
-            "judge": self.options.judge,
-            "detector": self.options.detector,
+            "judge": self.options.judge.flag(),
+            "detector": self.options.detector.describe(),
             "video_fps": self.video_fps,
         }
 
@@ -116,7 +117,7 @@ def check_methods(spec: EvalSpec) -> None:
     """Build every method's policies once before anything runs (bad strings, missing keys)."""
     for method in spec.methods:
         job = EpisodeJob(spec.tasks[0].name, method, 0, spec.options, spec.out)
-        build_policies(method.spec(episode_options(job))).close()
+        build_policies(method.spec(job.options.for_episode(job.folder))).close()
 
 
 ProgressCallback = Callable[[EpisodeRecord | None, int, int], None]
@@ -126,7 +127,7 @@ def run_eval(
     spec: EvalSpec,
     *,
     on_progress: ProgressCallback | None = None,
-    backend: Backend | None = None,
+    backend: EpisodeBackend | None = None,
 ) -> EvalOutcome:
     """Run every unfinished episode of ``spec`` and write the tables and the report.
 

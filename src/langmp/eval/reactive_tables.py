@@ -16,8 +16,8 @@ import numpy as np
 
 from langmp.agent.adapt.metrics import PER_DOF_UNITS
 from langmp.eval.episode import EpisodeRecord
-from langmp.eval.methods import Method
-from langmp.eval.task import Dynamics, Task
+from langmp.methods.registry import Method
+from langmp.tasks.task import Dynamics, Task
 
 _DOFS = ("x", "y", "z", "yaw")
 

@@ -20,13 +20,14 @@ from pathlib import Path
 from typing import Any
 
 from langmp.agent.records import write_json_atomically
-from langmp.app.spec import PolicySpec
+from langmp.config.options import MethodOptions
+from langmp.config.spec import JudgeSpec
 from langmp.eval.episode import EpisodeRecord
 from langmp.eval.failures import RULES, FailureMode
-from langmp.eval.methods import Method, MethodOptions
 from langmp.eval.reactive_tables import reactive_markdown, reactive_summary
-from langmp.eval.suite import Tag, Task
+from langmp.methods.registry import Method
 from langmp.policy.templates import DEFAULT_VERSION
+from langmp.tasks.suite import Tag, Task
 
 
 @dataclass(frozen=True)
@@ -91,7 +92,7 @@ def describe_orientation(methods: Sequence[Method], options: MethodOptions) -> s
 def make_provenance(
     methods: Sequence[Method],
     model: str | None,
-    judge: str,
+    judge: JudgeSpec,
     trials: int,
     options: MethodOptions | None = None,
 ) -> Provenance:
@@ -101,7 +102,7 @@ def make_provenance(
     if planners:
         model_text += f" ({', '.join(planners)}: the rule-based planner)"
     judged = [m.name for m in methods if m.uses_judge]
-    described = PolicySpec.parse(judge=judge).judge.describe()
+    described = judge.describe()
     judge_text = f"{described} ({', '.join(judged)})" if judged else "none (judge-free methods)"
     return Provenance(
         methods=tuple(m.name for m in methods),

@@ -119,6 +119,18 @@ def load_model(
     ``Transcript`` to share one between models. ``base_url`` overrides the provider's endpoint
     (tests, proxies); ``provider_options`` go to the backend (for example
     ``schema_mode="text"``, or ``timeout_s`` and ``poll_interval_s`` for ``manual``).
+
+    Args:
+        model: ``provider:model`` (``openai:``, ``gemini:``, ``anthropic:``,
+            ``openai-compatible:URL#MODEL``, ``replay:FILE``, ``manual:DIR``).
+        api_key: the provider's key; default the provider's environment variable in ``env``.
+
+    Returns:
+        A ``StructuredModel`` whose replies are validated against the caller's schema.
+
+    Raises:
+        InvalidInputError: a malformed model string; ``UnknownNameError``: an unknown
+            provider; ``MissingAPIKeyError``: no key for a provider that needs one.
     """
     spec = parse_model_string(model)
     backend = make_backend(

@@ -11,12 +11,10 @@ from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
 import numpy as np
-from numpy.typing import NDArray
 
+from langmp.arrays import BoolArray
 from langmp.camera import RGBDFrame
 from langmp.errors import InvalidInputError
-
-BoolArray = NDArray[np.bool_]
 
 
 @dataclass(frozen=True)
@@ -55,16 +53,3 @@ class Detector(Protocol):
     def detect(self, frame: RGBDFrame) -> list[Detection]:
         """Return one detection per object instance, masks shaped like ``frame.depth_m``."""
         ...
-
-
-def describe_detector(detector: Detector) -> str:
-    """How summary.json names the detector an agent perceives with."""
-    from langmp.perception.sim_segmentation import SimSegmentationDetector
-    from langmp.perception.vlm_labeler import VLMLabelerDetector
-
-    if isinstance(detector, SimSegmentationDetector):
-        return "sim (labels from the scene spec, masks from the segmentation render)"
-    if isinstance(detector, VLMLabelerDetector):
-        vocabulary = f"{len(detector.labels)} labels" if detector.labels else "open"
-        return f"vlm:{detector.model.name} (VLM labeler, vocabulary: {vocabulary})"
-    return type(detector).__name__

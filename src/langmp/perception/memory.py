@@ -38,10 +38,10 @@ from langmp.perception.pipeline import (
 )
 from langmp.perception.scene import (
     Grasp,
-    Relation,
     SceneObject,
     SceneState,
     Support,
+    SupportRelation,
     Visibility,
 )
 from langmp.robot import EndEffectorState
@@ -129,7 +129,7 @@ def _settled(obj: SceneObject, others: list[SceneObject]) -> SceneObject:
                 obj,
                 position_m=position,
                 top_height_m=bottom_m + height_m,
-                support=Support(Relation.IN, other.name),
+                support=Support(SupportRelation.IN, other.name),
             )
     return obj
 

@@ -35,7 +35,7 @@ from langmp.perception.describe import (
 from langmp.perception.detector import Detection, Detector
 from langmp.perception.lights import LIGHT_LABELS, is_lit
 from langmp.perception.pose import TABLE_SNAP_M, ObjectPose, estimate_pose
-from langmp.perception.scene import Relation, SceneObject, SceneState, Support
+from langmp.perception.scene import SceneObject, SceneState, Support, SupportRelation
 from langmp.perception.sim_segmentation import SimSegmentationDetector
 from langmp.robot import EndEffectorState
 
@@ -164,9 +164,9 @@ def footprint_contains(obj: SceneObject | ObjectPose, point_xy_m: np.ndarray) ->
 
 def find_support(
     pose: ObjectPose, others: list[ObjectPose], snap_m: float
-) -> tuple[Relation, int] | None:
+) -> tuple[SupportRelation, int] | None:
     """What ``pose`` rests on or in, by the module's support rule: (relation, index in others)."""
-    best: tuple[Relation, int] | None = None
+    best: tuple[SupportRelation, int] | None = None
     best_top = -np.inf
     for index, other in enumerate(others):
         if other is pose or not other.top_height_m < pose.top_height_m:
@@ -177,9 +177,9 @@ def find_support(
             continue
         height_m = pose.top_height_m - pose.bottom_height_m
         if pose.top_height_m - other.top_height_m <= 0.5 * height_m:
-            relation = Relation.IN
+            relation = SupportRelation.IN
         elif abs(pose.bottom_height_m - other.top_height_m) <= snap_m:
-            relation = Relation.ON
+            relation = SupportRelation.ON
         else:
             continue  # held above it
         if other.top_height_m > best_top:
@@ -239,7 +239,7 @@ def perceive_frame(
     poses = [pose for _, pose in placed]
     supports = [find_support(pose, poses, config.snap_to_table_m) for pose in poses]
     for index, found in enumerate(supports):
-        if found is not None and found[0] is Relation.ON:
+        if found is not None and found[0] is SupportRelation.ON:
             detection = placed[index][0]
             on_top = _place(detection, frame, config, poses[found[1]].top_height_m)
             assert isinstance(on_top, ObjectPose)  # the same points placed it before

@@ -29,11 +29,9 @@ from numpy.typing import NDArray
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
+from langmp.arrays import BoolArray, FloatArray
 from langmp.camera import RGBDFrame, backproject_pixels
 from langmp.errors import InvalidInputError
-
-BoolArray = NDArray[np.bool_]
-FloatArray = NDArray[np.float64]
 
 NORMALIZED_SCALE: Final = 1000.0
 """Points are normalized to 0..1000 of the image height (y) and width (x), as Gemini

@@ -36,13 +36,11 @@ from dataclasses import dataclass, field
 from typing import Final
 
 import numpy as np
-from numpy.typing import NDArray
 from scipy.spatial import ConvexHull, QhullError
 
 from langmp.angles import wrap_half_turn
+from langmp.arrays import FloatArray
 from langmp.errors import InvalidInputError
-
-FloatArray = NDArray[np.float64]
 
 ROUND_MAX_ASPECT: Final = 1.2
 ROUND_MAX_SPREAD: Final = 1.35

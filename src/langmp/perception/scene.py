@@ -9,13 +9,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from enum import StrEnum
 
-import numpy as np
-from numpy.typing import NDArray
-
+from langmp.arrays import FloatArray
 from langmp.errors import UnknownObjectError
 from langmp.robot import EndEffectorState
-
-FloatArray = NDArray[np.float64]
 
 
 class Visibility(StrEnum):
@@ -29,7 +25,7 @@ class Visibility(StrEnum):
     """Covered or out of sight: the last confident estimate is kept."""
 
 
-class Relation(StrEnum):
+class SupportRelation(StrEnum):
     ON = "on"
     IN = "in"
 
@@ -38,7 +34,7 @@ class Relation(StrEnum):
 class Support:
     """What an object rests on or in, by the scene name of that object."""
 
-    relation: Relation
+    relation: SupportRelation
     name: str
 
 

@@ -14,13 +14,11 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-from numpy.typing import NDArray
 
+from langmp.arrays import FloatArray
 from langmp.camera import RGBDFrame, project_points
 from langmp.errors import InvalidInputError
 from langmp.perception.scene import SceneObject, SceneState, Visibility
-
-FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)

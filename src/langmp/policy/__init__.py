@@ -6,16 +6,8 @@ Prompts are versioned template files in ``prompts/`` (``templates.load_prompt``)
 
 from langmp.policy.calls import PolicyCall
 from langmp.policy.decomposer import Decomposer, DecompositionRequest, SubtaskReply, VLMDecomposer
-from langmp.policy.generator import (
-    GenerationRequest,
-    Generator,
-    MotionPlan,
-    SequenceRequest,
-    VLMGenerator,
-    dmp_action_schema,
-    dmp_sequence_schema,
-    schema_for_dmp,
-)
+from langmp.policy.generator import GenerationRequest, Generator, MotionPlan, SequenceRequest
+from langmp.policy.generator_schema import dmp_action_schema, dmp_sequence_schema, schema_for_dmp
 from langmp.policy.goal import anchor_goal
 from langmp.policy.grounding import GroundingFacts, grounding_facts, render_grounding
 from langmp.policy.human_judge import HumanJudge
@@ -24,6 +16,7 @@ from langmp.policy.rule_based.decomposer import RuleBasedDecomposer, compile_tas
 from langmp.policy.rule_based.generator import RuleBasedGenerator
 from langmp.policy.subtask import Subtask, SubtaskFormatError, parse_and_validate, parse_subtask
 from langmp.policy.templates import load_prompt
+from langmp.policy.vlm_generator import VLMGenerator
 from langmp.policy.vlm_judge import JudgeReply, VLMJudge
 
 __all__ = [

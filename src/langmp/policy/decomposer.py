@@ -4,7 +4,10 @@
 against the scene's object names through the model's ``validate`` hook, so an unknown object or
 a malformed template goes back to the model, with the valid names, in the same bounded
 correction rounds as schema problems; when they run out the call raises
-``ReplyValidationError`` quoting what the model wrote.
+``ReplyValidationError`` quoting what the model wrote. Its prompt is ``decomposer.v2`` by default:
+the subtasks completed, those exhausted with their last feedback, and the feedback on the current
+subtask's attempts under that subtask's name (``v1``, kept so that older recordings replay, lists
+every subtask Algorithm 1 moved past as completed).
 """
 
 from __future__ import annotations
@@ -23,14 +26,30 @@ from langmp.perception.scene import SceneState
 from langmp.policy.calls import CallListener, call_from_reply, notify
 from langmp.policy.names import describe_names
 from langmp.policy.subtask import Subtask, SubtaskFormatError, parse_and_validate
-from langmp.policy.templates import DEFAULT_VERSION, load_prompt
+from langmp.policy.templates import load_prompt
+
+DECOMPOSER_PROMPT_VERSION = "v2"
+"""The decomposer prompts' default version (``prompts/decomposer*.v2.md``)."""
+
+
+@dataclass(frozen=True)
+class ExhaustedSubtask:
+    """A subtask the judge still rejected after its last refinement: Algorithm 1 moved past it,
+    but it is not done. ``feedback`` is the judge's last word on it; ``after`` how many of the
+    request's completed subtasks came before it."""
+
+    subtask: Subtask
+    feedback: str
+    after: int
 
 
 @dataclass(frozen=True)
 class DecompositionRequest:
     """Inputs of pi_D: the task tau, the image o, the description theta and the done subtasks Pi.
 
-    ``feedback`` holds the refinements r given on the current subtask's earlier attempts.
+    ``completed`` holds the subtasks accepted (or unjudged, J/F), ``exhausted`` those Algorithm 1
+    moved past without acceptance. ``feedback`` holds the refinements r given on the earlier
+    attempts at ``attempted``, the subtask of the current slot (never another subtask's).
     """
 
     task: str
@@ -41,6 +60,17 @@ class DecompositionRequest:
     feedback: tuple[str, ...] = ()
     earlier: tuple[Subtask, ...] = ()
     """Subtasks done for earlier tasks in the same scene, before this task began (a chain)."""
+    exhausted: tuple[ExhaustedSubtask, ...] = ()
+    attempted: Subtask | None = None
+    """The subtask ``feedback`` is about (None without feedback)."""
+
+    @property
+    def moved_past(self) -> tuple[Subtask, ...]:
+        """Every subtask Algorithm 1 moved past (Pi), in order: completed and exhausted."""
+        done = list(self.completed)
+        for exhausted in sorted(self.exhausted, key=lambda e: e.after, reverse=True):
+            done.insert(exhausted.after, exhausted.subtask)
+        return tuple(done)
 
 
 class Decomposer(Protocol):
@@ -52,10 +82,14 @@ class Decomposer(Protocol):
     def next_subtask(self, request: DecompositionRequest) -> Subtask: ...
 
 
-def _completed_text(request: DecompositionRequest) -> str:
-    """Pi for the prompt; a chain's earlier subtasks follow, said to be for earlier tasks (the
-    text is unchanged without them, so recorded replies still replay)."""
-    done = ", ".join(s.text for s in request.completed) or "none"
+def _completed_text(
+    request: DecompositionRequest, subtasks: Sequence[Subtask] | None = None
+) -> str:
+    """Pi (``subtasks``, by default every subtask moved past, as ``v1`` says) for the prompt; a
+    chain's earlier subtasks follow, said to be for earlier tasks (the text is unchanged without
+    them, so recorded replies still replay)."""
+    chosen = request.moved_past if subtasks is None else subtasks
+    done = ", ".join(s.text for s in chosen) or "none"
     if not request.earlier:
         return done
     earlier = ", ".join(s.text for s in request.earlier)
@@ -75,15 +109,55 @@ def _feedback_text(feedback: Sequence[str]) -> str:
     return "\n".join(f"- {text}" for text in feedback) if feedback else "none"
 
 
+def _exhausted_text(request: DecompositionRequest) -> str:
+    """Each exhausted subtask with the judge's last feedback on it (v2)."""
+    if not request.exhausted:
+        return "none"
+    return "\n".join(
+        f"- {e.subtask.text}: not accepted; the judge's last feedback: {e.feedback}"
+        for e in request.exhausted
+    )
+
+
+def _attempt_feedback_text(request: DecompositionRequest) -> str:
+    """The feedback on the current subtask's attempts, under its name (v2)."""
+    if not request.feedback:
+        return "none"
+    about = request.attempted.text if request.attempted is not None else "the last subtask"
+    return f"on {about}:\n" + _feedback_text(request.feedback)
+
+
+def render_decomposer_user(request: DecompositionRequest, version: str) -> str:
+    """The user prompt of ``decomposer_user.VERSION`` for ``request``."""
+    template = load_prompt("decomposer_user", version)
+    values: dict[str, object] = {
+        "task": request.task,
+        "description": request.description,
+        "other_names": describe_names(request.scene),
+    }
+    if version == "v1":
+        values |= {
+            "completed": _completed_text(request),
+            "feedback": _feedback_text(request.feedback),
+        }
+    else:
+        values |= {
+            "completed": _completed_text(request, request.completed),
+            "exhausted": _exhausted_text(request),
+            "feedback": _attempt_feedback_text(request),
+        }
+    return template.render(**values)
+
+
 class VLMDecomposer:
-    """pi_D as a vision-language model, prompted with prompts/decomposer.v1.md."""
+    """pi_D as a vision-language model, prompted with prompts/decomposer.VERSION.md."""
 
     def __init__(
         self,
         model: VisionLanguageModel,
         *,
         on_call: CallListener | None = None,
-        prompt_version: str = DEFAULT_VERSION,
+        prompt_version: str = DECOMPOSER_PROMPT_VERSION,
         temperature: float | None = None,
     ) -> None:
         self.model = model
@@ -97,13 +171,7 @@ class VLMDecomposer:
 
     def next_subtask(self, request: DecompositionRequest) -> Subtask:
         system = load_prompt("decomposer", self.prompt_version).render()
-        text = load_prompt("decomposer_user", self.prompt_version).render(
-            task=request.task,
-            completed=_completed_text(request),
-            description=request.description,
-            other_names=describe_names(request.scene),
-            feedback=_feedback_text(request.feedback),
-        )
+        text = render_decomposer_user(request, self.prompt_version)
         parts: tuple[TextPart | ImagePart, ...] = (TextPart(text),)
         if request.image is not None:
             parts = (*parts, ImagePart(request.image, label="Camera image of the scene:"))

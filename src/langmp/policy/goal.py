@@ -18,14 +18,12 @@ from enum import Enum, StrEnum
 from typing import Final
 
 import numpy as np
-from numpy.typing import NDArray
 
 from langmp.angles import half_turn_near
+from langmp.arrays import FloatArray
 from langmp.errors import InvalidInputError, UnknownObjectError
 from langmp.perception.scene import SceneObject, SceneState
 from langmp.robot import RobotDescription
-
-FloatArray = NDArray[np.float64]
 
 
 class GoalForm(StrEnum):

@@ -12,9 +12,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from numpy.typing import NDArray
 
 from langmp.angles import min_jerk_blend
+from langmp.arrays import FloatArray
 from langmp.constants import CARTESIAN_DOFS, DOF_UNITS, GRIPPER, N_CARTESIAN_DOFS, YAW, Z
 from langmp.dmp import (
     BasisEffect,
@@ -35,8 +35,6 @@ from langmp.dmp import (
 from langmp.dmp.facts import OrientationFacts, orientation_facts
 from langmp.policy.templates import DEFAULT_VERSION, load_prompt
 from langmp.robot import RobotDescription
-
-FloatArray = NDArray[np.float64]
 
 EXAMPLE_DURATION_S = 4.0
 EXAMPLE_PHASES = (0.0, 0.25, 0.5, 0.75, 1.0, 1.5)

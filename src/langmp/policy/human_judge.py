@@ -52,10 +52,7 @@ class HumanJudge:
         self.console.print("Feedback for a retry (empty line accepts): ", end="")
         line = self.stream.readline().strip()
         verdict = Verdict(success=not line, feedback=line or None)
-        notify(
-            self.on_call,
-            PolicyCall("judge", self.name, "accepted" if verdict.success else f"feedback: {line}"),
-        )
+        notify(self.on_call, PolicyCall("judge", self.name, verdict.summary))
         return verdict
 
     def _save_images(self, request: JudgeRequest) -> list[Path]:

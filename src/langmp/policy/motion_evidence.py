@@ -16,11 +16,10 @@ import numpy as np
 from numpy.typing import NDArray
 from PIL import Image, ImageDraw
 
+from langmp.arrays import FloatArray
 from langmp.camera import CameraModel, project_points
 from langmp.constants import GRIPPER
 from langmp.errors import InvalidInputError
-
-FloatArray = NDArray[np.float64]
 
 KEY_FRAMES_PER_MOTION = 3
 """Frames taken during each DMP, evenly in time: enough to see a wipe or a push happen."""

@@ -7,7 +7,7 @@ synonym and category tables the rule-based grammar reads, so both policies share
 from __future__ import annotations
 
 from langmp.perception.scene import SceneState
-from langmp.policy.rule_based.grammar import CATEGORIES, SYNONYMS
+from langmp.policy.rule_based.grammar.lexicon import CATEGORIES, SYNONYMS
 
 
 def other_names(label: str) -> tuple[str, ...]:

@@ -1,7 +1,7 @@
 """The generator's ``rollout`` tool (beyond the paper): try a DMP before answering with it.
 
 The model passes the same ``DMPAction`` object it would answer with. The tool anchors the goal
-and samples the DMP exactly as the agent will (``agent.execution.rollout_plan``), checks it
+and samples the DMP exactly as the agent will (``langmp.policy.anchored.rollout_plan``), checks it
 against the robot's safety envelope (``safety.check_trajectory``), and answers in text: the end
 effector's path at a few times, its closest approach to each perceived object, and the verdict.
 Nothing moves. ``--generator-tools rollout`` offers it to a model generator.
@@ -14,18 +14,18 @@ from collections.abc import Callable
 from enum import StrEnum
 
 import numpy as np
-from numpy.typing import NDArray
 from pydantic import ValidationError
 
+from langmp.arrays import FloatArray
 from langmp.constants import GRIPPER, YAW
 from langmp.dmp import CartesianDMP
 from langmp.errors import InvalidInputError
 from langmp.models import Tool, ToolSpec
 from langmp.perception.scene import SceneObject, SceneState
-from langmp.policy.generator import GenerationRequest, plan_from_values, schema_for_dmp
+from langmp.policy.anchored import rollout_plan
+from langmp.policy.generator import GenerationRequest
+from langmp.policy.generator_schema import plan_from_values, schema_for_dmp
 from langmp.safety import SafetyEnvelope, check_trajectory
-
-FloatArray = NDArray[np.float64]
 
 PATH_FRACTIONS = (0.0, 0.25, 0.5, 0.75, 1.0)
 """Where the path is reported, as fractions of T; the end of the settling tail comes last."""
@@ -84,7 +84,6 @@ def rollout_tool(
 ) -> Tool:
     """``rollout`` for one subtask: its goal object, the scene and the pose it starts from."""
     # The agent's own anchoring and sampling: one import, so the tool cannot drift from it.
-    from langmp.agent.execution import rollout_plan
 
     schema = schema_for_dmp(dmp)
     goal_object = request.subtask.goal_object

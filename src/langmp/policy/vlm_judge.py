@@ -84,6 +84,5 @@ class VLMJudge:
             feedback=value.feedback.strip() or None,
             reasoning=value.reasoning,
         )
-        summary = "accepted" if verdict.success else f"feedback: {verdict.refinement}"
-        notify(self.on_call, call_from_reply("judge", reply, summary))
+        notify(self.on_call, call_from_reply("judge", reply, verdict.summary))
         return verdict

@@ -16,11 +16,10 @@ import numpy as np
 import pybullet as pb
 from numpy.typing import NDArray
 
+from langmp.arrays import FloatArray
 from langmp.camera import CameraExtrinsics, CameraModel, RGBDFrame
 from langmp.errors import InvalidInputError
 from langmp.sim.camera import CameraSpec, intrinsics_from_fovy
-
-FloatArray = NDArray[np.float64]
 
 NEAR_M: Final = 0.01
 FAR_M: Final = 5.0

@@ -1,4 +1,5 @@
-"""Start-of-contact events from PyBullet's contact points, per entity (object, link, "table").
+"""Start-of-contact events from PyBullet's contact points, per entity (object, link, "table"),
+and which of them the watchdog forbids (``ArmContacts``).
 
 The same bookkeeping as ``langmp.sim.world.ContactRecorder``: contacts already active when a
 recording window begins are background and not reported; each new pair is reported once, with
@@ -8,7 +9,9 @@ its start time and the largest normal force seen while it lasted.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import dataclass
 
+from langmp.pybullet.panda import BASE_LINK, FINGER_LINKS, HAND_LINKS
 from langmp.robot import ContactEvent
 
 Pair = tuple[str, str]
@@ -49,3 +52,61 @@ class ContactLog:
     def set_state(self, state: ContactState) -> None:
         self._active = {p: (s, peak) for p, s, peak in state}
         self._events = []
+
+
+@dataclass(frozen=True, eq=False)
+class ArmContacts:
+    """Names the entities of PyBullet's contact points (scene objects by name, ``"table"``, the
+    URDF's link names) and picks the ones the watchdog forbids: a link (not the base, hand,
+    flange or fingers) touching anything, or the hand or flange touching the table."""
+
+    arm: int
+    table: int
+    links: Mapping[int, str]
+    """The arm's link names by link index (-1: the base)."""
+    entities: Mapping[int, str]
+    """Every other body's entity name by body id (the table and the scene objects)."""
+    forbidden_links: frozenset[int]
+    """Links that must touch nothing (hand and flange may touch objects, fingers anything)."""
+    hand_links: frozenset[int]
+
+    @classmethod
+    def of(
+        cls, arm: int, table: int, links: Mapping[int, str], entities: Mapping[int, str]
+    ) -> ArmContacts:
+        forbidden = frozenset(
+            j for j, name in links.items() if name not in (BASE_LINK, *HAND_LINKS, *FINGER_LINKS)
+        )
+        hand = frozenset(j for j, name in links.items() if name in HAND_LINKS)
+        return cls(arm, table, links, entities, forbidden, hand)
+
+    def entity_name(self, body: int, link: int) -> str:
+        if body == self.arm:
+            return self.links[link]
+        return self.entities.get(body, f"body {body}")
+
+    def forbidden_contacts(self, points: tuple[tuple, ...]) -> set[Pair]:
+        """The (arm part, other entity) pairs among ``points`` that must not touch."""
+        pairs = set()
+        for point in points:
+            for own, other in ((1, 2), (2, 1)):
+                body, link, other_body = point[own], point[own + 2], point[other]
+                if body != self.arm or other_body == self.arm:
+                    continue
+                if link in self.forbidden_links or (
+                    link in self.hand_links and other_body == self.table
+                ):
+                    pairs.add((self.links[link], self.entity_name(other_body, point[other + 2])))
+        return pairs
+
+    def contact_forces(self, points: tuple[tuple, ...]) -> dict[Pair, float]:
+        """The largest normal force (N) among ``points`` per sorted pair of entities."""
+        forces: dict[Pair, float] = {}
+        for point in points:
+            a = self.entity_name(point[1], point[3])
+            b = self.entity_name(point[2], point[4])
+            if a == b:
+                continue
+            pair = (a, b) if a < b else (b, a)
+            forces[pair] = max(forces.get(pair, 0.0), float(point[9]))
+        return forces

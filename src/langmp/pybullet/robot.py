@@ -1,17 +1,14 @@
 """``PyBulletRobot``: the Franka Panda of ``pybullet_data`` behind ``langmp.robot.Robot``.
 
 PyBullet runs headless (``DIRECT``) at 240 Hz; the controller runs at the same rate. Each tick
-turns the reference pose (x, y, z, yaw, gripper) into joint targets with
-``calculateInverseKinematics`` on a kinematic copy of the arm seeded with the previous tick's
-solution (a smooth kinematic reference, as mink's is for ``SimRobot``) and sends them to the
-joints' position motors with the finite-difference joint velocity as feed-forward; the fingers
-follow the closure with the URDF's 20 N. Every trajectory is checked against the envelope from the
-commanded pose (or, for an arm held off it by contact, the measured one) before anything moves;
-while it runs, the tracking watchdog and forbidden contacts stop it smoothly, as on ``SimRobot``
-(the contract is in ``langmp.robot``). ``snapshot`` is ``saveState`` plus the controller's state
+turns the reference pose (x, y, z, yaw, gripper) into joint targets by IK on a kinematic copy of
+the arm, tracked by the joints' position motors (``langmp.pybullet.joint_control``). Every
+trajectory is checked against the envelope from the commanded pose (or, for an arm held off it
+by contact, the measured one) before anything moves; while it runs, the tracking watchdog and
+forbidden contacts (``langmp.pybullet.contacts``) stop it smoothly, as on ``SimRobot`` (the
+contract is in ``langmp.robot``). ``snapshot`` is ``saveState`` plus the controller's state
 (motor targets, which ``restoreState`` does not hold). Ground truth is read only through
-``ground_truth_*`` methods, for checkers. Entities in contacts are scene objects by name,
-``"table"`` and the URDF's link names (``panda_hand``, ``panda_leftfinger``, ...).
+``ground_truth_*`` methods, for checkers.
 """
 
 from __future__ import annotations
@@ -21,33 +18,28 @@ from typing import Final
 
 import numpy as np
 import pybullet as pb
-import pybullet_data
 from numpy.typing import NDArray
 
 from langmp.angles import unwrap_near
+from langmp.arrays import FloatArray
 from langmp.camera import RGBDFrame
 from langmp.constants import GRIPPER, YAW
 from langmp.errors import InvalidInputError, UnknownNameError
 from langmp.ground_truth import GroundTruthContact, GroundTruthPose, TickListener
 from langmp.pybullet.camera import PyBulletCamera
-from langmp.pybullet.contacts import ContactLog, ContactState, Pair
+from langmp.pybullet.contacts import ArmContacts, ContactLog, ContactState, Pair
+from langmp.pybullet.joint_control import inverse_kinematics, load_ik_arm, send_motor_commands
 from langmp.pybullet.panda import (
-    ARM_FORCES_NM,
     ARM_JOINTS,
     BASE_LINK,
-    FINGER_FORCE_N,
     FINGER_JOINTS,
-    FINGER_LINKS,
     FINGER_TRAVEL_M,
-    HAND_LINKS,
     HOME_JOINTS_RAD,
     PYBULLET_PANDA_ENVELOPE,
     PYBULLET_PANDA_TOOL,
     TCP_LINK,
-    URDF,
-    tool_quaternion_xyzw,
 )
-from langmp.pybullet.scene import BuiltObject, build_object, build_table
+from langmp.pybullet.scene import PHYSICS_RATE_HZ, frame_pose, load_world
 from langmp.robot import (
     AbortKind,
     AbortReport,
@@ -64,20 +56,20 @@ from langmp.robot import (
 from langmp.safety import EnvelopeViolationError, SafetyEnvelope, admit_trajectory
 from langmp.sim.camera import FRONT_CAMERA, CameraSpec
 from langmp.sim.controller import yaw_from_rotation
-from langmp.sim.reference import envelope_stop, min_jerk, min_jerk_duration, sample_at
-from langmp.sim.robot import REST_AFTER_ABORT_S, REST_SPEED_M_S, on_yaw_branch
+from langmp.sim.listeners import Listeners
+from langmp.sim.reference import (
+    REST_AFTER_ABORT_S,
+    REST_SPEED_M_S,
+    control_times_s,
+    envelope_stop,
+    min_jerk_to,
+    on_yaw_branch,
+    sample_at,
+)
 from langmp.sim.scene_spec import SceneSpec
 from langmp.sim.world import TABLE, TABLE_CENTER_XY_M, TABLE_HALF_SIZE_M
 from langmp.trajectory import CartesianTrajectory
 
-FloatArray = NDArray[np.float64]
-
-PHYSICS_RATE_HZ: Final = 240.0
-POSITION_GAIN: Final = 0.3
-VELOCITY_GAIN: Final = 1.0
-"""PyBullet's position-motor gains (its ERP-like formulation, dimensionless)."""
-IK_ITERATIONS: Final = 100
-IK_RESIDUAL_M: Final = 1e-6
 FINGER_FRICTION: Final = 1.5
 
 
@@ -121,33 +113,17 @@ class PyBulletRobot:
         self._rate_hz = control_rate_hz
         self._substeps = substeps
         self._dt = 1.0 / control_rate_hz
-        self._client = pb.connect(pb.DIRECT)
+        loaded = load_world(scene)
+        self._client, self._table, self._arm = loaded.client, loaded.table, loaded.arm
+        self._objects = loaded.objects
         c = self._client
-        pb.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=c)
-        pb.setTimeStep(1.0 / PHYSICS_RATE_HZ, physicsClientId=c)
-        pb.setGravity(0.0, 0.0, -9.81, physicsClientId=c)
-        self._table = build_table(c)
-        self._arm = pb.loadURDF(
-            URDF,
-            (0.0, 0.0, 0.0),
-            useFixedBase=True,
-            flags=pb.URDF_USE_INERTIA_FROM_FILE,
-            physicsClientId=c,
-        )
-        self._objects: dict[str, BuiltObject] = {o.name: build_object(c, o) for o in scene.objects}
-        self._entity = {self._table: TABLE}
-        self._entity.update({b.body_id: name for name, b in self._objects.items()})
-        self._links = {-1: BASE_LINK} | {
+        entities = {self._table: TABLE}
+        entities.update({b.body_id: name for name, b in self._objects.items()})
+        links = {-1: BASE_LINK} | {
             j: pb.getJointInfo(self._arm, j, physicsClientId=c)[12].decode()
             for j in range(pb.getNumJoints(self._arm, physicsClientId=c))
         }
-        self._forbidden_links = frozenset(
-            j
-            for j, name in self._links.items()
-            if name not in (BASE_LINK, *HAND_LINKS, *FINGER_LINKS)
-        )
-        """Links that must touch nothing (hand and flange may touch objects, fingers anything)."""
-        self._hand_links = frozenset(j for j, name in self._links.items() if name in HAND_LINKS)
+        self._arm_contacts = ArmContacts.of(self._arm, self._table, links, entities)
         self._forbidden: frozenset[Pair] = frozenset()
         """The forbidden contacts (arm part, other) of the last control tick."""
         self._way_out: frozenset[Pair] = frozenset()
@@ -159,9 +135,7 @@ class PyBulletRobot:
             )
             for spec in cameras
         }
-        self._ik_client = pb.connect(pb.DIRECT)
-        pb.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=self._ik_client)
-        self._ik_arm = pb.loadURDF(URDF, useFixedBase=True, physicsClientId=self._ik_client)
+        self._ik_client, self._ik_arm = load_ik_arm()
         home = [*HOME_JOINTS_RAD, FINGER_TRAVEL_M, FINGER_TRAVEL_M]
         for arm, client in ((self._arm, c), (self._ik_arm, self._ik_client)):
             for j, q in zip(self._movable, home, strict=True):
@@ -169,8 +143,7 @@ class PyBulletRobot:
         for j in FINGER_JOINTS:
             pb.changeDynamics(self._arm, j, lateralFriction=FINGER_FRICTION, physicsClientId=c)
         self._contacts = ContactLog()
-        self._listeners: list[tuple[FrameListener, str, int]] = []
-        self._tick_listeners: list[tuple[TickListener, int]] = []
+        self._listeners = Listeners(self._dt)
         self._steps = 0
         self._tick = 0
         self._q_command = np.array(HOME_JOINTS_RAD, dtype=np.float64)
@@ -315,19 +288,19 @@ class PyBulletRobot:
         self._target_velocity = np.zeros(5)
         self._contacts.set_state(snapshot.contacts)
         self._forbidden = snapshot.forbidden
-        self._send_motor_commands()
+        send_motor_commands(
+            self._client, self._arm, self._q_command, self._qd_command, self._closure
+        )
 
     def add_frame_listener(
         self, listener: FrameListener, *, camera: str = "front", every_s: float = 1 / 30
     ) -> None:
         """Call ``listener`` with ``camera``'s RGB image every ``every_s`` of simulated time."""
         self._camera(camera)
-        if not (np.isfinite(every_s) and every_s > 0):
-            raise InvalidInputError(f"every_s must be > 0, got {every_s}")
-        self._listeners.append((listener, camera, max(1, round(every_s / self._dt))))
+        self._listeners.add_frame(listener, camera, every_s)
 
     def remove_frame_listener(self, listener: FrameListener) -> None:
-        self._listeners = [entry for entry in self._listeners if entry[0] != listener]
+        self._listeners.remove_frame(listener)
 
     # --- Convenience motions and rendering --------------------------------------------------
 
@@ -335,11 +308,7 @@ class PyBulletRobot:
         self, pose: FloatArray, duration_s: float | None = None, *, clamp: bool = False
     ) -> ExecutionResult:
         """Minimum-jerk move from the commanded pose to ``pose`` (x, y, z, yaw, gripper)."""
-        start = self.commanded_pose()
-        goal = np.asarray(pose, dtype=np.float64).copy()
-        goal[YAW] = unwrap_near(float(goal[YAW]), float(start[YAW]))
-        duration = duration_s or min_jerk_duration(start, goal)
-        return self.execute(min_jerk(start, goal, duration), clamp=clamp)
+        return self.execute(min_jerk_to(self.commanded_pose(), pose, duration_s), clamp=clamp)
 
     def hold(self, duration_s: float) -> None:
         """Keep the commanded joints and gripper for ``duration_s`` (settling, waiting)."""
@@ -382,16 +351,7 @@ class PyBulletRobot:
 
     def ground_truth_object_poses(self) -> dict[str, GroundTruthPose]:
         """True poses of each object's frame (footprint centre). For task checkers only."""
-        poses = {}
-        for name, built in self._objects.items():
-            com, quat = pb.getBasePositionAndOrientation(
-                built.body_id, physicsClientId=self._client
-            )
-            rotation = np.array(pb.getMatrixFromQuaternion(quat)).reshape(3, 3)
-            position = np.asarray(com) - rotation @ np.asarray(built.com_offset_m)
-            x, y, z, w = quat
-            poses[name] = GroundTruthPose(position, np.array([w, x, y, z]))
-        return poses
+        return {name: frame_pose(self._client, built) for name, built in self._objects.items()}
 
     def ground_truth_contacts(self) -> tuple[GroundTruthContact, ...]:
         """Contacts active now, by entity name. For task checkers only."""
@@ -402,10 +362,10 @@ class PyBulletRobot:
 
     def add_tick_listener(self, listener: TickListener, every_s: float) -> None:
         """Call ``listener(robot)`` every ``every_s`` of simulated time. For task checkers."""
-        self._tick_listeners.append((listener, max(1, round(every_s / self._dt))))
+        self._listeners.add_tick(listener, every_s)
 
     def remove_tick_listener(self, listener: TickListener) -> None:
-        self._tick_listeners = [e for e in self._tick_listeners if e[0] != listener]
+        self._listeners.remove_tick(listener)
 
     # --- internals --------------------------------------------------------------------------
 
@@ -504,34 +464,13 @@ class PyBulletRobot:
         return measured
 
     def _resample(self, trajectory: CartesianTrajectory) -> FloatArray:
-        n = max(1, round(trajectory.duration_s / self._dt))
-        times = trajectory.times_s[0] + self._dt * np.arange(1, n + 1)
+        times = control_times_s(trajectory, self._dt)
         # Whole turns only: the reference keeps its shape, starting near the commanded yaw.
         return sample_at(on_yaw_branch(trajectory, float(self._last_target[YAW])), times)
 
-    def _inverse_kinematics(self, target: FloatArray) -> FloatArray:
-        """Arm joints (7,) for the TCP at ``target``, from the last command.
-
-        PyBullet's IK iterates from the body's current joint state, so it runs on a kinematic
-        copy set to the last command: the physics is untouched and the solution continues the
-        reference path (0.001 mm residual; the null-space variant misses by about 1 mm).
-        """
-        for j, q in zip(ARM_JOINTS, self._q_command, strict=True):
-            pb.resetJointState(self._ik_arm, j, q, physicsClientId=self._ik_client)
-        solution = pb.calculateInverseKinematics(
-            self._ik_arm,
-            TCP_LINK,
-            targetPosition=target[:3].tolist(),
-            targetOrientation=tool_quaternion_xyzw(float(target[YAW])),
-            maxNumIterations=IK_ITERATIONS,
-            residualThreshold=IK_RESIDUAL_M,
-            physicsClientId=self._ik_client,
-        )
-        return np.asarray(solution[:7], dtype=np.float64)
-
     def _control_tick(self, target: FloatArray) -> None:
         self._closure = float(np.clip(target[GRIPPER], 0.0, 1.0))
-        q = self._inverse_kinematics(target)
+        q = inverse_kinematics(self._ik_client, self._ik_arm, self._q_command, target)
         self._qd_command = (q - self._q_command) / self._dt
         self._q_command = q
         self._step_physics()
@@ -539,83 +478,27 @@ class PyBulletRobot:
         self._last_target = np.array(target, dtype=np.float64)
         self._after_tick()
 
-    def _send_motor_commands(self) -> None:
-        c = self._client
-        pb.setJointMotorControlArray(
-            self._arm,
-            ARM_JOINTS,
-            pb.POSITION_CONTROL,
-            targetPositions=self._q_command.tolist(),
-            targetVelocities=self._qd_command.tolist(),
-            forces=ARM_FORCES_NM.tolist(),
-            positionGains=[POSITION_GAIN] * 7,
-            velocityGains=[VELOCITY_GAIN] * 7,
-            physicsClientId=c,
-        )
-        opening = FINGER_TRAVEL_M * (1.0 - self._closure)
-        pb.setJointMotorControlArray(
-            self._arm,
-            FINGER_JOINTS,
-            pb.POSITION_CONTROL,
-            targetPositions=[opening, opening],
-            forces=[FINGER_FORCE_N, FINGER_FORCE_N],
-            physicsClientId=c,
-        )
-
     def _step_physics(self) -> None:
-        self._send_motor_commands()
+        send_motor_commands(
+            self._client, self._arm, self._q_command, self._qd_command, self._closure
+        )
         forbidden: set[Pair] = set()
         for _ in range(self._substeps):
             pb.stepSimulation(physicsClientId=self._client)
             self._steps += 1
             points = pb.getContactPoints(physicsClientId=self._client)
-            self._contacts.update(self._contact_forces(points), self.ground_truth_time_s())
-            forbidden.update(self._forbidden_contacts(points))
+            self._contacts.update(
+                self._arm_contacts.contact_forces(points), self.ground_truth_time_s()
+            )
+            forbidden.update(self._arm_contacts.forbidden_contacts(points))
         self._forbidden = frozenset(forbidden)
-
-    def _entity_name(self, body: int, link: int) -> str:
-        if body == self._arm:
-            return self._links[link]
-        return self._entity.get(body, f"body {body}")
-
-    def _forbidden_contacts(self, points: tuple[tuple, ...]) -> set[Pair]:
-        """The (arm part, other entity) pairs among ``points`` that must not touch: a link (not
-        the base, hand, flange or fingers) touching anything, or the hand or flange touching the
-        table."""
-        pairs = set()
-        for point in points:
-            for own, other in ((1, 2), (2, 1)):
-                body, link, other_body = point[own], point[own + 2], point[other]
-                if body != self._arm or other_body == self._arm:
-                    continue
-                if link in self._forbidden_links or (
-                    link in self._hand_links and other_body == self._table
-                ):
-                    pairs.add((self._links[link], self._entity_name(other_body, point[other + 2])))
-        return pairs
-
-    def _contact_forces(self, points: tuple[tuple, ...]) -> dict[Pair, float]:
-        forces: dict[Pair, float] = {}
-        for point in points:
-            a = self._entity_name(point[1], point[3])
-            b = self._entity_name(point[2], point[4])
-            if a == b:
-                continue
-            pair = (a, b) if a < b else (b, a)
-            forces[pair] = max(forces.get(pair, 0.0), float(point[9]))
-        return forces
 
     def _after_tick(self) -> None:
         self._tick += 1
         pose = self._measure(reference_yaw_rad=float(self._last_pose[YAW]))
         self._last_velocity = (pose - self._last_pose) / self._dt
         self._last_pose = pose
-        for listener, camera, every in self._listeners:
-            if self._tick % every == 0:
-                listener(self.render_rgb(camera))
-        for tick_listener, every in self._tick_listeners:
-            if self._tick % every == 0:
-                tick_listener(self)
+        self._listeners.notify(self._tick, self.render_rgb, self)
 
     def _joint_positions(self) -> FloatArray:
         states = pb.getJointStates(self._arm, self._movable, physicsClientId=self._client)

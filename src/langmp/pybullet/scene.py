@@ -5,7 +5,8 @@ Each kind becomes a compound of PyBullet primitives sized from ``ObjectSpec.reso
 cylinders, fruits are spheres on a small flat disc (so they rest without rolling, as in the
 MuJoCo library), the banana is an arc of capsules, cups and bowls are a disc and a ring of wall
 boxes so their cavity is open. Other kinds are refused with the list of supported ones.
-The table is a static box whose top is z = 0 (the base frame's origin), as in ``langmp.sim``.
+The table is a static box whose top is z = 0 (the base frame's origin), as in ``langmp.sim``;
+``load_world`` builds it, the Panda and the objects in a new headless client.
 """
 
 from __future__ import annotations
@@ -17,14 +18,18 @@ from typing import Any, Final
 
 import numpy as np
 import pybullet as pb
+import pybullet_data
 
 from langmp.errors import UnknownNameError
+from langmp.ground_truth import GroundTruthPose
+from langmp.pybullet.panda import URDF
 from langmp.sim.objects import Size
-from langmp.sim.scene_spec import ObjectSpec
+from langmp.sim.scene_spec import ObjectSpec, SceneSpec
 from langmp.sim.world import TABLE_CENTER_XY_M, TABLE_HALF_SIZE_M
 
 Quat = tuple[float, float, float, float]
 Vec3 = tuple[float, float, float]
+PHYSICS_RATE_HZ: Final = 240.0
 IDENTITY: Final[Quat] = (0.0, 0.0, 0.0, 1.0)
 OBJECT_FRICTION: Final = 1.0
 TABLE_RGBA: Final = (0.62, 0.5, 0.38, 1.0)
@@ -211,6 +216,15 @@ def build_object(client: int, obj: ObjectSpec) -> BuiltObject:
     return BuiltObject(body, com)  # type: ignore[arg-type]
 
 
+def frame_pose(client: int, built: BuiltObject) -> GroundTruthPose:
+    """The true pose of ``built``'s object frame (its footprint centre), from its body's."""
+    com, quat = pb.getBasePositionAndOrientation(built.body_id, physicsClientId=client)
+    rotation = np.array(pb.getMatrixFromQuaternion(quat)).reshape(3, 3)
+    position = np.asarray(com) - rotation @ np.asarray(built.com_offset_m)
+    x, y, z, w = quat
+    return GroundTruthPose(position, np.array([w, x, y, z]))
+
+
 def build_table(client: int) -> int:
     """The static table box, its top at z = 0."""
     half = TABLE_HALF_SIZE_M
@@ -227,3 +241,33 @@ def build_table(client: int) -> int:
     )
     pb.changeDynamics(body, -1, lateralFriction=0.8, physicsClientId=client)
     return int(body)
+
+
+@dataclass(frozen=True)
+class LoadedWorld:
+    """A PyBullet client with the table, the Panda (its base at the origin) and the objects."""
+
+    client: int
+    table: int
+    arm: int
+    objects: dict[str, BuiltObject]
+    """The scene's objects by name, in the scene's order."""
+
+
+def load_world(scene: SceneSpec) -> LoadedWorld:
+    """Connect a headless (``DIRECT``) client stepping at ``PHYSICS_RATE_HZ`` under gravity and
+    build the table, the URDF Panda and ``scene``'s objects in it."""
+    c = pb.connect(pb.DIRECT)
+    pb.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=c)
+    pb.setTimeStep(1.0 / PHYSICS_RATE_HZ, physicsClientId=c)
+    pb.setGravity(0.0, 0.0, -9.81, physicsClientId=c)
+    table = build_table(c)
+    arm = pb.loadURDF(
+        URDF,
+        (0.0, 0.0, 0.0),
+        useFixedBase=True,
+        flags=pb.URDF_USE_INERTIA_FROM_FILE,
+        physicsClientId=c,
+    )
+    objects = {o.name: build_object(c, o) for o in scene.objects}
+    return LoadedWorld(c, table, arm, objects)

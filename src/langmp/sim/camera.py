@@ -17,11 +17,10 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from langmp.arrays import FloatArray
 from langmp.camera import CameraExtrinsics, CameraIntrinsics, CameraModel, RGBDFrame
 from langmp.errors import RendererClosedError, UnknownNameError
 from langmp.sim.assets.panda import HAND_BODY
-
-FloatArray = NDArray[np.float64]
 
 MJ_TO_CV: Final = np.diag([1.0, -1.0, -1.0])
 

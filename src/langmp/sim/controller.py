@@ -28,8 +28,8 @@ import mink
 import mujoco
 import numpy as np
 import qpsolvers
-from numpy.typing import NDArray
 
+from langmp.arrays import FloatArray
 from langmp.constants import GRIPPER, YAW
 from langmp.sim.assets.panda import (
     ARM_ACTUATORS,
@@ -41,8 +41,6 @@ from langmp.sim.assets.panda import (
     TCP_SITE,
     add_panda,
 )
-
-FloatArray = NDArray[np.float64]
 
 ORIENTED_TARGET_START: Final = 5
 """Where a 9-number control target's orientation (w, x, y, z) begins."""
@@ -61,6 +59,13 @@ def tcp_rotation(yaw_rad: float) -> FloatArray:
 def yaw_from_rotation(rotation: FloatArray) -> float:
     """Yaw (rad, in (-pi, pi]) of a TCP rotation; exact when the gripper points down."""
     return float(np.arctan2(rotation[1, 0], rotation[0, 0]))
+
+
+def wrist_yaw_rad(xy_m: FloatArray, q7_rad: float) -> float:
+    """The yaw that joint 7 at ``q7_rad`` gives a downward gripper at ``xy_m``, on the branch
+    the arm turns through: ``yaw - atan2(y, x) = q7_home - q7`` (to about 0.02 rad over the
+    workspace). The wrapped yaw is unwrapped near it."""
+    return float(HOME_QPOS[6] - q7_rad + np.arctan2(xy_m[1], xy_m[0]))
 
 
 def tcp_target(position_m: FloatArray, yaw_rad: float) -> mink.SE3:

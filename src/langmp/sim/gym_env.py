@@ -52,12 +52,11 @@ from langmp.safety import clip_to_workspace
 from langmp.sim.assets.panda import PANDA_TABLETOP_ENVELOPE
 from langmp.sim.builtin_scenes import get_scene
 from langmp.sim.camera import FRONT_CAMERA, WRIST_CAMERA, CameraSpec
+from langmp.sim.gym_registration import register
 from langmp.sim.reference import min_jerk
 from langmp.sim.robot import SimRobot
 from langmp.sim.scene_spec import SceneSpec, randomize_poses
 from langmp.sim.world import WorldConfig, same_objects
-
-ENV_ID: Final = "langmp/Tabletop-v0"
 
 TCP_BOUND_M: Final = 1.5
 """Declared bound of each TCP coordinate: beyond the Panda's reach (0.86 m) plus its hand."""
@@ -343,7 +342,6 @@ class TabletopEnv(gym.Env):
         self._checker = None
 
 
-def register() -> None:
-    """Register ``langmp/Tabletop-v0`` with Gymnasium (idempotent)."""
-    if ENV_ID not in gym.registry:
-        gym.register(id=ENV_ID, entry_point="langmp.sim.gym_env:TabletopEnv")
+# Registered here too, for ``gymnasium.make(ENV_ID)`` after ``langmp.sim`` was imported before
+# Gymnasium (when it did not register).
+register()

@@ -1,14 +1,15 @@
-"""Reference helpers: resample a trajectory to the control rate, minimum-jerk moves, smooth
-stops, and the circle used to measure tracking."""
+"""Reference helpers: resample a trajectory to the control rate (on the wrist's yaw branch),
+minimum-jerk moves, smooth stops and the rest after an abort, and the circle used to measure
+tracking. Both tabletop backends (``SimRobot``, ``PyBulletRobot``) build their references here."""
 
 from __future__ import annotations
 
 from typing import Final
 
 import numpy as np
-from numpy.typing import NDArray
 
 from langmp.angles import min_jerk_blend, unwrap_near
+from langmp.arrays import FloatArray
 from langmp.constants import GRIPPER, YAW
 from langmp.orientation import (
     heading_rad,
@@ -20,7 +21,29 @@ from langmp.orientation import (
 from langmp.safety import SafetyEnvelope, check_trajectory
 from langmp.trajectory import CartesianTrajectory
 
-FloatArray = NDArray[np.float64]
+
+def on_yaw_branch(trajectory: CartesianTrajectory, yaw_rad: float) -> CartesianTrajectory:
+    """``trajectory`` turned by whole turns so that its first yaw is nearest ``yaw_rad``."""
+    first = float(trajectory.positions[0, YAW])
+    turns = round((unwrap_near(first, yaw_rad) - first) / (2 * np.pi))
+    if turns == 0:
+        return trajectory
+    positions = trajectory.positions.copy()
+    positions[:, YAW] += 2 * np.pi * turns
+    return CartesianTrajectory(
+        trajectory.times_s,
+        positions,
+        trajectory.velocities,
+        trajectory.accelerations,
+        trajectory.orientations,
+    )
+
+
+def control_times_s(trajectory: CartesianTrajectory, dt_s: float) -> FloatArray:
+    """The control ticks (s) that track ``trajectory``: one every ``dt_s`` after its start, at
+    least one, to its end rounded to a whole tick."""
+    n = max(1, round(trajectory.duration_s / dt_s))
+    return trajectory.times_s[0] + dt_s * np.arange(1, n + 1)
 
 
 def sample_at(trajectory: CartesianTrajectory, times_s: FloatArray) -> FloatArray:
@@ -246,11 +269,56 @@ def envelope_stop(
     return None, duration_s
 
 
+def abort_stop(
+    pose: FloatArray,
+    velocity: FloatArray,
+    path: FloatArray,
+    envelope: SafetyEnvelope,
+    start: FloatArray,
+    dt_s: float,
+    orientation: FloatArray | None,
+    angular_velocity_rad_s: FloatArray,
+) -> tuple[CartesianTrajectory | None, float]:
+    """``envelope_stop`` of a reference that may be oriented: with ``orientation`` (the last
+    target's, w x y z; None after a five-DoF one) its rotation at ``angular_velocity_rad_s``
+    comes to rest too (``oriented_stop``), or, if that stop does not fit, the position's stop
+    holds the orientation (else it would hold the tilt the tool has). ``path`` may carry
+    orientations (N, 9); the stop uses its poses."""
+    stop, duration_s = envelope_stop(pose, velocity, path[:, :5], envelope, start, dt_s)
+    if orientation is not None:
+        oriented = oriented_stop(
+            stop, pose, orientation, angular_velocity_rad_s, envelope, start, dt_s
+        )
+        if oriented is not None:
+            return oriented, duration_s
+        if stop is not None:
+            stop = holding_orientation(stop, orientation)
+    return stop, duration_s
+
+
+REST_AFTER_ABORT_S: Final = 0.5
+"""Longest hold after a watchdog abort while the arm comes to rest where it is."""
+REST_SPEED_M_S: Final = 0.002
+"""The TCP speed below which the arm counts as at rest."""
+
+
 def min_jerk_duration(start: FloatArray, goal: FloatArray, speed_m_s: float = 0.25) -> float:
     """A comfortable duration: peak min-jerk speed is 1.875x the mean speed."""
     distance = float(np.linalg.norm(np.asarray(goal[:3]) - np.asarray(start[:3])))
     turn = float(abs(goal[3] - start[3]))
     return max(0.5, distance / speed_m_s, turn / 1.0)
+
+
+def min_jerk_to(
+    start: FloatArray, pose: FloatArray, duration_s: float | None = None
+) -> CartesianTrajectory:
+    """A robot's ``move_to``: minimum jerk from ``start`` to ``pose`` (x, y, z, yaw, gripper),
+    the goal's yaw unwrapped near the start's, over ``duration_s`` (default
+    ``min_jerk_duration``)."""
+    goal = np.asarray(pose, float).copy()
+    goal[YAW] = unwrap_near(float(goal[YAW]), float(start[YAW]))
+    duration = duration_s or min_jerk_duration(start, goal)
+    return min_jerk(start, goal, duration)
 
 
 def circle_trajectory(

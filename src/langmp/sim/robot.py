@@ -14,17 +14,17 @@ stopping dead at speed (``SimRobot._stop``), and the result's ``abort`` says why
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Final
 
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
 from langmp.angles import unwrap_near
+from langmp.arrays import FloatArray
 from langmp.camera import RGBDFrame
 from langmp.constants import GRIPPER, YAW
 from langmp.errors import InvalidInputError
-from langmp.ground_truth import GroundTruthContact, GroundTruthPose, TickListener
+from langmp.ground_truth import TickListener
 from langmp.orientation import angle_between_rad, angular_velocity_rad_s
 from langmp.robot import (
     TRACKING_YAW_BOUND_RAD,
@@ -46,29 +46,35 @@ from langmp.safety import (
     SafetyEnvelope,
     admit_trajectory,
 )
+from langmp.sim.arm_contacts import ArmContactClasses
 from langmp.sim.assets.panda import (
     FINGER_BELOW_TCP_M,
     FINGER_JOINTS,
-    HAND_BODY,
     HOME_QPOS,
-    LINK_PREFIX,
     MAX_GRIPPER_WIDTH_M,
     PANDA_TABLETOP_ENVELOPE,
     TCP_SITE,
 )
 from langmp.sim.camera import CameraRenderer
-from langmp.sim.controller import CartesianController, ControllerState, yaw_from_rotation
+from langmp.sim.controller import (
+    CartesianController,
+    ControllerState,
+    wrist_yaw_rad,
+    yaw_from_rotation,
+)
+from langmp.sim.listeners import Listeners
 from langmp.sim.reference import (
-    envelope_stop,
-    holding_orientation,
-    min_jerk,
-    min_jerk_duration,
-    oriented_stop,
+    REST_AFTER_ABORT_S,
+    REST_SPEED_M_S,
+    abort_stop,
+    control_times_s,
+    min_jerk_to,
+    on_yaw_branch,
     sample_oriented_at,
 )
+from langmp.sim.robot_ground_truth import WorldGroundTruth
 from langmp.sim.scene_spec import SceneSpec
 from langmp.sim.world import (
-    TABLE,
     TABLE_CENTER_XY_M,
     TABLE_HALF_SIZE_M,
     World,
@@ -76,13 +82,6 @@ from langmp.sim.world import (
     WorldSnapshot,
 )
 from langmp.trajectory import CartesianTrajectory
-
-FloatArray = NDArray[np.float64]
-
-REST_AFTER_ABORT_S: Final = 0.5
-"""Longest hold after a watchdog abort while the arm comes to rest where it is."""
-REST_SPEED_M_S: Final = 0.002
-"""The TCP speed below which the arm counts as at rest."""
 
 
 @dataclass(frozen=True)
@@ -98,54 +97,9 @@ class SimSnapshot:
     """The last oriented target's orientation (the quaternion option), None after a five-DoF."""
 
 
-def _contact_classes(
-    model: mujoco.MjModel,
-) -> tuple[NDArray[np.bool_], NDArray[np.bool_], NDArray[np.bool_]]:
-    """Per geom: on a moving arm link (the fixed base and the hand excluded), on the hand (with
-    the wrist flange, link 7, that carries it; not the fingers), and on the world or the table
-    (static). The hand and its flange may push objects; a low push of a tall object (a can)
-    touches the flange's loose capsule too."""
-    hand = model.body(HAND_BODY).id
-    flange = model.body(f"{LINK_PREFIX}link7").id
-    body = model.geom_bodyid
-    bodies = np.arange(model.nbody)
-    names = [model.body(b).name for b in range(model.nbody)]
-    robot = np.array([n.startswith(LINK_PREFIX) for n in names])
-    base = np.array([n == f"{LINK_PREFIX}link0" for n in names])
-    hand_body = (bodies == hand) | (bodies == flange)
-    in_hand = hand_body | (model.body_parentid == hand)
-    link = robot & ~base & ~in_hand
-    root_names = np.array([names[r] for r in model.body_rootid])
-    static = (bodies == 0) | (root_names == TABLE)
-    return link[body], hand_body[body], static[body]
-
-
-def wrist_yaw_rad(xy_m: FloatArray, q7_rad: float) -> float:
-    """The yaw that joint 7 at ``q7_rad`` gives a downward gripper at ``xy_m``, on the branch
-    the arm turns through: ``yaw - atan2(y, x) = q7_home - q7`` (to about 0.02 rad over the
-    workspace). The wrapped yaw is unwrapped near it."""
-    return float(HOME_QPOS[6] - q7_rad + np.arctan2(xy_m[1], xy_m[0]))
-
-
-def on_yaw_branch(trajectory: CartesianTrajectory, yaw_rad: float) -> CartesianTrajectory:
-    """``trajectory`` turned by whole turns so that its first yaw is nearest ``yaw_rad``."""
-    first = float(trajectory.positions[0, YAW])
-    turns = round((unwrap_near(first, yaw_rad) - first) / (2 * np.pi))
-    if turns == 0:
-        return trajectory
-    positions = trajectory.positions.copy()
-    positions[:, YAW] += 2 * np.pi * turns
-    return CartesianTrajectory(
-        trajectory.times_s,
-        positions,
-        trajectory.velocities,
-        trajectory.accelerations,
-        trajectory.orientations,
-    )
-
-
-class SimRobot:
-    """A simulated Panda on the tabletop; implements ``langmp.robot.Robot``."""
+class SimRobot(WorldGroundTruth):
+    """A simulated Panda on the tabletop; implements ``langmp.robot.Robot`` (and, through its
+    base, ``langmp.ground_truth.GroundTruthRobot``)."""
 
     def __init__(
         self,
@@ -174,9 +128,8 @@ class SimRobot:
         self._renderer = CameraRenderer(
             model, config.cameras, self.world.geom_object_ids, scene.labels
         )
-        self._listeners: list[tuple[FrameListener, str, int]] = []
-        self._tick_listeners: list[tuple[TickListener, int]] = []
-        self._link_geom, self._hand_geom, self._static_geom = _contact_classes(model)
+        self._listeners = Listeners(self._dt)
+        self._arm_contacts = ArmContactClasses.of(model)
         self._closed = False
         self._go_home()
 
@@ -296,11 +249,7 @@ class SimRobot:
         self, pose: FloatArray, duration_s: float | None = None, *, clamp: bool = False
     ) -> ExecutionResult:
         """Minimum-jerk move from the commanded pose to ``pose`` (x, y, z, yaw, gripper)."""
-        start = self.commanded_pose()
-        goal = np.asarray(pose, float).copy()
-        goal[YAW] = unwrap_near(float(goal[YAW]), float(start[YAW]))
-        duration = duration_s or min_jerk_duration(start, goal)
-        return self.execute(min_jerk(start, goal, duration), clamp=clamp)
+        return self.execute(min_jerk_to(self.commanded_pose(), pose, duration_s), clamp=clamp)
 
     def hold(self, duration_s: float) -> None:
         """Keep the commanded pose and gripper for ``duration_s`` (settling, waiting)."""
@@ -365,55 +314,21 @@ class SimRobot:
             raise InvalidInputError(
                 f"camera {camera!r} is not on this robot; cameras: {', '.join(self.camera_names)}"
             )
-        if not (np.isfinite(every_s) and every_s > 0):
-            raise InvalidInputError(f"every_s must be > 0, got {every_s}")
-        self._listeners.append((listener, camera, max(1, round(every_s / self._dt))))
+        self._listeners.add_frame(listener, camera, every_s)
 
     def remove_frame_listener(self, listener: FrameListener) -> None:
-        # ``==``, not ``is``: a bound method is a new object each time it is looked up.
-        self._listeners = [entry for entry in self._listeners if entry[0] != listener]
+        self._listeners.remove_frame(listener)
 
     def add_tick_listener(self, listener: TickListener, every_s: float) -> None:
         """Call ``listener(robot)`` every ``every_s`` of simulated time. For task checkers."""
-        self._tick_listeners.append((listener, max(1, round(every_s / self._dt))))
+        self._listeners.add_tick(listener, every_s)
 
     def remove_tick_listener(self, listener: TickListener) -> None:
-        self._tick_listeners = [e for e in self._tick_listeners if e[0] != listener]
+        self._listeners.remove_tick(listener)
 
     def render_rgb(self, camera: str = "front") -> NDArray[np.uint8]:
         """The camera's RGB image alone (no depth or segmentation pass)."""
         return self._renderer.render(self.world.data, camera, depth=False, segmentation=False).rgb
-
-    # --- Checker-only ground truth ----------------------------------------------------------
-
-    def ground_truth_object_poses(self) -> dict[str, GroundTruthPose]:
-        """True object poses by name. For task checkers only: the policy must use perception."""
-        return self.world.object_poses()
-
-    def ground_truth_contacts(self) -> tuple[GroundTruthContact, ...]:
-        """Contacts active now, by entity name. For task checkers only."""
-        names = self.world.entity_names
-        contacts = []
-        for (a, b), start_s, _ in self.world.contacts.state():
-            first, second = sorted((names[a], names[b]))
-            contacts.append(GroundTruthContact(first, second, start_s))
-        return tuple(contacts)
-
-    def ground_truth_time_s(self) -> float:
-        return float(self.world.time_s)
-
-    def ground_truth_joint_value(self, joint: str) -> float:
-        """True value of an articulated object's joint (``"<object>/cap_hinge"``,
-        ``"<object>/plug_slide"``). For task checkers only."""
-        return self.world.joint_value(joint)
-
-    def ground_truth_light_on(self, light: str) -> bool:
-        """Whether the desk's LED or light bulb named ``light`` is lit (``langmp.sim.desk``)."""
-        return self.world.light_on(light)
-
-    def ground_truth_traces(self) -> dict[str, FloatArray]:
-        """Where marker tips and the gripper pads touched the table. For task checkers only."""
-        return self.world.traces()
 
     # --- Episodes ---------------------------------------------------------------------------
 
@@ -493,31 +408,10 @@ class SimRobot:
                     f"off the reference (bound {TRACKING_YAW_BOUND_RAD} rad)",
                     yaw_error_rad=turn,
                 )
-        data = self.world.data
-        geoms = data.contact.geom[: data.ncon]
-        if not len(geoms):
+        bodies = self._arm_contacts.forbidden_pair(self.world.data)
+        if bodies is None:
             return None
-        a, b = geoms[:, 0], geoms[:, 1]
-        bad = (
-            self._link_geom[a]
-            | self._link_geom[b]
-            | (self._hand_geom[a] & self._static_geom[b])
-            | (self._hand_geom[b] & self._static_geom[a])
-        )
-        hits = np.flatnonzero(bad)
-        if not len(hits):
-            return None
-        bodies = (self._entity(int(a[hits[0]])), self._entity(int(b[hits[0]])))
         return collision_abort(bodies, self._last_pose, target, now)
-
-    def _entity(self, geom: int) -> str:
-        """A geom's arm link (``panda_*``), else its root body (object, ``table``, ``world``)."""
-        model = self.world.model
-        body = int(model.geom_bodyid[geom])
-        name = model.body(body).name
-        if name.startswith(LINK_PREFIX):
-            return str(name)
-        return str(model.body(int(model.body_rootid[body])).name) or "world"
 
     def _rest_where_the_arm_is(self) -> list[FloatArray]:
         """After a watchdog abort the reference is one the arm could not follow: make the
@@ -536,32 +430,19 @@ class SimRobot:
 
     def _stop(self, path: FloatArray) -> list[FloatArray]:
         """Decelerate the reference from its current velocity to rest inside the envelope
-        (``langmp.sim.reference.envelope_stop``, ``path`` the rest of the reference from the
+        (``langmp.sim.reference.abort_stop``, ``path`` the rest of the reference from the
         current target); if no stop fits, hold (no feed-forward) for as long. Returns the
         measured poses."""
-        stop, duration_s = envelope_stop(
+        stop, duration_s = abort_stop(
             self._last_target,
             self._target_velocity,
-            path[:, :5],
+            path,
             self.envelope,
             self.commanded_pose(),
             self._dt,
+            self._orientation,
+            self._angular_velocity,
         )
-        if self._orientation is not None:
-            # The rotation comes to rest too; else the stop holds the tilt the tool has.
-            oriented = oriented_stop(
-                stop,
-                self._last_target,
-                self._orientation,
-                self._angular_velocity,
-                self.envelope,
-                self.commanded_pose(),
-                self._dt,
-            )
-            if oriented is not None:
-                return self._track(self._resample(oriented))
-            if stop is not None:
-                stop = holding_orientation(stop, self._orientation)
         if stop is not None:
             return self._track(self._resample(stop))
         measured = []
@@ -579,8 +460,7 @@ class SimRobot:
         return measured
 
     def _resample(self, trajectory: CartesianTrajectory) -> FloatArray:
-        n = max(1, round(trajectory.duration_s / self._dt))
-        times = trajectory.times_s[0] + self._dt * np.arange(1, n + 1)
+        times = control_times_s(trajectory, self._dt)
         # Whole turns only: the reference keeps its shape, starting near the commanded yaw.
         return sample_oriented_at(
             on_yaw_branch(trajectory, float(self.commanded_pose()[YAW])), times
@@ -619,12 +499,7 @@ class SimRobot:
         pose = self._measure()
         self._last_velocity = (pose - self._last_pose) / self._dt
         self._last_pose = pose
-        for listener, camera, every in self._listeners:
-            if self._tick % every == 0:
-                listener(self.render_rgb(camera))
-        for tick_listener, every in self._tick_listeners:
-            if self._tick % every == 0:
-                tick_listener(self)
+        self._listeners.notify(self._tick, self.render_rgb, self)
 
     def _measure(self) -> FloatArray:
         """The TCP pose now, its yaw on the wrist's branch (``wrist_yaw_rad``)."""

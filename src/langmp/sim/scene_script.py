@@ -17,14 +17,13 @@ from typing import TYPE_CHECKING, Final
 
 import mujoco
 import numpy as np
-from numpy.typing import NDArray
 
+from langmp.arrays import FloatArray
 from langmp.sim.assets.panda import LINK_PREFIX
 
 if TYPE_CHECKING:
     from langmp.sim.robot import SimRobot
 
-FloatArray = NDArray[np.float64]
 
 PARKED_M: Final = (0.4, 0.0, -2.0)
 """Where an absent obstacle waits: under the floor, which hides it from the cameras."""

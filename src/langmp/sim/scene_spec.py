@@ -12,12 +12,10 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
-from numpy.typing import NDArray
 
+from langmp.arrays import FloatArray
 from langmp.errors import InvalidInputError
 from langmp.sim.objects import RGBA, Size, get_kind
-
-FloatArray = NDArray[np.float64]
 
 
 def _finite(value: object) -> bool:

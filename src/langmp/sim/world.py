@@ -21,12 +21,12 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from langmp.arrays import FloatArray
 from langmp.errors import InvalidInputError
 from langmp.ground_truth import GroundTruthPose
 from langmp.robot import ContactEvent
 from langmp.sim.assets.panda import LINK_PREFIX, add_panda
 from langmp.sim.camera import FRONT_CAMERA, CameraSpec, add_camera
-from langmp.sim.desk import USERDATA_SIZE, WIRED_KINDS, DeskLights
 from langmp.sim.objects import (
     CAP_HINGE_SUFFIX,
     CAP_UNSCREW_RAD,
@@ -35,9 +35,8 @@ from langmp.sim.objects import (
     build_object,
     get_kind,
 )
+from langmp.sim.objects.desk import USERDATA_SIZE, WIRED_KINDS, DeskLights
 from langmp.sim.scene_spec import ObjectSpec, SceneSpec
-
-FloatArray = NDArray[np.float64]
 
 TABLE: Final = "table"
 GRIPPER_TRACE: Final = "panda_gripper"
@@ -143,7 +142,8 @@ def build_spec(scene: SceneSpec, config: WorldConfig) -> mujoco.MjSpec:
     )
     add_panda(spec)
     if any(o.kind in WIRED_KINDS for o in scene.objects):
-        spec.nuserdata = USERDATA_SIZE  # the desk's light state (langmp.sim.desk.DeskLights)
+        # the desk's light state (langmp.sim.objects.desk.DeskLights)
+        spec.nuserdata = USERDATA_SIZE
     for obj in scene.objects:
         kind = get_kind(obj.kind)
         body = spec.worldbody.add_body(

@@ -21,11 +21,12 @@ from numpy.typing import NDArray
 from langmp.agent.adapt.executor import AdaptiveMotion
 from langmp.agent.adapt.records import AdaptSummary, MotionAdaptation
 from langmp.agent.adapt.settings import AdaptSettings
-from langmp.agent.execution import AnchoredPlan, CheckedExecution, execute_checked
+from langmp.agent.execution import CheckedExecution, execute_checked
 from langmp.agent.loop import LMPAgent, observe_scene
 from langmp.perception import describe_scene
 from langmp.perception.scene import SceneState
 from langmp.perception.tracker import without_vanished
+from langmp.policy.anchored import AnchoredPlan
 from langmp.policy.generator import GenerationRequest, Generator, MotionPlan, SequenceRequest
 from langmp.policy.motion_evidence import KEY_FRAMES_PER_MOTION
 

@@ -17,26 +17,25 @@ from dataclasses import replace
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
 from langmp.agent.adapt.metrics import per_dof_changes
 from langmp.agent.adapt.records import MotionAdaptation
 from langmp.agent.adapt.requests import Pending, WallPacer, submit
 from langmp.agent.adapt.settings import AdaptSettings, LatencyMode
-from langmp.agent.execution import AnchoredPlan, anchor_plan
+from langmp.arrays import FloatArray
 from langmp.constants import YAW
 from langmp.dmp import CartesianDMP
 from langmp.dmp.resume import RunningDMP, resume_rollout
 from langmp.errors import LangmpError
 from langmp.perception.scene import SceneState
 from langmp.perception.tracker import FilterConfig, TargetTracker
+from langmp.policy.anchored import AnchoredPlan, anchor_plan
 from langmp.policy.generator import MotionPlan
 from langmp.robot import EndEffectorState, Robot
 from langmp.safety import check_trajectory
 from langmp.sim.reference import sample_at
 from langmp.trajectory import CartesianTrajectory, without_settled_tail
 
-FloatArray = NDArray[np.float64]
 Look = Callable[[SceneState | None], tuple[SceneState, float]]
 """One look: the scene merged with the last one, and the robot's clock (s) when it was taken."""
 Regenerate = Callable[[SceneState, float], Callable[[], MotionPlan]]

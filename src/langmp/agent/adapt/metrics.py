@@ -13,12 +13,11 @@ from dataclasses import dataclass
 from typing import Final
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from langmp.arrays import FloatArray
 from langmp.constants import GRIPPER
 from langmp.dmp import CartesianDMP, DMPParameters, cartesian_rollout
-
-FloatArray = NDArray[np.float64]
 
 N_TIMESTEPS: Final = 1000
 PER_DOF_UNITS: Final = ("cm", "cm", "cm", "rad")

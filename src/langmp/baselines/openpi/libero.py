@@ -20,12 +20,11 @@ from PIL import Image
 from scipy.interpolate import CubicSpline, PchipInterpolator
 from scipy.spatial.transform import Rotation
 
+from langmp.arrays import FloatArray
 from langmp.constants import GRIPPER, YAW
 from langmp.errors import PolicyServerError
 from langmp.robot import EndEffectorState, Observation
 from langmp.trajectory import CartesianTrajectory
-
-FloatArray = NDArray[np.float64]
 
 IMAGE_SIZE_PX: Final = 224
 ACTION_DIM: Final = 7

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from langmp.baselines.openpi.episode import OpenpiConfig, run_openpi
-from langmp.eval.task import Task
+from langmp.tasks.task import Task
 
 if TYPE_CHECKING:
     from langmp.sim import SimRobot

@@ -25,7 +25,8 @@ from typing import Any, Final
 from langmp.agent.config import AgentConfig
 from langmp.agent.execution import CheckedExecution, describe_execution
 from langmp.agent.loop import Perceived, RunResult, observe_scene
-from langmp.agent.run_folder import AttemptRecord, RunFolder, SubtaskRecord
+from langmp.agent.progress import Progress, ProgressKind, ProgressLine
+from langmp.agent.run_folder import AttemptRecord, RunFolder, SubtaskRecord, SubtaskStatus
 from langmp.baselines.trajgen.api import API_NAMES
 from langmp.baselines.trajgen.prompt import (
     ProgramReply,
@@ -41,7 +42,7 @@ from langmp.baselines.trajgen.robot_api import RobotApi
 from langmp.baselines.trajgen.sandbox import ProgramResult, ProgramStatus, Sandbox, SandboxLimits
 from langmp.errors import InvalidInputError, LangmpError
 from langmp.models import VisionLanguageModel
-from langmp.perception.detector import describe_detector
+from langmp.perception.detector_name import describe_detector
 from langmp.perception.scene import SceneState
 from langmp.policy.calls import CallListener, call_from_reply, notify
 from langmp.robot import Robot
@@ -105,7 +106,7 @@ class TrajGenAgent:
         config: AgentConfig | None = None,
         trajgen: TrajGenConfig | None = None,
         folder: RunFolder | None = None,
-        progress: Callable[[str], None] | None = None,
+        progress: Progress | None = None,
         on_call: CallListener | None = None,
         on_restore: Callable[[], None] | None = None,
     ) -> None:
@@ -134,7 +135,7 @@ class TrajGenAgent:
             with Sandbox(self.trajgen.limits) as sandbox:
                 finished = self._run(task, sandbox)
         except LangmpError as error:
-            self._say(f"[error] {error}")
+            self._say(f"[error] {error}", ProgressKind.ERROR)
             if self.folder is not None:
                 self.folder.summary.error = str(error)
                 self.folder.write_summary()
@@ -150,7 +151,9 @@ class TrajGenAgent:
         failures: list[str] = []
         for attempt in range(self.trajgen.max_attempts):
             if attempt:
-                self._say(f"  [feedback] {failures[-1]}; restoring the scene")
+                self._say(
+                    f"  [feedback] {failures[-1]}; restoring the scene", ProgressKind.FEEDBACK
+                )
                 self.robot.restore(snapshot)
                 if self.on_restore is not None:
                     self.on_restore()
@@ -233,9 +236,13 @@ class TrajGenAgent:
             record.attempts[0].planning_s = planning_s
         ran = _Ran(program.code, result, api)
         if any(a.safety for a in record.attempts):
-            record.settle("unsafe")
+            record.settle(SubtaskStatus.UNSAFE)
         else:
-            record.settle("unjudged" if ran.ok or api.completed or api.failed else "replaced")
+            record.settle(
+                SubtaskStatus.UNJUDGED
+                if ran.ok or api.completed or api.failed
+                else SubtaskStatus.REPLACED
+            )
         if self.folder is not None:
             self.folder.record(
                 "trajgen program",
@@ -251,7 +258,9 @@ class TrajGenAgent:
             )
             self.folder.write_summary()
         if result.error:
-            self._say(f"  [safety] program {index}: {_last_line(result.error)}")
+            self._say(
+                f"  [safety] program {index}: {_last_line(result.error)}", ProgressKind.FEEDBACK
+            )
         return ran
 
     def _feedback(self, index: int, ran: _Ran) -> str:
@@ -312,21 +321,23 @@ class TrajGenAgent:
             )
             self.folder.write_summary()
         if run.unsafe is not None:
-            self._say(f"  [safety] {label}: {_first_line(run.unsafe)}")
+            self._say(f"  [safety] {label}: {_first_line(run.unsafe)}", ProgressKind.FEEDBACK)
 
     def _look(self, heading: str) -> Perceived:
         perceived = observe_scene(self.robot, self.config, self.perception)
         self._looks += 1
         if self.folder is not None:
-            self.folder.add_scene(f"{self._looks}. {heading}", perceived.description)
+            self.folder.add_scene(
+                f"{self._looks}. {heading}", perceived.scene, perceived.description
+            )
         return perceived
 
     def _detect_look(self, heading: str) -> SceneState:
         return self._look(heading).scene
 
-    def _say(self, text: str) -> None:
+    def _say(self, text: str, kind: ProgressKind = ProgressKind.INFO) -> None:
         if self.progress is not None:
-            self.progress(text)
+            self.progress(ProgressLine(kind, text))
 
 
 def _first_line(text: str) -> str:

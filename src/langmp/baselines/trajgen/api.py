@@ -11,16 +11,14 @@ from __future__ import annotations
 from typing import Annotated, Final, Literal
 
 import numpy as np
-from numpy.typing import NDArray
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
 from scipy.interpolate import PchipInterpolator
 
 from langmp.angles import min_jerk_blend, unwrap_near
+from langmp.arrays import FloatArray
 from langmp.constants import GRIPPER, YAW
 from langmp.errors import InvalidInputError
 from langmp.trajectory import CartesianTrajectory
-
-FloatArray = NDArray[np.float64]
 
 MAX_WAYPOINTS: Final = 5000
 """More points than any motion of a tabletop task needs at the original's 100 per step."""

@@ -20,59 +20,11 @@ from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Final
 
-from langmp.errors import InvalidInputError
-from langmp.eval.chains.runner import ChainJob, ChainRecord, run_chain
+from langmp.eval.chains.runner import ChainRecord, run_chain
+from langmp.eval.chains.spec import RESULTS, ChainSpec
 from langmp.eval.chains.table import ChainTable, write_chain_outputs
 from langmp.eval.harness import check_settings
-from langmp.eval.methods import Method, MethodOptions
-
-MAX_CHAINS: Final = 1000
-RESULTS: Final = "chains.jsonl"
-
-
-@dataclass(frozen=True)
-class ChainSpec:
-    """One ``langmp eval --suite chains``: the chains of seeds 0..chains-1 for every method."""
-
-    methods: tuple[Method, ...]
-    options: MethodOptions
-    chains: int
-    out: Path
-    workers: int = 1
-    video_fps: float | None = None
-    plots: bool = False
-
-    def __post_init__(self) -> None:
-        if not self.methods:
-            raise InvalidInputError("an evaluation needs at least one method")
-        if not 1 <= self.chains <= MAX_CHAINS:
-            raise InvalidInputError(f"--chains must be in 1..{MAX_CHAINS}, got {self.chains}")
-        if self.workers < 1:
-            raise InvalidInputError(f"--workers must be at least 1, got {self.workers}")
-        driving = [m.name for m in self.methods if m.run_episode is not None]
-        if driving:
-            raise InvalidInputError(
-                f"{', '.join(driving)} drive the robot themselves for one task and cannot run "
-                "a chain of tasks; chains run the LMP methods, the rule-based planner and trajgen"
-            )
-
-    def jobs(self) -> list[ChainJob]:
-        return [
-            ChainJob(seed, m, self.options, self.out, self.video_fps, self.plots)
-            for m in self.methods
-            for seed in range(self.chains)
-        ]
-
-    def settings(self) -> dict[str, Any]:
-        return {
-            "suite": "chains",
-            "model": self.options.model,
-            "judge": self.options.judge,
-            "detector": self.options.detector,
-            "video_fps": self.video_fps,
-        }
 
 
 @dataclass
@@ -105,10 +57,10 @@ def _append(path: Path, record: ChainRecord) -> None:
         os.fsync(stream.fileno())
 
 
-Progress = Callable[[ChainRecord | None, int, int], None]
+ChainProgress = Callable[[ChainRecord | None, int, int], None]
 
 
-def run_chains(spec: ChainSpec, *, on_progress: Progress | None = None) -> ChainOutcome:
+def run_chains(spec: ChainSpec, *, on_progress: ChainProgress | None = None) -> ChainOutcome:
     """Run every unfinished chain of ``spec``, then write the table and the report."""
     for method in spec.methods:
         method.spec(spec.options)

@@ -5,13 +5,14 @@ As in CALVIN's evaluation, the chain stops at its first failed task.
 
 from __future__ import annotations
 
-import os
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-from langmp.eval.methods import Method, MethodOptions
+from langmp.config.options import MethodOptions
+from langmp.methods.base import Method
+from langmp.sim.headless import use_headless_rendering
 
 
 @dataclass(frozen=True)
@@ -73,37 +74,23 @@ class ChainRecord:
         return cls(**values)
 
 
-def chain_options(job: ChainJob) -> MethodOptions:
-    """The job's options, with ``manual:DIR`` models and judges answering in the chain's own
-    folder (as the harness gives each episode its own)."""
-    from langmp.eval.episode import per_episode_judge, per_episode_model
-
-    o = job.options
-    return MethodOptions(
-        per_episode_model(o.model, job.folder),
-        per_episode_judge(o.judge, job.folder),
-        o.detector,
-        o.policy_server,
-        o.time_limit_s,
-    )
-
-
 def run_chain(job: ChainJob) -> ChainRecord:
     """Run the chain of ``job.seed`` with ``job.method`` and return its record."""
-    from langmp.app.compose import build_policies
-    from langmp.app.run import run_agent
-    from langmp.eval.chains.desk_scene import desk_scene
     from langmp.eval.chains.sequences import draw_chain
     from langmp.eval.chains.start import put_in_state
+    from langmp.run.policies import build_policies
+    from langmp.run.wiring import run_agent
     from langmp.sim import SimRobot
+    from langmp.tasks.desk_scene import desk_scene
     from langmp.video import VideoRecorder
 
-    os.environ.setdefault("MUJOCO_GL", "egl")
-    os.environ.setdefault("PYOPENGL_PLATFORM", os.environ["MUJOCO_GL"])
+    use_headless_rendering()
     started = time.monotonic()
     chain = draw_chain(job.seed)
     scene = desk_scene(job.seed)
-    spec = job.method.spec(chain_options(job))
+    options = job.options.for_episode(job.folder)
+    spec = job.method.spec(options)
+    loop = job.method.loop(spec, options)
     results: list[TaskResult] = []
     sim_s = 0.0
     with SimRobot(scene) as robot:
@@ -127,6 +114,7 @@ def run_chain(job: ChainJob) -> ChainRecord:
                     seed=job.seed,
                     plots=job.plots,
                     history=history,
+                    loop=loop,
                 )
                 history = outcome.history
                 success = outcome.summary.success is True

@@ -12,7 +12,7 @@ from typing import Final
 import numpy as np
 
 from langmp.errors import InvalidInputError
-from langmp.eval.chains.tasks import DESK_TASKS, DeskState, DeskTask
+from langmp.tasks.desk import DESK_TASKS, DeskState, DeskTask
 
 CHAIN_LENGTH: Final = 5
 PAPER_S: Final = (1.0, 0.857, 0.714, 0.428, 0.428)

@@ -5,9 +5,9 @@ from __future__ import annotations
 
 from typing import Final
 
-from langmp.eval.chains.desk_scene import DOOR, DRAWER, JOINTS, SWITCH
-from langmp.eval.chains.tasks import DeskState
 from langmp.sim.robot import SimRobot
+from langmp.tasks.desk import DeskState
+from langmp.tasks.desk_scene import DOOR, DRAWER, JOINTS, SWITCH
 
 OPEN_DRAWER_M: Final = 0.16
 """A drawer that starts open is 16 cm out (CALVIN's open drawer is past its 12 cm task)."""

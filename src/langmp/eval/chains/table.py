@@ -11,16 +11,14 @@ import html
 import json
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Final
+from typing import Any, Final
 
 from langmp.agent.records import write_json_atomically
 from langmp.eval.chains.runner import ChainRecord
 from langmp.eval.chains.sequences import CHAIN_LENGTH, PAPER_S, success_rates
-from langmp.eval.methods import Method
+from langmp.eval.chains.spec import ChainSpec
 from langmp.eval.tables import Provenance, make_provenance
-
-if TYPE_CHECKING:
-    from langmp.eval.chains.harness import ChainSpec
+from langmp.methods.registry import Method
 
 PAPER_ROW: Final = "paper: GPT-5.2 LMP, CALVIN env D (PyBullet)"
 NOT_COMPARABLE: Final = (

@@ -1,6 +1,6 @@
 """The rule-based planner's decomposer: instruction grammar to a list of template subtasks.
 
-``compile_task`` parses the instruction (``grammar.parse_instruction``), resolves every
+``compile_task`` parses the instruction (``grammar.parser.parse_instruction``), resolves every
 reference against the perceived scene, and expands each clause into subtasks: a pick becomes
 GRASP then LIFT, a put becomes GRASP then PLACE(a) TO (b), a wipe becomes GRASP(tool),
 CARRY(tool) TO (surface), WIPE(surface), and so on. ``RuleBasedDecomposer`` hands them out one
@@ -19,21 +19,17 @@ from langmp.perception.scene import SceneObject, SceneState
 from langmp.policy.calls import CallListener, PolicyCall, notify
 from langmp.policy.decomposer import DecompositionRequest
 from langmp.policy.rule_based.desk import desk_subtasks, is_desk
-from langmp.policy.rule_based.grammar import (
+from langmp.policy.rule_based.grammar.intent import Intent, Reference, is_group, is_table
+from langmp.policy.rule_based.grammar.lexicon import (
     DRAWING_TOOLS,
     STIRRING_TOOLS,
     SURFACES,
     WIPING_TOOLS,
-    Intent,
-    Reference,
     Superlative,
-    UnresolvedReferenceError,
-    find_tool,
-    is_group,
-    is_table,
-    parse_instruction,
-    resolve,
+    Verb,
 )
+from langmp.policy.rule_based.grammar.parser import parse_instruction
+from langmp.policy.rule_based.grammar.references import UnresolvedReferenceError, find_tool, resolve
 from langmp.policy.rule_based.grasp import HANG_REFUSAL
 from langmp.policy.subtask import (
     TABLE,
@@ -46,18 +42,18 @@ from langmp.policy.subtask import (
     done_subtask,
 )
 
-_PLACE_ACTIONS = {
-    "place": Action.PLACE,
-    "move": Action.PLACE,
-    "drop": Action.DROP,
-    "insert": Action.INSERT,
-    "hang": Action.HANG,
+_PLACE_ACTIONS: Final[dict[Verb, Action]] = {
+    Verb.PLACE: Action.PLACE,
+    Verb.MOVE: Action.PLACE,
+    Verb.DROP: Action.DROP,
+    Verb.INSERT: Action.INSERT,
+    Verb.HANG: Action.HANG,
 }
-_VERB_ACTIONS = {
-    "push": Action.PUSH,
-    "slide": Action.SLIDE,
-    "wipe": Action.WIPE,
-    "stir": Action.STIR,
+_VERB_ACTIONS: Final[dict[Verb, Action]] = {
+    Verb.PUSH: Action.PUSH,
+    Verb.SLIDE: Action.SLIDE,
+    Verb.WIPE: Action.WIPE,
+    Verb.STIR: Action.STIR,
 }
 _TABLE_SIDES: Final[dict[Superlative, Relation]] = {
     Superlative.LEFTMOST: Relation.LEFT_OF,
@@ -117,10 +113,10 @@ class _Compiler:
 
     def clause(self, intent: Intent) -> None:
         verb = intent.verb
-        if verb == "draw":
+        if verb is Verb.DRAW:
             self.draw(intent)
             return
-        if verb == "wipe" and intent.obj is not None and set(intent.obj.words) & SURFACES:
+        if verb is Verb.WIPE and intent.obj is not None and set(intent.obj.words) & SURFACES:
             tool = self.tool(intent.tool, WIPING_TOOLS, "")
             if tool is None:
                 raise PlanningError(
@@ -130,7 +126,7 @@ class _Compiler:
             self.add(Action.WIPE, tool.name, reason=f"wipe the table with the {tool.name}")
             self.previous = tool
             return
-        if verb == "hang" and intent.destination is None:  # else the generator refuses HANG
+        if verb is Verb.HANG and intent.destination is None:  # else the generator refuses HANG
             raise PlanningError(HANG_REFUSAL)
         obj = self.resolve(intent.obj, "object")
         self.previous = obj
@@ -143,7 +139,7 @@ class _Compiler:
                 reason=f"{verb} the {obj.name} {intent.direction.name.lower()} along the table",
                 qualifier=intent.direction,
             )
-        elif verb == "pick" or moves_a_way:
+        elif verb is Verb.PICK or moves_a_way:
             self.ensure_held(obj)
             self.add(Action.LIFT, obj.name, reason=f"lift the {obj.name} off the table")
         elif verb in _PLACE_ACTIONS:
@@ -157,7 +153,7 @@ class _Compiler:
                 relation,
             )
             self.held = None
-        elif verb in ("push", "slide"):
+        elif verb in (Verb.PUSH, Verb.SLIDE):
             action = _VERB_ACTIONS[verb]
             if intent.destination is not None:
                 target = self.resolve(intent.destination, "destination", exclude=(obj.name,))
@@ -172,8 +168,8 @@ class _Compiler:
                     reason=f"{verb} the {obj.name} {direction.name.lower()}",
                     qualifier=direction,
                 )
-        elif verb in ("wipe", "stir"):
-            names = WIPING_TOOLS if verb == "wipe" else STIRRING_TOOLS
+        elif verb in (Verb.WIPE, Verb.STIR):
+            names = WIPING_TOOLS if verb is Verb.WIPE else STIRRING_TOOLS
             tool = self.tool(intent.tool, names, obj.name)
             if tool is None:
                 self.add(
@@ -183,15 +179,15 @@ class _Compiler:
             self.ensure_held(tool)
             self.add(Action.CARRY, tool.name, obj.name, f"bring the {tool.name} to the {obj.name}")
             self.add(_VERB_ACTIONS[verb], obj.name, reason=f"{verb} the {obj.name} in circles")
-        elif verb == "knock_over":
+        elif verb is Verb.KNOCK_OVER:
             self.add(Action.KNOCK_OVER, obj.name, reason=f"push the {obj.name} over near its top")
-        elif verb == "open":
+        elif verb is Verb.OPEN:
             self.ensure_held(obj)
             self.add(Action.OPEN, obj.name, reason=f"pull the {obj.name} open")
             self.held = None
-        elif verb == "close":
+        elif verb is Verb.CLOSE:
             self.add(Action.CLOSE, obj.name, reason=f"push the {obj.name} closed")
-        elif verb == "press":
+        elif verb is Verb.PRESS:
             self.add(Action.PRESS, obj.name, reason=f"press down on the {obj.name}")
         else:  # pragma: no cover - every verb of the grammar is handled above
             raise PlanningError(f"the rule-based planner cannot {verb} yet")
@@ -266,7 +262,9 @@ class RuleBasedDecomposer:
     """The rule-based planner's pi_D: compiles the task once, then hands out one subtask per call.
 
     The plan is compiled on the first call of a task (no subtasks done) from that scene, and
-    again whenever the completed subtasks stop matching it.
+    again whenever the subtasks moved past stop matching it. An exhausted subtask counts as
+    moved past (Algorithm 1's Pi): the planner goes on to the next one and never proposes it
+    again.
     """
 
     def __init__(self, *, on_call: CallListener | None = None) -> None:
@@ -279,7 +277,7 @@ class RuleBasedDecomposer:
         return "rule-based planner"
 
     def next_subtask(self, request: DecompositionRequest) -> Subtask:
-        done = request.completed
+        done = request.moved_past
         stale = (
             self._task != request.task
             or not done

@@ -13,14 +13,12 @@ import re
 from typing import Final
 
 import numpy as np
-from numpy.typing import NDArray
 
 from langmp import desk_geometry as desk
+from langmp.arrays import FloatArray
 from langmp.errors import PlanningError
 from langmp.perception.scene import SceneObject, SceneState
 from langmp.policy.subtask import Action, Direction, Subtask
-
-FloatArray = NDArray[np.float64]
 
 DRAWER: Final = "drawer"
 DOOR: Final = "sliding door"

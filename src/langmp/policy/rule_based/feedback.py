@@ -35,7 +35,7 @@ from typing import Final
 import numpy as np
 from numpy.typing import NDArray
 
-from langmp.policy.rule_based.grammar import DIRECTIONS, SURFACES
+from langmp.policy.rule_based.grammar.lexicon import DIRECTIONS, SURFACES
 from langmp.policy.subtask import Direction
 
 HEIGHT_STEP_M: Final = 0.008

@@ -19,11 +19,9 @@ from dataclasses import dataclass
 from typing import Final
 
 import numpy as np
-from numpy.typing import NDArray
 
+from langmp.arrays import FloatArray
 from langmp.policy.rule_based.paths import Obstacle, PathPlan
-
-FloatArray = NDArray[np.float64]
 
 WAYPOINT_TOLERANCE_M: Final = 0.01
 """How far the rolled-out DMP may pass from the final pose, and sink below the path's

@@ -12,9 +12,9 @@ from dataclasses import dataclass
 from typing import Final
 
 import numpy as np
-from numpy.typing import NDArray
 
 from langmp.angles import half_turn_near, wrap_half_turn
+from langmp.arrays import FloatArray
 from langmp.errors import PlanningError
 from langmp.perception.scene import SceneObject
 from langmp.policy.goal import object_yaw
@@ -24,8 +24,6 @@ ROUND_MARGIN_M: Final = 0.005
 """Opening kept free around a round object (its perceived diameter is less certain)."""
 BOX_MARGIN_M: Final = 0.01
 """Opening kept free around a box side."""
-
-FloatArray = NDArray[np.float64]
 
 
 SEAM_WORDS: Final = frozenset({"bag", "pouch", "packet", "sachet", "wrapper"})

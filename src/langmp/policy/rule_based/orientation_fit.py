@@ -13,8 +13,8 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
-from numpy.typing import NDArray
 
+from langmp.arrays import FloatArray
 from langmp.constants import YAW
 from langmp.dmp import CartesianDMP, fit_weights
 from langmp.errors import PlanningError
@@ -25,8 +25,6 @@ from langmp.orientation import (
     tool_quaternion,
 )
 from langmp.policy.generator import MotionPlan, OrientationPlan
-
-FloatArray = NDArray[np.float64]
 
 ROTATION_FIT_REGULARIZATION = 1e-3
 """Ridge term of the rotation-vector fit (rad^2), as the positions' ``FIT_REGULARIZATION``."""

@@ -13,13 +13,12 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from numpy.typing import NDArray
 
 from langmp.angles import min_jerk_blend
+from langmp.arrays import FloatArray
 from langmp.errors import InvalidInputError
 from langmp.policy.subtask import Shape
 
-FloatArray = NDArray[np.float64]
 PoseLike = Sequence[float] | FloatArray
 
 

@@ -1,0 +1,69 @@
+"""Which contacts of the MuJoCo Panda the tracking watchdog forbids: a moving arm link touching
+anything, or the hand (with its wrist flange) touching the table or the world. The fingers, and
+the hand on objects, may touch (``langmp.robot`` states the contract)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from langmp.arrays import BoolArray
+from langmp.sim.assets.panda import HAND_BODY, LINK_PREFIX
+from langmp.sim.world import TABLE
+
+
+@dataclass(frozen=True, eq=False)
+class ArmContactClasses:
+    """Per geom of ``model``: on a moving arm link (the fixed base and the hand excluded), on the
+    hand (with the wrist flange, link 7, that carries it; not the fingers), and on the world or
+    the table (static). The hand and its flange may push objects; a low push of a tall object (a
+    can) touches the flange's loose capsule too."""
+
+    model: mujoco.MjModel
+    link: BoolArray
+    hand: BoolArray
+    static: BoolArray
+
+    @classmethod
+    def of(cls, model: mujoco.MjModel) -> ArmContactClasses:
+        hand = model.body(HAND_BODY).id
+        flange = model.body(f"{LINK_PREFIX}link7").id
+        body = model.geom_bodyid
+        bodies = np.arange(model.nbody)
+        names = [model.body(b).name for b in range(model.nbody)]
+        robot = np.array([n.startswith(LINK_PREFIX) for n in names])
+        base = np.array([n == f"{LINK_PREFIX}link0" for n in names])
+        hand_body = (bodies == hand) | (bodies == flange)
+        in_hand = hand_body | (model.body_parentid == hand)
+        link = robot & ~base & ~in_hand
+        root_names = np.array([names[r] for r in model.body_rootid])
+        static = (bodies == 0) | (root_names == TABLE)
+        return cls(model, link[body], hand_body[body], static[body])
+
+    def forbidden_pair(self, data: mujoco.MjData) -> tuple[str, str] | None:
+        """The entities of the first forbidden contact active in ``data``, else None."""
+        geoms = data.contact.geom[: data.ncon]
+        if not len(geoms):
+            return None
+        a, b = geoms[:, 0], geoms[:, 1]
+        bad = (
+            self.link[a]
+            | self.link[b]
+            | (self.hand[a] & self.static[b])
+            | (self.hand[b] & self.static[a])
+        )
+        hits = np.flatnonzero(bad)
+        if not len(hits):
+            return None
+        return (self.entity(int(a[hits[0]])), self.entity(int(b[hits[0]])))
+
+    def entity(self, geom: int) -> str:
+        """A geom's arm link (``panda_*``), else its root body (object, ``table``, ``world``)."""
+        model = self.model
+        body = int(model.geom_bodyid[geom])
+        name = model.body(body).name
+        if name.startswith(LINK_PREFIX):
+            return str(name)
+        return str(model.body(int(model.body_rootid[body])).name) or "world"
