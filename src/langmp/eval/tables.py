@@ -26,7 +26,7 @@ from langmp.eval.episode import EpisodeRecord
 from langmp.eval.failures import RULES, FailureMode
 from langmp.eval.reactive_tables import reactive_markdown, reactive_summary
 from langmp.methods.registry import Method
-from langmp.policy.templates import DEFAULT_VERSION
+from langmp.policy.templates import GROUNDING_PROMPT_VERSION
 from langmp.tasks.suite import Tag, Task
 
 
@@ -112,7 +112,7 @@ def make_provenance(
         seeds=f"0..{trials - 1}",
         git_commit=commit,
         git_dirty=dirty,
-        grounding_prompt=f"grounding.{DEFAULT_VERSION}",
+        grounding_prompt=f"grounding.{GROUNDING_PROMPT_VERSION}",
         date=time.strftime("%Y-%m-%d %H:%M:%S %Z"),
         orientation=describe_orientation(methods, options or MethodOptions()),
     )

@@ -4,10 +4,10 @@
 against the scene's object names through the model's ``validate`` hook, so an unknown object or
 a malformed template goes back to the model, with the valid names, in the same bounded
 correction rounds as schema problems; when they run out the call raises
-``ReplyValidationError`` quoting what the model wrote. Its prompt is ``decomposer.v2`` by default:
-the subtasks completed, those exhausted with their last feedback, and the feedback on the current
-subtask's attempts under that subtask's name (``v1``, kept so that older recordings replay, lists
-every subtask Algorithm 1 moved past as completed).
+``ReplyValidationError`` quoting what the model wrote. Its prompt is ``decomposer.v3`` by
+default: the subtasks completed, those exhausted with their last feedback, and the feedback on
+the current subtask's attempts under that subtask's name (``v2`` as issue 29 left it; ``v1``, kept
+so that older recordings replay, lists every subtask Algorithm 1 moved past as completed).
 """
 
 from __future__ import annotations
@@ -28,8 +28,8 @@ from langmp.policy.names import describe_names
 from langmp.policy.subtask import Subtask, SubtaskFormatError, parse_and_validate
 from langmp.policy.templates import load_prompt
 
-DECOMPOSER_PROMPT_VERSION = "v2"
-"""The decomposer prompts' default version (``prompts/decomposer*.v2.md``)."""
+DECOMPOSER_PROMPT_VERSION = "v3"
+"""The decomposer prompts' default version (``prompts/decomposer*.v3.md``)."""
 
 
 @dataclass(frozen=True)

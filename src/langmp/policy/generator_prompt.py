@@ -16,7 +16,7 @@ from langmp.policy.generator_schema import DXY_RANGE_M
 from langmp.policy.goal import TARGET_ANCHOR, GoalForm, TablePoint, table_anchor
 from langmp.policy.names import describe_names
 from langmp.policy.subtask import Subtask
-from langmp.policy.templates import DEFAULT_VERSION, load_prompt
+from langmp.policy.templates import GENERATOR_PROMPT_VERSION, load_prompt
 from langmp.robot import RobotDescription
 
 
@@ -26,7 +26,7 @@ def render_system(
     form: GoalForm,
     orientation: Orientation,
     robot: RobotDescription,
-    version: str = DEFAULT_VERSION,
+    version: str = GENERATOR_PROMPT_VERSION,
 ) -> str:
     """The system prompt: the action space's, with the grounding s_G, and the extended goal
     form's on top where asked for."""
@@ -42,7 +42,7 @@ def render_user(
     goal_object: str,
     form: GoalForm,
     orientation: Orientation,
-    version: str = DEFAULT_VERSION,
+    version: str = GENERATOR_PROMPT_VERSION,
 ) -> str:
     """The user prompt of one subtask, whose goal is anchored at ``goal_object``."""
     subtask = request.subtask
@@ -62,7 +62,7 @@ def render_sequence_user(
     request: SequenceRequest,
     form: GoalForm,
     orientation: Orientation,
-    version: str = DEFAULT_VERSION,
+    version: str = GENERATOR_PROMPT_VERSION,
 ) -> str:
     """The user prompt of a whole task (the decomposer-free ablation)."""
     return load_prompt("generator_sequence", version).render(
@@ -75,7 +75,7 @@ def render_sequence_user(
     )
 
 
-def render_goal_forms(robot: RobotDescription, version: str = DEFAULT_VERSION) -> str:
+def render_goal_forms(robot: RobotDescription, version: str = GENERATOR_PROMPT_VERSION) -> str:
     """The extended goal form's prompt, with ``robot``'s table points in the base frame."""
     points = []
     for point in TablePoint:

@@ -33,7 +33,7 @@ from langmp.dmp import (
     worst_case_final_error,
 )
 from langmp.dmp.facts import OrientationFacts, orientation_facts
-from langmp.policy.templates import DEFAULT_VERSION, load_prompt
+from langmp.policy.templates import GROUNDING_PROMPT_VERSION, load_prompt
 from langmp.robot import RobotDescription
 
 EXAMPLE_DURATION_S = 4.0
@@ -308,7 +308,7 @@ def _composed_table(facts: OrientationFacts) -> str:
 
 def render_orientation_grounding(
     dmp: CartesianDMP = CartesianDMP(),
-    version: str = DEFAULT_VERSION,
+    version: str = GROUNDING_PROMPT_VERSION,
     description: RobotDescription | None = None,
 ) -> str:
     """The quaternion option's section of s_G: every number measured from the orientation DMP
@@ -332,7 +332,7 @@ def render_orientation_grounding(
 
 def render_grounding(
     dmp: CartesianDMP = CartesianDMP(),
-    version: str = DEFAULT_VERSION,
+    version: str = GROUNDING_PROMPT_VERSION,
     description: RobotDescription | None = None,
     orientation: Orientation = Orientation.EULER,
 ) -> str:

@@ -17,6 +17,12 @@ from langmp.errors import InvalidInputError, UnknownNameError
 PROMPT_PACKAGE = "langmp.policy"
 PROMPT_FOLDER = "prompts"
 DEFAULT_VERSION = "v1"
+GENERATOR_PROMPT_VERSION = "v2"
+"""The generator prompts' default version (``prompts/generator*.v2.md``)."""
+JUDGE_PROMPT_VERSION = "v2"
+"""The judge prompts' default version (``prompts/judge*.v2.md``)."""
+GROUNDING_PROMPT_VERSION = "v2"
+"""The grounding prompts' default version (``prompts/grounding*.v2.md``)."""
 
 
 @dataclass(frozen=True)

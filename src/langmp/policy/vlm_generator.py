@@ -31,7 +31,7 @@ from langmp.policy.generator_schema import (
 from langmp.policy.goal import GoalAnchor, GoalForm, parse_anchor
 from langmp.policy.image_view import ImageView, describe_camera_axes, prepare_image
 from langmp.policy.subtask import resolve_name
-from langmp.policy.templates import DEFAULT_VERSION
+from langmp.policy.templates import GENERATOR_PROMPT_VERSION
 from langmp.robot import RobotDescription
 
 DEFAULT_MAX_TOOL_CALLS = 4
@@ -50,7 +50,7 @@ class VLMGenerator:
         dmp: CartesianDMP = CartesianDMP(),
         *,
         on_call: CallListener | None = None,
-        prompt_version: str = DEFAULT_VERSION,
+        prompt_version: str = GENERATOR_PROMPT_VERSION,
         temperature: float | None = None,
         tools: Callable[[GenerationRequest], tuple[Tool, ...]] | None = None,
         max_tool_calls: int = DEFAULT_MAX_TOOL_CALLS,

@@ -13,7 +13,7 @@ from langmp.models import ImagePart, ModelRequest, TextPart, VisionLanguageModel
 from langmp.policy.calls import CallListener, call_from_reply, notify
 from langmp.policy.judge import JudgeRequest, Verdict
 from langmp.policy.motion_evidence import MotionEvidence
-from langmp.policy.templates import DEFAULT_VERSION, load_prompt
+from langmp.policy.templates import JUDGE_PROMPT_VERSION, load_prompt
 
 
 class JudgeReply(BaseModel):
@@ -46,7 +46,7 @@ class VLMJudge:
         model: VisionLanguageModel,
         *,
         on_call: CallListener | None = None,
-        prompt_version: str = DEFAULT_VERSION,
+        prompt_version: str = JUDGE_PROMPT_VERSION,
     ) -> None:
         self.model = model
         self.on_call = on_call
