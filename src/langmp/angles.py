@@ -17,9 +17,21 @@ def unwrap_near(angle_rad: float, reference_rad: float) -> float:
     return float(reference_rad + (angle_rad - reference_rad + np.pi) % (2 * np.pi) - np.pi)
 
 
+HALF_TURN_TIE_RAD = 0.01
+"""Two half-turn equivalents whose distances from the reference differ by less than this are a
+tie (a quarter turn either way, as a rounded pi/2 gives): ``half_turn_near`` then turns
+counter-clockwise, whatever the rounding."""
+
+
 def half_turn_near(angle_rad: float, reference_rad: float) -> float:
-    """``angle_rad + k pi`` closest to ``reference_rad``: the same grasp for a symmetric gripper."""
-    return float(reference_rad + (angle_rad - reference_rad + np.pi / 2) % np.pi - np.pi / 2)
+    """``angle_rad + k pi`` closest to ``reference_rad``: the same grasp for a symmetric gripper.
+
+    A tie (within ``HALF_TURN_TIE_RAD``) takes the counter-clockwise one, ``reference + pi/2``,
+    so the branch does not depend on the last bit of a rounded angle."""
+    offset = (angle_rad - reference_rad + np.pi / 2) % np.pi - np.pi / 2
+    if offset < 0 and offset + np.pi / 2 < HALF_TURN_TIE_RAD / 2:
+        offset += np.pi
+    return float(reference_rad + offset)
 
 
 def wrap_half_turn(angle_rad: ArrayLike) -> FloatArray:

@@ -61,17 +61,39 @@ class ToolGeometry:
     finger gap at closure 0; an object wider than this cannot be grasped across.
     ``continuous_gripper``: False for a binary gripper (closure is then thresholded at 0.5).
     ``palm_above_tcp_m`` and ``hand_width_m`` (along the closing direction) bound the hand's
-    body, for clearance.
+    body, for clearance; ``hand_depth_m`` (across the closing direction) and ``hand_height_m``
+    complete it. Each finger is ``finger_thickness_m`` thick along the closing direction and
+    ``finger_width_m`` wide across it, so the open fingers span ``outer_width_m``.
+
+    The defaults are the MuJoCo Panda hand's contact geoms (``langmp.sim.assets.panda``),
+    measured from the compiled model by ``tests/policy/test_robot_facts.py``.
     """
 
     max_opening_m: float = GRIPPER_MAX_OPENING_M
     finger_below_tcp_m: float = 0.009
     continuous_gripper: bool = True
-    palm_above_tcp_m: float = 0.05
+    palm_above_tcp_m: float = 0.045
     hand_width_m: float = 0.20
+    hand_depth_m: float = 0.05
+    hand_height_m: float = 0.06
+    finger_thickness_m: float = 0.012
+    finger_width_m: float = 0.022
+
+    @property
+    def outer_width_m(self) -> float:
+        """Across the outsides of the fully open fingers: what must fit between neighbours."""
+        return self.max_opening_m + 2 * self.finger_thickness_m
 
     def __post_init__(self) -> None:
-        for name in ("max_opening_m", "palm_above_tcp_m", "hand_width_m"):
+        for name in (
+            "max_opening_m",
+            "palm_above_tcp_m",
+            "hand_width_m",
+            "hand_depth_m",
+            "hand_height_m",
+            "finger_thickness_m",
+            "finger_width_m",
+        ):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
                 raise InvalidInputError(f"ToolGeometry.{name} must be > 0, got {value}")
@@ -82,6 +104,28 @@ class ToolGeometry:
 
 
 @dataclass(frozen=True)
+class TrailingLink:
+    """An arm link that follows the hand at a fixed offset while the tool points down: a
+    cylinder of ``radius_m`` whose axis is ``behind_m`` horizontally from the TCP toward the
+    robot's base (at its nearest), its underside ``underside_above_tcp_m`` above the TCP (at its
+    lowest). A tall object beside the path can touch it though the hand clears it."""
+
+    name: str
+    behind_m: float
+    underside_above_tcp_m: float
+    radius_m: float
+
+
+PANDA_TRAILING_LINKS: Final = (
+    TrailingLink("link 7 (the wrist flange)", 0.0, 0.085, 0.045),
+    TrailingLink("link 6", 0.088, 0.160, 0.05),
+    TrailingLink("link 5 (the forearm, rising toward the elbow)", 0.10, 0.19, 0.05),
+)
+"""The MuJoCo Panda's links nearest the hand, measured from its collision capsules over the
+workspace (``tests/policy/test_robot_facts.py``)."""
+
+
+@dataclass(frozen=True)
 class RobotDescription:
     """What a robot tells the layers above it about itself.
 
@@ -89,7 +133,7 @@ class RobotDescription:
     table, negative when it is mounted above it). ``table_center_xy_m`` and ``table_size_xy_m``
     place the usable table top in the base frame, so "the center of the table" and "nearest"
     mean the same on every robot. ``envelope`` is the robot's own safety envelope; it must use
-    the same table height.
+    the same table height. ``trailing_links`` are the arm links that ride near the hand.
     """
 
     name: str
@@ -98,6 +142,13 @@ class RobotDescription:
     table_height_m: float = 0.0
     table_center_xy_m: tuple[float, float] = (0.5, 0.0)
     table_size_xy_m: tuple[float, float] = (0.7, 1.1)
+    trailing_links: tuple[TrailingLink, ...] = PANDA_TRAILING_LINKS
+
+    @property
+    def drawing_gap_m(self) -> float:
+        """How far the fingertips are above the table with the TCP at the envelope's floor: the
+        lowest a drawing contact may go (the sim marks a pad within 1.5 mm as touching)."""
+        return self.envelope.min_height_m - self.tool.finger_below_tcp_m
 
     def __post_init__(self) -> None:
         if not np.isfinite(self.table_height_m):

@@ -49,7 +49,14 @@ def anchor_plan(plan: MotionPlan, scene: SceneState, start_yaw_rad: float) -> DM
     except UnknownObjectError as error:
         raise PlanningError(f"{plan.label or 'plan'}: goal anchor: {error}") from None
     goal = offset_goal(
-        pose, plan.dz_m, plan.dyaw_rad, start_yaw_rad, plan.dx_m, plan.dy_m, plan.offset_frame
+        pose,
+        plan.dz_m,
+        plan.dyaw_rad,
+        start_yaw_rad,
+        plan.dx_m,
+        plan.dy_m,
+        plan.offset_frame,
+        plan.yaw_branch,
     )
     return DMPParameters(plan.weights, goal, plan.duration_s)
 

@@ -22,7 +22,7 @@ from langmp.constants import YAW
 from langmp.dmp import ORIENTATION_DOFS, DMPParameters, Orientation
 from langmp.errors import InvalidInputError
 from langmp.perception.scene import SceneState
-from langmp.policy.goal import GoalAnchor, OffsetFrame
+from langmp.policy.goal import GoalAnchor, OffsetFrame, YawBranch
 from langmp.policy.subtask import Subtask
 
 GOAL_ROTATION_MAX_RAD: Final = math.pi
@@ -93,6 +93,8 @@ class MotionPlan:
     orientation: OrientationPlan | None = None
     """The quaternion action space's orientation; None: yaw (the paper's Euler angle). With it,
     the yaw weights and ``dyaw_rad`` are zero."""
+    yaw_branch: YawBranch = YawBranch.NEAREST
+    """Which equivalent goal yaw the wrist turns to (``langmp.policy.goal.offset_goal``)."""
 
     def __post_init__(self) -> None:
         # The goal is only known once anchored; DMPParameters checks the weights' shape and
@@ -182,7 +184,8 @@ def plan_summary(plan: MotionPlan) -> str:
             f"{plan.anchor.text} + (dx {plan.dx_m:+.3f}, dy {plan.dy_m:+.3f}) m "
             f"in the {plan.offset_frame} frame"
         )
-    turn = f"dyaw {plan.dyaw_rad:+.2f} rad"
+    given = plan.yaw_branch is YawBranch.AS_GIVEN
+    turn = f"dyaw {plan.dyaw_rad:+.2f} rad" + " as given" * given
     if plan.orientation is not None:
         rotation = ", ".join(f"{v:+.2f}" for v in plan.orientation.goal_rotation_rad)
         turn = f"goal rotation [{rotation}] rad"

@@ -11,9 +11,17 @@ from collections.abc import Sequence
 from typing import Final
 
 from langmp.dmp import Orientation
+from langmp.perception.scene import SceneState
 from langmp.policy.generator import GenerationRequest, SequenceRequest
 from langmp.policy.generator_schema import DXY_RANGE_M
-from langmp.policy.goal import TARGET_ANCHOR, GoalForm, TablePoint, table_anchor
+from langmp.policy.goal import (
+    TARGET_ANCHOR,
+    GoalForm,
+    TablePoint,
+    goal_anchor_of,
+    table_anchor,
+    table_place,
+)
 from langmp.policy.names import describe_names
 from langmp.policy.subtask import Subtask
 from langmp.policy.templates import GENERATOR_PROMPT_VERSION, load_prompt
@@ -43,14 +51,18 @@ def render_user(
     form: GoalForm,
     orientation: Orientation,
     version: str = GENERATOR_PROMPT_VERSION,
+    robot: RobotDescription | None = None,
 ) -> str:
-    """The user prompt of one subtask, whose goal is anchored at ``goal_object``."""
+    """The user prompt of one subtask, whose goal is anchored at ``goal_object`` (a table place
+    at ``robot``'s table, default the simulated tabletop's)."""
+    from langmp.policy.rule_based.tabletop import TABLETOP_DESCRIPTION
+
     subtask = request.subtask
     return load_prompt("generator_user", version).render(
         task=request.task,
         subtask=subtask.text,
         goal_formula=_goal_formula(form, goal_object, orientation),
-        goal_rule=_goal_rule(subtask),
+        goal_rule=_goal_rule(subtask, request.scene, robot or TABLETOP_DESCRIPTION),
         completed=", ".join(s.text for s in request.completed) or "none",
         description=request.description,
         other_names=describe_names(request.scene),
@@ -133,13 +145,22 @@ def _sequence_goal_formula(form: GoalForm, orientation: Orientation = Orientatio
     )
 
 
-def _goal_rule(subtask: Subtask) -> str:
+def _goal_rule(subtask: Subtask, scene: SceneState, robot: RobotDescription) -> str:
+    goal = subtask.goal_object or ""
+    if table_place(goal, scene) is None:
+        where = f"the second object, {subtask.target}" if subtask.target is not None else goal
+    else:
+        x, y, z = goal_anchor_of(goal, robot, scene).point_m or (0.0, 0.0, 0.0)
+        where = (
+            f"{goal}, the point of the table top at (x {x:.3f}, y {y:.3f}, z {z:g}) m with yaw 0 "
+            "(p is that point, not an object's pose)"
+        )
     if subtask.target is not None:
         return (
-            f"This subtask has the form ACTION(a) TO (b), so the goal is anchored at the second "
-            f"object, {subtask.target}; {subtask.object} is the object being moved."
+            f"This subtask has the form ACTION(a) TO (b), so the goal is anchored at {where}; "
+            f"{subtask.object} is the object being moved."
         )
-    return f"This subtask has the form ACTION(a), so the goal is anchored at {subtask.object}."
+    return f"This subtask has the form ACTION(a), so the goal is anchored at {where}."
 
 
 def _feedback_text(feedback: Sequence[str]) -> str:

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from enum import Enum, StrEnum
 from typing import Final
 
@@ -39,6 +39,15 @@ class OffsetFrame(StrEnum):
 
     BASE = "base"
     ANCHOR = "anchor"
+
+
+class YawBranch(StrEnum):
+    """Which of the two equivalent goal yaws (yaw and yaw + pi grip alike) the wrist turns to:
+    the one nearer the current yaw (a tie turns counter-clockwise, ``half_turn_near``), or
+    exactly the anchor's yaw plus dyaw, the branch the generator chose."""
+
+    NEAREST = "nearest"
+    AS_GIVEN = "as_given"
 
 
 class TablePoint(Enum):
@@ -109,6 +118,38 @@ def table_anchor(point: TablePoint, robot: RobotDescription) -> GoalAnchor:
     return GoalAnchor(point_m=(float(xy[0]), float(xy[1]), robot.table_height_m), label=point.text)
 
 
+TABLE_NAME: Final = "table"
+"""The table as a target: its center (``TablePoint.CENTER``) on its surface."""
+
+
+def table_place(name: str, scene: SceneState | None = None) -> TablePoint | None:
+    """The table point ``name`` names ("table", "the table center", "table far-left corner"),
+    or None; a scene object of that name is that object, not the table."""
+    lowered = " ".join(name.strip().lower().split()).removeprefix("the ")
+    if scene is not None and name.strip() in scene.names:
+        return None
+    if lowered == TABLE_NAME:
+        return TablePoint.CENTER
+    return next((p for p in TablePoint if p.text == lowered), None)
+
+
+def table_place_names() -> tuple[str, ...]:
+    """Every name of the table and its places, for prompts and errors."""
+    return (TABLE_NAME, *(p.text for p in TablePoint))
+
+
+def goal_anchor_of(
+    name: str, robot: RobotDescription, scene: SceneState | None = None
+) -> GoalAnchor:
+    """The paper's anchor of a subtask's goal ``name``: that object, or, for the table or one
+    of its places, that point of the table top (the table's center for "table")."""
+    point = table_place(name, scene)
+    if point is None:
+        return GoalAnchor((name,))
+    anchor = table_anchor(point, robot)
+    return replace(anchor, label=TABLE_NAME) if name.strip().lower() == TABLE_NAME else anchor
+
+
 def anchor_pose(anchor: GoalAnchor, scene: SceneState) -> AnchorPose:
     """The anchor's pose in ``scene``. Between two objects the yaw points from the first to the
     second, so dx in the anchor's frame moves along the line joining them; a table point has
@@ -133,12 +174,15 @@ def offset_goal(
     dx_m: float = 0.0,
     dy_m: float = 0.0,
     frame: OffsetFrame = OffsetFrame.BASE,
+    yaw_branch: YawBranch = YawBranch.NEAREST,
 ) -> FloatArray:
     """The absolute goal (x_m, y_m, z_m, yaw_rad) at offsets from ``pose``."""
     turn = pose.yaw_rad if frame is OffsetFrame.ANCHOR else 0.0
     c, s = math.cos(turn), math.sin(turn)
     x, y, z = (float(v) for v in pose.position_m)
-    yaw = half_turn_near(pose.yaw_rad + dyaw_rad, current_yaw_rad)
+    yaw = pose.yaw_rad + dyaw_rad
+    if yaw_branch is YawBranch.NEAREST:
+        yaw = half_turn_near(yaw, current_yaw_rad)
     return np.array([x + c * dx_m - s * dy_m, y + s * dx_m + c * dy_m, z + dz_m, yaw])
 
 
@@ -165,7 +209,7 @@ def anchor_choices(scene: SceneState) -> tuple[str, ...]:
     return (
         TARGET_ANCHOR,
         *scene.names,
-        *(p.text for p in TablePoint),
+        *table_place_names(),
         "between OBJECT and OBJECT",
     )
 
@@ -180,10 +224,9 @@ def parse_anchor(
     lowered = stripped.lower().removeprefix("the ")
     try:
         if lowered in ("", TARGET_ANCHOR):
-            return GoalAnchor((goal_object,))
-        for point in TablePoint:
-            if lowered == point.text:
-                return table_anchor(point, robot)
+            return goal_anchor_of(goal_object, robot, scene)
+        if table_place(stripped, scene) is not None:
+            return goal_anchor_of(stripped, robot, scene)
         between = _BETWEEN.match(stripped)
         if between:
             first, second = (resolve_name(between[k], scene) for k in ("a", "b"))

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from langmp.angles import min_jerk_blend
+from langmp.angles import HALF_TURN_TIE_RAD, min_jerk_blend
 from langmp.arrays import FloatArray
 from langmp.constants import CARTESIAN_DOFS, DOF_UNITS, GRIPPER, N_CARTESIAN_DOFS, YAW, Z
 from langmp.dmp import (
@@ -330,6 +330,65 @@ def render_orientation_grounding(
     )
 
 
+def _cm(value_m: float) -> str:
+    return f"{value_m * 100:.1f}".removesuffix(".0")
+
+
+def _trailing_links(robot: RobotDescription) -> str:
+    if not robot.trailing_links:
+        return "  - (this robot describes none)"
+    above = robot.tool.finger_below_tcp_m
+    return "\n".join(
+        f"  - {link.name}: {_cm(2 * link.radius_m)} cm thick, "
+        + (
+            f"{_cm(link.behind_m)} cm behind the end effector"
+            if link.behind_m > 0
+            else "right above the end effector"
+        )
+        + f", its underside {_cm(link.underside_above_tcp_m + above)} cm above the fingertips"
+        for link in robot.trailing_links
+    )
+
+
+def _wrist_range(robot: RobotDescription) -> str:
+    limits = robot.envelope.yaw_from_azimuth_range_rad
+    if limits is None:
+        return "This robot's wrist turns the hand to any yaw."
+    low, high = limits
+    return (
+        f"The wrist turns the hand only so far: at a point (x, y) the yaw must stay within "
+        f"[a + {low:.2f}, a + {high:.2f}] rad, where a = atan2(y, x) is the direction from the "
+        f"robot's base to the point (the yaw counts whole turns: it is not wrapped). Straight "
+        f"ahead (y = 0) that is yaw {low:.2f} to {high:.2f} rad; the safety envelope refuses a "
+        "motion that leaves it."
+    )
+
+
+def _yaw_branch(yaw_choice: bool) -> str:
+    nearest = (
+        "of the goal yaw and it plus or minus 180 degrees, the wrist turns to the one nearer its "
+        f"current yaw; when both are equally near (within {HALF_TURN_TIE_RAD:g} rad: a quarter "
+        "turn either way), it turns counter-clockwise, to the current yaw + 90 degrees."
+    )
+    if not yaw_choice:
+        return "- The goal yaw: " + nearest
+    return (
+        '- The goal yaw: with yaw_branch "nearest", ' + nearest + ' With yaw_branch "as_given" '
+        "the goal yaw is exactly the anchor's yaw + dyaw_rad, not turned by a half turn: use it "
+        "to pick the turn that stays inside the wrist's range."
+    )
+
+
+def _table_places(robot: RobotDescription) -> str:
+    from langmp.policy.goal import TablePoint, table_anchor
+
+    places = []
+    for point in TablePoint:
+        x, y, _ = table_anchor(point, robot).point_m or (0.0, 0.0, 0.0)
+        places.append(f'"{point.text}" (x {x:.3f}, y {y:.3f})')
+    return ", ".join(places)
+
+
 def render_grounding(
     dmp: CartesianDMP = CartesianDMP(),
     version: str = GROUNDING_PROMPT_VERSION,
@@ -344,11 +403,39 @@ def render_grounding(
 
     robot = description or TABLETOP_DESCRIPTION
     if orientation is Orientation.QUATERNION:
-        euler = render_grounding(dmp, version, robot)
+        euler = _render(dmp, version, robot, yaw_choice=False)
         return euler + "\n\n" + render_orientation_grounding(dmp, version, robot)
+    return _render(dmp, version, robot, yaw_choice=True)
+
+
+def _robot_facts(robot: RobotDescription, yaw_choice: bool) -> dict[str, str]:
+    """The grounding v2 facts about the hand, the arm, the wrist and the table."""
+    tool = robot.tool
+    return {
+        "hand_width_cm": _cm(tool.hand_width_m),
+        "hand_half_width_cm": _cm(tool.hand_width_m / 2),
+        "hand_depth_cm": _cm(tool.hand_depth_m),
+        "hand_height_cm": _cm(tool.hand_height_m),
+        "hand_above_fingertips_cm": _cm(tool.palm_above_tcp_m + tool.finger_below_tcp_m),
+        "finger_thickness_cm": _cm(tool.finger_thickness_m),
+        "finger_width_cm": _cm(tool.finger_width_m),
+        "max_opening_cm": _cm(tool.max_opening_m),
+        "outer_width_cm": _cm(tool.outer_width_m),
+        "trailing_links": _trailing_links(robot),
+        "wrist_range": _wrist_range(robot),
+        "yaw_branch": _yaw_branch(yaw_choice),
+        "drawing_z_m": f"{robot.envelope.floor_m:.3f}",
+        "drawing_gap_mm": f"{robot.drawing_gap_m * 1000:.0f}",
+        "table_places": _table_places(robot),
+    }
+
+
+def _render(dmp: CartesianDMP, version: str, robot: RobotDescription, yaw_choice: bool) -> str:
     facts = grounding_facts(dmp)
     template = load_prompt("grounding", version)
+    extra = _robot_facts(robot, yaw_choice) if version != "v1" else {}
     return template.render(
+        **extra,
         table_z=f"{robot.table_height_m:g}",
         finger_drop_cm=f"{robot.tool.finger_below_tcp_m * 100:.0f}",
         min_clearance_m=f"{robot.envelope.min_height_m + GROUNDING_CLEARANCE_M:.3g}",

@@ -20,11 +20,16 @@ from numpy.typing import NDArray
 
 from langmp.errors import PlanningError, UnknownObjectError
 from langmp.perception.scene import SceneState
+from langmp.policy.goal import TABLE_NAME, table_place, table_place_names
 
 DONE: Final = "done"
-TABLE: Final = "table"
+TABLE: Final = TABLE_NAME
 """The target that is the robot's table, not a scene object: ``PLACE(can) TO (table)`` sets the
-can down at the table's center, ``PLACE_LEFT_OF(can) TO (table)`` on the table's left half."""
+can down at the table's center, ``PLACE_LEFT_OF(can) TO (table)`` on the table's left half.
+The table's named places (``TablePoint``: "table center", "table far-left corner") are targets
+too, and the table is the object of ``DRAW(table)`` and ``WIPE(table)``."""
+TABLE_OBJECT_ACTIONS: Final = frozenset({"DRAW", "WIPE"})
+"""Verbs whose object may be the table or one of its places (they act on its surface)."""
 
 _TEMPLATE = re.compile(
     r"^\s*(?P<action>[A-Za-z][A-Za-z _-]*?)\s*\(\s*(?P<object>[^()]+?)\s*\)"
@@ -166,9 +171,9 @@ class Subtask:
 
     @property
     def goal_object(self) -> str | None:
-        """The object whose pose anchors the DMP goal: the ``TO`` target if any, else the object
-        (also for the table, which has no pose of its own)."""
-        return self.target if self.target not in (None, TABLE) else self.object
+        """What anchors the DMP goal: the ``TO`` target if any, else the object. The table or
+        one of its places anchors at that point of the table (``goal.goal_anchor_of``)."""
+        return self.target if self.target is not None else self.object
 
     @property
     def direction(self) -> Direction | None:
@@ -283,17 +288,35 @@ def validate_subtask(subtask: Subtask, scene: SceneState) -> Subtask:
         return subtask
     if subtask.object is None:
         raise SubtaskFormatError(f"subtask {subtask.text!r} has no object")
+    names = ", ".join((*scene.names, *table_place_names()))
     try:
-        obj = resolve_name(subtask.object, scene)
+        obj = place_name(subtask.object, scene)
+        if obj is None:
+            obj = resolve_name(subtask.object, scene)
+        elif str(subtask.action) not in TABLE_OBJECT_ACTIONS:
+            raise SubtaskFormatError(
+                f"subtask {subtask.text!r}: the table is the object only of "
+                + ", ".join(f"{verb}(table)" for verb in sorted(TABLE_OBJECT_ACTIONS))
+                + "; otherwise it is a place to move an object TO, as in PLACE(object) TO "
+                "(table center)"
+            )
         target = subtask.target
-        if target is not None and not (target.lower() == TABLE and TABLE not in scene.names):
-            target = resolve_name(target, scene)
+        if target is not None:
+            target = place_name(target, scene) or resolve_name(target, scene)
     except UnknownObjectError as error:
         raise UnknownObjectError(
-            f"subtask {subtask.text!r}: {error}. Use one of these names exactly: "
-            + ", ".join(scene.names)
+            f"subtask {subtask.text!r}: {error}. Use one of these names exactly: {names}"
         ) from None
     return replace(subtask, object=obj, target=target)
+
+
+def place_name(name: str, scene: SceneState) -> str | None:
+    """The canonical name of the table or a table place ``name`` is ("table", "table center"),
+    or None when it names no such place (or names a scene object)."""
+    point = table_place(name, scene)
+    if point is None:
+        return None
+    return TABLE if " ".join(name.lower().split()).removeprefix("the ") == TABLE else point.text
 
 
 def parse_and_validate(text: str, scene: SceneState, reason: str = "") -> Subtask:

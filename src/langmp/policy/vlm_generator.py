@@ -28,9 +28,16 @@ from langmp.policy.generator_schema import (
     schema_for_dmp,
     schema_step,
 )
-from langmp.policy.goal import GoalAnchor, GoalForm, parse_anchor
+from langmp.policy.goal import (
+    GoalAnchor,
+    GoalForm,
+    goal_anchor_of,
+    parse_anchor,
+    table_place,
+    table_place_names,
+)
 from langmp.policy.image_view import ImageView, describe_camera_axes, prepare_image
-from langmp.policy.subtask import resolve_name
+from langmp.policy.subtask import place_name, resolve_name
 from langmp.policy.templates import GENERATOR_PROMPT_VERSION
 from langmp.robot import RobotDescription
 
@@ -88,7 +95,7 @@ class VLMGenerator:
             raise PlanningError(f"cannot generate a motion for {subtask.text!r}")
         goal_object = subtask.goal_object
         user = render_user(
-            request, goal_object, self.goal_form, self.orientation, self.prompt_version
+            request, goal_object, self.goal_form, self.orientation, self.prompt_version, self.robot
         )
         scene = request.scene
 
@@ -100,7 +107,9 @@ class VLMGenerator:
             ModelRequest(
                 system=self._system(request.grounding),
                 user=self._user_parts(user, request.image, request.camera),
-                output_schema=schema_for_dmp(self.dmp, self.goal_form, self.orientation),
+                output_schema=schema_for_dmp(
+                    self.dmp, self.goal_form, self.orientation, self._yaw_choice
+                ),
                 purpose="generator",
                 temperature=self.temperature,
                 **self._tool_options(request),
@@ -126,7 +135,11 @@ class VLMGenerator:
     def generate_sequence(self, request: SequenceRequest) -> tuple[MotionPlan, ...]:
         user = render_sequence_user(request, self.goal_form, self.orientation, self.prompt_version)
         schema = dmp_sequence_schema(
-            self.dmp.n_basis, tuple(self.dmp.weight_bounds), self.goal_form, self.orientation
+            self.dmp.n_basis,
+            tuple(self.dmp.weight_bounds),
+            self.goal_form,
+            self.orientation,
+            self._yaw_choice,
         )
         scene = request.scene
 
@@ -134,11 +147,13 @@ class VLMGenerator:
             plans = []
             for i, step in enumerate(values.model_dump()["steps"]):
                 try:
-                    goal = resolve_name(step["goal_object"], scene)
+                    goal = place_name(step["goal_object"], scene) or resolve_name(
+                        step["goal_object"], scene
+                    )
                 except UnknownObjectError as error:
                     raise UnknownObjectError(
                         f"steps.{i}.goal_object: {error}; goal_object must be one of: "
-                        + ", ".join(scene.names)
+                        + ", ".join((*scene.names, *table_place_names()))
                     ) from None
                 try:
                     anchor = self._anchor(step, goal, scene)
@@ -193,11 +208,18 @@ class VLMGenerator:
             self.prompt_version,
         )
 
+    @property
+    def _yaw_choice(self) -> bool:
+        """Whether the schema offers ``yaw_branch`` (generator prompts v2 on; v1 replays)."""
+        return self.prompt_version != "v1"
+
     def _anchor(
         self, data: dict[str, Any], goal_object: str, scene: SceneState
     ) -> GoalAnchor | None:
         if self.goal_form is GoalForm.PAPER:
-            return None
+            if table_place(goal_object, scene) is None:
+                return None
+            return goal_anchor_of(goal_object, self.robot, scene)
         return parse_anchor(str(data["anchor"]), goal_object, scene, self.robot)
 
 
