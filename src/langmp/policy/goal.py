@@ -118,6 +118,17 @@ def table_anchor(point: TablePoint, robot: RobotDescription) -> GoalAnchor:
     return GoalAnchor(point_m=(float(xy[0]), float(xy[1]), robot.table_height_m), label=point.text)
 
 
+def resolve_name(name: str, scene: SceneState) -> str:
+    """The scene's unique name for ``name``: exact name, case-insensitive name, or unique label."""
+    if name in scene.names:
+        return name
+    lowered = name.strip().lower().removeprefix("the ").strip()
+    for candidate in scene.names:
+        if candidate.lower() == lowered:
+            return candidate
+    return scene.get(lowered).name
+
+
 TABLE_NAME: Final = "table"
 """The table as a target: its center (``TablePoint.CENTER``) on its surface."""
 
@@ -218,8 +229,6 @@ def parse_anchor(
     text: str, goal_object: str, scene: SceneState, robot: RobotDescription
 ) -> GoalAnchor:
     """A model's anchor text as a ``GoalAnchor``; ``UnknownObjectError`` lists what is valid."""
-    from langmp.policy.subtask import resolve_name
-
     stripped = " ".join(text.strip().split())
     lowered = stripped.lower().removeprefix("the ")
     try:

@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 
 from langmp.errors import PlanningError, UnknownObjectError
 from langmp.perception.scene import SceneState
-from langmp.policy.goal import TABLE_NAME, table_place, table_place_names
+from langmp.policy.goal import TABLE_NAME, resolve_name, table_place, table_place_names
 
 DONE: Final = "done"
 TABLE: Final = TABLE_NAME
@@ -268,17 +268,6 @@ def parse_subtask(text: str, reason: str = "") -> Subtask:
         reason=reason,
         qualifier=qualifier,
     )
-
-
-def resolve_name(name: str, scene: SceneState) -> str:
-    """The scene's unique name for ``name``: exact name, case-insensitive name, or unique label."""
-    if name in scene.names:
-        return name
-    lowered = name.strip().lower().removeprefix("the ").strip()
-    for candidate in scene.names:
-        if candidate.lower() == lowered:
-            return candidate
-    return scene.get(lowered).name
 
 
 def validate_subtask(subtask: Subtask, scene: SceneState) -> Subtask:
