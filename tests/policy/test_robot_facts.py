@@ -4,7 +4,9 @@ path, the yaw tie that broke the wrist limit, the drawing contact the 15 mm clea
 
 from __future__ import annotations
 
+import json
 import math
+from collections.abc import Iterator
 from dataclasses import replace
 
 import mujoco
@@ -12,17 +14,22 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 from pydantic import ValidationError
+from scenes import banana_scene
+from vlm_servers import Step, VLMServer, texts_sent
 
 from langmp.angles import half_turn_near
 from langmp.constants import CARTESIAN_DOFS, YAW
 from langmp.dmp import ORIENTATION_DOFS, CartesianDMP, Orientation
+from langmp.models import RetryPolicy, load_model
 from langmp.perception import perceive
 from langmp.perception.scene import SceneState
 from langmp.policy.anchored import rollout_plan
-from langmp.policy.generator import MotionPlan
+from langmp.policy.generator import GenerationRequest, MotionPlan
 from langmp.policy.generator_schema import plan_from_values, schema_for_dmp
 from langmp.policy.goal import GoalForm, YawBranch, object_yaw
 from langmp.policy.grounding import render_grounding
+from langmp.policy.subtask import parse_and_validate
+from langmp.policy.vlm_generator import VLMGenerator
 from langmp.robot import RobotDescription, ToolGeometry, TrailingLink
 from langmp.safety import Limit, check_trajectory
 from langmp.sim.reference import circle_trajectory, min_jerk_to
@@ -32,6 +39,13 @@ from langmp.sim.world import GRIPPER_TRACE
 from langmp.trajectory import CartesianTrajectory
 
 DMP = CartesianDMP()
+FAST = RetryPolicy(max_attempts=2, request_timeout_s=3.0, total_timeout_s=8.0)
+
+
+@pytest.fixture
+def server() -> Iterator[VLMServer]:
+    with VLMServer() as running:
+        yield running
 
 
 def _tcp(robot: SimRobot) -> NDArray[np.float64]:
@@ -143,7 +157,7 @@ def test_the_grounding_states_the_descriptions_facts() -> None:
     assert "their outsides span 10.4 cm" in text
     assert "link 6: 10 cm thick, 8.8 cm behind the end effector, its underside 16.9 cm" in text
     assert "yaw must stay within [a + -1.96, a + 3.53] rad" in text
-    assert 'with yaw_branch "nearest"' in text and "it turns counter-clockwise" in text
+    assert "when both are equally near" in text and "it turns counter-clockwise" in text
     assert "Every other object and obstacle must stay untouched" in text
     assert "end effector down to z = 0.010 m" in text and "fingertips are 1 mm above" in text
     assert '"table far-left corner" (x 1.000, y 0.750)' in text
@@ -314,3 +328,19 @@ def test_a_rounded_pi_is_read_as_pi_and_a_larger_angle_is_still_refused() -> Non
     plan = plan_from_values(quaternion.model_validate(values), "can", "TURN(can)")
     assert plan.orientation is not None
     assert schema_for_dmp(DMP).model_json_schema()["properties"]["dyaw_rad"]["minimum"] == -math.pi
+
+
+def test_the_v2_generator_offers_yaw_branch_and_v1_keeps_its_schema(server: VLMServer) -> None:
+    """The model's way to pick the branch: the v2 schema's yaw_branch, read into the plan; the
+    v1 prompts keep the schema they were recorded with."""
+    server.script(Step(json.dumps(_reply(dyaw_rad=-math.pi / 2, yaw_branch="as_given"))))
+    scene = banana_scene()
+    request = GenerationRequest(parse_and_validate("GRASP(banana)", scene), "t", scene, "s", "g")
+    with load_model(f"openai-compatible:{server.url}/v1#vlm", retry=FAST) as model:
+        plan = VLMGenerator(model, DMP).generate(request)
+    assert plan.yaw_branch is YawBranch.AS_GIVEN
+    sent = server.received[0]
+    assert '"yaw_branch"' in json.dumps(sent.body)
+    assert '"as_given"\nturns to exactly' in "\n".join(texts_sent(sent))
+    assert "yaw_branch" not in schema_for_dmp(DMP).model_fields
+    assert "yaw_branch" in schema_for_dmp(DMP, yaw_choice=True).model_fields

@@ -364,18 +364,12 @@ def _wrist_range(robot: RobotDescription) -> str:
     )
 
 
-def _yaw_branch(yaw_choice: bool) -> str:
-    nearest = (
-        "of the goal yaw and it plus or minus 180 degrees, the wrist turns to the one nearer its "
-        f"current yaw; when both are equally near (within {HALF_TURN_TIE_RAD:g} rad: a quarter "
-        "turn either way), it turns counter-clockwise, to the current yaw + 90 degrees."
-    )
-    if not yaw_choice:
-        return "- The goal yaw: " + nearest
+def _yaw_branch() -> str:
     return (
-        '- The goal yaw: with yaw_branch "nearest", ' + nearest + ' With yaw_branch "as_given" '
-        "the goal yaw is exactly the anchor's yaw + dyaw_rad, not turned by a half turn: use it "
-        "to pick the turn that stays inside the wrist's range."
+        "- The goal yaw: of the goal yaw and it plus or minus 180 degrees, the wrist turns to the "
+        "one nearer its current yaw; when both are equally near (within "
+        f"{HALF_TURN_TIE_RAD:g} rad: a quarter turn either way), it turns counter-clockwise, to "
+        "the current yaw + 90 degrees."
     )
 
 
@@ -403,12 +397,12 @@ def render_grounding(
 
     robot = description or TABLETOP_DESCRIPTION
     if orientation is Orientation.QUATERNION:
-        euler = _render(dmp, version, robot, yaw_choice=False)
+        euler = render_grounding(dmp, version, robot)
         return euler + "\n\n" + render_orientation_grounding(dmp, version, robot)
-    return _render(dmp, version, robot, yaw_choice=True)
+    return _render(dmp, version, robot)
 
 
-def _robot_facts(robot: RobotDescription, yaw_choice: bool) -> dict[str, str]:
+def _robot_facts(robot: RobotDescription) -> dict[str, str]:
     """The grounding v2 facts about the hand, the arm, the wrist and the table."""
     tool = robot.tool
     return {
@@ -423,17 +417,17 @@ def _robot_facts(robot: RobotDescription, yaw_choice: bool) -> dict[str, str]:
         "outer_width_cm": _cm(tool.outer_width_m),
         "trailing_links": _trailing_links(robot),
         "wrist_range": _wrist_range(robot),
-        "yaw_branch": _yaw_branch(yaw_choice),
+        "yaw_branch": _yaw_branch(),
         "drawing_z_m": f"{robot.envelope.floor_m:.3f}",
         "drawing_gap_mm": f"{robot.drawing_gap_m * 1000:.0f}",
         "table_places": _table_places(robot),
     }
 
 
-def _render(dmp: CartesianDMP, version: str, robot: RobotDescription, yaw_choice: bool) -> str:
+def _render(dmp: CartesianDMP, version: str, robot: RobotDescription) -> str:
     facts = grounding_facts(dmp)
     template = load_prompt("grounding", version)
-    extra = _robot_facts(robot, yaw_choice) if version != "v1" else {}
+    extra = _robot_facts(robot) if version != "v1" else {}
     return template.render(
         **extra,
         table_z=f"{robot.table_height_m:g}",
