@@ -129,6 +129,9 @@ def test_extended_target_and_the_sequence_goal_object_may_be_a_table_place(
         (placed,) = VLMGenerator(model, DMP).generate_sequence(
             SequenceRequest("put the can down", state, "s", "g")
         )
+    sent = " ".join("\n".join(texts_sent(server.received[-1])).split())
+    assert "A goal_object may also be the table, anchored at its center" in sent
+    assert '"table near-left corner"' in sent
     goal = rollout_plan(placed, state, state.end_effector.pose, DMP, 100.0).parameters.goal
     np.testing.assert_allclose(goal[:2], _point(TablePoint.CENTER)[:2])
 

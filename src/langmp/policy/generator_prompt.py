@@ -21,6 +21,7 @@ from langmp.policy.goal import (
     goal_anchor_of,
     table_anchor,
     table_place,
+    table_place_names,
 )
 from langmp.policy.names import describe_names
 from langmp.policy.subtask import Subtask
@@ -81,10 +82,18 @@ def render_sequence_user(
         task=request.task,
         goal_formula=_sequence_goal_formula(form, orientation),
         names=", ".join(request.scene.names),
+        **_table_places(version),
         description=request.description,
         other_names=describe_names(request.scene),
         feedback=_feedback_text(request.feedback),
     )
+
+
+def _table_places(version: str) -> dict[str, str]:
+    """The sequence prompt's table places (from v2 on; v1 has no such field)."""
+    if "table_places" not in load_prompt("generator_sequence", version).fields:
+        return {}
+    return {"table_places": ", ".join(f'"{name}"' for name in table_place_names()[1:])}
 
 
 def render_goal_forms(robot: RobotDescription, version: str = GENERATOR_PROMPT_VERSION) -> str:
