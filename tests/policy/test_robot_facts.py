@@ -161,6 +161,7 @@ def test_the_grounding_states_the_descriptions_facts() -> None:
     assert "Every other object and obstacle must stay untouched" in text
     assert "end effector down to z = 0.010 m" in text and "fingertips are 1 mm above" in text
     assert '"table far-left corner" (x 1.000, y 0.750)' in text
+    assert "within x 0.15 to 0.85 m and y -0.55 to 0.55 m" in text
     assert "whichever is closer to its current yaw" not in text
 
     other = replace(
@@ -180,7 +181,7 @@ def test_the_grounding_states_the_descriptions_facts() -> None:
     assert "down to z = 0.020 m" in changed and "fingertips are 11 mm above" in changed
     assert '"table center" (x 0.500, y 0.100)' in changed
     no_wrist = replace(other, envelope=replace(other.envelope, yaw_from_azimuth_range_rad=None))
-    assert "turns the hand to any yaw" in render_grounding(description=no_wrist)
+    assert "description gives no range for the wrist" in render_grounding(description=no_wrist)
 
 
 APPLE_RADIUS_M = 0.0375

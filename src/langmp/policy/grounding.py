@@ -353,7 +353,7 @@ def _trailing_links(robot: RobotDescription) -> str:
 def _wrist_range(robot: RobotDescription) -> str:
     limits = robot.envelope.yaw_from_azimuth_range_rad
     if limits is None:
-        return "This robot's wrist turns the hand to any yaw."
+        return "The robot's description gives no range for the wrist's yaw."
     low, high = limits
     return (
         f"The wrist turns the hand only so far: at a point (x, y) the yaw must stay within "
@@ -380,7 +380,12 @@ def _table_places(robot: RobotDescription) -> str:
     for point in TablePoint:
         x, y, _ = table_anchor(point, robot).point_m or (0.0, 0.0, 0.0)
         places.append(f'"{point.text}" (x {x:.3f}, y {y:.3f})')
-    return ", ".join(places)
+    (x_low, x_high), (y_low, y_high) = robot.envelope.x_range_m, robot.envelope.y_range_m
+    return (
+        ", ".join(places)
+        + f". The safety envelope keeps the end effector within x {x_low:g} to {x_high:g} m and "
+        f"y {y_low:g} to {y_high:g} m: a place outside that cannot be reached"
+    )
 
 
 def render_grounding(
