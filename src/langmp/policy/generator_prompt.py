@@ -11,9 +11,18 @@ from collections.abc import Sequence
 from typing import Final
 
 from langmp.dmp import Orientation
+from langmp.perception.scene import SceneState
 from langmp.policy.generator import GenerationRequest, SequenceRequest
 from langmp.policy.generator_schema import DXY_RANGE_M
-from langmp.policy.goal import TARGET_ANCHOR, GoalForm, TablePoint, table_anchor
+from langmp.policy.goal import (
+    TARGET_ANCHOR,
+    GoalForm,
+    TablePoint,
+    goal_anchor_of,
+    table_anchor,
+    table_place,
+    table_place_names,
+)
 from langmp.policy.names import describe_names
 from langmp.policy.subtask import Subtask
 from langmp.policy.templates import GENERATOR_PROMPT_VERSION, load_prompt
@@ -43,14 +52,18 @@ def render_user(
     form: GoalForm,
     orientation: Orientation,
     version: str = GENERATOR_PROMPT_VERSION,
+    robot: RobotDescription | None = None,
 ) -> str:
-    """The user prompt of one subtask, whose goal is anchored at ``goal_object``."""
+    """The user prompt of one subtask, whose goal is anchored at ``goal_object`` (a table place
+    at ``robot``'s table, default the simulated tabletop's)."""
+    from langmp.policy.rule_based.tabletop import TABLETOP_DESCRIPTION
+
     subtask = request.subtask
     return load_prompt("generator_user", version).render(
         task=request.task,
         subtask=subtask.text,
         goal_formula=_goal_formula(form, goal_object, orientation),
-        goal_rule=_goal_rule(subtask),
+        goal_rule=_goal_rule(subtask, request.scene, robot or TABLETOP_DESCRIPTION),
         completed=", ".join(s.text for s in request.completed) or "none",
         description=request.description,
         other_names=describe_names(request.scene),
@@ -69,10 +82,18 @@ def render_sequence_user(
         task=request.task,
         goal_formula=_sequence_goal_formula(form, orientation),
         names=", ".join(request.scene.names),
+        **_table_places(version),
         description=request.description,
         other_names=describe_names(request.scene),
         feedback=_feedback_text(request.feedback),
     )
+
+
+def _table_places(version: str) -> dict[str, str]:
+    """The sequence prompt's table places (from v2 on; v1 has no such field)."""
+    if "table_places" not in load_prompt("generator_sequence", version).fields:
+        return {}
+    return {"table_places": ", ".join(f'"{name}"' for name in table_place_names()[1:])}
 
 
 def render_goal_forms(robot: RobotDescription, version: str = GENERATOR_PROMPT_VERSION) -> str:
@@ -133,13 +154,22 @@ def _sequence_goal_formula(form: GoalForm, orientation: Orientation = Orientatio
     )
 
 
-def _goal_rule(subtask: Subtask) -> str:
+def _goal_rule(subtask: Subtask, scene: SceneState, robot: RobotDescription) -> str:
+    goal = subtask.goal_object or ""
+    if table_place(goal, scene) is None:
+        where = f"the second object, {subtask.target}" if subtask.target is not None else goal
+    else:
+        x, y, z = goal_anchor_of(goal, robot, scene).point_m or (0.0, 0.0, 0.0)
+        where = (
+            f"{goal}, the point of the table top at (x {x:.3f}, y {y:.3f}, z {z:g}) m with yaw 0 "
+            "(p is that point, not an object's pose)"
+        )
     if subtask.target is not None:
         return (
-            f"This subtask has the form ACTION(a) TO (b), so the goal is anchored at the second "
-            f"object, {subtask.target}; {subtask.object} is the object being moved."
+            f"This subtask has the form ACTION(a) TO (b), so the goal is anchored at {where}; "
+            f"{subtask.object} is the object being moved."
         )
-    return f"This subtask has the form ACTION(a), so the goal is anchored at {subtask.object}."
+    return f"This subtask has the form ACTION(a), so the goal is anchored at {where}."
 
 
 def _feedback_text(feedback: Sequence[str]) -> str:
