@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from langmp.agent.prompt_set import DEFAULT_PROMPT_SET, PromptSet
 from langmp.dmp.oriented import Orientation
 from langmp.errors import InvalidInputError
 from langmp.perception.detector import Detector
@@ -58,6 +59,8 @@ class AgentConfig:
     orientation: Orientation = Orientation.EULER
     """How each DMP sets the tool's orientation (``--orientation``): the generator's schema and
     s_G follow it; a plan carries its own, so the rollout follows the plan."""
+    prompts: PromptSet = DEFAULT_PROMPT_SET
+    """Which prompt templates s_G is rendered from (``--prompts``; the policies hold the rest)."""
     detector: Detector = field(default_factory=SimSegmentationDetector)
     perception: PerceptionConfig = field(default_factory=PerceptionConfig)
 

@@ -171,7 +171,10 @@ class LMPAgent:
         self.on_restore = on_restore
         self.on_subtask_done = on_subtask_done
         self.grounding = render_grounding(
-            self.dmp, description=self.description, orientation=self.config.orientation
+            self.dmp,
+            self.config.prompts.versions.grounding,
+            description=self.description,
+            orientation=self.config.orientation,
         )
         self.recorder = RunRecorder(
             folder,
@@ -189,6 +192,7 @@ class LMPAgent:
         self._run = _Run()
         if folder is not None:
             folder.summary.detector = describe_detector(self.config.detector)
+            folder.summary.prompts = self.config.prompts.value
 
     # --- perception ---------------------------------------------------------------------------
 

@@ -173,6 +173,9 @@ class RunSummary:
     """The robot's ``RobotDescription.name``."""
     detector: str = ""
     """pi_class: what labelled and segmented the camera frames (set by the agent)."""
+    prompts: int | None = None
+    """The prompt set the policies were prompted with (``PromptSet``, ``--prompts``; set by the
+    agent); None in runs recorded before prompt sets were numbered."""
     subtasks: list[SubtaskRecord] = field(default_factory=list)
     exhausted: list[str] = field(default_factory=list)
     """Subtasks Algorithm 1 moved on from with the judge's feedback outstanding."""

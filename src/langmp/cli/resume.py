@@ -1,5 +1,6 @@
 """``langmp run --resume DIR``: the stopped run's ``spec.json``, its paths made absolute, and
-one transcript of every model call its earlier tries made, so only new calls reach a provider."""
+one transcript of every model call its earlier tries made, so only new calls reach a provider.
+The run is prompted with the prompt set it was started with (``spec.json``)."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ from typing import Any
 
 from pydantic import ValidationError
 
+from langmp.agent.prompt_set import PromptSet
 from langmp.agent.records import write_bytes_atomically
 from langmp.agent.run_folder import RECORDED_TRANSCRIPT, SUMMARY_FILE
 from langmp.config.run import SPEC_FILE, RunSpec
@@ -26,7 +28,7 @@ def resume_spec(folder: Path) -> tuple[RunSpec, Path]:
     try:
         spec_text = spec_path.read_bytes()
         summary = json.loads(summary_path.read_text("utf-8"))
-        json.loads(spec_text)
+        recorded_spec = json.loads(spec_text)
     except (OSError, ValueError):
         raise InvalidInputError(
             f"--resume {str(folder)!r}: no langmp run folder with a recorded spec there "
@@ -55,8 +57,24 @@ def resume_spec(folder: Path) -> tuple[RunSpec, Path]:
         )
         text = "".join(json.dumps(e) + "\n" for e in merged)
         write_bytes_atomically(recorded, text.encode("utf-8"))
+    spec = _with_recorded_prompts(spec, recorded_spec)
     resumed = replace(spec.resolved(), out=folder, overwrite=True, resume=True)
     return resumed, recorded
+
+
+def _with_recorded_prompts(spec: RunSpec, recorded: Any) -> RunSpec:
+    """``spec`` with the prompt set its run was prompted with: a ``spec.json`` written before
+    prompt sets were numbered was prompted with set 2 (what the code then sent), not today's
+    default."""
+    policies = recorded.get("policies") if isinstance(recorded, dict) else None
+    if not isinstance(policies, dict) or "prompts" in policies:
+        return spec
+    old = PromptSet.EXHAUSTED_APART
+    return replace(
+        spec,
+        policies=replace(spec.policies, prompts=old),
+        options=replace(spec.options, prompts=old),
+    )
 
 
 def merge_recordings(

@@ -19,6 +19,7 @@ from rich.markup import escape
 
 from langmp.agent.config import AgentConfig
 from langmp.agent.progress import ProgressKind, ProgressLine
+from langmp.agent.prompt_set import DEFAULT_PROMPT_SET, PromptSet
 from langmp.agent.run_folder import check_run_folder
 from langmp.cli.exit_codes import (
     EXIT_CODES_HELP,
@@ -164,6 +165,15 @@ def add_run_parser(commands: Any) -> None:
         help="euler (default, the paper's): each DMP turns the downward gripper by yaw; "
         "quaternion: the full orientation on unit quaternions (rx, ry, rz weights and a goal "
         "rotation), tilt bounded by the safety envelope",
+    )
+    run.add_argument(
+        "--prompts",
+        default=str(DEFAULT_PROMPT_SET.value),
+        choices=tuple(str(p.value) for p in PromptSet),
+        help="the prompt set the model policies are sent, so that a run recorded with an "
+        "earlier set replays: "
+        + "; ".join(p.describe() for p in PromptSet)
+        + f" (default {DEFAULT_PROMPT_SET.value}); recorded in spec.json and summary.json",
     )
     run.add_argument(
         "--image-overlay",
@@ -355,6 +365,7 @@ def parse_run_spec(args: argparse.Namespace) -> RunSpec:
         args.time_limit,
         args.model_latency,
         args.orientation,
+        args.prompts,
     )
     method = _method_name(args)
     if args.method is None and args.policy_server is None:  # the flags choose the policies
@@ -369,6 +380,7 @@ def parse_run_spec(args: argparse.Namespace) -> RunSpec:
             goal_form=args.goal_form,
             image_view=ImageView(overlay=args.image_overlay, width_px=args.image_width),
             orientation=args.orientation,
+            prompts=args.prompts,
         )
     else:
         policies = get_method(method).spec(options)

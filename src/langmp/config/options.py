@@ -7,6 +7,7 @@ from dataclasses import dataclass, field, replace
 from typing import Literal
 
 from langmp.agent.adapt.settings import default_model_latency, parse_model_latency
+from langmp.agent.prompt_set import DEFAULT_PROMPT_SET, PromptSet
 from langmp.config.spec import (
     RULE_BASED,
     DetectorSpec,
@@ -52,7 +53,8 @@ class MethodOptions:
     and ``detector``: parsed ``--judge`` and ``--detector``; ``policy_server``:
     ``--policy-server HOST:PORT``; ``time_limit_s``: robot seconds of an episode of a method
     that drives the robot itself; ``model_latency``: LMP-Adapt's; ``orientation``: for the DMP
-    methods that do not fix their own."""
+    methods that do not fix their own; ``prompts``: the prompt set every method's model
+    policies are sent (``--prompts``)."""
 
     model: str | None = None
     judge: JudgeSpec = field(default_factory=lambda: JudgeSpec("none"))
@@ -61,6 +63,7 @@ class MethodOptions:
     time_limit_s: float = 60.0
     model_latency: ModelLatency = "default"
     orientation: Orientation = Orientation.EULER
+    prompts: PromptSet = DEFAULT_PROMPT_SET
 
     @classmethod
     def parse(
@@ -72,6 +75,7 @@ class MethodOptions:
         time_limit_s: float = 60.0,
         model_latency: str | None = None,
         orientation: str = Orientation.EULER,
+        prompts: str | int = DEFAULT_PROMPT_SET,
     ) -> MethodOptions:
         """The options from the command line's strings (``--model``, ``--judge``, ...)."""
         return cls(
@@ -82,6 +86,7 @@ class MethodOptions:
             time_limit_s,
             parse_latency(model_latency),
             Orientation.parse(orientation),
+            PromptSet.parse(prompts),
         )
 
     def source(self) -> PolicySource:

@@ -9,6 +9,7 @@ from the simulator's segmentation render) or "vlm:MODEL" (``VLMLabelerDetector``
 ``--goal-form``: "paper" (default) or "extended" (``langmp.policy.goal.GoalForm``).
 ``--orientation``: "euler" (default, the paper's yaw) or "quaternion" (``langmp.dmp.Orientation``).
 ``--image-overlay`` and ``--image-width``: how the generator sees the image (``ImageView``).
+``--prompts``: the prompt set the model policies are sent (``langmp.agent.prompt_set``).
 Everything below this module receives these objects, never the strings.
 """
 
@@ -18,6 +19,7 @@ from dataclasses import dataclass, field, replace
 from typing import Final, Literal
 
 from langmp.agent.config import ablation_name
+from langmp.agent.prompt_set import DEFAULT_PROMPT_SET, PromptSet
 from langmp.dmp import Orientation
 from langmp.errors import InvalidInputError
 from langmp.models.registry import parse_model_string
@@ -194,6 +196,9 @@ class PolicySpec:
     image_view: ImageView = field(default_factory=ImageView)
     orientation: Orientation = Orientation.EULER
     """How every DMP sets the tool's orientation: yaw (the paper's) or the full quaternion."""
+    prompts: PromptSet = DEFAULT_PROMPT_SET
+    """Which prompt templates the model decomposer, generator and judge and s_G are rendered
+    from (``--prompts``): a recording replays only with its own set."""
 
     def __post_init__(self) -> None:
         if self.generator.tools and self.orientation is not Orientation.EULER:
@@ -225,9 +230,10 @@ class PolicySpec:
         goal_form: str = GoalForm.PAPER,
         image_view: ImageView | None = None,
         orientation: str = Orientation.EULER,
+        prompts: str | int = DEFAULT_PROMPT_SET,
     ) -> PolicySpec:
         """``generator_tools``: ``--generator-tools`` (none, or rollout); ``max_tool_calls``
-        None is ``DEFAULT_MAX_TOOL_CALLS``."""
+        None is ``DEFAULT_MAX_TOOL_CALLS``; ``prompts``: ``--prompts``."""
         source = parse_policy(decomposer, "--decomposer")
         tools = parse_generator_tools(generator_tools)
         if tools and decomposer_free:
@@ -247,6 +253,7 @@ class PolicySpec:
             parse_goal_form(goal_form),
             image_view or ImageView(),
             orientation=Orientation.parse(orientation),
+            prompts=PromptSet.parse(prompts),
         )
 
     @property

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -122,7 +122,7 @@ class Method(ABC):
                 f"vlm:MODEL or human (got {options.judge.describe()!r}); its judge-free "
                 f"ablation is {self.name + '-jf'!r}"
             )
-        return self.make_spec(options)
+        return replace(self.make_spec(options), prompts=options.prompts)
 
     def run_task(self, request: TaskRequest) -> TaskOutcome:
         """Run ``request``'s task on its seed with this method's loop.

@@ -6,7 +6,8 @@ then points the models at the run's transcript and usage tracker. The VLM labele
 is the object library's kinds (``langmp.sim.objects.LIBRARY``): every label a built-in object
 can have, the same for every scene, so the detector is not told which objects this scene holds.
 The simulator judge (``--judge sim``) watches one robot, so ``sim_judge`` builds it per run
-(``run_agent`` does), from the robot, its scene and its checker.
+(``run_agent`` does), from the robot, its scene and its checker. The model policies are
+prompted with the spec's prompt set (``PolicySpec.prompts``).
 """
 
 from __future__ import annotations
@@ -145,7 +146,8 @@ def build_policies(
 
     try:
         on_call = policies.notify
-        policies.decomposer = _decomposer(spec.decomposer, model, on_call)
+        versions = spec.prompts.versions
+        policies.decomposer = _decomposer(spec.decomposer, model, on_call, versions.decomposer)
         generator_source: PolicySource = spec.generator
         if generator_source.model is None:
             policies.generator = RuleBasedGenerator(
@@ -166,11 +168,14 @@ def build_policies(
                 robot=description,
                 image_view=spec.image_view,
                 orientation=spec.orientation,
+                prompt_version=versions.generator,
             )
         if spec.judge.kind == "human":
             policies.judge = HumanJudge(on_call=on_call)
         elif spec.judge.model is not None:
-            policies.judge = VLMJudge(model(spec.judge.model), on_call=on_call)
+            policies.judge = VLMJudge(
+                model(spec.judge.model), on_call=on_call, prompt_version=versions.judge
+            )
         if spec.detector.model is not None:
             policies.detector = VLMLabelerDetector(
                 model(spec.detector.model), labels=detector_vocabulary()
@@ -218,9 +223,10 @@ def _decomposer(
     source: PolicySource | None,
     model: Callable[[str], StructuredModel],
     on_call: Callable[[PolicyCall], None],
+    prompt_version: str,
 ) -> Decomposer | None:
     if source is None:
         return None
     if source.model is None:
         return RuleBasedDecomposer(on_call=on_call)
-    return VLMDecomposer(model(source.model), on_call=on_call)
+    return VLMDecomposer(model(source.model), on_call=on_call, prompt_version=prompt_version)

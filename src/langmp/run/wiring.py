@@ -109,7 +109,9 @@ def run_agent(
     check_sim_judge(policies.spec, robot, scene_spec)
     config = config or AgentConfig()
     spec = policies.spec
-    config = replace(config, detector=policies.detector, orientation=spec.orientation)
+    config = replace(
+        config, detector=policies.detector, orientation=spec.orientation, prompts=spec.prompts
+    )
     summary = RunSummary(
         task=instruction,
         scene=scene_spec.name if scene_spec is not None else str(scene),
