@@ -102,13 +102,23 @@ def test_a_model_that_repeats_a_failing_subtask_forever_is_stopped_and_exits_1(
     attempts = 2 * (config.max_refinements + 1)
     assert len(received) == 2 * attempts <= config.max_model_requests
     assert summary["model_usage"]["calls"] == len(received)
-    # the repeat was asked for with GRASP(box) shown as exhausted, not completed, with its
-    # last feedback; the feedback on the earlier slot's attempts is not repeated under it
+    # the repeat was asked for with GRASP(box) shown as exhausted, not completed, with the
+    # feedback on its last attempt; the earlier slot's feedback is not shown as a retry's
     repeat = _text(received[attempts])
     assert "Subtasks already completed (the judge accepted them), in order: none" in repeat
     last_feedback = summary["subtasks"][0]["attempts"][-1]["feedback"]
-    assert f"- GRASP(box): not accepted; the judge's last feedback: {last_feedback}" in repeat
-    assert "last attempt (it was undone and the scene restored): none" in repeat
+    exhausted = (
+        f"- GRASP(box): not done; the judge rejected all {attempts // 2} attempts; its feedback "
+        f"on attempt {attempts // 2}: {last_feedback}"
+    )
+    assert exhausted in repeat
+    assert "Subtask being retried: none\nFeedback on its earlier attempts" in repeat
+    assert "GRASP(box), attempt" not in repeat
+    # and so was the generator: exhausted, not completed, and no feedback of the first slot
+    generator = _text(received[attempts + 1])
+    assert "Subtasks already completed: none\n" in generator
+    assert exhausted in generator
+    assert "restored):\nNo feedback yet." in generator
     repeated = [d for d in decisions(out) if d["role"] == "decomposer"][attempts // 2]
     assert repeated["completed"] == [] and repeated["exhausted"] == ["GRASP(box)"]
 
@@ -177,8 +187,11 @@ def test_feedback_stays_with_its_subtask(tmp_path: Path) -> None:
     assert (records[0].subtask, records[0].status.value) == ("GRASP(box)", "replaced")
     grasp_feedback = records[0].attempts[0].feedback
     assert grasp_feedback
-    assert f"on GRASP(box):\n- {grasp_feedback}" in _text(received[2])  # why it was replaced
+    retried = "Subtask being retried: GRASP(box)\nFeedback on its earlier attempts"
+    assert retried in _text(received[2])  # why it was replaced
+    assert f"- GRASP(box), attempt 1: {grasp_feedback}" in _text(received[2])
     assert grasp_feedback not in _text(received[3])  # the generator, for PUSH(box)
+    assert "No feedback yet." in _text(received[3])
     assert len(received) == 5
     assert grasp_feedback not in _text(received[4])
-    assert "on GRASP(box)" not in _text(received[4])
+    assert "GRASP(box), attempt" not in _text(received[4])

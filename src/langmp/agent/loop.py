@@ -10,7 +10,8 @@ feedback. Otherwise the judge's feedback r, if any, is added to both prompts and
 restored to its snapshot from before the subtask, at most ``max_refinements`` times per slot.
 When the judge still objects after the last refinement, Algorithm 1 moves on
 (Pi <- Pi u phi_i), but the subtask is *exhausted*, not completed: the record says so, and the
-decomposer is shown it as exhausted with the judge's last feedback. If the decomposer proposes a
+decomposer and the generator are shown it as exhausted with the judge's last feedback. Feedback
+is only ever shown with the subtask of the slot it was given in. If the decomposer proposes a
 different subtask on a retry, it gets a record of its own, and no feedback on the one it
 replaced. ``RunBounds`` makes every run end (``AgentConfig``'s bounds). The decomposer-free
 ablation (D/F) asks the generator for the whole sequence of DMPs at once and judges the whole
@@ -378,6 +379,7 @@ class LMPAgent:
                 earlier=self._earlier,
                 exhausted=tuple(run.exhausted),
                 attempted=current if feedback else None,
+                judged=self.judge is not None,
             )
             run.bounds.before_model_request()
             subtask = decomposer.next_subtask(request)
@@ -416,6 +418,8 @@ class LMPAgent:
                     tuple(feedback),
                     tuple(run.completed),
                     camera=before.camera,
+                    exhausted=tuple(run.exhausted),
+                    earlier=self._earlier,
                 )
             )
             self.recorder.generator(self.generator.name, subtask.text, retry, (plan,), retry)
@@ -440,7 +444,9 @@ class LMPAgent:
                     f"{subtask.text}: still unsafe after {retry} refinements: "
                     + outcome.unsafe.splitlines()[0]
                 )
-            self._exhaust(record, retry, ExhaustedSubtask(subtask, refinement, len(run.completed)))
+            self._exhaust(
+                record, retry, ExhaustedSubtask(subtask, refinement, len(run.completed), retry + 1)
+            )
             return True
         raise PlanningError("no refinement left")  # the loop returns or raises on its last turn
 

@@ -5,9 +5,10 @@ against the scene's object names through the model's ``validate`` hook, so an un
 a malformed template goes back to the model, with the valid names, in the same bounded
 correction rounds as schema problems; when they run out the call raises
 ``ReplyValidationError`` quoting what the model wrote. Its prompt is ``decomposer.v3`` by
-default: the subtasks completed, those exhausted with their last feedback, and the feedback on
-the current subtask's attempts under that subtask's name (``v2`` as issue 29 left it; ``v1``, kept
-so that older recordings replay, lists every subtask Algorithm 1 moved past as completed).
+default: the subtasks completed, those exhausted with the feedback on their last attempt, and
+each piece of feedback on the current subtask's attempts labeled by that subtask and the attempt
+(``v2`` as issue 29 left it; ``v1``, kept so that older recordings replay, lists every subtask
+Algorithm 1 moved past as completed).
 """
 
 from __future__ import annotations
@@ -41,6 +42,8 @@ class ExhaustedSubtask:
     subtask: Subtask
     feedback: str
     after: int
+    attempts: int = 0
+    """How many attempts the judge rejected (0: not counted, in requests made before v3)."""
 
 
 @dataclass(frozen=True)
@@ -63,6 +66,8 @@ class DecompositionRequest:
     exhausted: tuple[ExhaustedSubtask, ...] = ()
     attempted: Subtask | None = None
     """The subtask ``feedback`` is about (None without feedback)."""
+    judged: bool = True
+    """Whether a judge accepted ``completed`` (False: J/F, nobody checked them)."""
 
     @property
     def moved_past(self) -> tuple[Subtask, ...]:
@@ -119,6 +124,29 @@ def _exhausted_text(request: DecompositionRequest) -> str:
     )
 
 
+def labeled_feedback(subtask: str, feedback: Sequence[str]) -> str:
+    """Each refinement under the subtask and the attempt (1 first) it was given on, so the model
+    never reads one attempt's feedback as another's (v3, and the generator's v2)."""
+    return "\n".join(f"- {subtask}, attempt {i + 1}: {text}" for i, text in enumerate(feedback))
+
+
+def exhausted_lines(exhausted: Sequence[ExhaustedSubtask]) -> str:
+    """Each exhausted subtask, said to be not done, with the judge's feedback on its last
+    attempt, labeled by that attempt (v3, and the generator's v2)."""
+    if not exhausted:
+        return "none"
+    return "\n".join(
+        f"- {e.subtask.text}: not done; "
+        + (
+            f"the judge rejected all {e.attempts} attempts; its feedback on attempt "
+            f"{e.attempts}: {e.feedback}"
+            if e.attempts
+            else f"the judge's feedback on its last attempt: {e.feedback}"
+        )
+        for e in exhausted
+    )
+
+
 def _attempt_feedback_text(request: DecompositionRequest) -> str:
     """The feedback on the current subtask's attempts, under its name (v2)."""
     if not request.feedback:
@@ -139,6 +167,15 @@ def render_decomposer_user(request: DecompositionRequest, version: str) -> str:
         values |= {
             "completed": _completed_text(request),
             "feedback": _feedback_text(request.feedback),
+        }
+    elif version == "v3":
+        about = request.attempted.text if request.attempted is not None else "the last subtask"
+        values |= {
+            "checked": "the judge accepted them" if request.judged else "no judge checked them",
+            "completed": _completed_text(request, request.completed),
+            "exhausted": exhausted_lines(request.exhausted),
+            "retried": about if request.feedback else "none",
+            "feedback": labeled_feedback(about, request.feedback) or "none",
         }
     else:
         values |= {

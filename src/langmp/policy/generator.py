@@ -22,6 +22,7 @@ from langmp.constants import YAW
 from langmp.dmp import ORIENTATION_DOFS, DMPParameters, Orientation
 from langmp.errors import InvalidInputError
 from langmp.perception.scene import SceneState
+from langmp.policy.decomposer import ExhaustedSubtask
 from langmp.policy.goal import GoalAnchor, OffsetFrame
 from langmp.policy.subtask import Subtask
 
@@ -127,8 +128,11 @@ class MotionPlan:
 class GenerationRequest:
     """Inputs of pi_G for one subtask: phi_i, the grounding prompt s_G, the image o and theta.
 
-    ``feedback`` holds the judge's (or the safety check's) refinements r for this subtask, oldest
-    first; ``task`` is the user's instruction, kept for context.
+    ``feedback`` holds the judge's (or the safety check's) refinements r on the earlier attempts
+    at this subtask in its slot, oldest first (never another subtask's); ``task`` is the user's
+    instruction, kept for context. ``completed`` are the subtasks accepted (or unjudged, J/F),
+    ``exhausted`` those Algorithm 1 moved past without acceptance, ``earlier`` those of earlier
+    tasks in the same scene (a chain).
     """
 
     subtask: Subtask
@@ -141,6 +145,8 @@ class GenerationRequest:
     completed: tuple[Subtask, ...] = ()
     camera: CameraModel | None = None
     """The camera that took ``image``, for an overlay drawn in the base frame."""
+    exhausted: tuple[ExhaustedSubtask, ...] = ()
+    earlier: tuple[Subtask, ...] = ()
 
 
 @dataclass(frozen=True)

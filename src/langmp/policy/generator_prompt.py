@@ -3,6 +3,9 @@
 The system prompt (``generator``, or ``generator_quaternion`` for the quaternion action space,
 plus ``generator_goals`` for the extended goal form) and the user prompt of one subtask
 (``generator_user``) or of a whole task (``generator_sequence``, the decomposer-free ablation).
+From v2 on the user prompt shows the exhausted subtasks apart from the completed ones, with the
+feedback on their last attempt, and labels each piece of feedback by its subtask and attempt; v1
+renders as it always did, so that older recordings replay.
 """
 
 from __future__ import annotations
@@ -11,6 +14,7 @@ from collections.abc import Sequence
 from typing import Final
 
 from langmp.dmp import Orientation
+from langmp.policy.decomposer import exhausted_lines, labeled_feedback
 from langmp.policy.generator import GenerationRequest, SequenceRequest
 from langmp.policy.generator_schema import DXY_RANGE_M
 from langmp.policy.goal import TARGET_ANCHOR, GoalForm, TablePoint, table_anchor
@@ -46,16 +50,35 @@ def render_user(
 ) -> str:
     """The user prompt of one subtask, whose goal is anchored at ``goal_object``."""
     subtask = request.subtask
-    return load_prompt("generator_user", version).render(
-        task=request.task,
-        subtask=subtask.text,
-        goal_formula=_goal_formula(form, goal_object, orientation),
-        goal_rule=_goal_rule(subtask),
-        completed=", ".join(s.text for s in request.completed) or "none",
-        description=request.description,
-        other_names=describe_names(request.scene),
-        feedback=_feedback_text(request.feedback),
-    )
+    values: dict[str, object] = {
+        "task": request.task,
+        "subtask": subtask.text,
+        "goal_formula": _goal_formula(form, goal_object, orientation),
+        "goal_rule": _goal_rule(subtask),
+        "description": request.description,
+        "other_names": describe_names(request.scene),
+    }
+    if version == "v1":
+        values |= {
+            "completed": ", ".join(s.text for s in request.completed) or "none",
+            "feedback": _feedback_text(request.feedback),
+        }
+    else:
+        values |= {
+            "completed": _completed_text(request),
+            "exhausted": exhausted_lines(request.exhausted),
+            "feedback": labeled_feedback(subtask.text, request.feedback) or "No feedback yet.",
+        }
+    return load_prompt("generator_user", version).render(**values)
+
+
+def _completed_text(request: GenerationRequest) -> str:
+    """This task's completed subtasks, then a chain's earlier tasks' (v2)."""
+    done = ", ".join(s.text for s in request.completed) or "none"
+    if not request.earlier:
+        return done
+    earlier = ", ".join(s.text for s in request.earlier)
+    return f"{done} (before this task, for earlier tasks in this scene: {earlier})"
 
 
 def render_sequence_user(
@@ -71,7 +94,9 @@ def render_sequence_user(
         names=", ".join(request.scene.names),
         description=request.description,
         other_names=describe_names(request.scene),
-        feedback=_feedback_text(request.feedback),
+        feedback=_feedback_text(request.feedback)
+        if version == "v1"
+        else labeled_feedback("the whole task", request.feedback) or "No feedback yet.",
     )
 
 
