@@ -113,14 +113,21 @@ def _user_text(request: dict[str, Any]) -> str:
 
 
 def scene_requests(
-    task_name: str, replies: Sequence[str], out: Path, seed: int = 0, prompts: int = 3
+    task_name: str,
+    replies: Sequence[str],
+    out: Path,
+    seed: int = 0,
+    prompts: int = 3,
+    decomposer_free: bool = False,
 ) -> SceneRequests:
     """Run ``task_name`` with a scripted model answering ``replies`` in order (decomposer,
     generator and judge), and read the requests it was sent back from the transcript."""
     with VLMServer() as server:
         server.script(*(Step(text) for text in replies))
         model = f"openai-compatible:{server.url}/v1#test-vlm"
-        spec = PolicySpec.parse(model, model, f"vlm:{model}", prompts=prompts)
+        spec = PolicySpec.parse(
+            model, model, f"vlm:{model}", prompts=prompts, decomposer_free=decomposer_free
+        )
         run_task_episode(
             get_task(task_name), spec, seed, out, video_fps=None, command=[], plots=False
         )
@@ -388,6 +395,23 @@ def test_earlier_prompt_sets_render_as_they_did(tmp_path: Path) -> None:
     assert f"restored):\n1. {GRASP_FEEDBACK[0]}\n2. {GRASP_FEEDBACK[1]}\n" in generator[2]
     assert "Subtasks exhausted" not in generator[2]
     assert requests.summary["prompts"] == 2
+
+
+def test_decomposer_free_feedback_is_labeled_by_the_whole_task(tmp_path: Path) -> None:
+    """D/F: one sequence for the whole task, rejected once; the retry's request labels the
+    feedback as the whole task's first attempt."""
+    hover = json.loads(_hover())
+    step = {"label": "GRASP(banana)", "goal_object": "banana"} | {
+        k: v for k, v in hover.items() if k != "reasoning"
+    }
+    sequence = json.dumps({"reasoning": "one motion", "steps": [step]})
+    replies = [sequence, _verdict(False, GRASP_FEEDBACK[0]), sequence, _verdict(True)]
+    requests = scene_requests("banana-on-plate", replies, tmp_path, decomposer_free=True)
+    first, retry = requests.of("generator-sequence")
+    assert (
+        "at the whole task (each attempt was undone and the scene restored):\nNo feedback" in first
+    )
+    assert f"restored):\n- the whole task, attempt 1: {GRASP_FEEDBACK[0]}\n" in retry
 
 
 def test_scenes_are_real_runs(scenes: dict[str, SceneRequests]) -> None:
