@@ -19,6 +19,7 @@ from typing import Any
 import pytest
 from vlm_servers import Step, VLMServer
 
+from langmp.agent.loop import History
 from langmp.config import PolicySpec
 from langmp.constants import CARTESIAN_DOFS
 from langmp.dmp import CartesianDMP
@@ -26,7 +27,10 @@ from langmp.models.transcript import read_events
 from langmp.perception import perceive
 from langmp.policy.generator import MotionPlan, SequenceRequest
 from langmp.policy.rule_based.generator import RuleBasedGenerator
+from langmp.policy.subtask import parse_subtask
+from langmp.run.policies import build_policies
 from langmp.run.task import run_task_episode
+from langmp.run.wiring import run_agent
 from langmp.sim import SimRobot
 from langmp.tasks.suite import get_task
 
@@ -412,6 +416,33 @@ def test_decomposer_free_feedback_is_labeled_by_the_whole_task(tmp_path: Path) -
         "at the whole task (each attempt was undone and the scene restored):\nNo feedback" in first
     )
     assert f"restored):\n- the whole task, attempt 1: {GRASP_FEEDBACK[0]}\n" in retry
+
+
+def test_a_chains_earlier_subtasks_are_said_to_be_for_earlier_tasks(tmp_path: Path) -> None:
+    """The second task of a chain: both the decomposer and the generator are told what the
+    earlier task completed, as the earlier task's, apart from this task's."""
+    task = get_task("banana-on-plate")
+    earlier = History((parse_subtask("PUSH(apple)"),))
+    with VLMServer() as server:
+        server.script(
+            *(
+                Step(t)
+                for t in (_subtask("GRASP(banana)"), _hover(), _verdict(True), _subtask("done"))
+            )
+        )
+        model = f"openai-compatible:{server.url}/v1#test-vlm"
+        policies = build_policies(PolicySpec.parse(model, model, f"vlm:{model}"))
+        with SimRobot(task.scene(0)) as robot:
+            run_agent(robot, task.instruction, policies, out=tmp_path, plots=False, history=earlier)
+        policies.close()
+    events = read_events(tmp_path / "transcript.jsonl")
+    texts = [(e["purpose"], _user_text(e["request"])) for e in events if e["event"] == "request"]
+    said = "(before this task, for earlier tasks in this scene: PUSH(apple))"
+    decomposer = [t for p, t in texts if p == "decomposer"]
+    (generator,) = [t for p, t in texts if p == "generator"]
+    assert f"in order: none {said}\n" in decomposer[0]
+    assert f"in order: GRASP(banana) {said}\n" in decomposer[1]
+    assert f"Subtasks already completed: none {said}\n" in generator
 
 
 def test_scenes_are_real_runs(scenes: dict[str, SceneRequests]) -> None:
