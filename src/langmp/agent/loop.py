@@ -171,11 +171,9 @@ class LMPAgent:
         self.progress = progress
         self.on_restore = on_restore
         self.on_subtask_done = on_subtask_done
+        grounding = self.config.prompts.versions.grounding
         self.grounding = render_grounding(
-            self.dmp,
-            self.config.prompts.versions.grounding,
-            description=self.description,
-            orientation=self.config.orientation,
+            self.dmp, grounding, self.description, self.config.orientation
         )
         self.recorder = RunRecorder(
             folder,
