@@ -149,6 +149,7 @@ def scene_requests(
 
 # --- the five scenes ------------------------------------------------------------------------
 
+PUSH_FEEDBACK = "the bottle did not move; start behind it"
 GRASP_FEEDBACK = tuple(f"the fingers closed above the banana ({k})" for k in range(1, 5))
 
 
@@ -176,9 +177,13 @@ def _exhausted_scene(out: Path) -> SceneRequests:
 
 
 def _place_target_scene(out: Path) -> SceneRequests:
-    """A subtask with a target: the bottle pushed to the orange."""
+    """A subtask with a target: the bottle pushed to the orange, rejected once, and on the retry
+    the decomposer replaces it with a grasp of the bottle."""
     replies = [
         _subtask("PUSH(bottle) TO (orange)"),
+        _hover(),
+        _verdict(False, PUSH_FEEDBACK),
+        _subtask("GRASP(bottle)"),
         _hover(),
         _verdict(True),
         _subtask("done"),
@@ -361,12 +366,26 @@ def test_the_held_object_is_named_after_the_grasp(scenes: dict[str, SceneRequest
 
 
 def test_a_place_target_anchors_the_goal_at_the_target(scenes: dict[str, SceneRequests]) -> None:
-    (generator,) = scenes["place-target"].generator
+    requests = scenes["place-target"]
+    generator = requests.generator[0]
     assert _current_subtask(generator) == "PUSH(bottle) TO (orange)"
     assert (
         "the goal is anchored at the second object, orange; bottle is the object being moved"
         in generator
     )
+
+
+def test_a_replaced_subtasks_feedback_stays_with_it(scenes: dict[str, SceneRequests]) -> None:
+    """The retry's decomposer is told why PUSH failed, under PUSH; GRASP's generator request
+    and the next decomposer request are not."""
+    requests = scenes["place-target"]
+    first, retry, after = requests.decomposer
+    assert "Subtask being retried: none" in first
+    assert f"- PUSH(bottle) TO (orange), attempt 1: {PUSH_FEEDBACK}\n" in retry
+    assert _current_subtask(requests.generator[1]) == "GRASP(bottle)"
+    for text in (requests.generator[1], after):
+        assert PUSH_FEEDBACK not in text
+    assert [s["status"] for s in requests.summary["subtasks"]] == ["replaced", "accepted"]
 
 
 def test_an_articulated_object_is_in_every_request(scenes: dict[str, SceneRequests]) -> None:
