@@ -123,6 +123,7 @@ def scene_requests(
     seed: int = 0,
     prompts: int = 3,
     decomposer_free: bool = False,
+    judged: bool = True,
 ) -> SceneRequests:
     """Run ``task_name`` with a scripted model answering ``replies`` in order (decomposer,
     generator and judge), and read the requests it was sent back from the transcript."""
@@ -130,7 +131,11 @@ def scene_requests(
         server.script(*(Step(text) for text in replies))
         model = f"openai-compatible:{server.url}/v1#test-vlm"
         spec = PolicySpec.parse(
-            model, model, f"vlm:{model}", prompts=prompts, decomposer_free=decomposer_free
+            model,
+            model,
+            f"vlm:{model}" if judged else "none",
+            prompts=prompts,
+            decomposer_free=decomposer_free,
         )
         run_task_episode(
             get_task(task_name), spec, seed, out, video_fps=None, command=[], plots=False
@@ -462,6 +467,14 @@ def test_a_chains_earlier_subtasks_are_said_to_be_for_earlier_tasks(tmp_path: Pa
     assert f"in order: none {said}\n" in decomposer[0]
     assert f"in order: GRASP(banana) {said}\n" in decomposer[1]
     assert f"Subtasks already completed: none {said}\n" in generator
+
+
+def test_judge_free_completed_subtasks_are_not_said_to_be_accepted(tmp_path: Path) -> None:
+    replies = [_subtask("GRASP(banana)"), _hover(), _subtask("done")]
+    requests = scene_requests("banana-on-plate", replies, tmp_path, judged=False)
+    after = requests.decomposer[1]
+    assert "Subtasks already completed (no judge checked them), in order: GRASP(banana)\n" in after
+    assert "the judge accepted" not in after and not requests.judge
 
 
 def test_scenes_are_real_runs(scenes: dict[str, SceneRequests]) -> None:
