@@ -3,6 +3,9 @@
 The system prompt (``generator``, or ``generator_quaternion`` for the quaternion action space,
 plus ``generator_goals`` for the extended goal form) and the user prompt of one subtask
 (``generator_user``) or of a whole task (``generator_sequence``, the decomposer-free ablation).
+From v2 on the user prompt shows the exhausted subtasks apart from the completed ones, with the
+feedback on their last attempt, and labels each piece of feedback by its subtask and attempt; v1
+renders as it always did, so that older recordings replay.
 """
 
 from __future__ import annotations
@@ -12,6 +15,7 @@ from typing import Final
 
 from langmp.dmp import Orientation
 from langmp.perception.scene import SceneState
+from langmp.policy.decomposer import exhausted_lines, labeled_feedback
 from langmp.policy.generator import GenerationRequest, SequenceRequest
 from langmp.policy.generator_schema import DXY_RANGE_M
 from langmp.policy.goal import (
@@ -59,16 +63,35 @@ def render_user(
     from langmp.policy.rule_based.tabletop import TABLETOP_DESCRIPTION
 
     subtask = request.subtask
-    return load_prompt("generator_user", version).render(
-        task=request.task,
-        subtask=subtask.text,
-        goal_formula=_goal_formula(form, goal_object, orientation),
-        goal_rule=_goal_rule(subtask, request.scene, robot or TABLETOP_DESCRIPTION),
-        completed=", ".join(s.text for s in request.completed) or "none",
-        description=request.description,
-        other_names=describe_names(request.scene),
-        feedback=_feedback_text(request.feedback),
-    )
+    values: dict[str, object] = {
+        "task": request.task,
+        "subtask": subtask.text,
+        "goal_formula": _goal_formula(form, goal_object, orientation),
+        "goal_rule": _goal_rule(subtask, request.scene, robot or TABLETOP_DESCRIPTION),
+        "description": request.description,
+        "other_names": describe_names(request.scene),
+    }
+    if version == "v1":
+        values |= {
+            "completed": ", ".join(s.text for s in request.completed) or "none",
+            "feedback": _feedback_text(request.feedback),
+        }
+    else:
+        values |= {
+            "completed": _completed_text(request),
+            "exhausted": exhausted_lines(request.exhausted),
+            "feedback": labeled_feedback(subtask.text, request.feedback) or "No feedback yet.",
+        }
+    return load_prompt("generator_user", version).render(**values)
+
+
+def _completed_text(request: GenerationRequest) -> str:
+    """This task's completed subtasks, then a chain's earlier tasks' (v2)."""
+    done = ", ".join(s.text for s in request.completed) or "none"
+    if not request.earlier:
+        return done
+    earlier = ", ".join(s.text for s in request.earlier)
+    return f"{done} (before this task, for earlier tasks in this scene: {earlier})"
 
 
 def render_sequence_user(
@@ -85,7 +108,9 @@ def render_sequence_user(
         **_table_places(version),
         description=request.description,
         other_names=describe_names(request.scene),
-        feedback=_feedback_text(request.feedback),
+        feedback=_feedback_text(request.feedback)
+        if version == "v1"
+        else labeled_feedback("the whole task", request.feedback) or "No feedback yet.",
     )
 
 
