@@ -106,6 +106,9 @@ def describe_robot(end_effector: EndEffectorState, held_object: str | None) -> s
     )
 
 
+HIDDEN_BOTTOM: Final = " (grasped in a container, it has not been seen clear of it yet)"
+
+
 def _above_or_below(offset_m: float) -> str:
     return f"{_fmt(abs(offset_m))} m {'above' if offset_m >= 0 else 'below'}"
 
@@ -121,8 +124,10 @@ def describe_held_geometry(state: SceneState) -> str | None:
     bottom_m = float(obj.position_m[2] - obj.extent_m[2] / 2) - float(tcp[2])
     top_m = obj.top_height_m - float(tcp[2])
     dx_m, dy_m = (float(v) for v in obj.position_m[:2] - tcp[:2])
+    hidden = state.grasp is not None and not state.grasp.measured
     return (
-        f"Held {obj.name}: its bottom is {_above_or_below(bottom_m)} the end effector point and "
+        f"Held {obj.name}: its bottom is {'at most ' if hidden else ''}"
+        f"{_above_or_below(bottom_m)} the end effector point{HIDDEN_BOTTOM if hidden else ''} and "
         f"its top {_above_or_below(top_m)} it; its center is offset by (dx {_fmt(dx_m)}, "
         f"dy {_fmt(dy_m)}) m from it horizontally."
     )

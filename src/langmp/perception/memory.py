@@ -9,9 +9,14 @@ shrink or flip:
   hand has carried it);
 - the held object keeps its size (and yaw) from before the grasp, and its pose follows the tool
   by the offset measured when the grasp was first seen (``_in_hand``), for as long as the
-  fingers stay closed on it (their opening within ``GRASP_WIDTH_TOLERANCE_M``); when more of it
-  is seen than ever (a spoon lifted out of a mug) that view replaces the estimate; after
-  release it is estimated afresh;
+  fingers stay closed on it (their opening within ``GRASP_WIDTH_TOLERANCE_M``); one grasped
+  inside a container (a tissue in its dispenser, an apple in a bowl: its bottom hidden) is
+  measured once, by the first look that sees it clear of everything; a held object never
+  reaches below the table (resting on it, it is pushed up in the fingers); after release it is
+  estimated afresh;
+- an unmoved object the hand reaches over keeps its estimate while the hand covers part of it
+  (``_reached_over``): the size a grasp keeps is the object's own, not what the fingers left
+  in view;
 - an object that shows less than ``COVERED_SHARE`` of its previous pixels without having moved
   by half its size, or is not seen at all, keeps its last confident estimate and is marked
   hidden; one hidden over a container's footprint is in that container, resting on its bottom;
@@ -49,6 +54,8 @@ from langmp.robot import EndEffectorState
 COVERED_SHARE: Final = 0.6
 GRASP_WIDTH_TOLERANCE_M: Final = 0.01
 STILL_M: Final = 0.01
+REACH_ABOVE_M: Final = 0.1
+"""A tool point this low over an object's top has the hand (palm 5 cm above it) over the object."""
 
 
 def _rotate_z(vector_m: np.ndarray, angle_rad: float) -> np.ndarray:
@@ -57,11 +64,11 @@ def _rotate_z(vector_m: np.ndarray, angle_rad: float) -> np.ndarray:
     return np.array([cos * x - sin * y, sin * x + cos * y, z])
 
 
-def grasp_of(obj: SceneObject, end_effector: EndEffectorState) -> Grasp:
+def grasp_of(obj: SceneObject, end_effector: EndEffectorState, measured: bool = True) -> Grasp:
     """Where ``obj`` sits in the tool's yaw frame now."""
     offset = _rotate_z(obj.position_m - end_effector.position_m, -end_effector.yaw_rad)
     yaw_offset = None if obj.yaw_rad is None else obj.yaw_rad - end_effector.yaw_rad
-    return Grasp(obj.name, offset, yaw_offset, end_effector.gripper_width_m)
+    return Grasp(obj.name, offset, yaw_offset, end_effector.gripper_width_m, measured)
 
 
 def carried(obj: SceneObject, grasp: Grasp, end_effector: EndEffectorState) -> SceneObject:
@@ -81,6 +88,57 @@ def carried(obj: SceneObject, grasp: Grasp, end_effector: EndEffectorState) -> S
         visibility=Visibility.HELD,
         support=None,
     )
+
+
+def _above_table(
+    obj: SceneObject, grasp: Grasp, end_effector: EndEffectorState, floor_m: float | None
+) -> tuple[SceneObject, Grasp]:
+    """``obj`` carried by ``grasp``, raised onto the table where it would reach below it, and
+    the grasp that puts it there (lowered onto the table, it is pushed up in the fingers)."""
+    held = carried(obj, grasp, end_effector)
+    below_m = (
+        0.0
+        if floor_m is None
+        else floor_m - (float(held.position_m[2]) - 0.5 * float(obj.extent_m[2]))
+    )
+    if below_m <= 0.0:
+        return held, grasp
+    grasp = replace(grasp, offset_m=grasp.offset_m + np.array([0.0, 0.0, below_m]))
+    return carried(obj, grasp, end_effector), grasp
+
+
+def _reached_over(now: SceneObject, before: SceneObject, end_effector: EndEffectorState) -> bool:
+    """Whether the hand, low over ``before``'s footprint, hides part of an object that has not
+    moved by half its size: the view shows less of it than the last look did."""
+    tool = end_effector.position_m
+    moved_m = float(np.linalg.norm(now.position_m[:2] - before.position_m[:2]))
+    return (
+        before.visibility is Visibility.SEEN
+        and now.n_pixels < before.n_pixels
+        and moved_m < 0.5 * float(max(before.extent_m[:2]))
+        and footprint_contains(before, tool)
+        and float(tool[2]) <= before.top_height_m + REACH_ABOVE_M
+    )
+
+
+def _clear(obj: SceneObject, floor_m: float | None) -> bool:
+    """Seen resting on nothing, above the table: all of it in view but what the hand hides."""
+    bottom_m = float(obj.position_m[2] - 0.5 * obj.extent_m[2])
+    return obj.support is None and (floor_m is None or bottom_m > floor_m)
+
+
+def _measured(held: SceneObject, now: SceneObject) -> SceneObject:
+    """A held object first seen clear of its container: its bottom as seen now, its top the
+    higher of now's and the grasp's (the hand hides the top), where the grasp holds it."""
+    bottom_m = float(now.position_m[2] - 0.5 * now.extent_m[2])
+    top_m = max(held.top_height_m, now.top_height_m)
+    position = np.array([*held.position_m[:2], 0.5 * (bottom_m + top_m)])
+    extent = np.array([*held.extent_m[:2], top_m - bottom_m])
+    return replace(held, position_m=position, top_height_m=top_m, extent_m=extent)
+
+
+def _contained(obj: SceneObject) -> bool:
+    return obj.support is not None and obj.support.relation is SupportRelation.IN
 
 
 def _match(previous: list[SceneObject], current: tuple[SceneObject, ...]) -> dict[int, int]:
@@ -143,7 +201,8 @@ def track_scene(
     if previous is None:
         grasp = None
         if current.held_object is not None:
-            grasp = grasp_of(current.get(current.held_object), end_effector)
+            held = current.get(current.held_object)
+            grasp = grasp_of(held, end_effector, measured=not _contained(held))
         return replace(current, grasp=grasp)
     holding = (
         previous.grasp
@@ -152,31 +211,37 @@ def track_scene(
         and abs(end_effector.gripper_width_m - previous.grasp.width_m) <= GRASP_WIDTH_TOLERANCE_M
         else None
     )
-    before = [
-        carried(obj, holding, end_effector) if holding and obj.name == holding.name else obj
-        for obj in previous.objects
-    ]
+    floor_m = config.table_height_m
+    before = list(previous.objects)
+    for k, obj in enumerate(before):
+        if holding is not None and obj.name == holding.name:
+            before[k], holding = _above_table(obj, holding, end_effector, floor_m)
     matched = _match(before, current.objects)
     merged: list[SceneObject] = []
     held_index: int | None = None
     newly_held: SceneObject | None = None
+    measured = True
     for j, now in enumerate(current.objects):
         i = matched.get(j)
         if i is None:
             merged.append(now)
         elif holding is not None and before[i].visibility is Visibility.HELD:
             held_index = len(merged)
-            if now.n_pixels > before[i].n_pixels:  # more of it in view than ever: re-anchor
-                merged.append(replace(now, visibility=Visibility.HELD, support=None))
-                holding = replace(grasp_of(now, end_effector), width_m=holding.width_m)
+            if not holding.measured and _clear(now, floor_m):  # out of its container: measured once
+                merged.append(_measured(before[i], now))
+                holding = replace(grasp_of(merged[-1], end_effector), width_m=holding.width_m)
             else:
                 merged.append(before[i])
         elif _covered(now, before[i]) and before[i].visibility is not Visibility.HELD:
             merged.append(replace(before[i], visibility=Visibility.HIDDEN))
+        elif _reached_over(now, before[i], end_effector):
+            merged.append(before[i])
         else:
             merged.append(_steady(now, before[i]))
         if i is not None and holding is None and now.name == current.held_object:
-            newly_held = _in_hand(before[i], now, end_effector)
+            newly_held, measured = _in_hand(
+                before[i], now, end_effector, _container_bottom_m(before[i], before), floor_m
+            )
             held_index = len(merged) - 1
     unmatched = sorted(set(range(len(before))) - set(matched.values()))
     for i in unmatched:
@@ -196,26 +261,69 @@ def track_scene(
         if name is not None:
             held_index = next(k for k, o in enumerate(merged) if o.name == name)
             newly_held = merged[held_index]
+            measured = not _contained(newly_held)
     merged = [
         _settled(obj, merged) if obj.visibility is Visibility.HIDDEN and k != held_index else obj
         for k, obj in enumerate(merged)
     ]
     grasp = holding
     if newly_held is not None and held_index is not None:
-        grasp = grasp_of(newly_held, end_effector)
-        merged[held_index] = carried(newly_held, grasp, end_effector)
+        grasp = grasp_of(newly_held, end_effector, measured)
+        merged[held_index], grasp = _above_table(newly_held, grasp, end_effector, floor_m)
     return _renamed(current, merged, held_index, grasp)
 
 
-def _in_hand(before: SceneObject, now: SceneObject, end_effector: EndEffectorState) -> SceneObject:
-    """A newly held object: its size and yaw from before the grasp; where it sits in the hand,
-    its footprint center from before when the tool is still over it (the fingers closed where
-    it was; the hand covers the footprint now), and its top as seen now."""
+def _container_bottom_m(obj: SceneObject, others: list[SceneObject]) -> float | None:
+    """The bottom of the container ``obj`` is in, or None when it is in none."""
+    if not _contained(obj):
+        return None
+    assert obj.support is not None
+    for other in others:
+        if other.name == obj.support.name:
+            return float(other.position_m[2] - 0.5 * other.extent_m[2])
+    return None
+
+
+def _in_hand(
+    before: SceneObject,
+    now: SceneObject,
+    end_effector: EndEffectorState,
+    container_bottom_m: float | None,
+    floor_m: float | None,
+) -> tuple[SceneObject, bool]:
+    """A newly held object, and whether its size is its own (measured).
+
+    Its size and yaw from before the grasp; where it sits in the hand, its footprint center
+    from before when the tool is still over it (the fingers closed where it was; the hand
+    covers the footprint now), and its bottom as seen now while it rests (the hand hides its
+    top, not its bottom), its top once lifted (its underside is out of view). One grasped in a
+    container (``container_bottom_m``) shows only what sticks out of it: it reaches from its
+    top down to the container's bottom at most, and is measured when first seen clear (at
+    once, when this look already sees it so)."""
     over = footprint_contains(before, end_effector.position_m)
     xy = before.position_m[:2] if over else now.position_m[:2]
-    center_z = now.top_height_m - 0.5 * float(before.extent_m[2])
-    position = np.array([*xy, center_z])
-    return replace(before, position_m=position, top_height_m=now.top_height_m)
+    if container_bottom_m is not None:
+        if _clear(now, floor_m):
+            return replace(before, position_m=now.position_m, top_height_m=now.top_height_m,
+                           extent_m=now.extent_m), True  # fmt: skip
+        top_m = max(before.top_height_m, now.top_height_m)
+        extent = np.array([*before.extent_m[:2], top_m - container_bottom_m])
+        position = np.array([*xy, 0.5 * (top_m + container_bottom_m)])
+        return replace(before, position_m=position, top_height_m=top_m, extent_m=extent), False
+    height_m = float(before.extent_m[2])
+    bottom_m = float(now.position_m[2]) - 0.5 * float(now.extent_m[2])
+    if not _resting(now, floor_m):
+        bottom_m = now.top_height_m - height_m
+    position = np.array([*xy, bottom_m + 0.5 * height_m])
+    return replace(before, position_m=position, top_height_m=bottom_m + height_m), True
+
+
+def _resting(obj: SceneObject, floor_m: float | None) -> bool:
+    """Whether this look placed ``obj``'s bottom on the table or on another object."""
+    if obj.support is not None:
+        return obj.support.relation is SupportRelation.ON
+    bottom_m = float(obj.position_m[2] - 0.5 * obj.extent_m[2])
+    return floor_m is not None and bottom_m <= floor_m + 1e-6
 
 
 def _released(

@@ -5,8 +5,9 @@ what was detected but could not be placed (empty mask, no valid depth), so nothi
 silently. ``describe_scene`` renders a state as text.
 
 Held-object rule: the gripper holds an object when its commanded closure is at least
-``GRIPPER_CLOSED_THRESHOLD`` (0.5), its fingers stopped apart by at least ``min_held_width_m``
-(closed on something, not on air), the gripper's tool point lies inside that object's oriented
+``GRIPPER_CLOSED_THRESHOLD`` (0.5), its fingers stopped at least ``stopped_short_m`` wider than
+the commanded opening (closed on something, not on air: a chip bag's 2 mm fin counts), the
+gripper's tool point lies inside that object's oriented
 box grown by ``held_margin_m`` on every side, and its top reaches the fingertips (a plate under
 a held sponge is below them). Objects no wider along the closing direction than the measured
 finger opening plus ``held_width_slack_m`` (those the fingers enclose) win over the others (a
@@ -14,16 +15,20 @@ pan held by its handle); then the one whose center is nearest the tool point.
 
 Support rule: an object whose footprint center lies on a lower object's footprint rests *on* it
 when its visible bottom is near that object's top (its height is then measured from there), and
-*in* it when it stays mostly below that top (an apple in a bowl).
+*in* it when it stays mostly below that top (an apple in a bowl), or when it is a sheet that
+could not stand on that top (thinner than ``SHEET_M``, taller than ``SHEET_RATIO`` times that: a
+tissue sticking out of its dispenser's slot).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Final
 
 import numpy as np
 
 from langmp.camera import RGBDFrame
+from langmp.constants import GRIPPER_MAX_OPENING_M
 from langmp.errors import InvalidInputError
 from langmp.perception.backproject import backproject_mask
 from langmp.perception.describe import (
@@ -50,6 +55,10 @@ __all__ = [
 ]
 
 
+SHEET_M: Final = 0.01
+SHEET_RATIO: Final = 4.0
+
+
 @dataclass(frozen=True)
 class PerceptionConfig:
     """Thresholds of the pipeline; lengths in meters."""
@@ -60,12 +69,23 @@ class PerceptionConfig:
     """Depth readings beyond this are treated as missing."""
     held_margin_m: float = 0.02
     min_held_width_m: float = 0.003
+    """The sim judge's least finger opening of a grasp (``policy.sim_judge``); perception reads
+    ``stopped_short_m`` instead."""
+    stopped_short_m: float = 0.0015
+    """How much wider than commanded the fingers must have stopped to be closed on something:
+    fingers closed on air settle within 1 mm of the command, a chip bag's fin stops them 1.9 mm
+    apart."""
+    max_opening_m: float = GRIPPER_MAX_OPENING_M
+    """The finger opening at closure 0 (``ToolGeometry.max_opening_m``)."""
     held_width_slack_m: float = 0.03
     """How much wider than the finger opening a held object may look (pads press in, edges
     blur): far less than a plate under the sponge the fingers hold."""
     fingertips_below_tool_m: float = 0.009
     """How far the fingertips reach below the tool point (``ToolGeometry.finger_below_tcp_m``):
     an object whose top is lower is under the fingers, not between them."""
+    fingertips_hide_m: float = 0.005
+    """How much of what they pinch the fingers hide from the camera: a bag held by its fin
+    shows a top that far under the fingertips; a plate under a wiped sponge is lower still."""
     table_height_m: float | None = 0.0
     """Height of the table top (z = 0 in the robot frame); None to never snap bottoms to it."""
     snap_to_table_m: float = TABLE_SNAP_M
@@ -117,10 +137,14 @@ def width_along_m(obj: SceneObject, direction_rad: float) -> float:
 
 
 def gripper_closed_on_something(end_effector: EndEffectorState, config: PerceptionConfig) -> bool:
-    """Closed by command, with the fingers measured apart: stopped on an object."""
+    """Closed by command, with the fingers stopped short of the commanded opening: on an object.
+
+    An absolute least opening misses thin objects (a pinched bag fin, a tissue); measured
+    against the command, fingers closed on air read nothing at any closure."""
+    commanded_m = (1.0 - end_effector.gripper_command) * config.max_opening_m
     return (
         end_effector.gripper_command >= GRIPPER_CLOSED_THRESHOLD
-        and end_effector.gripper_width_m >= config.min_held_width_m
+        and end_effector.gripper_width_m - commanded_m >= config.stopped_short_m
     )
 
 
@@ -131,7 +155,9 @@ def find_held_object(
     if not gripper_closed_on_something(end_effector, config):
         return None
     tool_point = end_effector.position_m
-    fingertips_z_m = float(tool_point[2]) - config.fingertips_below_tool_m
+    fingertips_z_m = (
+        float(tool_point[2]) - config.fingertips_below_tool_m - config.fingertips_hide_m
+    )
     candidates = [
         obj
         for obj in objects
@@ -176,8 +202,12 @@ def find_support(
         if float(np.prod(other.extent_m[:2])) <= float(np.prod(pose.extent_m[:2])):
             continue
         height_m = pose.top_height_m - pose.bottom_height_m
+        thickness_m = float(min(pose.extent_m[:2]))
+        sheet = thickness_m < SHEET_M and height_m > SHEET_RATIO * thickness_m
         if pose.top_height_m - other.top_height_m <= 0.5 * height_m:
             relation = SupportRelation.IN
+        elif sheet and abs(pose.bottom_height_m - other.top_height_m) <= snap_m:
+            relation = SupportRelation.IN  # standing in a slot: it could not stand on a top
         elif abs(pose.bottom_height_m - other.top_height_m) <= snap_m:
             relation = SupportRelation.ON
         else:

@@ -44,13 +44,16 @@ class Grasp:
 
     ``offset_m`` is the object's center minus the tool point, in the tool's yaw frame;
     ``yaw_offset_rad`` the object's yaw minus the tool's (None for round objects);
-    ``width_m`` the finger opening measured when the grasp was first seen.
+    ``width_m`` the finger opening measured when the grasp was first seen. ``measured`` is
+    False while the size is the box of an object grasped inside a container (its bottom hidden
+    by the walls): the first look that sees it clear of everything measures it, once.
     """
 
     name: str
     offset_m: FloatArray = field(repr=False)
     yaw_offset_rad: float | None
     width_m: float
+    measured: bool = True
 
 
 @dataclass(frozen=True)
