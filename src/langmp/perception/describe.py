@@ -17,6 +17,7 @@ from typing import Final
 
 import numpy as np
 
+from langmp.perception.articulated import describe_moving_parts
 from langmp.perception.scene import SceneObject, SceneState, Visibility
 from langmp.robot import EndEffectorState
 
@@ -142,6 +143,9 @@ def describe_scene(state: SceneState) -> str:
         lines.extend(describe_object(obj) for obj in objects)
     else:
         lines.append("Objects: none detected.")
+    moving = describe_moving_parts(objects)
+    if moving is not None:
+        lines.append(moving)
     lines.append(describe_robot(state.end_effector, state.held_object))
     held = describe_held_geometry(state)
     if held is not None:

@@ -23,7 +23,9 @@ shrink or flip:
 - an object that has not moved (center within ``STILL_M``) keeps its yaw rule's outcome: round
   stays round, and its yaw stays, until it moves;
 - fingers closed on an object that no look saw in the hand (the hand hides all of it) hold the
-  remembered object the held rule picks, as if it had been seen there.
+  remembered object the held rule picks, as if it had been seen there;
+- an articulated object keeps where it was first seen (``SceneObject.origin_m``), from which
+  its moving part's travel is measured (``langmp.perception.articulated``).
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ from typing import Final
 import numpy as np
 
 from langmp.angles import wrap_half_turn
+from langmp.perception.articulated import MOVING_PARTS, origin_of, part_travel_m
 from langmp.perception.describe import number_duplicates, scene_order_key
 from langmp.perception.pipeline import (
     PerceptionConfig,
@@ -203,7 +206,9 @@ def track_scene(
         if current.held_object is not None:
             held = current.get(current.held_object)
             grasp = grasp_of(held, end_effector, measured=not _contained(held))
-        return replace(current, grasp=grasp)
+        return replace(
+            current, objects=tuple(_with_origin(o) for o in current.objects), grasp=grasp
+        )
     holding = (
         previous.grasp
         if previous.grasp is not None
@@ -238,6 +243,8 @@ def track_scene(
             merged.append(before[i])
         else:
             merged.append(_steady(now, before[i]))
+        if i is not None and before[i].origin_m is not None:
+            merged[-1] = replace(merged[-1], origin_m=before[i].origin_m)
         if i is not None and holding is None and now.name == current.held_object:
             newly_held, measured = _in_hand(
                 before[i], now, end_effector, _container_bottom_m(before[i], before), floor_m
@@ -270,7 +277,20 @@ def track_scene(
     if newly_held is not None and held_index is not None:
         grasp = grasp_of(newly_held, end_effector, measured)
         merged[held_index], grasp = _above_table(newly_held, grasp, end_effector, floor_m)
-    return _renamed(current, merged, held_index, grasp)
+    return _renamed(current, [_with_origin(o) for o in merged], held_index, grasp)
+
+
+def _with_origin(obj: SceneObject) -> SceneObject:
+    """An articulated object with the origin of its travel (where it is first seen) and its
+    travel from there: as seen now, as the hand carries it when held, as last seen when
+    hidden."""
+    if obj.label not in MOVING_PARTS:
+        return obj
+    if obj.origin_m is None:
+        return replace(obj, origin_m=origin_of(obj), travel_m=0.0)
+    if obj.visibility is Visibility.HIDDEN:
+        return obj
+    return replace(obj, travel_m=part_travel_m(obj, obj.origin_m))
 
 
 def _container_bottom_m(obj: SceneObject, others: list[SceneObject]) -> float | None:

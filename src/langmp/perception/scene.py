@@ -83,6 +83,13 @@ class SceneObject:
     support: Support | None = None
     lit: bool | None = None
     """For a light (``langmp.perception.lights``): whether the camera sees it lit; else None."""
+    origin_m: FloatArray | None = field(default=None, repr=False)
+    """For an articulated object (``langmp.perception.articulated.origin_of``): its footprint's
+    bounds and top where the first look saw it, from which its moving part's travel is
+    measured; else None."""
+    travel_m: float | None = None
+    """For an articulated object: how far its moving part has moved from its origin, by the
+    last look that saw it (``langmp.perception.articulated.part_travel_m``); else None."""
 
 
 @dataclass(frozen=True)
