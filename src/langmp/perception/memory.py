@@ -37,7 +37,11 @@ import numpy as np
 
 from langmp.angles import wrap_half_turn
 from langmp.perception.articulated import MOVING_PARTS, origin_of, part_travel_m
-from langmp.perception.describe import number_duplicates, scene_order_key
+from langmp.perception.describe import (
+    GRIPPER_CLOSED_THRESHOLD,
+    number_duplicates,
+    scene_order_key,
+)
 from langmp.perception.pipeline import (
     PerceptionConfig,
     find_held_object,
@@ -59,6 +63,9 @@ GRASP_WIDTH_TOLERANCE_M: Final = 0.01
 STILL_M: Final = 0.01
 REACH_ABOVE_M: Final = 0.1
 """A tool point this low over an object's top has the hand (palm 5 cm above it) over the object."""
+REACHED_MOVE_M: Final = 0.03
+"""How far the visible part of an object the hand covers shifts its estimate (an apple in a
+bowl, half hidden: 2.2 cm)."""
 
 
 def _rotate_z(vector_m: np.ndarray, angle_rad: float) -> np.ndarray:
@@ -111,14 +118,16 @@ def _above_table(
 
 
 def _reached_over(now: SceneObject, before: SceneObject, end_effector: EndEffectorState) -> bool:
-    """Whether the hand, low over ``before``'s footprint, hides part of an object that has not
-    moved by half its size: the view shows less of it than the last look did."""
+    """Whether the open hand, low over ``before``'s footprint, hides part of an object that
+    has not moved (by ``REACHED_MOVE_M``, or half its size): the view shows less of it than the
+    last look did. A closed hand may be working it (a drawer pulled by its handle)."""
     tool = end_effector.position_m
     moved_m = float(np.linalg.norm(now.position_m[:2] - before.position_m[:2]))
     return (
         before.visibility is Visibility.SEEN
+        and end_effector.gripper_command < GRIPPER_CLOSED_THRESHOLD
         and now.n_pixels < before.n_pixels
-        and moved_m < 0.5 * float(max(before.extent_m[:2]))
+        and moved_m < min(REACHED_MOVE_M, 0.5 * float(max(before.extent_m[:2])))
         and footprint_contains(before, tool)
         and float(tool[2]) <= before.top_height_m + REACH_ABOVE_M
     )
