@@ -483,3 +483,53 @@ def test_scenes_are_real_runs(scenes: dict[str, SceneRequests]) -> None:
         assert requests.summary["prompts"] == 3
         assert requests.summary["detector"]
         assert all(a["executed"] for s in requests.summary["subtasks"] for a in s["attempts"])
+
+
+# --- what the other parts of issue 22 put in the requests -----------------------------------
+
+
+def test_a_held_object_has_one_held_line_in_every_request_after_the_grasp(
+    scenes: dict[str, SceneRequests],
+) -> None:
+    """Once the apple is held, each decomposer and generator request describes it once, with
+    its geometry under the hand, and never says the gripper holds nothing."""
+    requests = scenes["held"]
+    after_grasp = (requests.decomposer[1], requests.generator[1])
+    for text in after_grasp:
+        assert text.count("Held apple: its bottom is ") == 1
+        assert "holding nothing" not in text
+    assert "Held apple" not in requests.decomposer[0]
+
+
+def test_the_generator_is_told_the_robots_geometry(scenes: dict[str, SceneRequests]) -> None:
+    """s_G quotes the hand, the fingers, the trailing links, the no-touch rule and the drawing
+    contact, from the simulated Panda's description."""
+    system = next(r.system for r in scenes["held"].requests if r.purpose == "generator")
+    for statement in (
+        "The hand's body is a box",
+        "Each finger is 1.2 cm thick",
+        "link 6:",
+        "Every other object and obstacle must stay untouched",
+        "A drawing contact",
+        "commanded* closure",
+    ):
+        assert statement in system, statement
+
+
+def test_the_decomposer_may_name_the_table_and_its_places(
+    scenes: dict[str, SceneRequests],
+) -> None:
+    system = next(r.system for r in scenes["held"].requests if r.purpose == "decomposer")
+    for name in ('"table" (its center)', '"table far-left corner"', "DRAW(table)"):
+        assert name in system, name
+
+
+def test_an_articulated_objects_moving_part_is_described(
+    scenes: dict[str, SceneRequests],
+) -> None:
+    """The cap's rise is in every request, and what the camera cannot see is said, not guessed."""
+    for request in scenes["articulated"].requests:
+        if request.purpose == "judge":
+            continue
+        assert "capped bottle (cap): its top has risen 0.000 m" in request.user
+        assert "how far the cap has turned is not visible to the camera" in request.user
