@@ -76,14 +76,34 @@ def direction_of(offset_xy_m: FloatArray) -> Direction:
 
 @dataclass(frozen=True)
 class Finding:
-    """One observation; ``topic`` keeps the checker and the judge from saying one thing twice."""
+    """One observation; ``topic`` keeps the checker and the judge from saying one thing twice,
+    ``kind`` is the checker's word for the same fault (None: none of the checker's)."""
 
     topic: tuple[str, str]
     text: str
+    kind: ProblemKind | None = None
 
 
-def problem_finding(problem: CheckProblem, names: Mapping[str, str]) -> Finding:
+@dataclass(frozen=True)
+class Tolerance:
+    """What the checker's part behind a problem allows: the center within ``near_m`` of the
+    place (None: the place's center itself, as on a plate), lifted ``min_lift_m``, resting
+    where ``rests`` says ("in the bowl", "on the plate"; None: on the table)."""
+
+    near_m: float | None = None
+    min_lift_m: float | None = None
+    rests: str | None = None
+
+
+def problem_finding(
+    problem: CheckProblem, names: Mapping[str, str], tolerance: Tolerance | None = None
+) -> Finding:
     """The checker's ``problem`` in the judge's words, its objects called by ``names``."""
+    found = _problem_finding(problem, names, tolerance or Tolerance())
+    return Finding(found.topic, found.text, problem.kind)
+
+
+def _problem_finding(problem: CheckProblem, names: Mapping[str, str], tol: Tolerance) -> Finding:
     said = names.get(problem.obj, "object")
     # a place that is no scene object keeps its words ("the center of the table")
     other = names.get(problem.other or "", problem.other or "target")
@@ -92,15 +112,27 @@ def problem_finding(problem: CheckProblem, names: Mapping[str, str]) -> Finding:
     goal = ("goal", problem.obj)
     if kind is ProblemKind.OFF_TARGET and problem.offset_xy_m is not None:
         offset = np.asarray(problem.offset_xy_m)
-        text = " ".join(
-            [
-                f"The {said} landed {offset_words(offset)} {spot}.",
-                *corrections(offset, "Release it"),
-            ]
-        )
-        return Finding(goal, text)
+        landed = f"The {said} landed {offset_words(offset)} {spot}."
+        distance = float(np.linalg.norm(offset))
+        if tol.near_m is not None and tol.near_m >= MIN_MOVE_M:
+            # near, not on: the way to go is closer, never onto the place's center
+            there = f"the {other}" if problem.other in names else other
+            closer = max(distance - tol.near_m, 0.01)
+            return Finding(
+                goal,
+                f"The {said} landed {cm(distance)} cm from {spot}; it must end within "
+                f"{cm(tol.near_m)} cm of it. Set it down about {cm(closer)} cm closer to {there}.",
+            )
+        return Finding(goal, " ".join([landed, *corrections(offset, "Release it")]))
     if kind is ProblemKind.NOT_LIFTED:
-        return Finding(goal, f"The {said} is not held up; it is still on the table.")
+        up = problem.amount_m or 0.0
+        if up < 0.01:
+            text = f"The {said} is not held up; it is still where it rested."
+        else:
+            text = f"The {said} is only {cm(up)} cm above where it rested"
+            need = tol.min_lift_m
+            text += f"; it must come at least {cm(need)} cm up." if need else "."
+        return Finding(goal, text)
     if kind is ProblemKind.WRONG_OBJECT_LIFTED:
         return Finding(goal, f"The {said} is not the one the instruction asks for.")
     if kind is ProblemKind.SHORT_MOVE:
@@ -121,7 +153,15 @@ def problem_finding(problem: CheckProblem, names: Mapping[str, str]) -> Finding:
     if kind is ProblemKind.TOO_LITTLE_STIRRING:
         return Finding(goal, f"The {said} did not go around inside the {other} enough.")
     if kind is ProblemKind.NOT_RESTING:
-        return Finding(("goal", problem.obj), f"The {said} is not resting on the table.")
+        if problem.others:
+            return Finding(goal, f"The {said} is still held by the gripper; release it.")
+        if problem.other is not None:
+            return Finding(goal, f"The {said} is not resting on the table beside the {other}.")
+        if tol.rests is not None:
+            return Finding(goal, f"The {said} is not resting {tol.rests}.")
+        return Finding(
+            goal, f"The {said} is not resting on the table: it is held up or lies on something."
+        )
     if kind is ProblemKind.TOO_LITTLE_WIPING:
         slid = problem.amount_m or 0.0
         return Finding(
