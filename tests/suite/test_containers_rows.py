@@ -10,7 +10,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np
 import pytest
-from experts import CLOSED, OPEN, TRAVEL_Z_M, across_yaw, episode, go, pick, xy
+from experts import CLOSED, OPEN, TRAVEL_Z_M, across_yaw, episode, go, pick, subtask, xy
 
 from langmp.checkers.base import ProblemKind
 from langmp.sim import SimRobot
@@ -35,12 +35,14 @@ def _carry(
     robot: SimRobot, what: str, grasp_z_m: float, to_xy: np.ndarray, release_z_m: float, via_m
 ) -> None:
     """``experts.pick`` then ``experts.place``, quicker (the test file's time budget)."""
+    subtask(robot, "GRASP")
     yaw = across_yaw(robot, what)
     (x0, y0), (x1, y1) = xy(robot, what), to_xy
     go(robot, x0, y0, grasp_z_m + 0.08, yaw, OPEN, 1.5)
     go(robot, x0, y0, grasp_z_m, yaw, OPEN, 0.6)
     go(robot, x0, y0, grasp_z_m, yaw, CLOSED, 0.4)
     go(robot, x0, y0, via_m, yaw, CLOSED, max(0.8, 3 * (via_m - grasp_z_m)))
+    subtask(robot, "PLACE")
     go(robot, x1, y1, via_m, yaw, CLOSED, max(1.2, 3 * float(np.hypot(x1 - x0, y1 - y0))))
     go(robot, x1, y1, release_z_m, yaw, CLOSED, 0.6)
     go(robot, x1, y1, release_z_m, yaw, OPEN, 0.3)

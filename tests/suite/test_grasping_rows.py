@@ -10,7 +10,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np
 import pytest
-from experts import CLOSED, OPEN, across_yaw, episode, go, pick, xy, yaw
+from experts import CLOSED, OPEN, across_yaw, episode, go, pick, subtask, xy, yaw
 
 from langmp.angles import half_turn_near
 from langmp.checkers.base import CheckResult, ProblemKind
@@ -42,6 +42,7 @@ def _along(robot: SimRobot, name: str, turn_rad: float = 0.0) -> float:
 
 def _bread_to(robot: SimRobot, at_xy: np.ndarray, yaw_rad: float, z_m: float) -> None:
     pick(robot, xy(robot, "bread"), BREAD_GRASP_Z_M, across_yaw(robot, "bread"), 0.3)
+    subtask(robot, "PLACE")
     go(robot, *at_xy, 0.3, yaw_rad, CLOSED, 1.5)
     go(robot, *at_xy, z_m, yaw_rad, CLOSED, 0.8)
     go(robot, *at_xy, z_m, yaw_rad, OPEN, 0.4)
@@ -117,6 +118,7 @@ def _shirt_to(robot: SimRobot, at_xy: np.ndarray, z_m: float, release: bool = Tr
     pick(
         robot, crown, CROWN_GRASP_Z_M, half_turn_near(s_yaw, float(np.arctan2(*crown[::-1]))), 0.45
     )
+    subtask(robot, "PLACE")
     across_bar = _along(robot, "hanger")
     go(robot, *at_xy, 0.45, across_bar, CLOSED, 1.5)
     go(robot, *at_xy, z_m, across_bar, CLOSED, 0.5 + 3 * (0.45 - z_m))

@@ -10,7 +10,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np
 import pytest
-from experts import CLOSED, OPEN, across_yaw, episode, go, pick, xy
+from experts import CLOSED, OPEN, across_yaw, episode, go, pick, subtask, xy
 
 from langmp.checkers.base import CheckResult, ProblemKind
 from langmp.dmp import CartesianDMP
@@ -106,6 +106,7 @@ def test_taking_the_tissue_out_passes_and_a_short_pull_or_a_drag_across_the_slot
 def _twist(robot: SimRobot, turns: int, direction: float = 1.0, span: float = 1.0) -> None:
     """Regrasp the cap ``turns`` times, each turning it ``span`` of the way across the wrist's
     range (counter-clockwise, or clockwise for ``direction`` -1), then lift it 4 cm."""
+    subtask(robot, "OPEN")
     x, y = (float(v) for v in xy(robot, BOTTLE))
     azimuth = float(np.arctan2(y, x))
     low, high = (azimuth + a for a in TURN_FROM_AZIMUTH_RAD)

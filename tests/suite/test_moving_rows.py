@@ -10,7 +10,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np
 import pytest
-from experts import CLOSED, OPEN, across_yaw, episode, height_m, xy
+from experts import CLOSED, OPEN, across_yaw, episode, height_m, subtask, xy
 
 from langmp.angles import half_turn_near
 from langmp.checkers.base import CheckResult, ProblemKind
@@ -50,6 +50,7 @@ def _carry(
     along ``lie_along`` when given, so that the hand (long across the fingers) stays clear of
     what it is set down beside. Brisker than ``experts.pick`` and ``place``, to keep the tests
     fast."""
+    subtask(robot, "GRASP")
     z = _grasp_z(scene, name)
     yaw = across_yaw(robot, name)
     x0, y0 = (float(v) for v in xy(robot, name))
@@ -59,6 +60,7 @@ def _carry(
     _to(robot, x0, y0, z, yaw, CLOSED)
     robot.hold(0.3)
     _to(robot, x0, y0, via_z_m, yaw, CLOSED)
+    subtask(robot, "PLACE")
     if lie_along is not None:
         # the fingers close across the object's y, so its long x axis follows the gripper's yaw
         yaw = half_turn_near(float(np.arctan2(lie_along[1], lie_along[0])), yaw)

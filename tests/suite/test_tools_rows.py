@@ -12,7 +12,7 @@ import itertools
 
 import numpy as np
 import pytest
-from experts import CLOSED, TRAVEL_Z_M, across_yaw, episode, go, pick, xy
+from experts import CLOSED, TRAVEL_Z_M, across_yaw, episode, go, pick, subtask, xy
 from numpy.typing import NDArray
 
 from langmp.checkers.base import CheckResult, ProblemKind
@@ -83,6 +83,7 @@ def _wipe_with_sponge(surface_top_m: float, at: str | None, turns: float, beside
     def motion(robot: SimRobot, scene: SceneSpec) -> None:
         yaw = across_yaw(robot, "sponge")
         pick(robot, xy(robot, "sponge"), SPONGE_GRASP_Z_M, yaw)
+        subtask(robot, "WIPE")
         center = xy(robot, at) if at is not None else _free_spot(robot, scene, 0.06)
         center = center + np.array([0.0, beside_m])
         z = surface_top_m + SPONGE_GRASP_Z_M - PRESS_M
@@ -110,6 +111,7 @@ def test_wipe_table_passes_with_the_sponge_and_fails_with_the_bare_gripper() -> 
     assert result.success, result.details
 
     def bare(robot: SimRobot, scene: SceneSpec) -> None:
+        subtask(robot, "WIPE")
         _trace(robot, _circle(_free_spot(robot, scene, 0.06), 0.04, 1.5), 0.012, 0.0, CLOSED)
 
     result = episode("wipe-table-sponge", 0, bare)
@@ -124,6 +126,7 @@ def _with_marker(outline, lift_m: float = 0.0):
     def motion(robot: SimRobot, scene: SceneSpec) -> None:
         yaw = across_yaw(robot, "marker")
         pick(robot, xy(robot, "marker"), MARKER_GRASP_Z_M, yaw, lift_to_m=0.2)
+        subtask(robot, "DRAW")
         center = _free_spot(robot, scene, 0.05)
         go(robot, float(center[0]), float(center[1]), 0.2, yaw, CLOSED, 2.0)
         tip_below_tcp_m = 0.2 - float(robot.ground_truth_object_poses()["marker"].position_m[2])
@@ -164,6 +167,7 @@ ink tolerance of the table."""
 
 def _closed_gripper(shape, z_m: float = PAD_Z_M):
     def motion(robot: SimRobot, scene: SceneSpec) -> None:
+        subtask(robot, "DRAW")
         go(robot, 0.5, 0.0, TRAVEL_Z_M, 0.0, CLOSED, 1.0)
         _trace(robot, shape(_free_spot(robot, scene, 0.05)), z_m, 0.0, CLOSED, 0.05)
 
@@ -204,6 +208,7 @@ def _stir_motion(lift_m: float, turns: float):
         center = (mug.position_m + quat_to_matrix(mug.quat_wxyz) @ np.array([-0.015, 0, 0]))[:2]
         yaw = across_yaw(robot, "spoon")
         pick(robot, grasp[:2], SPOON_GRASP_Z_M, yaw, lift_to_m=SPOON_GRASP_Z_M + lift_m)
+        subtask(robot, "STIR")
         held = robot.ground_truth_object_poses()["spoon"]
         bowl = held.position_m + quat_to_matrix(held.quat_wxyz) @ stir_spoon_bowl_m()
         hand = robot.commanded_pose()[:2]

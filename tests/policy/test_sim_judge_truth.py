@@ -1,0 +1,161 @@
+"""What the simulator judge tells the model must be true (issue 22): in the real simulator, on the
+Table I scenes, each subtask verdict accepts what the task's checker accepts for that step,
+words what it asks for without contradicting itself, and tells the robot's doing from the
+scene script's.
+
+Each test replays the motion of a frontier model's run that the judge got wrong: a fruit set
+down beside the bottle, a banana left where "near the pear" allows, a charger grasped with its
+plug still in, the held sponge wiping the table, a tissue lifted but not far enough, and a
+bottle that a scene script (not the robot) put on the table.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "suite"))
+
+import numpy as np
+from agreement import Episode, Harness, Judged, judge_step, listening
+from experts import across_yaw, episode, pick, xy
+from test_mechanisms_rows import PLUG_GRASP_Z_M, _tissue
+from test_moving_rows import _carry, _near_pear, _toward
+from test_tools_rows import _wipe_with_sponge
+
+from langmp.policy.judge import JudgeRequest
+from langmp.policy.sim_judge import SimJudge
+from langmp.policy.sim_judge.wording import cm
+from langmp.policy.subtask import parse_subtask
+from langmp.sim import SimRobot
+from langmp.sim.scene_script import ScriptDriver
+from langmp.sim.scene_spec import SceneSpec
+from langmp.tasks.suite import get_task
+from langmp.tasks.table_one.mechanisms import CHARGER, TISSUE
+
+
+def _run(task: str, seed: int, motion, *, checked: bool = True) -> Episode:
+    """``motion`` on the task's scene, its subtask windows kept for the judge."""
+    harness = Harness(checked=checked)
+    with listening(harness):
+        episode(task, seed, motion)
+    (run,) = harness.episodes
+    return run
+
+
+def _feedback(judged: Judged) -> str:
+    return " ".join(f.text for f in judged.findings)
+
+
+def test_a_fruit_set_down_beside_the_bottle_is_accepted_as_the_checker_accepts_it() -> None:
+    """ "Towards the bottle": the checker wants the fruit 8 cm closer, resting; the judge asked
+    for the bottle's center within 3 cm, where a fruit can only lie on top of the bottle."""
+    task = "move-right-fruit-to-bottle"
+    fruit = get_task(task).objects(get_task(task).scene(1))[0]
+
+    def beside(robot: SimRobot, scene: SceneSpec) -> None:
+        _carry(robot, scene, fruit, _toward(xy(robot, fruit), xy(robot, "bottle"), 0.11))
+
+    run = _run(task, 1, beside)
+    assert run.result is not None and run.result.success, run.result
+    grasp = judge_step(run, 0, ("GRASP", fruit, None))
+    place = judge_step(run, 1, ("PLACE", fruit, "bottle"))
+    assert not grasp.findings, _feedback(grasp)
+    assert not place.findings, _feedback(place)
+
+
+def test_near_the_pear_is_judged_by_the_checkers_distance_not_the_pears_center() -> None:
+    task = "banana-near-pear"
+    run = _run(task, 1, _near_pear)
+    assert run.result is not None and run.result.success
+    assert not judge_step(run, 1, ("PLACE", "banana", "pear")).findings
+    assert not judge_step(run, 1, ("PLACE_NEAR", "banana", "pear")).findings
+
+    def far(robot: SimRobot, scene: SceneSpec) -> None:
+        banana, pear = xy(robot, "banana"), xy(robot, "pear")
+        _carry(robot, scene, "banana", _toward(banana, pear, 0.25), lie_along=pear - banana)
+
+    run = _run(task, 1, far)
+    assert run.result is not None and not run.result.success
+    said = judge_step(run, 1, ("PLACE", "banana", "pear"))
+    text = _feedback(said)
+    assert "it must end within 16 cm of it" in text, text
+    assert "closer to the pear" in text, text
+    assert "Release it further" not in text, text  # not onto the pear's center
+
+
+def test_a_grasp_is_judged_by_holding_not_by_the_plug_coming_out() -> None:
+    task, seed = "unplug-charger", 1
+
+    def grasp(robot: SimRobot, scene: SceneSpec) -> None:
+        at = xy(robot, CHARGER)
+        pick(robot, at, PLUG_GRASP_Z_M, across_yaw(robot, CHARGER), PLUG_GRASP_Z_M + 0.012)
+
+    run = _run(task, seed, grasp)
+    assert run.result is not None and not run.result.success  # the plug is still in
+    held = judge_step(run, 0, ("GRASP", CHARGER, None))
+    assert not held.findings, _feedback(held)
+    pull = judge_step(run, 0, ("PULL", CHARGER, None))
+    assert "has not come free" in _feedback(pull)
+
+
+def test_a_missed_grasp_says_the_object_must_end_between_the_fingers() -> None:
+    task, seed = "unplug-charger", 1
+
+    def high(robot: SimRobot, scene: SceneSpec) -> None:
+        pick(robot, xy(robot, CHARGER), 0.2, across_yaw(robot, CHARGER), 0.25)
+
+    run = _run(task, seed, high)
+    text = _feedback(judge_step(run, 0, ("GRASP", CHARGER, None)))
+    assert "above the charger" in text and "not done" not in text, text
+
+
+def test_wiping_with_the_held_sponge_is_accepted_with_or_without_the_checker() -> None:
+    for checked in (True, False):
+        run = _run("wipe-table-sponge", 0, _wipe_with_sponge(0.0, None, 1.5), checked=checked)
+        assert run.result is not None and run.result.success
+        grasp = judge_step(run, 0, ("GRASP", "sponge", None))
+        assert not grasp.findings, _feedback(grasp)
+        for step in (("WIPE", "sponge", None), ("WIPE", "sponge", "table")):
+            wiped = judge_step(run, 1, step)
+            # without a checker every hit is told (the arm does brush the bottle), never the goal
+            said = [f for f in wiped.findings if checked or f.topic[0] == "goal"]
+            assert not said, (checked, step, _feedback(wiped))
+
+
+def test_a_tissue_lifted_too_little_is_told_how_far_it_came_not_that_it_did_not_move() -> None:
+    run = _run("take-out-tissue", 1, _tissue(0.16))
+    assert run.result is not None and not run.result.success
+    up_m = run.result.metrics["lift_m"]
+    assert up_m > 0.04
+    for step in (("PULL", TISSUE, None), ("PICK", TISSUE, None)):
+        text = _feedback(judge_step(run, 0, step))
+        assert f"only {cm(up_m)} cm above where it rested" in text, text
+        assert "at least 10 cm up" in text, text
+        assert "did not move" not in text and "still" not in text, text
+    grasp = judge_step(run, 0, ("GRASP", TISSUE, None))
+    assert not grasp.findings, _feedback(grasp)  # held between the fingers: a grasp
+
+
+def test_an_obstacle_the_scene_script_puts_down_is_not_blamed_on_the_robot() -> None:
+    """The bottle appears on the table once the banana is lifted: the script's doing."""
+    task = get_task("banana-on-plate-obstacle-appears")
+    scene = task.scene(0)
+    assert task.script is not None
+    with SimRobot(scene) as robot:
+        ScriptDriver(robot, task.script(scene, 0)).attach()
+        checker = task.make_checker(scene)
+        checker.attach(robot)
+        judges = (SimJudge(robot, scene, checker), SimJudge(robot, scene, None))
+        before = robot.ground_truth_object_poses()["bottle"].position_m.copy()
+        pick(robot, xy(robot, "banana"), 0.02, across_yaw(robot, "banana"))
+        after = robot.ground_truth_object_poses()["bottle"].position_m
+        assert float(np.linalg.norm(after - before)) > 0.05  # the script put the bottle down
+        text = "GRASP(banana)"
+        for judge in judges:
+            verdict = judge.judge(
+                JudgeRequest(task.instruction, text, "", "", parsed_subtask=parse_subtask(text))
+            )
+            assert verdict.success, (judge.checker, verdict.feedback)
