@@ -20,7 +20,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "suite"))
 
 import numpy as np
 from agreement import Episode, Harness, Judged, judge_step, listening
-from experts import across_yaw, episode, pick, xy
+from experts import Motion, across_yaw, episode, pick, xy
 from test_mechanisms_rows import PLUG_GRASP_Z_M, _tissue
 from test_moving_rows import _carry, _near_pear, _toward
 from test_tools_rows import _wipe_with_sponge
@@ -36,7 +36,7 @@ from langmp.tasks.suite import get_task
 from langmp.tasks.table_one.mechanisms import CHARGER, TISSUE
 
 
-def _run(task: str, seed: int, motion, *, checked: bool = True) -> Episode:
+def _run(task: str, seed: int, motion: Motion, *, checked: bool = True) -> Episode:
     """``motion`` on the task's scene, its subtask windows kept for the judge."""
     harness = Harness(checked=checked)
     with listening(harness):

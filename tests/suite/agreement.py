@@ -14,6 +14,7 @@ import os
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
+import functools
 import importlib
 import inspect
 from collections.abc import Callable, Iterator
@@ -265,7 +266,7 @@ def row_calls(rows: set[str] | None = None) -> list[tuple[str, Callable[[], None
             params = PARAMETRIZED.get((module_name, name), ())
             if params:
                 calls += [
-                    (f"{name}[{t}]", lambda func=func, t=t: func(task=t))
+                    (f"{name}[{t}]", functools.partial(func, task=t))
                     for t in params
                     if rows is None or t in rows
                 ]
