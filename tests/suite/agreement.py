@@ -146,6 +146,8 @@ class Episode:
     verbs: list[str] = field(default_factory=list)
     evidence: list[Evidence] = field(default_factory=list)
     result: CheckResult | None = None
+    rest: Evidence | None = None
+    """The end, after nothing more happened: the subtasks a motion stopped short of."""
 
 
 @dataclass(frozen=True)
@@ -210,6 +212,7 @@ class Harness:
         assert episode is not None
         if episode.verbs:
             episode.evidence.append(episode.judge.observe())
+        episode.rest = episode.judge.observe()
         episode.judge.close()
         episode.result = result
         self.episodes.append(episode)
@@ -217,8 +220,10 @@ class Harness:
 
 
 def judge_step(episode: Episode, index: int, step: Step) -> Judged:
-    """The ``index``-th marked subtask of ``episode`` judged as ``step``."""
-    evidence = episode.evidence[index]
+    """The ``index``-th marked subtask of ``episode`` judged as ``step`` (past the last one: on
+    the end, where the motion did nothing of it)."""
+    evidence = episode.evidence[index] if index < len(episode.evidence) else episode.rest
+    assert evidence is not None
     action, obj, target = step
     names = episode.judge._names(dict(evidence.window.start or evidence.poses))
     said = names.get(obj, obj)
@@ -236,6 +241,11 @@ def judge_episode(episode: Episode, steps: dict[str, Step] | None = None) -> Out
     if steps is None:
         steps = SUBTASKS[episode.task](episode.task, episode.scene)
     judged = [judge_step(episode, k, steps[verb]) for k, verb in enumerate(episode.verbs)]
+    order = list(steps)
+    last = max((order.index(v) for v in episode.verbs), default=-1)
+    judged += [  # the subtasks the motion stopped short of, as nothing done
+        judge_step(episode, len(episode.evidence), steps[verb]) for verb in order[last + 1 :]
+    ]
     return Outcome(
         episode.task,
         episode.result.success,
@@ -296,13 +306,15 @@ def run(rows: set[str] | None = None) -> tuple[list[Outcome], list[str]]:
 
 
 def table(outcomes: list[Outcome]) -> str:
-    """A markdown table, one line per Table I row."""
+    """A markdown table, one line per Table I row that ran."""
     lines = [
         "| row | expert subtasks accepted | wrong motions rejected for the checker's reason |",
         "|---|---|---|",
     ]
     for task in tasks():
         mine = [o for o in outcomes if o.task == task.name]
+        if not mine:
+            continue
         experts_ = [o for o in mine if o.expert]
         wrong = [o for o in mine if not o.expert]
         lines.append(

@@ -5,9 +5,10 @@ simulated robot: it watches the motion through the robot's tick hook (``observer
 each subtask, says what a person would see (``rules``), in words and whole centimeters
 (``wording``): "the gripper closed 3 cm above the box", "the box landed 12 cm left of the
 plate's center", "the arm hit the bottle". Objects are called as the scene description calls
-them (``number_duplicates``: labels, numbered left to right). On the subtask that finishes the
-checker's goal it also reports the checker's problems. Its name says it is scripted, so every
-record and table that uses it says so.
+them (``number_duplicates``: labels, numbered left to right). Where the task's checker has a part
+about a subtask's goal (``relations``), that part's relation and tolerance decide the subtask, so
+the judge accepts every outcome the checker accepts for that step. Its name says it is scripted,
+so every record and table that uses it says so.
 """
 
 from langmp.policy.sim_judge.judge import SIM_JUDGE_NAME, SimJudge

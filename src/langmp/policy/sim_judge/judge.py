@@ -177,7 +177,11 @@ class SimJudge:
         if goal is not None:
             findings = goal + [f for f in findings if f.topic[0] != "goal"]
         findings += collisions(window, involved, names, self._demands)
-        findings += bystanders(window, poses, involved, names, self._demands)
+        # what the checker says must stay may not move, though the subtask names it (its target)
+        movers = {obj} if self._demands.checked else involved
+        findings += bystanders(
+            window, poses, {m for m in movers if m is not None}, names, self._demands
+        )
         return unique(findings)
 
     def _names(self, poses: Mapping[str, GroundTruthPose]) -> dict[str, str]:
