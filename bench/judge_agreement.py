@@ -2,8 +2,9 @@
 how many expert motions the judge accepts subtask by subtask, and how many of the row's wrong
 motions it rejects for a reason the checker gives too. Writes a markdown table.
 
-Run: ``.venv/bin/python bench/judge_agreement.py [--rows a,b] [--out judge_agreement.md]``
-(minutes: every row test of ``tests/suite`` runs once). Exit code 1 when a row disagrees.
+Run: ``.venv/bin/python bench/judge_agreement.py [--rows a,b] [--out FILE]`` (minutes: every row
+test of ``tests/suite`` runs once; the table goes to ``bench/judge_agreement.md`` and stdout).
+Exit code 1 when a row disagrees or a row test fails its own assertions.
 """
 
 from __future__ import annotations
@@ -22,7 +23,9 @@ from agreement import run, table
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rows", default="", help="task names joined by ',' (default: all)")
-    parser.add_argument("--out", type=Path, default=Path("judge_agreement.md"))
+    parser.add_argument(
+        "--out", type=Path, default=Path(__file__).resolve().with_name("judge_agreement.md")
+    )
     args = parser.parse_args(argv)
     rows = {r.strip() for r in args.rows.split(",") if r.strip()} or None
     outcomes, failed = run(rows)
