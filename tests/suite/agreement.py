@@ -306,19 +306,24 @@ def run(rows: set[str] | None = None) -> tuple[list[Outcome], list[str]]:
 
 
 def table(outcomes: list[Outcome]) -> str:
-    """A markdown table, one line per Table I row that ran."""
+    """A markdown table, one line per Table I row that ran: the expert motions' subtasks the
+    judge accepted (and which they were), and the wrong motions it rejected for a reason the
+    checker gives too."""
     lines = [
-        "| row | expert subtasks accepted | wrong motions rejected for the checker's reason |",
-        "|---|---|---|",
+        "| row | expert subtasks accepted | the expert's subtasks "
+        "| wrong motions rejected for the checker's reason |",
+        "|---|---|---|---|",
     ]
     for task in tasks():
         mine = [o for o in outcomes if o.task == task.name]
         if not mine:
             continue
-        experts_ = [o for o in mine if o.expert]
+        subtasks = [j for o in mine if o.expert for j in o.judged]
+        accepted = sum(not j.findings for j in subtasks)
         wrong = [o for o in mine if not o.expert]
         lines.append(
-            f"| {task.name} | {sum(o.agreed for o in experts_)}/{len(experts_)} "
+            f"| {task.name} | {accepted}/{len(subtasks)} "
+            f"| {', '.join(j.text for j in subtasks)} "
             f"| {sum(o.agreed for o in wrong)}/{len(wrong)} |"
         )
     return "\n".join(lines)
