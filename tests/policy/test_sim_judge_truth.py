@@ -21,7 +21,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "suite"))
 import numpy as np
 from agreement import Episode, Harness, Judged, judge_step, listening
 from experts import Motion, across_yaw, episode, pick, xy
-from test_mechanisms_rows import PLUG_GRASP_Z_M, _tissue
+from test_mechanisms_rows import PLUG_GRASP_Z_M, _tissue, _twist
 from test_moving_rows import _carry, _near_pear, _toward
 from test_tools_rows import _wipe_with_sponge
 
@@ -30,10 +30,11 @@ from langmp.policy.sim_judge import SimJudge
 from langmp.policy.sim_judge.wording import cm
 from langmp.policy.subtask import parse_subtask
 from langmp.sim import SimRobot
+from langmp.sim.objects.mechanisms import CAP_HINGE_SUFFIX
 from langmp.sim.scene_script import ScriptDriver
 from langmp.sim.scene_spec import SceneSpec
 from langmp.tasks.suite import get_task
-from langmp.tasks.table_one.mechanisms import CHARGER, TISSUE
+from langmp.tasks.table_one.mechanisms import BOTTLE, CHARGER, TISSUE
 
 
 def _run(task: str, seed: int, motion: Motion, *, checked: bool = True) -> Episode:
@@ -98,7 +99,7 @@ def test_a_grasp_is_judged_by_holding_not_by_the_plug_coming_out() -> None:
     held = judge_step(run, 0, ("GRASP", CHARGER, None))
     assert not held.findings, _feedback(held)
     pull = judge_step(run, 0, ("PULL", CHARGER, None))
-    assert "has not come free" in _feedback(pull)
+    assert "is not pulled out of its socket yet: it has moved" in _feedback(pull)
 
 
 def test_a_missed_grasp_says_the_object_must_end_between_the_fingers() -> None:
@@ -159,3 +160,21 @@ def test_an_obstacle_the_scene_script_puts_down_is_not_blamed_on_the_robot() -> 
                 JudgeRequest(task.instruction, text, "", "", parsed_subtask=parse_subtask(text))
             )
             assert verdict.success, (judge.checker, verdict.feedback)
+
+
+def test_a_partial_turn_of_the_cap_is_told_how_far_it_turned_and_not_asked_to_lift() -> None:
+    """One regrasp's turn of the cap falls short of the full turn: ROTATE hears how far the cap
+    turned in degrees, as the joint says, and nothing of holding the cap off (LIFT's part)."""
+    turned_rad: list[float] = []
+
+    def once(robot: SimRobot, scene: SceneSpec) -> None:
+        _twist(robot, 1)
+        turned_rad.append(robot.ground_truth_joint_value(f"{BOTTLE}{CAP_HINGE_SUFFIX}"))
+
+    run = _run("open-bottle-cap", 1, once)
+    assert run.result is not None and not run.result.success
+    text = _feedback(judge_step(run, 0, ("ROTATE", BOTTLE, None)))
+    degrees = round(float(np.degrees(turned_rad[0])))
+    assert 30 < degrees < 360, degrees
+    assert f"it has turned {degrees} of the 360 degrees it needs" in text, text
+    assert "held off" not in text, text

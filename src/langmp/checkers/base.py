@@ -37,11 +37,23 @@ class ProblemKind(StrEnum):
     STILL_STANDING = "still standing"
     """``obj`` should have been knocked over and still stands."""
     NOT_DONE = "not done"
-    """``obj``'s mechanism (a plug, a cap, a tissue) is ``amount_m`` (or rad) short of done."""
+    """``obj``'s mechanism (a plug, a cap, a tissue) is ``amount_m`` (or rad) short of done;
+    ``progress`` says how far it got."""
     WRONG_SHAPE = "wrong shape"
     """The trace (ink of ``obj``) does not match the shape ``other``."""
     TOO_LITTLE_STIRRING = "too little stirring"
     """``obj`` (the tool) went only ``amount_m`` (turns) around inside ``other``."""
+
+
+@dataclass(frozen=True)
+class Progress:
+    """How far a mechanism got: ``reached`` of the ``needed`` amount, in ``unit`` ("m" for a
+    slide, "rad" for a turn), toward being ``done`` ("pulled out of its socket")."""
+
+    done: str
+    reached: float
+    needed: float
+    unit: str = "m"
 
 
 @dataclass(frozen=True)
@@ -56,6 +68,7 @@ class CheckProblem:
     others: tuple[str, ...] = ()
     amount_m: float | None = None
     offset_xy_m: tuple[float, float] | None = None
+    progress: Progress | None = None
 
 
 @dataclass(frozen=True)

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Protocol, runtime_checkable
 import numpy as np
 
 from langmp.angles import unwrap_near
-from langmp.checkers.base import CheckProblem, CheckResult, ProblemKind
+from langmp.checkers.base import CheckProblem, CheckResult, ProblemKind, Progress
 from langmp.checkers.inside import _held_by, _released, _touching
 from langmp.checkers.mechanism import joint_value
 from langmp.errors import InvalidInputError
@@ -68,7 +68,14 @@ class JointMoved:
             f"{self.obj} is not {self.done}: it moved {made:.3f} m that way (needs >= "
             f"{needed:.3f} m)",
             metrics,
-            (CheckProblem(ProblemKind.NOT_DONE, self.obj, amount_m=needed - made),),
+            (
+                CheckProblem(
+                    ProblemKind.NOT_DONE,
+                    self.obj,
+                    amount_m=needed - made,
+                    progress=Progress(self.done, made, needed),
+                ),
+            ),
         )
 
 
@@ -143,7 +150,17 @@ class Rotated:
                 (
                     f"{self.obj} turned {np.degrees(made):.0f} degrees that way (needs >= "
                     f"{np.degrees(abs(self.min_rad)):.0f})",
-                    CheckProblem(ProblemKind.NOT_DONE, self.obj, amount_m=abs(self.min_rad) - made),
+                    CheckProblem(
+                        ProblemKind.NOT_DONE,
+                        self.obj,
+                        amount_m=abs(self.min_rad) - made,
+                        progress=Progress(
+                            f"turned {'left' if self.min_rad > 0 else 'right'}",
+                            made,
+                            abs(self.min_rad),
+                            "rad",
+                        ),
+                    ),
                 )
             )
         if tilt > MAX_TILT_RAD:

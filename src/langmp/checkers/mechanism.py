@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
-from langmp.checkers.base import CheckProblem, CheckResult, ProblemKind
+from langmp.checkers.base import CheckProblem, CheckResult, ProblemKind, Progress
 from langmp.errors import InvalidInputError
 
 if TYPE_CHECKING:
@@ -52,7 +52,12 @@ class JointReached:
         metrics = {self.joint: value}
         if value >= self.min_value:
             return CheckResult(True, f"{self.obj} {self.done} ({value:.3f} {self.unit})", metrics)
-        problem = CheckProblem(ProblemKind.NOT_DONE, self.obj, amount_m=self.min_value - value)
+        problem = CheckProblem(
+            ProblemKind.NOT_DONE,
+            self.obj,
+            amount_m=self.min_value - value,
+            progress=Progress(self.done, value, self.min_value, self.unit),
+        )
         return CheckResult(
             False,
             f"{self.obj} is not {self.done}: {self.joint} at {value:.3f} {self.unit} "

@@ -82,7 +82,10 @@ def covers(part: TaskChecker, subtask: Subtask, obj: str | None, target: str | N
     if isinstance(part, LiftedChecker):
         return action in {Action.PICK, Action.LIFT, Action.PULL} and part.obj == obj
     if isinstance(part, JointReached):
-        return action in {Action.OPEN, Action.PULL, Action.ROTATE} and part.obj == obj
+        # a turn is ROTATE's business, a slide (a plug, a cap held off) PULL's and LIFT's
+        turning = part.unit == "rad"
+        verbs = {Action.OPEN, Action.ROTATE} if turning else {Action.OPEN, Action.PULL, Action.LIFT}
+        return action in verbs and part.obj == obj
     if isinstance(part, KnockedOverChecker):
         return action in {Action.KNOCK_OVER, *PUSHING} and part.obj == obj
     if isinstance(part, WipeChecker):

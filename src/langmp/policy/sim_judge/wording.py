@@ -14,7 +14,7 @@ from typing import Final
 import numpy as np
 
 from langmp.arrays import FloatArray
-from langmp.checkers.base import CheckProblem, ProblemKind
+from langmp.checkers.base import CheckProblem, ProblemKind, Progress
 from langmp.policy.subtask import Direction
 
 MIN_MOVE_M: Final = 0.02
@@ -147,7 +147,7 @@ def _problem_finding(problem: CheckProblem, names: Mapping[str, str], tol: Toler
     if kind is ProblemKind.STILL_STANDING:
         return Finding(goal, f"The {said} is still standing.")
     if kind is ProblemKind.NOT_DONE:
-        return Finding(goal, f"The {said} is not done yet: it has not come free.")
+        return Finding(goal, _not_done(said, problem.progress))
     if kind is ProblemKind.WRONG_SHAPE:
         return Finding(goal, f"What was drawn does not look like a {other}.")
     if kind is ProblemKind.TOO_LITTLE_STIRRING:
@@ -180,6 +180,22 @@ def _problem_finding(problem: CheckProblem, names: Mapping[str, str], tol: Toler
         f"The {said} was pushed {cm(float(np.linalg.norm(offset)))} cm "
         f"{DIRECTION_WORDS[direction_of(offset)]}.",
     )
+
+
+def _not_done(said: str, progress: Progress | None) -> str:
+    """How far a mechanism got, as a person watching it would say: degrees of a turn, centimeters
+    of a slide."""
+    if progress is None:
+        return f"The {said} is not done yet: it has not come free."
+    if progress.unit == "rad":
+        reached = f"{max(np.degrees(progress.reached), 0.0):.0f}"
+        amount = f"{reached} of the {np.degrees(progress.needed):.0f} degrees it needs"
+        how = "it has turned"
+    else:
+        reached = f"{max(progress.reached * 100, 0.0):.1f}"
+        amount = f"{reached} of the {progress.needed * 100:.1f} cm it needs"
+        how = "it has moved"
+    return f"The {said} is not {progress.done} yet: {how} {amount}."
 
 
 def unique(findings: list[Finding]) -> list[Finding]:
