@@ -135,7 +135,7 @@ def test_table_one_layout_and_numbers_agree_across_files(tmp_path: Path) -> None
         episode_record("banana-plate-obstacle", "rule-based", 1, False, 0),
     )
     provenance = Provenance(
-        ("lmp-test", "rule-based"), "m", "vlm:m", 2, "0..1", "abc123", True, "grounding.v1", "today"
+        ("lmp-test", "rule-based"), "m", "vlm:m", 2, "0..1", "abc123", True, "1 (v1)", "today"
     )
     chosen = (get_task("banana-on-plate"), get_task("banana-plate-obstacle"))
     table = Table(chosen, (lmp, planner), records, provenance)
@@ -147,7 +147,7 @@ def test_table_one_layout_and_numbers_agree_across_files(tmp_path: Path) -> None
     assert rows[2] == "| banana-plate-obstacle |  | ✓ | ✓ | 100 (0.5) | 0 (-) |"
     assert rows[3] == "| **overall** |  |  |  | 75 (0.8) | 50 (-) |"
     assert rows[4].startswith("| **obstacle awareness (1 tasks)** |") and "100 (0.5)" in rows[4]
-    assert "git abc123 (dirty" in markdown and "grounding.v1" in markdown
+    assert "git abc123 (dirty" in markdown and "prompts: set 1 (v1)" in markdown
     assert "seeds 0..1" in markdown and "judge: vlm:m" in markdown
     summary = json.loads((tmp_path / "summary.json").read_text())
     overall = next(r for r in summary["table"] if r["row"] == "overall")

@@ -22,6 +22,7 @@ from rich.progress import (
     TimeRemainingColumn,
 )
 
+from langmp.agent.prompt_set import DEFAULT_PROMPT_SET, PromptSet
 from langmp.cli.report import EXIT_OK, report_outcome
 from langmp.errors import InvalidInputError
 
@@ -101,6 +102,13 @@ def add_eval_parsers(commands: Any, eval_handler: Any, tasks_handler: Any) -> No
         help="how the DMP methods set the gripper's orientation: euler (default, yaw) or "
         "quaternion (the full orientation); methods named *-quat always use quaternion",
     )
+    evaluate.add_argument(
+        "--prompts",
+        default=str(DEFAULT_PROMPT_SET.value),
+        choices=tuple(str(p.value) for p in PromptSet),
+        help="the prompt set the model policies are sent (as langmp run --prompts; default "
+        f"{DEFAULT_PROMPT_SET.value}), in every episode's spec.json and in table.md",
+    )
     evaluate.add_argument("--trials", type=int, default=5, help="seeds 0..trials-1 (default 5)")
     evaluate.add_argument("--workers", type=int, default=1, help="parallel episodes (default 1)")
     evaluate.add_argument("--backend", choices=BACKENDS, default="process")
@@ -147,6 +155,7 @@ def parse_eval_spec(args: argparse.Namespace) -> Any:
             args.time_limit,
             args.model_latency,
             orientation=args.orientation,
+            prompts=args.prompts,
         ),
         trials=args.trials,
         out=Path(args.out),

@@ -26,7 +26,6 @@ from langmp.eval.episode import EpisodeRecord
 from langmp.eval.failures import RULES, FailureMode
 from langmp.eval.reactive_tables import reactive_markdown, reactive_summary
 from langmp.methods.registry import Method
-from langmp.policy.templates import GROUNDING_PROMPT_VERSION
 from langmp.tasks.suite import Tag, Task
 
 
@@ -41,7 +40,8 @@ class Provenance:
     seeds: str
     git_commit: str
     git_dirty: bool | None
-    grounding_prompt: str
+    prompts: str
+    """The prompt set the model policies were sent (``--prompts``), with its versions."""
     date: str
     orientation: str = "euler"
     """How the DMP methods set the gripper's orientation (``--orientation``, ``*-quat``)."""
@@ -54,7 +54,7 @@ class Provenance:
             f"judge: {self.judge}",
             f"trials: {self.trials} per task and method, seeds {self.seeds}",
             f"code: git {self.git_commit}{dirty[self.git_dirty]}",
-            f"grounding prompt: {self.grounding_prompt}",
+            f"prompts: set {self.prompts}",
             f"orientation: {self.orientation}",
             f"date: {self.date}",
         ]
@@ -112,7 +112,7 @@ def make_provenance(
         seeds=f"0..{trials - 1}",
         git_commit=commit,
         git_dirty=dirty,
-        grounding_prompt=f"grounding.{GROUNDING_PROMPT_VERSION}",
+        prompts=(options or MethodOptions()).prompts.describe(),
         date=time.strftime("%Y-%m-%d %H:%M:%S %Z"),
         orientation=describe_orientation(methods, options or MethodOptions()),
     )
