@@ -6,24 +6,15 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from vlm_servers import Step, VLMServer, images_sent, texts_sent
+from vlm_servers import Step, VLMServer, images_sent, plan_reply, texts_sent
 
 from langmp.config import PolicySpec
-from langmp.constants import CARTESIAN_DOFS
 from langmp.perception import perceive
 from langmp.policy.generator import MotionPlan, SequenceRequest
 from langmp.policy.rule_based.generator import RuleBasedGenerator
 from langmp.run import run_scene
 from langmp.sim import SimRobot
 from langmp.sim.builtin_scenes import get_scene
-
-
-def _reply(plan: MotionPlan) -> str:
-    data: dict[str, object] = {"reasoning": f"shape for {plan.label}"}
-    for dof, weights in zip(CARTESIAN_DOFS, plan.weights, strict=True):
-        data[f"{dof}_weights"] = [round(float(w), 6) for w in weights]
-    data.update(dz_m=plan.dz_m, dyaw_rad=plan.dyaw_rad, duration_s=plan.duration_s)
-    return json.dumps(data)
 
 
 def _canned_plans(seed: int) -> tuple[MotionPlan, ...]:
@@ -38,16 +29,16 @@ def _canned_plans(seed: int) -> tuple[MotionPlan, ...]:
 
 def test_model_backed_run_with_corrective_retries(tmp_path: Path) -> None:
     grasp, place = _canned_plans(0)
-    bad_weights = json.loads(_reply(grasp))
+    bad_weights = json.loads(plan_reply(grasp))
     bad_weights["x_weights"] = bad_weights["x_weights"][:3]  # wrong length: schema violation
     with VLMServer() as server:
         server.script(
             Step(json.dumps({"reasoning": "grab the mug first", "subtask": "GRASP(mug)"})),
             Step(json.dumps({"reasoning": "the cube is labelled box", "subtask": "GRASP(box)"})),
             Step(json.dumps(bad_weights)),
-            Step(_reply(grasp)),
+            Step(plan_reply(grasp)),
             Step(json.dumps({"reasoning": "now place it", "subtask": "PLACE(box) TO (plate)"})),
-            Step(_reply(place)),
+            Step(plan_reply(place)),
             Step(json.dumps({"reasoning": "the box is on the plate", "subtask": "done"})),
         )
         model = f"openai-compatible:{server.url}/v1#test-vlm"

@@ -12,14 +12,13 @@ import json
 from pathlib import Path
 
 import pytest
-from vlm_servers import Received, Step, VLMServer, texts_sent
+from vlm_servers import Received, Step, VLMServer, plan_reply, texts_sent
 
 from langmp.agent import AgentConfig
 from langmp.cli.main import main
 from langmp.config import PolicySpec
-from langmp.constants import CARTESIAN_DOFS
 from langmp.perception import perceive
-from langmp.policy.generator import MotionPlan, SequenceRequest
+from langmp.policy.generator import SequenceRequest
 from langmp.policy.rule_based.generator import RuleBasedGenerator
 from langmp.run import run_scene
 from langmp.sim import SimRobot
@@ -31,21 +30,13 @@ GRASP = json.dumps({"reasoning": "grasp it", "subtask": "GRASP(box)"})
 DONE = json.dumps({"reasoning": "nothing more to do", "subtask": "done"})
 
 
-def _plan_reply(plan: MotionPlan) -> str:
-    data: dict[str, object] = {"reasoning": f"shape for {plan.label}"}
-    for dof, weights in zip(CARTESIAN_DOFS, plan.weights, strict=True):
-        data[f"{dof}_weights"] = [round(float(w), 6) for w in weights]
-    data.update(dz_m=plan.dz_m, dyaw_rad=plan.dyaw_rad, duration_s=plan.duration_s)
-    return json.dumps(data)
-
-
 def _grasp_in_the_air() -> str:
     """The rule-based planner's grasp of the box, closing 8 cm too high: the judge rejects it."""
     robot = SimRobot(get_scene("pick-and-place", 0))
     observation = robot.observe()
     scene = perceive(observation.frames["front"], observation.end_effector)
     grasp = RuleBasedGenerator().generate_sequence(SequenceRequest(TASK, scene, "", ""))[0]
-    return _plan_reply(dataclasses.replace(grasp, dz_m=grasp.dz_m + 0.08))
+    return plan_reply(dataclasses.replace(grasp, dz_m=grasp.dz_m + 0.08))
 
 
 def _forever(server: VLMServer, generator_reply: str, pairs: int = 60) -> None:

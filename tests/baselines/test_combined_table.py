@@ -11,14 +11,13 @@ from pathlib import Path
 import pytest
 from openpi_stand_in import StandIn, send_chunk, still
 from trajgen_programs import pick_and_place, program_reply, success_reply
-from vlm_servers import Step, VLMServer
+from vlm_servers import Step, VLMServer, plan_reply
 
 from langmp.cli.main import main
 from langmp.config.options import MethodOptions
-from langmp.constants import CARTESIAN_DOFS
 from langmp.methods.registry import get_method
 from langmp.perception import perceive
-from langmp.policy.generator import MotionPlan, SequenceRequest
+from langmp.policy.generator import SequenceRequest
 from langmp.policy.rule_based.generator import RuleBasedGenerator
 from langmp.run.task import run_task_episode
 from langmp.sim import SimRobot
@@ -26,14 +25,6 @@ from langmp.tasks.suite import get_task
 
 TASK = get_task("banana-on-plate")
 COLUMNS = ("LMP", "TrajGen", "pi-0.5", "rule-based")
-
-
-def _plan_reply(plan: MotionPlan) -> str:
-    data: dict[str, object] = {"reasoning": f"shape for {plan.label}"}
-    for dof, weights in zip(CARTESIAN_DOFS, plan.weights, strict=True):
-        data[f"{dof}_weights"] = [round(float(w), 6) for w in weights]
-    data.update(dz_m=plan.dz_m, dyaw_rad=plan.dyaw_rad, duration_s=plan.duration_s)
-    return json.dumps(data)
 
 
 def _lmp_steps() -> list[Step]:
@@ -51,9 +42,9 @@ def _lmp_steps() -> list[Step]:
 
     return [
         subtask("GRASP(banana)"),
-        Step(_plan_reply(grasp)),
+        Step(plan_reply(grasp)),
         subtask("PLACE(banana) TO (plate)"),
-        Step(_plan_reply(place)),
+        Step(plan_reply(place)),
         subtask("done"),
     ]
 

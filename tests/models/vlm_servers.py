@@ -21,6 +21,9 @@ from dataclasses import dataclass, field
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from typing import Any
 
+from langmp.constants import CARTESIAN_DOFS
+from langmp.policy.generator import MotionPlan
+
 
 @dataclass(frozen=True)
 class Step:
@@ -320,3 +323,12 @@ def texts_sent(received: Received) -> list[str]:
             if isinstance(part, dict) and "text" in part:
                 found.append(part["text"])
     return found
+
+
+def plan_reply(plan: MotionPlan) -> str:
+    """The generator's JSON reply (``DMPAction``) that a model would send for ``plan``."""
+    data: dict[str, object] = {"reasoning": f"shape for {plan.label}"}
+    for dof, weights in zip(CARTESIAN_DOFS, plan.weights, strict=True):
+        data[f"{dof}_weights"] = [round(float(w), 6) for w in weights]
+    data.update(dz_m=plan.dz_m, dyaw_rad=plan.dyaw_rad, duration_s=plan.duration_s)
+    return json.dumps(data)

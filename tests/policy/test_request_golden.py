@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from vlm_servers import Step, VLMServer
+from vlm_servers import Step, VLMServer, plan_reply
 
 from langmp.agent.loop import History
 from langmp.config import PolicySpec
@@ -25,7 +25,7 @@ from langmp.constants import CARTESIAN_DOFS
 from langmp.dmp import CartesianDMP
 from langmp.models.transcript import read_events
 from langmp.perception import perceive
-from langmp.policy.generator import MotionPlan, SequenceRequest
+from langmp.policy.generator import SequenceRequest
 from langmp.policy.rule_based.generator import RuleBasedGenerator
 from langmp.policy.subtask import parse_subtask
 from langmp.run.policies import build_policies
@@ -79,14 +79,6 @@ def _verdict(success: bool, feedback: str = "") -> str:
     return json.dumps({"reasoning": "compared", "success": success, "feedback": feedback})
 
 
-def _plan_reply(plan: MotionPlan) -> str:
-    data: dict[str, object] = {"reasoning": f"shape for {plan.label}"}
-    for dof, weights in zip(CARTESIAN_DOFS, plan.weights, strict=True):
-        data[f"{dof}_weights"] = [round(float(w), 6) for w in weights]
-    data.update(dz_m=plan.dz_m, dyaw_rad=plan.dyaw_rad, duration_s=plan.duration_s)
-    return json.dumps(data)
-
-
 def _hover(dz_m: float = 0.15) -> str:
     """A straight, slow motion to ``dz_m`` above the goal, the gripper left as it is."""
     data: dict[str, object] = {"reasoning": "go above it"}
@@ -103,7 +95,7 @@ def _first_grasp(task_name: str, seed: int) -> str:
         observation = robot.observe()
         scene = perceive(observation.frames["front"], observation.end_effector)
     plans = RuleBasedGenerator().generate_sequence(SequenceRequest(task.instruction, scene, "", ""))
-    return _plan_reply(plans[0])
+    return plan_reply(plans[0])
 
 
 def _user_text(request: dict[str, Any]) -> str:
