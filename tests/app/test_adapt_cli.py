@@ -54,7 +54,7 @@ def test_eval_options_reach_the_adaptive_loop_and_the_episode_spec(tmp_path: Pat
         tasks="moving,dynamic", methods="lmp-adapt-jf,lmp-jf", model="rule-based", judge="none",
         detector="sim", policy_server=None, time_limit=60.0, model_latency="3.0", trials=2,
         out=str(tmp_path), workers=1, backend="process", ray_address=None, no_video=True,
-        fps=12.0, plots=False, orientation="euler",
+        fps=12.0, plots=False, orientation="euler", prompts="3",
     )  # fmt: skip
     spec = parse_eval_spec(args)
     assert len(spec.tasks) == 9 and [m.name for m in spec.methods] == ["lmp-adapt-jf", "lmp-jf"]
