@@ -45,7 +45,11 @@ STAGES: dict[str, list[tuple[str, str]]] = {
     "physics": [("mujoco", "mj_step1"), ("mujoco", "mj_step2"), ("mujoco", "mj_step")],
     "IK": [("langmp.sim.controller:CartesianController", "_ik_velocity")],
     "rendering": [("langmp.sim.camera:CameraRenderer", "render")],
-    "perception": [("langmp.agent.loop", "perceive")],
+    "contacts (recorder, watchdog's forbidden pairs)": [
+        ("langmp.sim.world:ContactRecorder", "update"),
+        ("langmp.sim.arm_contacts:ArmContactClasses", "forbidden_pair"),
+    ],
+    "perception": [("langmp.agent.perceived", "perceive")],
     "DMP plots": [("langmp.agent.run_folder", "plot_trajectories")],
     "video encoding": [("langmp.video", "write_mp4")],
     "harness (evidence, thumbnail, record)": [
@@ -80,16 +84,21 @@ def _timed(stage: str, function: Callable[..., Any]) -> Callable[..., Any]:
 
 
 def _install_timers() -> None:
+    """Wrap every stage's functions, or none: a name that moved raises before anything is
+    wrapped (a stage that silently timed nothing would read as 0%)."""
     if _seconds:
         return
+    patches = []
     for stage, places in STAGES.items():
-        _seconds[stage] = 0.0
         for place, name in places:
             module_name, _, class_name = place.partition(":")
             owner: Any = importlib.import_module(module_name)
             if class_name:
                 owner = getattr(owner, class_name)
-            setattr(owner, name, _timed(stage, getattr(owner, name)))
+            patches.append((owner, name, _timed(stage, getattr(owner, name))))
+    for owner, name, timed in patches:
+        setattr(owner, name, timed)
+    _seconds.update(dict.fromkeys(STAGES, 0.0))
 
 
 def timed_episode(job: EpisodeJob) -> EpisodeRecord:
@@ -162,7 +171,9 @@ def main() -> int:
     print(f"crashed: {len(outcome.crashed)}")
 
     timed = _spec(root / "timed", args.tasks, args.stage_trials)
-    run_eval(timed, backend=ProcessBackend(CORES, timed_episode))
+    timed_outcome = run_eval(timed, backend=ProcessBackend(CORES, timed_episode))
+    if timed_outcome.crashed:
+        print(f"timed pass: {len(timed_outcome.crashed)} episodes crashed; shares exclude them")
     totals = dict.fromkeys(STAGES, 0.0)
     total_s = 0.0
     for path in sorted((timed.out / "stages").glob("*.json")):

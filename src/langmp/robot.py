@@ -33,6 +33,7 @@ Execution contract, the same for every backend:
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from enum import StrEnum
@@ -294,8 +295,9 @@ class AbortReport:
 def tracking_error(pose: FloatArray, reference: FloatArray) -> tuple[float, float]:
     """|pose - reference| in position (m) and yaw (rad, either way round) of two (5,) poses."""
     yaw_ref = float(reference[YAW])
+    offset = pose[:3] - reference[:3]
     return (
-        float(np.linalg.norm(pose[:3] - reference[:3])),
+        math.sqrt(float(offset @ offset)),  # np.linalg.norm's sum and root, without its checks
         abs(unwrap_near(float(pose[YAW]), yaw_ref) - yaw_ref),
     )
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Any
+from typing import Any, Final
 
 import imageio.v2 as imageio_v2
 import imageio.v3 as iio
@@ -16,6 +16,9 @@ from langmp.errors import InvalidInputError
 from langmp.robot import Robot
 
 Image = NDArray[np.uint8]
+X264_SPEED: Final = ["-preset", "veryfast"]
+"""x264's preset: half the default's encoding time for a run's short 320x240 video, at the same
+size (about 65 kB for 13 s)."""
 
 
 def write_png(rgb: Image, path: str | Path) -> Path:
@@ -45,7 +48,9 @@ def write_mp4(frames: list[Image], path: str | Path, fps: float = 30.0) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     partial = partial_path(path)
-    with imageio_v2.get_writer(partial, fps=fps, codec="libx264", macro_block_size=8) as writer:
+    with imageio_v2.get_writer(
+        partial, fps=fps, codec="libx264", macro_block_size=8, ffmpeg_params=X264_SPEED
+    ) as writer:
         for frame in frames:
             writer.append_data(frame)  # type: ignore[attr-defined]
     return _publish(partial, path)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import mink
 import numpy as np
 import pytest
 
@@ -11,15 +12,14 @@ from langmp.sim.controller import tcp_rotation, tcp_target
 @pytest.mark.parametrize("yaw_rad", [-3.1, -1.2, 0.0, 0.4, np.pi / 2, 2.9, 7.0])
 def test_the_quaternion_target_is_the_downward_gripper_turned_by_yaw(yaw_rad: float) -> None:
     position = np.array([0.4, -0.1, 0.2, yaw_rad, 0.5])
-    target = tcp_target(position, yaw_rad).as_matrix()
+    target = mink.SE3(tcp_target(position, yaw_rad)).as_matrix()
     np.testing.assert_allclose(target[:3, :3], tcp_rotation(yaw_rad), atol=1e-12)
     np.testing.assert_allclose(target[:3, 3], position[:3])
 
 
 def test_the_hinge_limit_gives_mink_s_configuration_limit_inequalities() -> None:
-    import mink
-
-    from langmp.sim.controller import HingeConfigurationLimit, _ik_model
+    from langmp.sim.controller import _ik_model
+    from langmp.sim.ik import HingeConfigurationLimit
 
     model = _ik_model()
     configuration = mink.Configuration(model)
@@ -32,5 +32,5 @@ def test_the_hinge_limit_gives_mink_s_configuration_limit_inequalities() -> None
             ours.compute_qp_inequalities(configuration, 0.002),
             theirs.compute_qp_inequalities(configuration, 0.002),
         )
-        np.testing.assert_allclose(a.G, b.G)
-        np.testing.assert_allclose(a.h, b.h, atol=1e-12)
+        assert np.array_equal(a.G, b.G)
+        assert np.array_equal(a.h, b.h)

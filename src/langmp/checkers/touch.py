@@ -34,16 +34,22 @@ class TouchWatch:
     touches: list[Touch] = field(default_factory=list)
     _robot: GroundTruthRobot | None = field(default=None, repr=False)
     _seen: set[tuple[str, str, float]] = field(default_factory=set, repr=False)
+    _last_contacts: object = field(default=None, repr=False)
 
     def attach(self, robot: GroundTruthRobot) -> None:
         self._robot = robot
         self.touches.clear()
         self._seen.clear()
+        self._last_contacts = None
         if self.watched:
             robot.add_tick_listener(self._sample, self.every_s)
 
     def _sample(self, robot: GroundTruthRobot) -> None:
-        for contact in robot.ground_truth_contacts():
+        contacts = robot.ground_truth_contacts()
+        if contacts is self._last_contacts:
+            return  # the robot hands back the same tuple while no contact starts or ends
+        self._last_contacts = contacts
+        for contact in contacts:
             pair, start_s = (contact.entity_a, contact.entity_b), contact.start_s
             for watched, other in (pair, pair[::-1]):
                 if watched in self.watched and other not in RESTING_ON:
@@ -59,6 +65,7 @@ class TouchWatch:
         now = self._robot.ground_truth_time_s()
         self.touches = [t for t in self.touches if t.time_s <= now]
         self._seen = {k for k in self._seen if k[2] <= now}
+        self._last_contacts = None
 
     def touched_by(self, watched: str) -> tuple[str, ...]:
         """Every entity that touched ``watched``, sorted."""

@@ -4,7 +4,7 @@ the hand on objects, may touch (``langmp.robot`` states the contract)."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
@@ -14,7 +14,7 @@ from langmp.sim.assets.panda import HAND_BODY, LINK_PREFIX
 from langmp.sim.world import TABLE
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(eq=False)
 class ArmContactClasses:
     """Per geom of ``model``: on a moving arm link (the fixed base and the hand excluded), on the
     hand (with the wrist flange, link 7, that carries it; not the fingers), and on the world or
@@ -25,6 +25,12 @@ class ArmContactClasses:
     link: BoolArray
     hand: BoolArray
     static: BoolArray
+    forbidden: BoolArray
+    """(ngeom, ngeom): whether a contact between the two geoms is forbidden, either way round."""
+    _last_geoms: bytes | None = field(default=None, repr=False)
+    """The last contact list asked about, as bytes: while the same geoms touch, every tick asks
+    the same question, answered by ``_last_pair``."""
+    _last_pair: tuple[str, str] | None = field(default=None, repr=False)
 
     @classmethod
     def of(cls, model: mujoco.MjModel) -> ArmContactClasses:
@@ -40,24 +46,31 @@ class ArmContactClasses:
         link = robot & ~base & ~in_hand
         root_names = np.array([names[r] for r in model.body_rootid])
         static = (bodies == 0) | (root_names == TABLE)
-        return cls(model, link[body], hand_body[body], static[body])
+        link, hand, static = link[body], hand_body[body], static[body]
+        forbidden = (
+            link[:, None]
+            | link[None, :]
+            | (hand[:, None] & static[None, :])
+            | (hand[None, :] & static[:, None])
+        )
+        return cls(model, link, hand, static, forbidden)
 
     def forbidden_pair(self, data: mujoco.MjData) -> tuple[str, str] | None:
         """The entities of the first forbidden contact active in ``data``, else None."""
-        geoms = data.contact.geom[: data.ncon]
-        if not len(geoms):
+        ncon = data.ncon
+        if not ncon:
             return None
-        a, b = geoms[:, 0], geoms[:, 1]
-        bad = (
-            self.link[a]
-            | self.link[b]
-            | (self.hand[a] & self.static[b])
-            | (self.hand[b] & self.static[a])
-        )
-        hits = np.flatnonzero(bad)
-        if not len(hits):
-            return None
-        return (self.entity(int(a[hits[0]])), self.entity(int(b[hits[0]])))
+        geoms = data.contact.geom[:ncon]
+        listed = geoms.tobytes()
+        if listed == self._last_geoms:
+            return self._last_pair
+        bad = self.forbidden[geoms[:, 0], geoms[:, 1]]
+        pair = None
+        if bad.any():
+            first = geoms[int(np.argmax(bad))]
+            pair = (self.entity(int(first[0])), self.entity(int(first[1])))
+        self._last_geoms, self._last_pair = listed, pair
+        return pair
 
     def entity(self, geom: int) -> str:
         """A geom's arm link (``panda_*``), else its root body (object, ``table``, ``world``)."""

@@ -2,7 +2,8 @@
 
 Each control tick turns an end-effector target (x, y, z, yaw, gripper) into joint commands:
 
-1. ``mink`` solves one differential-IK step on a kinematic copy of the arm for the target pose
+1. ``mink``'s differential-IK step (``langmp.sim.ik.SiteIK``: the same QP, assembled directly)
+   is solved on a kinematic copy of the arm for the target pose
    (gripper pointing down, rotated by yaw about base z; with the quaternion option a target
    of 9 numbers, whose last four are the full tool orientation (w, x, y, z), which then
    replaces "down, turned by yaw"), starting from the *commanded* joint
@@ -27,7 +28,6 @@ from typing import Final
 import mink
 import mujoco
 import numpy as np
-import qpsolvers
 
 from langmp.arrays import FloatArray
 from langmp.constants import GRIPPER, YAW
@@ -41,6 +41,7 @@ from langmp.sim.assets.panda import (
     TCP_SITE,
     add_panda,
 )
+from langmp.sim.ik import HingeConfigurationLimit, SiteIK, consecutive
 
 ORIENTED_TARGET_START: Final = 5
 """Where a 9-number control target's orientation (w, x, y, z) begins."""
@@ -58,54 +59,33 @@ def tcp_rotation(yaw_rad: float) -> FloatArray:
 
 def yaw_from_rotation(rotation: FloatArray) -> float:
     """Yaw (rad, in (-pi, pi]) of a TCP rotation; exact when the gripper points down."""
-    return float(np.arctan2(rotation[1, 0], rotation[0, 0]))
+    return math.atan2(rotation[1, 0], rotation[0, 0])
+
+
+HOME_Q7_RAD: Final = float(HOME_QPOS[6])
 
 
 def wrist_yaw_rad(xy_m: FloatArray, q7_rad: float) -> float:
     """The yaw that joint 7 at ``q7_rad`` gives a downward gripper at ``xy_m``, on the branch
     the arm turns through: ``yaw - atan2(y, x) = q7_home - q7`` (to about 0.02 rad over the
     workspace). The wrapped yaw is unwrapped near it."""
-    return float(HOME_QPOS[6] - q7_rad + np.arctan2(xy_m[1], xy_m[0]))
+    return HOME_Q7_RAD - q7_rad + math.atan2(xy_m[1], xy_m[0])
 
 
-def tcp_target(position_m: FloatArray, yaw_rad: float) -> mink.SE3:
-    """The TCP pose at ``position_m`` turned like ``tcp_rotation(yaw_rad)``, built from its
-    quaternion (w, x, y, z) = (0, cos(yaw / 2), sin(yaw / 2), 0): ``SE3.from_matrix`` costs a
-    matrix-to-quaternion conversion every control tick."""
+def tcp_target(position_m: FloatArray, yaw_rad: float, out: FloatArray | None = None) -> FloatArray:
+    """The TCP pose (w, x, y, z, x, y, z) at ``position_m`` turned like ``tcp_rotation(yaw_rad)``,
+    built from its quaternion (0, cos(yaw / 2), sin(yaw / 2), 0): no matrix-to-quaternion
+    conversion every control tick. Written into ``out`` (7,) when given."""
+    pose = np.empty(7) if out is None else out
     half = 0.5 * yaw_rad
-    return mink.SE3(
-        np.array([0.0, math.cos(half), math.sin(half), 0.0, *position_m[:3]], dtype=np.float64)
-    )
+    pose[0], pose[1], pose[2], pose[3] = 0.0, math.cos(half), math.sin(half), 0.0
+    pose[4:] = position_m[:3]
+    return pose
 
 
 def gripper_width_m(closure: float) -> float:
     """Finger opening for a closure in [0, 1] (0 = fully open)."""
     return MAX_GRIPPER_WIDTH_M * (1.0 - min(max(float(closure), 0.0), 1.0))
-
-
-class HingeConfigurationLimit(mink.Limit):
-    """``mink.ConfigurationLimit``'s inequalities for a model of hinge and slide joints only,
-    where ``q (-) q'`` is ``q - q'``: the same (G, h), with G built once, instead of two
-    tangent-space differences and a stack every control tick."""
-
-    def __init__(self, model: mujoco.MjModel, gain: float = 0.95) -> None:
-        reference = mink.ConfigurationLimit(model, gain)
-        if model.nq != model.nv or reference.projection_matrix is None:
-            raise ValueError("HingeConfigurationLimit needs limited hinge or slide joints only")
-        index = reference.indices
-        self._gain = reference.gain
-        self._index = index
-        self._upper = reference.upper[index]
-        self._lower = reference.lower[index]
-        self._g = np.vstack([reference.projection_matrix, -reference.projection_matrix])
-
-    def compute_qp_inequalities(
-        self, configuration: mink.Configuration, dt: float
-    ) -> mink.Constraint:
-        del dt
-        q = configuration.q[self._index]
-        h = np.concatenate([self._upper - q, q - self._lower])
-        return mink.Constraint(G=self._g, h=self._gain * h)
 
 
 @dataclass(frozen=True)
@@ -145,28 +125,39 @@ class CartesianController:
     ) -> None:
         self.control_dt_s = control_dt_s
         self.gains = gains or ImpedanceGains()
-        self._qadr = np.array([model.joint(j).qposadr[0] for j in ARM_JOINTS])
+        self._qadr = consecutive(np.array([model.joint(j).qposadr[0] for j in ARM_JOINTS]))
         self._model = model
-        self._dadr = np.array([model.joint(j).dofadr[0] for j in ARM_JOINTS])
+        self._dadr = consecutive(np.array([model.joint(j).dofadr[0] for j in ARM_JOINTS]))
         self._qacc = np.zeros(model.nv)
+        """Zero but for the arm's joint accelerations, which ``command`` writes."""
         self._torque = np.zeros(model.nv)
+        self._pose = np.empty(7)
         self._fadr = np.array([model.joint(j).qposadr[0] for j in FINGER_JOINTS])
-        self._act = np.array([model.actuator(a).id for a in ARM_ACTUATORS])
+        act = np.array([model.actuator(a).id for a in ARM_ACTUATORS])
+        self._act = consecutive(act)
         self._grip = model.actuator(GRIPPER_ACTUATOR).id
-        for i, act in enumerate(self._act):
+        for i, actuator in enumerate(act):
             kp, kd = float(self.gains.stiffness[i]), float(self.gains.damping[i])
-            model.actuator_gainprm[act, 0] = kp
-            model.actuator_biasprm[act, 1] = -kp
-            model.actuator_biasprm[act, 2] = -kd
+            model.actuator_gainprm[actuator, 0] = kp
+            model.actuator_biasprm[actuator, 1] = -kp
+            model.actuator_biasprm[actuator, 2] = -kd
         ik_model = _ik_model()
         self._config = mink.Configuration(ik_model)
-        self._frame_task = mink.FrameTask(
-            frame_name=TCP_SITE, frame_type="site", position_cost=1.0, orientation_cost=1.0
+        self._ik = SiteIK(
+            self._config,
+            ik_model.site(TCP_SITE).id,
+            HOME_QPOS,
+            HingeConfigurationLimit(ik_model),
+            position_cost=1.0,
+            orientation_cost=1.0,
+            posture_cost=1e-3,
+            damping=1e-6,
         )
-        self._posture_task = mink.PostureTask(ik_model, cost=1e-3)
-        self._posture_task.set_target(HOME_QPOS)
-        self._tasks = [self._frame_task, self._posture_task]
-        self._limits: list[mink.Limit] = [HingeConfigurationLimit(ik_model)]
+        if ik_model.neq:
+            raise ValueError("the IK model has equality constraints, which command() ignores")
+        self._ik_data = self._config.data
+        self._ik_qpos = self._ik_data.qpos
+        """A view into the IK model's MjData (its buffers live as long as it does)."""
         self._velocity = np.zeros(ik_model.nv)
         self.reset(HOME_QPOS)
 
@@ -201,38 +192,36 @@ class CartesianController:
         or (9,) with the tool orientation (w, x, y, z) last (the quaternion option)."""
         if len(target) > ORIENTED_TARGET_START:
             orientation = target[ORIENTED_TARGET_START : ORIENTED_TARGET_START + 4]
-            self._frame_task.set_target(
-                mink.SE3(np.array([*orientation, *target[:3]], dtype=np.float64))
-            )
+            pose = self._pose
+            pose[:4] = orientation
+            pose[4:] = target[:3]
         else:
-            self._frame_task.set_target(tcp_target(target, float(target[YAW])))
-        velocity = self._ik_velocity()
-        self._config.integrate_inplace(velocity, self.control_dt_s)
+            pose = tcp_target(target, float(target[YAW]), out=self._pose)
+        velocity = self._ik_velocity(pose)
+        # mink's Configuration.integrate_inplace, without its wrapper: the IK model has no
+        # equality constraints, and the Jacobian of the next step needs comPos.
+        ik_model, ik_data = self._config.model, self._ik_data
+        mujoco.mj_integratePos(ik_model, self._ik_qpos, velocity, self.control_dt_s)
+        mujoco.mj_kinematics(ik_model, ik_data)
+        mujoco.mj_comPos(ik_model, ik_data)
         acceleration = (velocity[:7] - self._velocity[:7]) / self.control_dt_s
         self._velocity = velocity
         # mj_mulM has the same signature in MuJoCo 3.x and 4.x (mj_fullM does not).
-        self._qacc[:] = 0.0
         self._qacc[self._dadr] = acceleration
         mujoco.mj_mulM(self._model, data, self._torque, self._qacc)
         inertial = self._torque[self._dadr]
         # Feed-forward folded into the set-point so the torque limit clamps the whole command:
         # kp (q_ik + (kd v + M a) / kp - q) - kd qdot = kp (q_ik - q) + kd (v - qdot) + M a.
         data.ctrl[self._act] = (
-            self._config.q[:7]
+            self._ik_qpos[:7]
             + (self.gains.damping * velocity[:7] + inertial) / self.gains.stiffness
         )
         data.ctrl[self._grip] = gripper_width_m(float(target[GRIPPER])) / 2.0
 
-    def _ik_velocity(self) -> FloatArray:
-        """``mink.solve_ik`` without its per-call joint-limit warning check (the commanded
-        configuration never leaves the limits that the QP's ``ConfigurationLimit`` enforces)."""
-        problem = mink.build_ik(
-            self._config, self._tasks, self.control_dt_s, damping=1e-6, limits=self._limits
-        )
-        result = qpsolvers.solve_problem(problem, solver="daqp")
-        if not result.found or result.x is None:
-            raise mink.NoSolutionFound("daqp")
-        return np.asarray(result.x) / self.control_dt_s
+    def _ik_velocity(self, pose_wxyz_xyz: FloatArray) -> FloatArray:
+        """The joint velocity of mink's IK step towards the TCP pose (``SiteIK``: the same QP,
+        without mink's per-call bookkeeping)."""
+        return self._ik.velocity(pose_wxyz_xyz, self.control_dt_s)
 
     def hold(self, data: mujoco.MjData, gripper_closure: float) -> None:
         """Hold the commanded configuration (no IK step), e.g. while waiting or after an abort.

@@ -48,6 +48,7 @@ from langmp.safety import (
 )
 from langmp.sim.arm_contacts import ArmContactClasses
 from langmp.sim.assets.panda import (
+    ARM_JOINTS,
     FINGER_BELOW_TCP_M,
     FINGER_JOINTS,
     HOME_QPOS,
@@ -125,6 +126,12 @@ class SimRobot(WorldGroundTruth):
         self.controller = CartesianController(model, self._dt)
         self._tcp = model.site(TCP_SITE).id
         self._fingers = [model.joint(j).qposadr[0] for j in FINGER_JOINTS]
+        self._q7 = int(model.joint(ARM_JOINTS[6]).qposadr[0])
+        data = self.world.data
+        self._tcp_position = data.site_xpos[self._tcp]
+        """A view into the world's MjData (its buffers live as long as it does): read per tick."""
+        self._tcp_rotation = data.site_xmat[self._tcp].reshape(3, 3)
+        self._qpos = data.qpos
         self._renderer = CameraRenderer(
             model, config.cameras, self.world.geom_object_ids, scene.labels
         )
@@ -194,11 +201,10 @@ class SimRobot(WorldGroundTruth):
         k = 0
         while k < len(reference):
             self._control_tick(reference[k])
-            state = self.end_effector_state()
-            measured.append(state.pose)
+            measured.append(self._last_pose.copy())
             abort = self._watchdog(reference[k])
             if abort is None and on_step is not None:
-                replacement = on_step(len(measured) - 1, state)
+                replacement = on_step(len(measured) - 1, self.end_effector_state())
                 if replacement is not None:
                     try:
                         replacement = self._checked(replacement, clamp)
@@ -394,7 +400,7 @@ class SimRobot(WorldGroundTruth):
     def _watchdog(self, target: FloatArray) -> AbortReport | None:
         """An abort when the measured pose is off ``target`` (this tick's reference) by more
         than the tracking bounds, or a part of the arm touches what it must not."""
-        now = self.world.time_s
+        now = float(self.world.data.time)
         abort = tracking_abort(self._last_pose, target, now)
         if abort is not None:
             return abort
@@ -473,25 +479,30 @@ class SimRobot(WorldGroundTruth):
 
     def _control_tick(self, target: FloatArray) -> None:
         self._closure = min(max(float(target[GRIPPER]), 0.0), 1.0)
-        model, data = self.world.model, self.world.data
+        world = self.world
+        model, data = world.model, world.data
         mujoco.mj_step1(model, data)
         self.controller.command(data, target)
         mujoco.mj_step2(model, data)
-        self.world.after_step()
+        world.after_step()
         for _ in range(self._substeps - 1):
-            self.world.step()
+            world.step()
         pose = target[:5]
         self._target_velocity = (pose - self._last_target) / self._dt
         self._last_target = np.array(pose, dtype=np.float64)
-        orientation = np.array(target[5:9], dtype=np.float64) if len(target) > 5 else None
-        self._angular_velocity = (
-            angular_velocity_rad_s(
-                np.stack((self._orientation, orientation)), np.array([0, self._dt])
-            )[0]
-            if orientation is not None and self._orientation is not None
-            else np.zeros(3)
-        )
-        self._orientation = orientation
+        if len(target) > 5:
+            orientation = np.array(target[5:9], dtype=np.float64)
+            self._angular_velocity = (
+                angular_velocity_rad_s(
+                    np.stack((self._orientation, orientation)), np.array([0, self._dt])
+                )[0]
+                if self._orientation is not None
+                else np.zeros(3)
+            )
+            self._orientation = orientation
+        else:
+            self._orientation = None
+            self._angular_velocity = np.zeros(3)
         self._after_tick()
 
     def _after_tick(self) -> None:
@@ -503,12 +514,11 @@ class SimRobot(WorldGroundTruth):
 
     def _measure(self) -> FloatArray:
         """The TCP pose now, its yaw on the wrist's branch (``wrist_yaw_rad``)."""
-        model, data = self.world.model, self.world.data
-        mujoco.mj_kinematics(model, data)
-        rotation = data.site_xmat[self._tcp].reshape(3, 3)
-        xy = data.site_xpos[self._tcp][:2]
-        q7 = float(self.controller.arm_qpos(data)[6])
-        yaw = unwrap_near(yaw_from_rotation(rotation), wrist_yaw_rad(xy, q7))
-        width = float(sum(data.qpos[self._fingers]))
+        mujoco.mj_kinematics(self.world.model, self.world.data)
+        position, qpos = self._tcp_position, self._qpos
+        yaw = unwrap_near(
+            yaw_from_rotation(self._tcp_rotation), wrist_yaw_rad(position, float(qpos[self._q7]))
+        )
+        width = float(qpos[self._fingers[0]] + qpos[self._fingers[1]])
         closure = min(max(1.0 - width / MAX_GRIPPER_WIDTH_M, 0.0), 1.0)
-        return np.array([*data.site_xpos[self._tcp], yaw, closure])
+        return np.array([position[0], position[1], position[2], yaw, closure])

@@ -20,12 +20,7 @@ class WorldGroundTruth:
 
     def ground_truth_contacts(self) -> tuple[GroundTruthContact, ...]:
         """Contacts active now, by entity name. For task checkers only."""
-        names = self.world.entity_names
-        contacts = []
-        for (a, b), start_s, _ in self.world.contacts.state():
-            first, second = sorted((names[a], names[b]))
-            contacts.append(GroundTruthContact(first, second, start_s))
-        return tuple(contacts)
+        return self.world.active_contacts()
 
     def ground_truth_time_s(self) -> float:
         return float(self.world.time_s)

@@ -217,7 +217,7 @@ class ScriptDriver:
 
     def _touched_by_robot(self, name: str) -> bool:
         entity = self._entity.get(name)
-        for (a, b), _, _ in self.robot.world.contacts.state():
+        for (a, b), _ in self.robot.world.contacts.active_pairs():
             if (a == entity and b in self._robot_entities) or (
                 b == entity and a in self._robot_entities
             ):

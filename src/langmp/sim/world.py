@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 
 from langmp.arrays import FloatArray
 from langmp.errors import InvalidInputError
-from langmp.ground_truth import GroundTruthPose
+from langmp.ground_truth import GroundTruthContact, GroundTruthPose
 from langmp.robot import ContactEvent
 from langmp.sim.assets.panda import LINK_PREFIX, add_panda
 from langmp.sim.camera import FRONT_CAMERA, CameraSpec, add_camera
@@ -198,7 +198,13 @@ def same_objects(a: SceneSpec, b: SceneSpec) -> bool:
 
 
 class ContactRecorder:
-    """Turns per-step MuJoCo contacts into start-of-contact events between entities."""
+    """Turns per-step MuJoCo contacts into start-of-contact events between entities, with each
+    contact's peak normal force.
+
+    The entity pairs are worked out again only when the list of touching geoms changes; in
+    between, a step costs a comparison of that list and, while any contact is measured, one
+    gather of the normal forces (with elliptic cones, MuJoCo's ``mj_contactForce`` is the
+    contact's rows of ``efc_force``)."""
 
     def __init__(self, model: mujoco.MjModel, body_entity: NDArray[np.int32], names: list[str]):
         self._model = model
@@ -212,18 +218,32 @@ class ContactRecorder:
         """Where each active contact began."""
         self._events: list[ContactEvent] = []
         self._force = np.zeros(6)
-        self._last_geoms = np.zeros((0, 2), dtype=np.int32)
-        self._quiet = False
-        """True when every active contact is background, so an unchanged contact list is a no-op."""
+        self._elliptic = model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
+        self._last_geoms: bytes | None = None
+        """The touching geom pairs of the last step, as bytes (None: to be worked out)."""
+        self._measured: list[tuple[tuple[int, int], NDArray[np.int64]]] = []
+        """Each contact whose peak force is measured (not background), with its contact rows."""
+        self._pairs: tuple[tuple[tuple[int, int], float], ...] | None = None
+        """``active_pairs`` until the active contacts change (None: to be worked out)."""
 
     def update(self, data: mujoco.MjData) -> None:
         ncon = data.ncon
         geoms = data.contact.geom[:ncon]
-        if self._quiet and np.array_equal(geoms, self._last_geoms):
-            return  # same background contacts as last step: nothing to record
-        self._last_geoms = geoms.copy()
-        now: set[tuple[int, int]] = set()
-        if ncon:
+        listed = geoms.tobytes()
+        if listed != self._last_geoms:
+            self._last_geoms = listed
+            self._regroup(data, geoms)
+        if not self._measured:
+            return
+        normal = self._normal_forces(data, ncon)
+        for key, rows in self._measured:
+            start, peak = self._active[key]
+            self._active[key] = (start, max(peak, float(normal[rows].max())))
+
+    def _regroup(self, data: mujoco.MjData, geoms: NDArray[np.int32]) -> None:
+        """Which entity pairs touch now: start the new ones, end the gone ones."""
+        now: dict[tuple[int, int], NDArray[np.int64]] = {}
+        if len(geoms):
             ents = self._geom_entity[geoms]
             ranks = self._rank[ents]
             swap = ranks[:, 0] > ranks[:, 1]
@@ -235,24 +255,33 @@ class ContactRecorder:
                 if code < 0:
                     continue
                 key = (int(code) // len(self._names), int(code) % len(self._names))
-                now.add(key)
+                rows = np.flatnonzero(codes == code)
+                now[key] = rows
                 if key not in self._active:
-                    first = int(np.flatnonzero(codes == code)[0])
-                    x, y, z = (float(v) for v in data.contact.pos[first])
+                    self._pairs = None
+                    x, y, z = (float(v) for v in data.contact.pos[rows[0]])
                     self._where[key] = (x, y, z)
-                start, peak = self._active.get(key, (float(data.time), 0.0))
-                if peak >= 0:  # background contacts (peak -1) are not measured
-                    for k in np.flatnonzero(codes == code):
-                        mujoco.mj_contactForce(self._model, data, int(k), self._force)
-                        peak = max(peak, float(abs(self._force[0])))
-                self._active[key] = (start, peak)
-        if len(now) != len(self._active):
-            for key in [k for k in self._active if k not in now]:
-                start, peak = self._active.pop(key)
-                if peak >= 0:
-                    self._events.append(self._event(key, start, peak))
-                self._where.pop(key, None)
-        self._quiet = all(p < 0 for _, p in self._active.values())
+                    self._active[key] = (float(data.time), 0.0)
+        for key in [k for k in self._active if k not in now]:
+            self._pairs = None
+            start, peak = self._active.pop(key)
+            if peak >= 0:  # background contacts (peak -1) are not reported
+                self._events.append(self._event(key, start, peak))
+            self._where.pop(key, None)
+        self._measured = [(key, rows) for key, rows in now.items() if self._active[key][1] >= 0]
+
+    def _normal_forces(self, data: mujoco.MjData, ncon: int) -> FloatArray:
+        """|normal force| (N) of each contact; 0 for a contact without constraint rows."""
+        if self._elliptic:
+            address = data.contact.efc_address[:ncon]
+            if not data.nefc:
+                return np.zeros(ncon)
+            return np.where(address >= 0, np.abs(data.efc_force[np.maximum(address, 0)]), 0.0)
+        normal = np.zeros(ncon)
+        for k in range(ncon):
+            mujoco.mj_contactForce(self._model, data, k, self._force)
+            normal[k] = abs(self._force[0])
+        return normal
 
     def _event(self, key: tuple[int, int], start: float, peak: float) -> ContactEvent:
         return ContactEvent(
@@ -267,7 +296,7 @@ class ContactRecorder:
         """Start a recording window: contacts already active are background (not reported)."""
         self._events.clear()
         self._active = {k: (s, -1.0) for k, (s, _) in self._active.items()}
-        self._quiet = True
+        self._measured = []
 
     def end(self) -> tuple[ContactEvent, ...]:
         """Events that started since ``begin``, including contacts still active, by start time."""
@@ -280,33 +309,47 @@ class ContactRecorder:
     def state(self) -> tuple[tuple[tuple[int, int], float, float], ...]:
         return tuple((k, s, p) for k, (s, p) in sorted(self._active.items()))
 
+    def active_pairs(self) -> tuple[tuple[tuple[int, int], float], ...]:
+        """(entity pair, start time) of each active contact, by pair: the same tuple object
+        until a contact starts or ends, so callers may keep what they derive from it."""
+        if self._pairs is None:
+            self._pairs = tuple((k, s) for k, (s, _) in sorted(self._active.items()))
+        return self._pairs
+
     def reset(self) -> None:
         """Forget everything, as if just constructed."""
         self._active = {}
         self._where = {}
         self._events = []
-        self._last_geoms = np.zeros((0, 2), dtype=np.int32)
-        self._quiet = False
+        self._last_geoms = None
+        self._measured = []
+        self._pairs = None
 
     def set_state(self, state: tuple[tuple[tuple[int, int], float, float], ...]) -> None:
         self._active = {k: (s, p) for k, s, p in state}
         self._where = {}
         self._events = []
-        self._quiet = False
+        self._last_geoms = None
+        self._measured = []
+        self._pairs = None
 
 
 def _pad_ink(
-    data: mujoco.MjData, pads: NDArray[np.int64], half_m: FloatArray, reach_m: float
+    geom_xpos: FloatArray,
+    geom_xmat: FloatArray,
+    pads: NDArray[np.int64],
+    half_m: FloatArray,
+    reach_m: float,
 ) -> FloatArray | None:
     """Where the pads mark the table top (z = 0): the mean of the lowest points of the pad boxes
     within ``PAD_INK_TOLERANCE_M`` of it (the closed fingertips make one mark), or None.
 
     ``reach_m`` bounds how far below its center a pad's box reaches (its half-diagonal): pads
     whose centers are higher than that above the tolerance cannot ink, which is most ticks."""
-    if not len(pads) or data.geom_xpos[pads, 2].min() > PAD_INK_TOLERANCE_M + reach_m:
+    if not len(pads) or geom_xpos[pads, 2].min() > PAD_INK_TOLERANCE_M + reach_m:
         return None
-    rot = data.geom_xmat[pads].reshape(-1, 3, 3)
-    low = data.geom_xpos[pads] - np.einsum("nij,nj->ni", rot, np.sign(rot[:, 2, :]) * half_m)
+    rot = geom_xmat[pads].reshape(-1, 3, 3)
+    low = geom_xpos[pads] - np.einsum("nij,nj->ni", rot, np.sign(rot[:, 2, :]) * half_m)
     inking = low[low[:, 2] <= PAD_INK_TOLERANCE_M]
     if not len(inking):
         return None
@@ -340,6 +383,9 @@ class World:
         self.entity_names = tuple(names)
         self.geom_object_ids = body_object[self.model.geom_bodyid].astype(np.int32)
         self.contacts = ContactRecorder(self.model, body_entity, names)
+        self._named: tuple[GroundTruthContact, ...] = ()
+        self._named_for: object = None
+        """The recorder's ``active_pairs`` that ``_named`` was made from."""
         self._root_bodies = {o.name: self.model.body(o.name).id for o in scene.objects}
         self._table_geom = self.model.geom(TABLE).id
         self._trace_geoms: dict[int, str] = {}
@@ -358,6 +404,8 @@ class World:
         )
         """Finger pad geoms: their ink is found from their poses, not from contacts."""
         self._pad_half_m = self.model.geom_size[self._pads]
+        self._geom_xpos, self._geom_xmat = self.data.geom_xpos, self.data.geom_xmat
+        """Views into ``data``'s buffers, which live as long as it does: read every step."""
         self._pad_reach_m = float(np.linalg.norm(self._pad_half_m, axis=1).max(initial=0.0))
         self._is_trace_geom = np.zeros(self.model.ngeom, dtype=bool)
         self._is_trace_geom[list(self._trace_geoms)] = True
@@ -394,7 +442,9 @@ class World:
         self._record_traces()
 
     def _record_traces(self) -> None:
-        pad_ink = _pad_ink(self.data, self._pads, self._pad_half_m, self._pad_reach_m)
+        pad_ink = _pad_ink(
+            self._geom_xpos, self._geom_xmat, self._pads, self._pad_half_m, self._pad_reach_m
+        )
         if pad_ink is not None:
             self._add_ink(GRIPPER_TRACE, pad_ink)
         ncon = self.data.ncon
@@ -419,6 +469,19 @@ class World:
 
     def clear_traces(self) -> None:
         self._traces.clear()
+
+    def active_contacts(self) -> tuple[GroundTruthContact, ...]:
+        """Contacts active now, by entity name (each pair's names sorted), by pair."""
+        pairs = self.contacts.active_pairs()
+        if pairs is not self._named_for:
+            names = self.entity_names
+            named = []
+            for (a, b), start_s in pairs:
+                first, second = sorted((names[a], names[b]))
+                named.append(GroundTruthContact(first, second, start_s))
+            self._named = tuple(named)
+            self._named_for = pairs
+        return self._named
 
     def object_poses(self) -> dict[str, GroundTruthPose]:
         """Ground-truth object poses; for task checkers only, never for the policy."""
