@@ -51,3 +51,32 @@ def test_every_object_is_visible_in_builtin_scenes() -> None:
         assert frame.segmentation is not None
         ids = set(np.unique(frame.segmentation).tolist())
         assert set(range(len(frame.segmentation_labels))) <= ids, name
+
+
+def test_depth_and_segmentation_from_one_render_are_mujoco_s_own() -> None:
+    """The frame reads segmentation from the render that gave depth; MuJoCo's renderer, in its
+    depth mode and then in its segmentation mode (two renders), gives the same images."""
+    import mujoco
+
+    from langmp.sim import get_scene
+
+    config = WorldConfig(cameras=(FRONT_CAMERA, WRIST_CAMERA))
+    with SimRobot(get_scene("banana-plate-obstacle", seed=1), config=config) as robot:
+        robot.move_to(np.array([0.45, 0.1, 0.25, 0.3, 0.0]), 1.0)
+        model, data = robot.world.model, robot.world.data
+        for camera in (FRONT_CAMERA, WRIST_CAMERA):
+            frame = robot.render(camera.name)
+            with mujoco.Renderer(model, camera.height_px, camera.width_px) as renderer:
+                renderer.update_scene(data, camera=camera.name)
+                renderer.enable_depth_rendering()
+                depth_m = renderer.render()
+                renderer.enable_segmentation_rendering()
+                raw = renderer.render()
+            depth_m[depth_m >= 0.999 * model.vis.map.zfar * model.stat.extent] = 0.0
+            assert np.array_equal(frame.depth_m, depth_m)
+            is_geom = raw[:, :, 1] == int(mujoco.mjtObj.mjOBJ_GEOM)
+            objects = np.full(is_geom.shape, -1, dtype=np.int32)
+            objects[is_geom] = robot.world.geom_object_ids[raw[:, :, 0][is_geom]]
+            assert frame.segmentation is not None
+            assert np.array_equal(frame.segmentation, objects)
+            assert len(np.unique(objects)) >= 2  # an object is in view, not only background

@@ -103,6 +103,29 @@ def camera_model(model: mujoco.MjModel, data: mujoco.MjData, camera: CameraSpec)
     )
 
 
+def _segmentation_of_last_render(renderer: mujoco.Renderer) -> NDArray[np.int32] | None:
+    """(object id, object type) per pixel, as ``mujoco.Renderer``'s segmentation mode gives
+    them, read from the frame its depth mode just drew: that mode draws segmentation colours
+    (for depth accuracy), so depth and segmentation cost one render, not two. None when this
+    MuJoCo's renderer keeps its context elsewhere (then render segmentation on its own)."""
+    context = getattr(renderer, "_mjr_context", None)
+    rect = getattr(renderer, "_rect", None)
+    if context is None or rect is None or getattr(renderer, "_gl_context", None) is None:
+        return None
+    colours = np.empty((renderer.height, renderer.width, 3), dtype=np.uint8)
+    mujoco.mjr_readPixels(colours, None, rect, context)
+    colours = np.flipud(colours)  # OpenGL's rows run bottom-up
+    wide = colours.astype(np.uint32)
+    segment = wide[:, :, 0] + wide[:, :, 1] * (2**8) + wide[:, :, 2] * (2**16)
+    scene = renderer.scene
+    to_output = np.full((scene.ngeom + 1, 2), -1, dtype=np.int32)  # segment 0: background
+    visible = [g for g in scene.geoms[: scene.ngeom] if g.segid != -1]
+    segments = np.array([g.segid + 1 for g in visible], np.int32)
+    to_output[segments, 0] = [g.objid for g in visible]
+    to_output[segments, 1] = [g.objtype for g in visible]
+    return to_output[segment]
+
+
 class CameraRenderer:
     """Renders RGB, metric depth and object segmentation for a set of cameras."""
 
@@ -149,23 +172,27 @@ class CameraRenderer:
         camera = self.camera(name)
         renderer = self._renderer(camera)
         renderer.update_scene(data, camera=name)
-        rgb = renderer.render().copy()
+        rgb = renderer.render()
         h, w = camera.height_px, camera.width_px
         depth_m = np.zeros((h, w), dtype=np.float32)
-        if depth:
-            renderer.enable_depth_rendering()
-            depth_m = renderer.render().copy()
-            renderer.disable_depth_rendering()
-            far = self._model.vis.map.zfar * self._model.stat.extent
-            depth_m[depth_m >= 0.999 * far] = 0.0
         seg = None
-        if segmentation:
-            renderer.enable_segmentation_rendering()
-            raw = renderer.render()
-            renderer.disable_segmentation_rendering()
-            seg = np.full((h, w), -1, dtype=np.int32)
-            is_geom = raw[:, :, 1] == int(mujoco.mjtObj.mjOBJ_GEOM)
-            seg[is_geom] = self._geom_object_ids[raw[:, :, 0][is_geom]]
+        if depth or segmentation:
+            renderer.enable_depth_rendering()
+            rendered_depth = renderer.render()
+            renderer.disable_depth_rendering()
+            if depth:
+                depth_m = rendered_depth
+                far = self._model.vis.map.zfar * self._model.stat.extent
+                depth_m[depth_m >= 0.999 * far] = 0.0
+            if segmentation:
+                raw = _segmentation_of_last_render(renderer)
+                if raw is None:
+                    renderer.enable_segmentation_rendering()
+                    raw = renderer.render()
+                    renderer.disable_segmentation_rendering()
+                seg = np.full((h, w), -1, dtype=np.int32)
+                is_geom = raw[:, :, 1] == int(mujoco.mjtObj.mjOBJ_GEOM)
+                seg[is_geom] = self._geom_object_ids[raw[:, :, 0][is_geom]]
         return RGBDFrame(
             rgb=rgb,
             depth_m=depth_m,
