@@ -13,7 +13,8 @@ stage's function in every worker and splits the workers' time into physics (``mj
 Each moment counts for the innermost stage running, so the shares add up, and the rest is the
 control loop's own Python (reference, watchdog, contacts, checkers) and planning. Timers, not
 cProfile: a profiler inflates Python code against the C it calls by several times.
-Floors (issue 12): 31 x 5 episodes under 20 minutes on 2 cores; overhead under 2%.
+Floors: 31 x 5 episodes in at most 10 minutes on 2 cores with video (issue 27; issue 12 asked
+for 20); the harness's overhead under 2% (issue 12).
 """
 
 from __future__ import annotations
@@ -41,6 +42,7 @@ from langmp.methods.registry import parse_methods
 from langmp.tasks.suite import select_tasks
 
 CORES = 2
+TABLE_I_FLOOR_MIN = 10.0
 STAGES: dict[str, list[tuple[str, str]]] = {
     "physics": [("mujoco", "mj_step1"), ("mujoco", "mj_step2"), ("mujoco", "mj_step")],
     "IK": [("langmp.sim.controller:CartesianController", "_ik_velocity")],
@@ -155,7 +157,12 @@ def main() -> int:
         f"episodes per core-hour: {n / (wall_s * CORES / 3600):.1f} "
         f"(mean episode {mean_episode_s:.1f} s, mean simulated {mean_sim_s:.1f} s)"
     )
-    print(f"projected 31 x 5 episodes at this rate: {155 * wall_s / n / 60:.1f} min")
+    projected_min = 155 * wall_s / n / 60
+    verdict = "PASS" if projected_min <= TABLE_I_FLOOR_MIN else "FAIL"
+    print(
+        f"projected 31 x 5 episodes at this rate: {projected_min:.1f} min "
+        f"(floor {TABLE_I_FLOOR_MIN:g} min: {verdict})"
+    )
     print(
         f"harness overhead per episode, in the worker outside the episode: "
         f"{in_worker_s * 1e3:.1f} ms ({100 * in_worker_s / mean_episode_s:.3f}%)"
@@ -194,7 +201,7 @@ def main() -> int:
     )
     print(f"table.md of pass 1: {spec.out / 'table.md'}")
     print((spec.out / "table.md").read_text())
-    return 0
+    return 0 if verdict == "PASS" else 1
 
 
 if __name__ == "__main__":
