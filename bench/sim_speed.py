@@ -35,8 +35,13 @@ import qpsolvers  # noqa: E402
 
 from langmp.sim import SimRobot, get_scene  # noqa: E402
 from langmp.sim.assets.panda import HOME_QPOS, TCP_SITE  # noqa: E402
-from langmp.sim.controller import _ik_model, tcp_target  # noqa: E402
-from langmp.sim.ik import HingeConfigurationLimit, SiteIK  # noqa: E402
+from langmp.sim.controller import (  # noqa: E402
+    IK_DAMPING,
+    POSTURE_COST,
+    _ik_model,
+    tcp_ik,
+    tcp_target,
+)
 from langmp.sim.reference import circle_trajectory, sample_at  # noqa: E402
 
 COST_OVER_PHYSICS_FLOOR = 4.65
@@ -62,18 +67,9 @@ def ik_ratio(n: int = 2000) -> tuple[float, float]:
     configuration = mink.Configuration(model)
     limit = mink.ConfigurationLimit(model, 0.95)
     frame = mink.FrameTask(TCP_SITE, "site", position_cost=1.0, orientation_cost=1.0)
-    posture = mink.PostureTask(model, cost=1e-3)
+    posture = mink.PostureTask(model, cost=POSTURE_COST)
     posture.set_target(HOME_QPOS)
-    ours = SiteIK(
-        configuration,
-        model.site(TCP_SITE).id,
-        HOME_QPOS,
-        HingeConfigurationLimit(model),
-        position_cost=1.0,
-        orientation_cost=1.0,
-        posture_cost=1e-3,
-        damping=1e-6,
-    )
+    ours = tcp_ik(configuration)
     configuration.update(HOME_QPOS)
     start = configuration.get_transform_frame_to_world(TCP_SITE, "site").wxyz_xyz[4:]
     targets = [tcp_target(start + np.array([0.0, 0.0005 * k, 0.0]), 0.001 * k) for k in range(n)]
@@ -82,7 +78,7 @@ def ik_ratio(n: int = 2000) -> tuple[float, float]:
     def run_mink() -> None:
         for target in se3_targets:
             frame.set_target(target)
-            problem = mink.build_ik(configuration, [frame, posture], 0.002, 1e-6, [limit])
+            problem = mink.build_ik(configuration, [frame, posture], 0.002, IK_DAMPING, [limit])
             qpsolvers.solve_problem(problem, solver="daqp")
 
     def run_ours() -> None:

@@ -9,7 +9,7 @@ import pytest
 import qpsolvers
 
 from langmp.sim.assets.panda import HOME_QPOS, TCP_SITE
-from langmp.sim.controller import _ik_model, tcp_target
+from langmp.sim.controller import IK_DAMPING, POSTURE_COST, _ik_model, tcp_ik, tcp_target
 from langmp.sim.ik import HingeConfigurationLimit, SiteIK
 
 DT_S = 0.002
@@ -22,7 +22,7 @@ def _mink_velocity(
     target: mink.SE3,
 ) -> np.ndarray:
     tasks[0].set_target(target)
-    problem = mink.build_ik(configuration, tasks, DT_S, damping=1e-6, limits=limits)
+    problem = mink.build_ik(configuration, tasks, DT_S, damping=IK_DAMPING, limits=limits)
     result = qpsolvers.solve_problem(problem, solver="daqp")
     assert result.found
     return np.asarray(result.x) / DT_S
@@ -35,18 +35,9 @@ def test_site_ik_gives_mink_s_velocity_bit_for_bit(tilted: bool) -> None:
     limit = HingeConfigurationLimit(model)
     reference_limit = mink.ConfigurationLimit(model, 0.95)
     frame = mink.FrameTask(TCP_SITE, "site", position_cost=1.0, orientation_cost=1.0)
-    posture = mink.PostureTask(model, cost=1e-3)
+    posture = mink.PostureTask(model, cost=POSTURE_COST)
     posture.set_target(HOME_QPOS)
-    ours = SiteIK(
-        configuration,
-        model.site(TCP_SITE).id,
-        HOME_QPOS,
-        limit,
-        position_cost=1.0,
-        orientation_cost=1.0,
-        posture_cost=1e-3,
-        damping=1e-6,
-    )
+    ours = tcp_ik(configuration)
     rng = np.random.default_rng(1 if tilted else 0)
     low, high = model.jnt_range[:, 0], model.jnt_range[:, 1]
     binding = 0

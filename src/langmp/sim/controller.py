@@ -108,6 +108,29 @@ class ControllerState:
     velocity: FloatArray
 
 
+POSTURE_COST: Final = 1e-3
+"""The posture task's cost (home configuration), against 1 for the TCP's position and
+orientation: it only picks among the arm's null-space motions."""
+IK_DAMPING: Final = 1e-6
+"""Levenberg-Marquardt damping of the IK step."""
+
+
+def tcp_ik(configuration: mink.Configuration) -> SiteIK:
+    """The controller's IK step on ``configuration`` (of ``_ik_model()``): the TCP frame task
+    (position and orientation cost 1), the posture task towards home and the joint limits."""
+    model = configuration.model
+    return SiteIK(
+        configuration,
+        model.site(TCP_SITE).id,
+        HOME_QPOS,
+        HingeConfigurationLimit(model),
+        position_cost=1.0,
+        orientation_cost=1.0,
+        posture_cost=POSTURE_COST,
+        damping=IK_DAMPING,
+    )
+
+
 def _ik_model() -> mujoco.MjModel:
     spec = mujoco.MjSpec()
     add_panda(spec, kinematic_only=True)
@@ -143,16 +166,7 @@ class CartesianController:
             model.actuator_biasprm[actuator, 2] = -kd
         ik_model = _ik_model()
         self._config = mink.Configuration(ik_model)
-        self._ik = SiteIK(
-            self._config,
-            ik_model.site(TCP_SITE).id,
-            HOME_QPOS,
-            HingeConfigurationLimit(ik_model),
-            position_cost=1.0,
-            orientation_cost=1.0,
-            posture_cost=1e-3,
-            damping=1e-6,
-        )
+        self._ik = tcp_ik(self._config)
         if ik_model.neq:
             raise ValueError("the IK model has equality constraints, which command() ignores")
         self._ik_data = self._config.data
