@@ -8,7 +8,7 @@ Pass 1 gives the wall time, the episodes per core-hour and the harness's own ove
 episode: the time outside the episodes' own work (dispatch, evidence, records, tables and
 report), as a share of the mean episode. Pass 2 runs the same episodes with a timer around each
 stage's function in every worker and splits the workers' time into physics (``mj_step1/2``), IK
-(the controller's mink step), rendering (every camera frame: video and perception), perception
+(``SiteIK.velocity``), rendering (every camera frame: video and perception), contacts, perception
 (``perceive`` without its camera frame), DMP plots, video encoding and the harness's evidence.
 Each moment counts for the innermost stage running, so the shares add up, and the rest is the
 control loop's own Python (reference, watchdog, contacts, checkers) and planning. Timers, not
@@ -45,7 +45,7 @@ CORES = 2
 TABLE_I_FLOOR_MIN = 10.0
 STAGES: dict[str, list[tuple[str, str]]] = {
     "physics": [("mujoco", "mj_step1"), ("mujoco", "mj_step2"), ("mujoco", "mj_step")],
-    "IK": [("langmp.sim.controller:CartesianController", "_ik_velocity")],
+    "IK": [("langmp.sim.ik:SiteIK", "velocity")],
     "rendering": [("langmp.sim.camera:CameraRenderer", "render")],
     "contacts (recorder, watchdog's forbidden pairs)": [
         ("langmp.sim.world:ContactRecorder", "update"),

@@ -122,7 +122,7 @@ def describe_held_geometry(state: SceneState) -> str | None:
         return None
     obj = state.get(state.held_object)
     tcp = state.end_effector.position_m
-    bottom_m = float(obj.position_m[2] - obj.extent_m[2] / 2) - float(tcp[2])
+    bottom_m = obj.bottom_m - float(tcp[2])
     top_m = obj.top_height_m - float(tcp[2])
     dx_m, dy_m = (float(v) for v in obj.position_m[:2] - tcp[:2])
     hidden = state.grasp is not None and not state.grasp.measured

@@ -106,11 +106,7 @@ def _above_table(
     """``obj`` carried by ``grasp``, raised onto the table where it would reach below it, and
     the grasp that puts it there (lowered onto the table, it is pushed up in the fingers)."""
     held = carried(obj, grasp, end_effector)
-    below_m = (
-        0.0
-        if floor_m is None
-        else floor_m - (float(held.position_m[2]) - 0.5 * float(obj.extent_m[2]))
-    )
+    below_m = 0.0 if floor_m is None else floor_m - held.bottom_m
     if below_m <= 0.0:
         return held, grasp
     grasp = replace(grasp, offset_m=grasp.offset_m + np.array([0.0, 0.0, below_m]))
@@ -135,14 +131,13 @@ def _reached_over(now: SceneObject, before: SceneObject, end_effector: EndEffect
 
 def _clear(obj: SceneObject, floor_m: float | None) -> bool:
     """Seen resting on nothing, above the table: all of it in view but what the hand hides."""
-    bottom_m = float(obj.position_m[2] - 0.5 * obj.extent_m[2])
-    return obj.support is None and (floor_m is None or bottom_m > floor_m)
+    return obj.support is None and (floor_m is None or obj.bottom_m > floor_m)
 
 
 def _measured(held: SceneObject, now: SceneObject) -> SceneObject:
     """A held object first seen clear of its container: its bottom as seen now, its top the
     higher of now's and the grasp's (the hand hides the top), where the grasp holds it."""
-    bottom_m = float(now.position_m[2] - 0.5 * now.extent_m[2])
+    bottom_m = now.bottom_m
     top_m = max(held.top_height_m, now.top_height_m)
     position = np.array([*held.position_m[:2], 0.5 * (bottom_m + top_m)])
     extent = np.array([*held.extent_m[:2], top_m - bottom_m])
@@ -192,7 +187,7 @@ def _settled(obj: SceneObject, others: list[SceneObject]) -> SceneObject:
         wider = float(np.prod(other.extent_m[:2])) > float(np.prod(obj.extent_m[:2]))
         lower = obj.extent_m[2] <= other.extent_m[2]  # it fits under the rim, out of sight
         if wider and lower and footprint_contains(other, obj.position_m):
-            bottom_m = float(other.position_m[2] - 0.5 * other.extent_m[2])
+            bottom_m = other.bottom_m
             height_m = float(obj.extent_m[2])
             position = np.array([*obj.position_m[:2], bottom_m + 0.5 * height_m])
             return replace(
@@ -309,7 +304,7 @@ def _container_bottom_m(obj: SceneObject, others: list[SceneObject]) -> float | 
     assert obj.support is not None
     for other in others:
         if other.name == obj.support.name:
-            return float(other.position_m[2] - 0.5 * other.extent_m[2])
+            return other.bottom_m
     return None
 
 
@@ -340,7 +335,7 @@ def _in_hand(
         position = np.array([*xy, 0.5 * (top_m + container_bottom_m)])
         return replace(before, position_m=position, top_height_m=top_m, extent_m=extent), False
     height_m = float(before.extent_m[2])
-    bottom_m = float(now.position_m[2]) - 0.5 * float(now.extent_m[2])
+    bottom_m = now.bottom_m
     if not _resting(now, floor_m):
         bottom_m = now.top_height_m - height_m
     position = np.array([*xy, bottom_m + 0.5 * height_m])
@@ -351,8 +346,7 @@ def _resting(obj: SceneObject, floor_m: float | None) -> bool:
     """Whether this look placed ``obj``'s bottom on the table or on another object."""
     if obj.support is not None:
         return obj.support.relation is SupportRelation.ON
-    bottom_m = float(obj.position_m[2] - 0.5 * obj.extent_m[2])
-    return floor_m is not None and bottom_m <= floor_m + 1e-6
+    return floor_m is not None and obj.bottom_m <= floor_m + 1e-6
 
 
 def _released(

@@ -91,6 +91,11 @@ class SceneObject:
     """For an articulated object: how far its moving part has moved from its origin, by the
     last look that saw it (``langmp.perception.articulated.part_travel_m``); else None."""
 
+    @property
+    def bottom_m(self) -> float:
+        """The height of the bottom of the object's box."""
+        return float(self.position_m[2] - 0.5 * self.extent_m[2])
+
 
 @dataclass(frozen=True)
 class SceneState:

@@ -16,15 +16,12 @@ from langmp.sim.world import TABLE
 
 @dataclass(eq=False)
 class ArmContactClasses:
-    """Per geom of ``model``: on a moving arm link (the fixed base and the hand excluded), on the
-    hand (with the wrist flange, link 7, that carries it; not the fingers), and on the world or
-    the table (static). The hand and its flange may push objects; a low push of a tall object (a
-    can) touches the flange's loose capsule too."""
+    """Which geom pairs of ``model`` may not touch: a moving arm link (the fixed base and the
+    hand excluded) with anything, and the hand (with the wrist flange, link 7, that carries it;
+    not the fingers) with the world or the table. The hand and its flange may push objects; a low
+    push of a tall object (a can) touches the flange's loose capsule too."""
 
     model: mujoco.MjModel
-    link: BoolArray
-    hand: BoolArray
-    static: BoolArray
     forbidden: BoolArray
     """(ngeom, ngeom): whether a contact between the two geoms is forbidden, either way round."""
     _last_geoms: bytes | None = field(default=None, repr=False)
@@ -53,7 +50,7 @@ class ArmContactClasses:
             | (hand[:, None] & static[None, :])
             | (hand[None, :] & static[:, None])
         )
-        return cls(model, link, hand, static, forbidden)
+        return cls(model, forbidden)
 
     def forbidden_pair(self, data: mujoco.MjData) -> tuple[str, str] | None:
         """The entities of the first forbidden contact active in ``data``, else None."""

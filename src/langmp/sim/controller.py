@@ -167,11 +167,6 @@ class CartesianController:
         ik_model = _ik_model()
         self._config = mink.Configuration(ik_model)
         self._ik = tcp_ik(self._config)
-        if ik_model.neq:
-            raise ValueError("the IK model has equality constraints, which command() ignores")
-        self._ik_data = self._config.data
-        self._ik_qpos = self._ik_data.qpos
-        """A view into the IK model's MjData (its buffers live as long as it does)."""
         self._velocity = np.zeros(ik_model.nv)
         self.reset(HOME_QPOS)
 
@@ -211,13 +206,8 @@ class CartesianController:
             pose[4:] = target[:3]
         else:
             pose = tcp_target(target, float(target[YAW]), out=self._pose)
-        velocity = self._ik_velocity(pose)
-        # mink's Configuration.integrate_inplace, without its wrapper: the IK model has no
-        # equality constraints, and the Jacobian of the next step needs comPos.
-        ik_model, ik_data = self._config.model, self._ik_data
-        mujoco.mj_integratePos(ik_model, self._ik_qpos, velocity, self.control_dt_s)
-        mujoco.mj_kinematics(ik_model, ik_data)
-        mujoco.mj_comPos(ik_model, ik_data)
+        velocity = self._ik.velocity(pose, self.control_dt_s)
+        self._config.integrate_inplace(velocity, self.control_dt_s)
         acceleration = (velocity[:7] - self._velocity[:7]) / self.control_dt_s
         self._velocity = velocity
         # mj_mulM has the same signature in MuJoCo 3.x and 4.x (mj_fullM does not).
@@ -227,15 +217,10 @@ class CartesianController:
         # Feed-forward folded into the set-point so the torque limit clamps the whole command:
         # kp (q_ik + (kd v + M a) / kp - q) - kd qdot = kp (q_ik - q) + kd (v - qdot) + M a.
         data.ctrl[self._act] = (
-            self._ik_qpos[:7]
+            self._config.data.qpos[:7]
             + (self.gains.damping * velocity[:7] + inertial) / self.gains.stiffness
         )
         data.ctrl[self._grip] = gripper_width_m(float(target[GRIPPER])) / 2.0
-
-    def _ik_velocity(self, pose_wxyz_xyz: FloatArray) -> FloatArray:
-        """The joint velocity of mink's IK step towards the TCP pose (``SiteIK``: the same QP,
-        without mink's per-call bookkeeping)."""
-        return self._ik.velocity(pose_wxyz_xyz, self.control_dt_s)
 
     def hold(self, data: mujoco.MjData, gripper_closure: float) -> None:
         """Hold the commanded configuration (no IK step), e.g. while waiting or after an abort.

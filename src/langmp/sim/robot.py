@@ -400,7 +400,7 @@ class SimRobot(WorldGroundTruth):
     def _watchdog(self, target: FloatArray) -> AbortReport | None:
         """An abort when the measured pose is off ``target`` (this tick's reference) by more
         than the tracking bounds, or a part of the arm touches what it must not."""
-        now = float(self.world.data.time)
+        now = self.world.time_s
         abort = tracking_abort(self._last_pose, target, now)
         if abort is not None:
             return abort

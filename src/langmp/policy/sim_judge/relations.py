@@ -121,22 +121,6 @@ class Demands:
         goals = tuple(leaf for leaf in leaves if not isinstance(leaf, Undisturbed))
         return cls(goals, stay, frozenset(untouchable), checker is not None)
 
-    def covering(
-        self, subtask: Subtask, obj: str | None, target: str | None
-    ) -> tuple[TaskChecker, ...]:
-        """The goal parts that check what ``subtask`` should achieve."""
-        return tuple(p for p in self.goals if covers(p, subtask, obj, target))
-
-    def min_lift_m(self, obj: str) -> float | None:
-        """How high the checker wants ``obj`` lifted, if it does."""
-        lifts = [p.min_lift_m for p in self.goals if isinstance(p, LiftedChecker) and p.obj == obj]
-        return lifts[0] if lifts else None
-
-    def near_m(self, obj: str) -> float | None:
-        """How near its place the checker wants ``obj``'s center, if it says."""
-        near = [p.max_distance_m for p in self.goals if isinstance(p, NearChecker) and p.obj == obj]
-        return near[0] if near else None
-
 
 def tolerance(part: TaskChecker, names: Mapping[str, str]) -> Tolerance:
     """What ``part`` allows, for wording its problems."""
