@@ -1,8 +1,8 @@
-"""LMP-Adapt's floors (issue 13), on the MuJoCo tabletop:
+"""LMP-Adapt's floors (issues 13 and 24), on the MuJoCo tabletop:
 
-    .venv/bin/python bench/adapt_latency.py                  # floors, then Tables II/III, 5 seeds
-    .venv/bin/python bench/adapt_latency.py --trials 1       # a quicker pass of the tables
-    .venv/bin/python bench/adapt_latency.py --no-tables      # the floors alone (about 2 minutes)
+    .venv/bin/python bench/adapt_latency.py                  # floors, sweep, Tables II/III
+    .venv/bin/python bench/adapt_latency.py --trials 1       # a quicker pass of sweep and tables
+    .venv/bin/python bench/adapt_latency.py --no-tables --no-sweep   # the floors alone
 
 1. Goal update: every new perception estimate that moves the goal is the robot's reference one
    control tick later (the reference at tick k + 1 is the new motion's sample, to 1e-9 m).
@@ -14,8 +14,17 @@
    loaded machine none of these is 0 even without a request (preemption, perception's renders);
    the check is that the request path stays under 100 ms (a wait would last the 3 s, or for
    ever) and that the hanging request is dropped when the motion ends.
-3. With simulated latency 1 s: weight updates applied at 0.9 Hz or more.
-4. The rule-based planner with adaptation (``lmp-adapt-jf``) against the same planner without
+3. Perception off the control thread: a real-time motion at the wall clock's own pace (1 wall
+   second per simulated second) whose looks are captured on the control thread and rendered
+   and perceived on their own; floor: 0 ticks that spent over a control period in perception,
+   and at least 90% of the 20 Hz looks used. Beside it, as the reference, the same motion with
+   its looks taken inline (every look tick is late by a render and perception).
+4. With simulated latency 1 s: weight updates applied at 0.9 Hz or more.
+5. The sweep: ``lmp-adapt-jf`` over Table III (and ``--sweep-tasks``) at simulated model
+   latencies 0.3, 1 and 3 s: success, reaction time (scripted change to the first changed
+   reference executed: the reactive lift's, whatever the latency), update rate and dropped
+   replies; floor: every reaction within 0.1 s.
+6. The rule-based planner with adaptation (``lmp-adapt-jf``) against the same planner without
    it (``lmp-jf``) on Table II's and Table III's tasks, seeds 0..trials-1, through the harness;
    the tables are printed whatever they are, with the run folder.
 """
@@ -23,6 +32,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import sys
 import tempfile
@@ -42,6 +52,7 @@ from langmp.agent.adapt.settings import AdaptSettings
 from langmp.agent.config import AgentConfig
 from langmp.agent.execution import execute_checked
 from langmp.agent.loop import observe_scene
+from langmp.agent.perceived import perceive_observation
 from langmp.config.options import MethodOptions
 from langmp.dmp import CartesianDMP
 from langmp.eval.harness import EvalSpec, run_eval
@@ -59,8 +70,10 @@ def _motion(
     plan: MotionPlan,
     settings: AdaptSettings,
     call: Any = None,
+    captured: bool = False,
 ) -> tuple[AdaptiveMotion, list[tuple[int, Any]]]:
-    """An adaptive motion of ``plan`` from where the arm is; ``call()`` answers each request."""
+    """An adaptive motion of ``plan`` from where the arm is; ``call()`` answers each request;
+    ``captured``: its looks are captured, and rendered and perceived off the control thread."""
     config = AgentConfig()
     perception = config.perception
     seen = observe_scene(robot, config, perception)
@@ -74,6 +87,15 @@ def _motion(
         perceived = observe_scene(robot, config, perception, last)
         return perceived.scene, perceived.observation.time_s
 
+    def capture(last: Any) -> Any:
+        render = robot.capture_observation((config.camera,))
+
+        def job() -> tuple[Any, float]:
+            perceived = perceive_observation(render(), config, perception, last)
+            return perceived.scene, perceived.observation.time_s
+
+        return job
+
     regenerate = None if call is None else (lambda scene, phase: call)
     motion = AdaptiveMotion(
         robot, anchored, start, seen.scene, dmp=CartesianDMP(),
@@ -81,8 +103,12 @@ def _motion(
         settings=settings, look=look, regenerate=regenerate,
         record=lambda event, **f: events.append((0, (event, f))),
         motion=MotionAdaptation(plan.label, 0.0),
+        captured_look=capture if captured else None,
     )  # fmt: skip
     return motion, events
+
+
+SWEEP_LATENCIES_S = (0.3, 1.0, 3.0)
 
 
 def _plan(goal_object: str, duration_s: float = 3.0) -> MotionPlan:
@@ -153,6 +179,64 @@ def loop_floor(kind: str) -> tuple[int, float, int, int, int, float, float, int,
     )  # fmt: skip
 
 
+def perception_floor(captured: bool) -> tuple[int, int, int, int, float]:
+    """(ticks over a period in perception, late ticks, ticks, looks used, motion s) of a 4 s
+    real-time motion at the wall clock's pace, its looks captured or taken inline."""
+    scene = get_task("banana-on-plate-obstacle-appears").scene(0)
+    plan = _plan("plate", 4.0)
+    settings = AdaptSettings(model_latency_s=None, regenerate=False)
+    with SimRobot(scene) as robot:
+        motion, _ = _motion(robot, plan, settings, None, captured)
+        start = robot.end_effector_state().planning_pose
+        run = execute_checked(robot, motion.current, start, on_step=motion.on_step)
+        assert run.result is not None, run.unsafe
+        ticks = len(run.result.measured_poses)
+        motion.finish(ticks)
+    m = motion.motion
+    return m.perception_late_ticks, m.late_ticks, ticks, m.looks, ticks / robot.control_rate_hz
+
+
+def sweep(trials: int, out: Path, selection: str, workers: int) -> bool:
+    """Success, reaction, update rate and dropped replies at each simulated latency; True if
+    every reaction came within 0.1 s."""
+    ok = True
+    print(f"sweep of the simulated model latency, lmp-adapt-jf, rule-based planner, {selection}, "
+          f"seeds 0..{trials - 1}: {out}")  # fmt: skip
+    for latency in SWEEP_LATENCIES_S:
+        spec = EvalSpec(
+            tasks=select_tasks(selection),
+            methods=parse_methods("lmp-adapt-jf"),
+            options=MethodOptions.parse(model="rule-based", model_latency=str(latency)),
+            trials=trials,
+            out=out / f"latency-{latency:g}",
+            workers=workers,
+            video_fps=None,
+        )
+        started = time.monotonic()
+        run_eval(spec)
+        records = [
+            json.loads(line)
+            for line in (spec.out / "results.jsonl").read_text("utf-8").splitlines()
+            if line.strip()
+        ]
+        adapt = [r["adapt"] for r in records if r.get("adapt")]
+        reactions = [a["reaction_latency_s"] for a in adapt if a["reaction_latency_s"] is not None]
+        rates = [a["update_rate_hz"] for a in adapt if a["requests"]]
+        success = sum(bool(r["success"]) for r in records)
+        worst = max(reactions, default=float("nan"))
+        mean = float(np.mean(reactions)) if reactions else float("nan")
+        rate = float(np.mean(rates)) if rates else 0.0
+        print(
+            f"  latency {latency:g} s: success {success}/{len(records)}; reaction over "
+            f"{len(reactions)} episodes: mean {mean:.3f} s, worst {worst:.3f} s (floor 0.1); "
+            f"update rate {rate:.2f} Hz; dropped {sum(a['dropped'] for a in adapt)} of "
+            f"{sum(a['requests'] for a in adapt)} requests; {time.monotonic() - started:.0f} s",
+            flush=True,
+        )
+        ok &= bool(reactions) and worst <= 0.1
+    return ok
+
+
 def rate_floor() -> tuple[float, int]:
     """(weight updates per second, updates) at 1 s of simulated latency, instant replies."""
     scene = get_task("banana-on-plate-obstacle-appears").scene(0)
@@ -188,18 +272,26 @@ def main() -> int:
     parser.add_argument("--trials", type=int, default=5)
     parser.add_argument("--no-tables", action="store_true")
     parser.add_argument("--no-floors", action="store_true")
+    parser.add_argument("--no-sweep", action="store_true")
+    parser.add_argument("--sweep-tasks", default="dynamic", help="the sweep's tasks")
     parser.add_argument("--tasks", default="moving,dynamic", help="the tables' tasks")
     parser.add_argument("--out", default=None, help="evaluation folder of the tables")
     parser.add_argument("--workers", type=int, default=1, help="parallel episodes of the tables")
     args = parser.parse_args()
     ok = True
+    out = Path(args.out) if args.out else Path(tempfile.mkdtemp(prefix="adapt-bench-"))
     if not args.no_floors:
         ok = floors()
+    if not args.no_sweep:
+        ok &= sweep(args.trials, out / "sweep", args.sweep_tasks, args.workers)
     if not args.no_tables:
-        out = Path(args.out) if args.out else Path(tempfile.mkdtemp(prefix="adapt-bench-"))
         print(f"Tables II and III, rule-based planner, seeds 0..{args.trials - 1}: {out}")
-        print(tables(args.trials, out, args.tasks, args.workers).split("## Table II", 1)[-1])
-    if not args.no_floors:
+        print(
+            tables(args.trials, out / "tables", args.tasks, args.workers).split("## Table II", 1)[
+                -1
+            ]
+        )
+    if not (args.no_floors and args.no_sweep):
         print("floors met" if ok else "a floor was missed")
     return 0 if ok else 1
 
@@ -220,6 +312,16 @@ def floors() -> bool:
             f"{1e3 * lag:.0f} ms, perception's renders and this machine's load included)"
         )
         ok &= path_ms < 100.0 and (kind == "none" or (requests >= 1 and dropped == 1))
+    for captured in (True, False):
+        perception, late, ticks, looks, span_s = perception_floor(captured)
+        how = "captured, rendered and perceived on their own thread" if captured else "inline"
+        print(
+            f"perception at the wall clock's pace, looks {how}: {perception} of {ticks} ticks "
+            f"over a period in perception, {late} behind the clock; {looks} looks used of "
+            f"{round(20 * span_s)} due" + (" (floor 0 and 90%)" if captured else " (reference)")
+        )
+        if captured:
+            ok &= perception == 0 and looks >= 0.9 * 20 * span_s
     rate, n = rate_floor()
     print(f"update rate at 1 s simulated latency: {rate:.2f} Hz over {n} updates (floor 0.9)")
     ok &= rate >= 0.9

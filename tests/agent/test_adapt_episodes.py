@@ -140,11 +140,30 @@ def test_an_adaptive_episode_records_its_adaptation(tmp_path: Path) -> None:
     assert adapt["model_latency_s"] == 0.3 and adapt["latency_mode"] == "simulated"
     assert "bottle appears" in summary["scene_script"]
     assert adapt["requests"] >= adapt["weight_updates"] >= 3
-    assert adapt["reaction_latency_s"] is not None and adapt["reaction_latency_s"] > 0.3
-    events = [json.loads(line)["event"] for line in (tmp_path / "run" / "transcript.jsonl").open()]
-    assert events.count("adapt.swap") == adapt["weight_updates"]
-    assert events.count("adapt.request") == adapt["requests"]
+    assert adapt["reaction_latency_s"] is not None and adapt["reaction_latency_s"] <= 0.1
+    events = [json.loads(line) for line in (tmp_path / "run" / "transcript.jsonl").open()]
+    names = [e["event"] for e in events]
+    assert names.count("adapt.swap") == adapt["weight_updates"]
+    assert names.count("adapt.request") == adapt["requests"]
+    reactions = [e for e in events if e["event"] == "adapt.react"]
+    assert reactions[0]["objects"] == ["bottle"] and "lifting over" in reactions[0]["what"]
     carry = adapt["motions"][adapt["change_motion"]]
-    assert carry["per_dof_diff"][2] > 0.0  # the re-generated carry changed its height
+    assert carry["per_dof_diff"][2] > 0.0  # the lifted carry changed its height
     assert sorted((tmp_path / "run").glob("adapt-*.npz"))
-    assert outcome.summary.success is not None
+    assert outcome.summary.success is True
+
+
+@pytest.mark.parametrize("latency_s", [3.0, 1000.0])
+def test_the_reactive_lift_clears_an_appearing_obstacle_whatever_the_model_latency(
+    tmp_path: Path, latency_s: float
+) -> None:
+    """1000 s: no reply is ever used, so the lift alone keeps the bottle untouched."""
+    task = get_task("ball-into-cup-obstacle-appears")
+    spec = PolicySpec.parse()
+    loop = adapt_loop(spec, MethodOptions(model_latency=latency_s))
+    outcome, _ = run_task_episode(
+        task, spec, 2, tmp_path / "run", video_fps=None, command=[], plots=False, loop=loop
+    )
+    adapt = json.loads((tmp_path / "run" / "summary.json").read_text())["adapt"]
+    assert adapt["reaction_latency_s"] is not None and adapt["reaction_latency_s"] <= 0.1
+    assert outcome.summary.success is True, outcome.summary.check

@@ -19,7 +19,9 @@ from langmp.agent.adapt.metrics import (
 from langmp.agent.adapt.records import AdaptSummary, MotionAdaptation, reaction
 from langmp.agent.adapt.requests import submit
 from langmp.agent.adapt.settings import AdaptSettings, LatencyMode, parse_model_latency
+from langmp.dmp import DMPParameters, cartesian_rollout
 from langmp.errors import InvalidInputError
+from langmp.trajectory import CartesianTrajectory
 
 
 def numpy_dtw(a: np.ndarray, b: np.ndarray) -> tuple[float, list[tuple[int, int]]]:
@@ -61,17 +63,22 @@ def test_a_change_of_timing_alone_is_forgiven_by_dtw_and_not_by_the_plain_sum() 
 
 
 def test_per_dof_changes_see_only_the_changed_dof() -> None:
-    original = np.zeros((5, 11))
-    adapted = original.copy()
-    adapted[2, 3:7] = 0.15  # lift z in the middle of the motion
     start = np.array([0.4, -0.2, 0.1, 0.0, 0.0])
-    goal = np.array([0.5, 0.2, 0.1, 0.0])
-    change = per_dof_changes(original, adapted, goal, 3.0, start)
+    planned = cartesian_rollout(
+        DMPParameters(np.zeros((5, 11)), np.array([0.5, 0.2, 0.1, 0.0]), 3.0), start,
+        n_samples=300,
+    )  # fmt: skip
+    positions = planned.positions.copy()
+    positions[:, 2] += 0.05 * np.sin(np.pi * planned.times_s / planned.times_s[-1])  # a lift
+    executed = CartesianTrajectory(
+        planned.times_s, positions, planned.velocities, planned.accelerations
+    )
+    change = per_dof_changes(planned, executed)
     assert change.plain[2] > 100.0  # cm accumulated over N_TIMESTEPS
     assert change.plain[0] == change.plain[1] == change.plain[3] == 0.0
     assert 0.0 < change.warped[2] <= change.plain[2]
     assert N_TIMESTEPS == 1000
-    same = per_dof_changes(original, original, goal, 3.0, start)
+    same = per_dof_changes(planned, planned)
     assert same.plain == same.warped == (0.0, 0.0, 0.0, 0.0)
 
 
@@ -121,3 +128,12 @@ def test_reaction_counts_only_changed_weights_asked_for_after_the_change() -> No
     summary = AdaptSummary("s", "simulated", 1.0, 20.0, [motion])
     assert reaction(summary, 1.5) == (2.5, 0)  # asked at 2.0: unchanged; at 3.0: changed
     assert reaction(summary, 3.5) == (None, 0)
+
+
+def test_reaction_counts_the_reactive_lift_too() -> None:
+    motion = MotionAdaptation("carry", 0.0, 6.0)
+    motion.swap_times_s, motion.swap_request_times_s, motion.swap_changed = [3.0], [2.0], [True]
+    motion.reaction_times_s = [1.552]
+    summary = AdaptSummary("s", "simulated", 1.0, 20.0, [motion])
+    assert reaction(summary, 1.5) == (0.052, 0)  # the lift, before the model's reply
+    assert reaction(summary, 1.6) == (1.4, 0)  # after the lift: the reply asked at 2.0

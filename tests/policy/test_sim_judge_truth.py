@@ -19,20 +19,25 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "suite"))
 
 import numpy as np
+import pytest
 from agreement import Episode, Harness, Judged, judge_step, listening
-from experts import Motion, across_yaw, episode, pick, xy
+from experts import Motion, across_yaw, episode, height_m, pick, xy, yaw
+from test_grasping_rows import CROWN_GRASP_Z_M
 from test_mechanisms_rows import PLUG_GRASP_Z_M, _tissue, _twist
 from test_moving_rows import _carry, _near_pear, _toward
 from test_tools_rows import _wipe_with_sponge
 
+from langmp.angles import half_turn_near
 from langmp.policy.judge import JudgeRequest
 from langmp.policy.sim_judge import SimJudge
 from langmp.policy.sim_judge.wording import cm
 from langmp.policy.subtask import parse_subtask
 from langmp.sim import SimRobot
+from langmp.sim.objects import SHIRT_HOOK_RADIUS_M, get_kind, shirt_stem_x_m
 from langmp.sim.objects.mechanisms import CAP_HINGE_SUFFIX
 from langmp.sim.scene_script import ScriptDriver
 from langmp.sim.scene_spec import SceneSpec
+from langmp.tasks.dynamic import DYNAMIC_TASKS, MOVING_TASKS
 from langmp.tasks.suite import get_task
 from langmp.tasks.table_one.mechanisms import BOTTLE, CHARGER, TISSUE
 
@@ -178,3 +183,71 @@ def test_a_partial_turn_of_the_cap_is_told_how_far_it_turned_and_not_asked_to_li
     assert 30 < degrees < 360, degrees
     assert f"it has turned {degrees} of the 360 degrees it needs" in text, text
     assert "held off" not in text, text
+
+
+_REACTIVE = tuple(t.name for t in (*MOVING_TASKS, *DYNAMIC_TASKS))
+
+
+def _lift(robot: SimRobot, scene: SceneSpec, name: str) -> None:
+    """Pick ``name`` up: a shirt by its hook's crown; anything else from above, across its
+    width or, if that does not lift it (a bottle beside a ball), with the hand's long side
+    toward the nearest other object."""
+    if name == "shirt":
+        s_yaw = yaw(robot, "shirt")
+        hook_m = shirt_stem_x_m(get_kind("shirt").size_m) + SHIRT_HOOK_RADIUS_M
+        crown = xy(robot, "shirt") + hook_m * np.array([np.cos(s_yaw), np.sin(s_yaw)])
+        turn = half_turn_near(s_yaw, float(np.arctan2(crown[1], crown[0])))
+        pick(robot, crown, CROWN_GRASP_Z_M, turn, 0.45)
+        return
+    at = xy(robot, name)
+    others = [xy(robot, o.name) - at for o in scene.objects if o.name != name]
+    nearest = min(others, key=lambda d: float(np.linalg.norm(d)))
+    toward = half_turn_near(
+        float(np.arctan2(nearest[1], nearest[0])), float(np.arctan2(at[1], at[0]))
+    )
+    start = robot.snapshot()
+    z0 = float(robot.ground_truth_object_poses()[name].position_m[2])
+    for turn in (across_yaw(robot, name), toward):
+        pick(robot, at, max(0.012, height_m(scene, name) / 2), turn)
+        if float(robot.ground_truth_object_poses()[name].position_m[2]) > z0 + 0.05:
+            return
+        robot.restore(start)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", _REACTIVE)
+def test_no_reactive_tasks_scripted_change_is_reported_as_the_robots_doing(name: str) -> None:
+    """The script slides the target, or puts down or takes away the obstacle, while the arm
+    lifts the carried object (or stands still): the judge never says the robot moved it."""
+    task = get_task(name)
+    scene = task.scene(1)
+    assert task.script is not None
+    script = task.script(scene, 1)
+    scripted = next(iter([*(m.object for m in script.motions), *(e.object for e in script.events)]))
+    carried = next(
+        iter([m.after_lift for m in script.motions] + [e.after_lift for e in script.events])
+    )
+    with SimRobot(scene) as robot:
+        driver = ScriptDriver(robot, script)
+        driver.attach()
+        checker = task.make_checker(scene)
+        checker.attach(robot)
+        judges = (SimJudge(robot, scene, checker), SimJudge(robot, scene, None))
+        before = robot.ground_truth_object_poses()[scripted].position_m.copy()
+        if carried is not None:
+            _lift(robot, scene, carried)
+        robot.hold(3.0)
+        after = robot.ground_truth_object_poses()[scripted].position_m
+        assert float(np.linalg.norm(after - before)) > 0.01  # the script did move it
+        text = f"GRASP({carried or scripted})"
+        label = next(o for o in scene.objects if o.name == scripted).resolved_label
+        for judge in judges:
+            verdict = judge.judge(
+                JudgeRequest(task.instruction, text, "", "", parsed_subtask=parse_subtask(text))
+            )
+            blamed = [
+                sentence
+                for sentence in (verdict.feedback or "").split(". ")
+                if label in sentence and ("was pushed" in sentence or "knocked over" in sentence)
+            ]
+            assert not blamed, (judge.checker, verdict.feedback)

@@ -82,3 +82,29 @@ def test_a_removed_obstacle_is_forgotten_once_its_place_is_seen_empty() -> None:
     forgotten, gone = without_vanished(later.scene, later.observation.frames["front"])
     assert gone == ("bottle",)
     assert "bottle" not in forgotten.names and "cup" in forgotten.names
+
+
+def test_an_obstacle_due_where_the_hand_is_waits_until_the_hand_has_left() -> None:
+    """It appears on the way, never inside the robot (where it would touch at once)."""
+    scene = get_task("banana-on-plate-obstacle-appears").scene(0)
+    with SimRobot(scene) as robot:
+        bottle_xy = next(o for o in scene.objects if o.name == "bottle").xy_m
+        robot.move_to(np.array([bottle_xy[0], bottle_xy[1], 0.12, 0.0, 0.0]), 1.5)
+        driver = ScriptDriver(
+            robot, SceneScript(events=(ObstacleEvent("bottle", ObstacleChange.APPEARS, 0.1),))
+        )
+        driver.attach()
+        t0 = robot.ground_truth_time_s()
+
+        def bottle() -> np.ndarray:
+            return robot.ground_truth_object_poses()["bottle"].position_m
+
+        robot.hold(0.5)
+        np.testing.assert_allclose(bottle(), PARKED_M, atol=0.01)  # it would stand in the hand
+        assert "bottle" not in driver.event_times_s
+        robot.move_to(np.array([bottle_xy[0], bottle_xy[1] - 0.3, 0.3, 0.0, 0.0]), 1.0)
+        robot.hold(0.2)
+        np.testing.assert_allclose(bottle()[:2], bottle_xy, atol=1e-3)
+        assert driver.event_times_s["bottle"] > t0 + 0.6  # it appeared once the hand had gone
+        pairs = [(c.entity_a, c.entity_b) for c in robot.ground_truth_contacts()]
+        assert [p for p in pairs if "bottle" in p] == [("bottle", "table")]

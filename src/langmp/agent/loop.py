@@ -481,7 +481,8 @@ class LMPAgent:
             outcome: AttemptOutcome | None = None
             outcomes: list[AttemptOutcome] = []
             executions: list[str] = []
-            for index, plan in enumerate(plans):
+            for index in range(len(plans)):
+                plan = self._sequence_plan(plans, index)
                 start = (
                     before.scene.end_effector.planning_pose if index == 0 else self._start_pose()
                 )
@@ -519,6 +520,11 @@ class LMPAgent:
                 raise PlanningError(f"sequence still unsafe after {retry} refinements")
             self._exhaust(record, retry)
             return
+
+    def _sequence_plan(self, plans: tuple[MotionPlan, ...], index: int) -> MotionPlan:
+        """The ``index``-th DMP of a D/F sequence as it is to run (LMP-Adapt re-generates the
+        later ones while earlier ones run)."""
+        return plans[index]
 
     # --- the steps both modes share -----------------------------------------------------------
 

@@ -39,7 +39,16 @@ def observe_scene(
     """One look through ``config.camera``: the observation, and the scene that ``perception``
     with ``config.detector`` derives from it and the measured end effector, merged with the
     ``last`` look (``track_scene``: held and hidden objects keep their estimates)."""
-    observation = robot.observe()
+    return perceive_observation(robot.observe(), config, perception, last)
+
+
+def perceive_observation(
+    observation: Observation,
+    config: AgentConfig,
+    perception: PerceptionConfig,
+    last: SceneState | None = None,
+) -> Perceived:
+    """``observe_scene`` of an observation already taken (say, rendered on another thread)."""
     if config.camera not in observation.frames:
         raise PlanningError(
             f"camera {config.camera!r} not on this robot; cameras: " + ", ".join(observation.frames)

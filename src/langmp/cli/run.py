@@ -519,7 +519,8 @@ def run_spec(spec: RunSpec, console: Console, *, recorded: Path | None = None) -
         console.print(f"[{style}]{escape(line.text)}[/{style}]" if style else escape(line.text))
 
     def call(record: PolicyCall) -> None:
-        console.print(f"  [dim]{escape(record.line())}[/dim]")
+        if not record.adapting:  # LMP-Adapt announces what its re-generations change
+            console.print(f"  [dim]{escape(record.line())}[/dim]")
 
     started = time.monotonic()
     try:

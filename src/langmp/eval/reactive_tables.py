@@ -131,9 +131,11 @@ def reactive_markdown(
             units = ", ".join(f"{d} ({u})" for d, u in zip(_DOFS, PER_DOF_UNITS, strict=True))
             lines += [
                 "",
-                "Per-DoF change over 1000 timesteps between the motions of the original and the "
-                f"adapted weights, mean ± std over episodes: {units}; plain, then after DTW. "
-                "Reaction: from the scene change to the first adapted sample executed.",
+                "Per-DoF change over 1000 timesteps between the reference first planned and the "
+                "one executed (goal updates, re-generated plans and the reactive lift), mean ± "
+                f"std over episodes: {units}; plain, then after DTW. Reaction: from the scene "
+                "change to the first changed reference executed (the reactive lift's, or a "
+                "re-generation asked for after the change).",
                 "",
                 "| task | method | "
                 + " | ".join(_DOFS)

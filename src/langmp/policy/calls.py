@@ -7,7 +7,8 @@ to an optional listener, so the agent can show progress without knowing which po
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from contextvars import ContextVar
+from dataclasses import dataclass, replace
 from typing import Any
 
 from langmp.models import ModelReply
@@ -25,6 +26,9 @@ class PolicyCall:
     output_tokens: int | None = None
     corrections: int = 0
     cost_usd: float | None = None
+    adapting: bool = False
+    """Made by LMP-Adapt while a motion runs (a re-generation), not by a step of Algorithm 1:
+    the console shows the adaptation's own lines instead."""
 
     def line(self) -> str:
         tokens = ""
@@ -35,6 +39,9 @@ class PolicyCall:
 
 
 CallListener = Callable[[PolicyCall], None]
+
+ADAPTING: ContextVar[bool] = ContextVar("langmp_adapting", default=False)
+"""Set by LMP-Adapt's request thread: the calls it makes are re-generations."""
 
 
 def call_from_reply(role: str, reply: ModelReply[Any], summary: str) -> PolicyCall:
@@ -54,4 +61,4 @@ def call_from_reply(role: str, reply: ModelReply[Any], summary: str) -> PolicyCa
 
 def notify(listener: CallListener | None, call: PolicyCall) -> None:
     if listener is not None:
-        listener(call)
+        listener(replace(call, adapting=True) if ADAPTING.get() else call)

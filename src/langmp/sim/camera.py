@@ -147,6 +147,10 @@ class CameraRenderer:
     def camera_names(self) -> tuple[str, ...]:
         return tuple(self._cameras)
 
+    @property
+    def labels(self) -> tuple[str, ...]:
+        return self._labels
+
     def camera(self, name: str) -> CameraSpec:
         try:
             return self._cameras[name]

@@ -5,7 +5,9 @@ A script is frozen data drawn from the seed; ``ScriptDriver`` plays it on a ``Si
 control tick as a function of simulated time, so a snapshot restored to an earlier time replays
 it exactly. A moving object is kinematic (its free joint's x, y and their velocities are set
 each tick, or a fixed kind's body is moved) until the arm touches it; from then on physics
-alone moves it. A parked obstacle waits below the floor, out of every camera's view.
+alone moves it. A parked obstacle waits below the floor, out of every camera's view. An
+obstacle due to appear where it would overlap the arm or what the arm holds waits until it
+would not: it appears on the way, as a person would set it down, never inside the robot.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ import numpy as np
 
 from langmp.arrays import FloatArray
 from langmp.sim.assets.panda import LINK_PREFIX
+from langmp.sim.world import TABLE
 
 if TYPE_CHECKING:
     from langmp.sim.robot import SimRobot
@@ -27,6 +30,8 @@ if TYPE_CHECKING:
 
 PARKED_M: Final = (0.4, 0.0, -2.0)
 """Where an absent obstacle waits: under the floor, which hides it from the cameras."""
+TOUCH_MARGIN_M: Final = 0.005
+"""How far apart an appearing obstacle's box and anything else's must be for it to appear."""
 LIFTED_M: Final = 0.03
 """How far above its start an object counts as lifted (a script's ``after_lift`` clock)."""
 
@@ -270,6 +275,8 @@ class ScriptDriver:
             previous = self._present.get(event.object)
             if previous == present and present:
                 continue
+            if present and previous is not True and self._would_touch(event.object):
+                present = False  # it waits until it can stand there without touching anything
             self._place(event.object, present)  # a parked obstacle is held there every tick
             if previous is not None and previous != present:  # a change, not the first placement
                 if present is (event.change is ObstacleChange.APPEARS):
@@ -278,6 +285,24 @@ class ScriptDriver:
                     self.event_times_s.pop(event.object, None)  # a restore undid it
             self._present[event.object] = present
         mujoco.mj_kinematics(model, data)
+
+    def _would_touch(self, name: str) -> bool:
+        """Whether ``name`` set at its scene pose now would overlap anything but the table (the
+        geoms' world-aligned bounding boxes, ``TOUCH_MARGIN_M`` apart)."""
+        world = self.robot.world
+        model, data = world.model, world.data
+        self._place(name, True)
+        mujoco.mj_kinematics(model, data)
+        low, high = _geom_boxes(model, data)
+        self._place(name, False)
+        mujoco.mj_kinematics(model, data)
+        own = world.geom_entity == self._entity[name]
+        others = ~own & (world.geom_entity != self._entity[TABLE]) & (model.geom_bodyid != 0)
+        if not np.any(own) or not np.any(others):
+            return False
+        lo, hi = low[own].min(axis=0) - TOUCH_MARGIN_M, high[own].max(axis=0) + TOUCH_MARGIN_M
+        overlap = np.all((low[others] <= hi) & (high[others] >= lo), axis=1)
+        return bool(np.any(overlap))
 
     def _place(self, name: str, present: bool) -> None:
         data, model = self.robot.world.data, self.robot.world.model
@@ -290,3 +315,13 @@ class ScriptDriver:
         data.qpos[q : q + 3] = position
         data.qpos[q + 3 : q + 7] = self._scene_quat[name]
         data.qvel[v : v + 6] = 0.0
+
+
+def _geom_boxes(model: mujoco.MjModel, data: mujoco.MjData) -> tuple[FloatArray, FloatArray]:
+    """Every geom's world-aligned bounding box (ngeom, 3) low and high corners, from its local
+    box ``geom_aabb`` and its pose."""
+    center_local, half_local = model.geom_aabb[:, :3], model.geom_aabb[:, 3:]
+    rotation = data.geom_xmat.reshape(-1, 3, 3)
+    center = data.geom_xpos + np.einsum("gij,gj->gi", rotation, center_local)
+    half = np.einsum("gij,gj->gi", np.abs(rotation), half_local)
+    return center - half, center + half

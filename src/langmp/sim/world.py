@@ -381,6 +381,8 @@ class World:
                 names.append(entity)
             body_entity[b] = names.index(entity)
         self.entity_names = tuple(names)
+        self.geom_entity = body_entity[self.model.geom_bodyid]
+        """Each geom's index into ``entity_names``."""
         self.geom_object_ids = body_object[self.model.geom_bodyid].astype(np.int32)
         self.contacts = ContactRecorder(self.model, body_entity, names)
         self._named: tuple[GroundTruthContact, ...] = ()

@@ -20,23 +20,33 @@ from numpy.typing import NDArray
 
 from langmp.agent.adapt.executor import AdaptiveMotion
 from langmp.agent.adapt.records import AdaptSummary, MotionAdaptation
-from langmp.agent.adapt.settings import AdaptSettings
+from langmp.agent.adapt.settings import AdaptSettings, LatencyMode
 from langmp.agent.execution import CheckedExecution, execute_checked
 from langmp.agent.loop import LMPAgent, observe_scene
+from langmp.agent.perceived import Perceived, perceive_observation
+from langmp.errors import PlanningError
 from langmp.perception import describe_scene
 from langmp.perception.scene import SceneState
 from langmp.perception.tracker import without_vanished
 from langmp.policy.anchored import AnchoredPlan
+from langmp.policy.calls import ADAPTING
 from langmp.policy.generator import GenerationRequest, Generator, MotionPlan, SequenceRequest
 from langmp.policy.motion_evidence import KEY_FRAMES_PER_MOTION
+from langmp.robot import CapturingRobot
 
 
 class _RememberingGenerator:
-    """The run's generator, remembering the last request (the template of re-generation)."""
+    """The run's generator, remembering the last request (the template of re-generation): a
+    subtask's, or in D/F the whole task's with the sequence it got and which DMP of it runs."""
 
     def __init__(self, inner: Generator) -> None:
         self.inner = inner
         self.last: GenerationRequest | None = None
+        self.sequence: SequenceRequest | None = None
+        self.plans: tuple[MotionPlan, ...] = ()
+        """The sequence as last re-generated (a DMP not started yet runs its newest version)."""
+        self.running = -1
+        """Which DMP of the sequence runs (counted by the agent)."""
 
     @property
     def name(self) -> str:
@@ -47,8 +57,23 @@ class _RememberingGenerator:
         return self.inner.generate(request)
 
     def generate_sequence(self, request: SequenceRequest) -> tuple[MotionPlan, ...]:
-        self.last = None  # D/F: no subtask to re-generate; the goal is still tracked
-        return self.inner.generate_sequence(request)
+        self.last = None
+        self.sequence, self.running = request, -1
+        self.plans = self.inner.generate_sequence(request)
+        return self.plans
+
+
+def newest_look(start: SceneState, scene: SceneState) -> SceneState:
+    """The objects as seen now, the arm as at the start, and what it holds now or held then as
+    it was at the start: a re-generation plans the same motion from the same start in the scene
+    as it has become (an object the arm carries has not moved by itself)."""
+    carried = {start.held_object, scene.held_object} - {None}
+    objects = tuple(
+        start.get(o.name) if o.name in carried and o.name in start.names else o
+        for o in scene.objects
+    )
+    return replace(scene, objects=objects, end_effector=start.end_effector,
+                   held_object=start.held_object, grasp=start.grasp)  # fmt: skip
 
 
 def regeneration_request(
@@ -60,19 +85,43 @@ def regeneration_request(
 ) -> GenerationRequest:
     """The subtask's request again with the newest look: the objects as seen now (what the arm
     holds as it was at the start), the start as it was, and the motion so far in words."""
-    start = template.scene
-    held = start.held_object
-    objects = tuple(
-        start.get(o.name) if held is not None and o.name == held and held in start.names else o
-        for o in scene.objects
-    )
-    now = replace(scene, objects=objects, end_effector=start.end_effector, held_object=held,
-                  grasp=start.grasp)  # fmt: skip
+    now = newest_look(template.scene, scene)
     progress = (
         f"\n\nThe arm is executing this subtask's DMP: it is at phase {phase:.2f} of its "
         f"duration ({phase * duration_s:.1f} of {duration_s:.1f} s), and the scene above is the "
         "newest look. Keep the goal; new weights replace the rest of the motion from where the "
         "arm is now."
+    )
+    return replace(template, scene=now, description=describe_scene(now) + progress, image=image)
+
+
+def _involved(template: GenerationRequest | None) -> tuple[str, ...]:
+    """The objects the subtask acts on (never obstacles to the reactive layer)."""
+    if template is None:
+        return ()
+    subtask = template.subtask
+    return tuple(n for n in (subtask.object, subtask.target) if n is not None)
+
+
+def sequence_regeneration_request(
+    template: SequenceRequest,
+    scene: SceneState,
+    image: NDArray[np.uint8],
+    index: int,
+    count: int,
+    phase: float,
+    duration_s: float,
+) -> SequenceRequest:
+    """D/F: the task's request again with the newest look (the arm as it was when the sequence
+    was planned, as ``regeneration_request``), and where the sequence is in words."""
+    now = newest_look(template.scene, scene)
+    progress = (
+        f"\n\nThe arm is executing DMP {index + 1} of the {count} of this sequence: it is at "
+        f"phase {phase:.2f} of that DMP's duration ({phase * duration_s:.1f} of "
+        f"{duration_s:.1f} s), the ones before it are done, and the scene above is the newest "
+        f"look. Give the whole sequence again, {count} DMPs from the same start: DMP "
+        f"{index + 1} replaces the rest of the running motion from where the arm is now, and "
+        "the later ones run as you give them."
     )
     return replace(template, scene=now, description=describe_scene(now) + progress, image=image)
 
@@ -92,8 +141,15 @@ class AdaptiveLMPAgent(LMPAgent):
             settings.tracking_rate_hz,
         )
         self._latest_image: NDArray[np.uint8] = np.zeros((1, 1, 3), dtype=np.uint8)
+        self._replanned: dict[int, tuple[MotionPlan, ...]] = {}
+        """D/F: each re-generated sequence by its running DMP's plan, until a motion ends."""
         if self.folder is not None:
             self.folder.summary.adapt = self.adapt
+
+    def _sequence_plan(self, plans: tuple[MotionPlan, ...], index: int) -> MotionPlan:
+        """D/F: a DMP not started yet runs as the last applied re-generation gave it."""
+        latest = self._remembering.plans
+        return latest[index] if len(latest) == len(plans) else plans[index]
 
     def _record(self, event: str, **fields: Any) -> None:
         if self.folder is not None:
@@ -107,8 +163,7 @@ class AdaptiveLMPAgent(LMPAgent):
         motion = MotionAdaptation(anchored.plan.label or "motion", started_s=0.0)
         self.adapt.motions.append(motion)
 
-        def look(last: SceneState | None) -> tuple[SceneState, float]:
-            perceived = observe_scene(self.robot, self.config, self.perception, last)
+        def seen(perceived: Perceived) -> tuple[SceneState, float]:
             self._latest_image = perceived.image
             frame = perceived.observation.frames[self.config.camera]
             scene, gone = without_vanished(perceived.scene, frame)
@@ -118,14 +173,60 @@ class AdaptiveLMPAgent(LMPAgent):
             self._scene = scene  # the newest look, which the next one merges into
             return scene, perceived.observation.time_s
 
+        def look(last: SceneState | None) -> tuple[SceneState, float]:
+            return seen(observe_scene(self.robot, self.config, self.perception, last))
+
+        captured_look = None
+        robot = self.robot
+        if self.settings.mode is LatencyMode.REAL_TIME and isinstance(robot, CapturingRobot):
+
+            def capture(last: SceneState | None) -> Callable[[], tuple[SceneState, float]]:
+                render = robot.capture_observation((self.config.camera,))
+                return lambda: seen(
+                    perceive_observation(render(), self.config, self.perception, last)
+                )
+
+            captured_look = capture
+
+        remembering = self._remembering
         regenerate = None
+        generator = remembering.inner
+        duration = anchored.parameters.duration_s
+        sequence = remembering.sequence if template is None else None
+        if sequence is not None:
+            remembering.running += 1
+        if self.settings.regenerate and sequence is not None:
+            index, count = remembering.running, len(remembering.plans)
+
+            def regenerate_sequence(scene: SceneState, phase: float) -> Callable[[], MotionPlan]:
+                request = sequence_regeneration_request(
+                    sequence, scene, self._latest_image, index, count, phase, duration
+                )
+
+                def call() -> MotionPlan:
+                    ADAPTING.set(True)
+                    plans = generator.generate_sequence(request)
+                    if len(plans) != count:
+                        raise PlanningError(
+                            f"the re-generated sequence has {len(plans)} DMPs, the running one "
+                            f"{count}: kept the running one"
+                        )
+                    self._replanned[id(plans[index])] = plans
+                    return plans[index]
+
+                return call
+
+            regenerate = regenerate_sequence
         if self.settings.regenerate and template is not None:
-            generator = self._remembering.inner
-            duration = anchored.parameters.duration_s
 
             def regenerate(scene: SceneState, phase: float) -> Callable[[], MotionPlan]:
                 request = regeneration_request(template, scene, self._latest_image, phase, duration)
-                return lambda: generator.generate(request)
+
+                def call() -> MotionPlan:
+                    ADAPTING.set(True)  # the request's own thread: its calls are re-generations
+                    return generator.generate(request)
+
+                return call
 
         adaptive = AdaptiveMotion(
             self.robot,
@@ -140,6 +241,9 @@ class AdaptiveLMPAgent(LMPAgent):
             regenerate=regenerate,
             record=self._record,
             motion=motion,
+            involved=_involved(template),
+            announce=lambda line: self._say(f"  [{line}]"),
+            captured_look=captured_look,
         )
         listening = self.judge is not None
         if listening:
@@ -153,6 +257,10 @@ class AdaptiveLMPAgent(LMPAgent):
                 self.robot.remove_frame_listener(frames.append)
         ticks = len(run.result.measured_poses) if run.result is not None else 0
         adaptive.finish(ticks)
+        replanned = self._replanned.get(id(adaptive.plan))
+        if replanned is not None:  # the later DMPs as the applied reply gave them
+            remembering.plans = replanned
+        self._replanned.clear()
         self.adapt.tally()
         self._save_reference(adaptive)
         return run

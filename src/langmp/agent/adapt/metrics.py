@@ -1,10 +1,11 @@
-"""Table III's per-DoF change: how far the adapted weights moved the motion, and how much of
-that is timing rather than path.
+"""Table III's per-DoF change: how far adaptation moved the motion, and how much of that is
+timing rather than path.
 
-Both motions are rolled out from the same start to the same goal over ``N_TIMESTEPS`` samples,
-one from the original weights and one from the adapted ones. ``plain`` accumulates the absolute
-difference timestep by timestep; ``warped`` accumulates it along the dynamic-time-warping path
-(``dtaidistance``), which forgives a change of speed along the same path.
+The reference first planned and the reference executed (stitched from every replacement: goal
+updates, new weights, the reactive lift) are each resampled to ``N_TIMESTEPS`` over their own
+span. ``plain`` accumulates the absolute difference timestep by timestep; ``warped``
+accumulates it along the dynamic-time-warping path (``dtaidistance``), which forgives a change
+of speed along the same path.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ from numpy.typing import ArrayLike
 
 from langmp.arrays import FloatArray
 from langmp.constants import GRIPPER
-from langmp.dmp import CartesianDMP, DMPParameters, cartesian_rollout
+from langmp.trajectory import CartesianTrajectory
 
 N_TIMESTEPS: Final = 1000
 PER_DOF_UNITS: Final = ("cm", "cm", "cm", "rad")
@@ -53,22 +54,18 @@ def warped_difference(a: ArrayLike, b: ArrayLike) -> float:
     return float(np.abs(x[path[:, 0]] - y[path[:, 1]]).sum())
 
 
-def per_dof_changes(
-    original_weights: FloatArray,
-    adapted_weights: FloatArray,
-    goal: FloatArray,
-    duration_s: float,
-    start_pose: ArrayLike,
-    dmp: CartesianDMP = CartesianDMP(),
-) -> PerDofChange:
-    """The per-DoF change between the motions of two weight sets (same start, goal and T)."""
-    rolled = [
-        cartesian_rollout(
-            DMPParameters(w, goal, duration_s), start_pose, dmp, n_samples=N_TIMESTEPS
-        )
-        for w in (original_weights, adapted_weights)
+def resampled(trajectory: CartesianTrajectory, n: int = N_TIMESTEPS) -> FloatArray:
+    """x, y, z (cm) and yaw (rad) at ``n`` evenly spaced times over the trajectory (n, 4)."""
+    times = np.linspace(trajectory.times_s[0], trajectory.times_s[-1], n)
+    columns = [
+        np.interp(times, trajectory.times_s, trajectory.positions[:, d]) for d in range(GRIPPER)
     ]
-    a, b = (r.positions[:, :GRIPPER] * _SCALE for r in rolled)
+    return np.stack(columns, axis=1) * _SCALE
+
+
+def per_dof_changes(planned: CartesianTrajectory, executed: CartesianTrajectory) -> PerDofChange:
+    """The per-DoF change between the reference first planned and the one executed."""
+    a, b = resampled(planned), resampled(executed)
     if np.allclose(a, b, rtol=0.0, atol=1e-12):
         zero = (0.0, 0.0, 0.0, 0.0)
         return PerDofChange(zero, zero)

@@ -22,6 +22,9 @@ class MotionAdaptation:
     subtask: str
     started_s: float
     ended_s: float = 0.0
+    looks: int = 0
+    """Looks used while it ran (``AdaptSettings.tracking_rate_hz`` of them per second, less
+    those a slow render made late)."""
     goal_updates: int = 0
     weight_updates: int = 0
     """Replies whose weights were installed (each replaces the remaining motion)."""
@@ -32,6 +35,10 @@ class MotionAdaptation:
     """Requests in flight, or replies not yet released, when the motion ended."""
     refused: int = 0
     """Replacements the envelope refused (the running motion went on)."""
+    reactions: int = 0
+    """Looks at which the reactive layer began steering around an obstacle."""
+    reaction_times_s: list[float] = field(default_factory=list)
+    """When each of those steered samples first executed."""
     swap_times_s: list[float] = field(default_factory=list)
     """When each weight update's first sample executed."""
     swap_request_times_s: list[float] = field(default_factory=list)
@@ -44,6 +51,9 @@ class MotionAdaptation:
     """Real time only: control ticks that ran more than one period behind the wall clock."""
     stalled_ticks: int = 0
     """Real time only: ticks whose own work (camera frames aside) took over one period."""
+    perception_late_ticks: int = 0
+    """Real time only: ticks that spent over one period in perception on the control thread
+    (looks taken inline; a robot that captures renders them on a thread of their own)."""
     request_stalls: int = 0
     """Ticks whose request path (send, poll, take a reply) took over one control period: the
     control loop waiting on a model. The design keeps it 0."""
@@ -66,10 +76,12 @@ class AdaptSummary:
     goal_updates: int = 0
     weight_updates: int = 0
     shape_changes: int = 0
+    reactions: int = 0
     requests: int = 0
     dropped: int = 0
     late_ticks: int = 0
     stalled_ticks: int = 0
+    perception_late_ticks: int = 0
     request_stalls: int = 0
     update_rate_hz: float = 0.0
     """Weight updates per second of simulated time, from each motion's first request to its
@@ -97,10 +109,12 @@ class AdaptSummary:
             "goal_updates": self.goal_updates,
             "weight_updates": self.weight_updates,
             "shape_changes": self.shape_changes,
+            "reactions": self.reactions,
             "requests": self.requests,
             "dropped": self.dropped,
             "late_ticks": self.late_ticks,
             "stalled_ticks": self.stalled_ticks,
+            "perception_late_ticks": self.perception_late_ticks,
             "request_stalls": self.request_stalls,
             "update_rate_hz": self.update_rate_hz,
             "reaction_latency_s": self.reaction_latency_s,
@@ -114,19 +128,21 @@ class AdaptSummary:
         self.goal_updates = sum(x.goal_updates for x in m)
         self.weight_updates = sum(x.weight_updates for x in m)
         self.shape_changes = sum(x.shape_changes for x in m)
+        self.reactions = sum(x.reactions for x in m)
         self.requests = sum(x.requests for x in m)
         self.dropped = sum(x.dropped for x in m)
         self.late_ticks = sum(x.late_ticks for x in m)
         self.stalled_ticks = sum(x.stalled_ticks for x in m)
+        self.perception_late_ticks = sum(x.perception_late_ticks for x in m)
         self.request_stalls = sum(x.request_stalls for x in m)
         span = sum(x.shaping_s for x in m)
         self.update_rate_hz = round(self.weight_updates / span, 4) if span > 0 else 0.0
 
 
 def reaction(summary: AdaptSummary, change_s: float) -> tuple[float | None, int | None]:
-    """From a scene change at ``change_s`` to the first sample executed of new weights asked for
-    after it (a look that could see it), and the motion it was in; else (None, the motion during
-    the change, or None)."""
+    """From a scene change at ``change_s`` to the first changed reference executed after it:
+    the reactive layer's steering, or new weights asked for after it (a look that could see
+    it); and the motion it was in. Else (None, the motion during the change, or None)."""
     after = [
         (swap, i)
         for i, m in enumerate(summary.motions)
@@ -134,6 +150,11 @@ def reaction(summary: AdaptSummary, change_s: float) -> tuple[float | None, int 
             m.swap_times_s, m.swap_request_times_s, m.swap_changed, strict=True
         )
         if changed and asked >= change_s
+    ] + [
+        (steered, i)
+        for i, m in enumerate(summary.motions)
+        for steered in m.reaction_times_s
+        if steered >= change_s
     ]
     if after:
         swap, index = min(after)

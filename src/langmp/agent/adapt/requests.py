@@ -1,11 +1,12 @@
-"""Model requests that never block the control loop, and the clock that releases their replies.
+"""Model requests and looks that never block the control loop, and the clock that releases their
+replies.
 
-Each request runs on its own daemon thread (one that never returns holds nothing up, not even
-the interpreter's exit). ``Pending.released`` says whether the control loop may use the reply
-now: with simulated latency, once ``latency_s`` of simulated time has passed since the request
-and the reply exists; in real time, as soon as it exists. ``WallPacer`` keeps simulated time
-from running ahead of the wall clock (real-time mode) and counts the ticks that fell behind it
-or stalled.
+Each runs on its own daemon thread (one that never returns holds nothing up, not even the
+interpreter's exit). ``Pending.released`` says whether the control loop may use the reply now:
+with simulated latency, once ``latency_s`` of simulated time has passed since the request and
+the reply exists; in real time, as soon as it exists. ``WallPacer`` keeps simulated time from
+running ahead of the wall clock (real-time mode) and counts the ticks that fell behind it or
+stalled.
 """
 
 from __future__ import annotations
@@ -57,26 +58,31 @@ def submit(call: Callable[[], T], sent_s: float, latency_s: float | None) -> Pen
     """Run ``call`` on a daemon thread; the returned ``Pending`` holds its reply."""
     pending: Pending[T] = Pending(sent_s, latency_s)
 
-    def work() -> None:
-        try:
-            reply = call()
-        except BaseException as error:  # handed to the control loop, which records it
-            pending._finish(None, error)
-        else:
-            pending._finish(reply, None)
-
-    threading.Thread(target=work, name="lmp-adapt-request", daemon=True).start()
+    threading.Thread(
+        target=_run, args=(call, pending), name="lmp-adapt-request", daemon=True
+    ).start()
     return pending
+
+
+def _run(call: Callable[[], T], pending: Pending[T]) -> None:
+    try:
+        reply = call()
+    except BaseException as error:  # handed to the control loop, which records it
+        pending._finish(None, error)
+    else:
+        pending._finish(reply, None)
 
 
 class WallPacer:
     """Holds simulated time to the wall clock: ``tick(sim_s)`` sleeps until the wall clock has
     reached it (times ``scale`` wall seconds per simulated second).
 
-    Two counts: ``late_ticks`` ran more than one control period behind that clock, for any
+    Three counts: ``late_ticks`` ran more than one control period behind that clock, for any
     reason (a slow machine, perception's renders); ``stalled_ticks`` took longer than one period
-    of their own, not counting the ``sensing_s`` spent taking a camera frame. A control loop
-    that waited for a model would stall; one that never waits does not.
+    of their own, not counting the ``sensing_s`` spent taking a camera frame; and
+    ``perception_late_ticks`` spent more than a period on the control thread in perception (a
+    look taken inline; a captured look costs a copy of the state). A control loop that waited
+    for a model would stall; one that never waits does not.
     """
 
     def __init__(self, sim_start_s: float, period_s: float, scale: float = 1.0) -> None:
@@ -87,6 +93,7 @@ class WallPacer:
         self._last_s = self.wall_start_s
         self.late_ticks = 0
         self.stalled_ticks = 0
+        self.perception_late_ticks = 0
         self.ticks = 0
         self.worst_lag_s = 0.0
         self.worst_tick_s = 0.0
@@ -98,6 +105,8 @@ class WallPacer:
         self.worst_tick_s = max(self.worst_tick_s, own)
         if own > self.period_s:
             self.stalled_ticks += 1
+        if sensing_s > self.period_s:
+            self.perception_late_ticks += 1
         due = self.wall_start_s + (sim_s - self.sim_start_s) * self.scale
         lag = now - due
         self.worst_lag_s = max(self.worst_lag_s, lag)

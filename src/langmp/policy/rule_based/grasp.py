@@ -135,3 +135,55 @@ HANG_REFUSAL: Final = (
     "the rule-based planner cannot hang things: perception reports each object's box, not the "
     "hook or loop it hangs by, nor the bar of what it would hang on"
 )
+
+
+ROUND_GRASP_CLEARANCE_M: Final = 0.02
+"""Gap the hand keeps from a tall neighbour when it comes down on a round object; below it the
+grasp turns to the yaw that keeps the hand farthest from its neighbours."""
+ROUND_GRASP_YAWS: Final = 24
+"""Candidate yaws over a half turn for a round object's grasp."""
+
+
+def hand_gap_m(
+    center_xy_m: FloatArray, yaw_rad: float, tool: ToolGeometry, neighbour: SceneObject
+) -> float:
+    """Gap (m, < 0: overlap) in the plane between the hand's footprint at ``center_xy_m`` and
+    ``yaw_rad`` (``hand_width_m`` along the closing direction, base y at yaw 0, by
+    ``hand_depth_m``) and ``neighbour``'s footprint disk."""
+    offset = np.asarray(neighbour.position_m[:2], dtype=np.float64) - center_xy_m
+    c, s = math.cos(yaw_rad), math.sin(yaw_rad)
+    across = abs(-s * offset[0] + c * offset[1]) - tool.hand_width_m / 2
+    along = abs(c * offset[0] + s * offset[1]) - tool.hand_depth_m / 2
+    outside = (
+        math.hypot(max(across, 0.0), max(along, 0.0))
+        if max(across, along) > 0
+        else max(across, along)
+    )
+    radius = float(np.hypot(neighbour.extent_m[0], neighbour.extent_m[1]) / 2)
+    return outside - radius
+
+
+def round_grasp_yaw(
+    obj: SceneObject,
+    neighbours: tuple[SceneObject, ...],
+    tool: ToolGeometry,
+    current_yaw_rad: float,
+    hand_bottom_z_m: float,
+) -> float:
+    """The yaw to come down on a round object with: the current one while the hand keeps
+    ``ROUND_GRASP_CLEARANCE_M`` from every neighbour whose top reaches ``hand_bottom_z_m``;
+    else, of ``ROUND_GRASP_YAWS`` over a half turn, the one farthest from them (ties: the
+    smaller wrist turn), on the half turn nearer the current yaw."""
+    tall = [n for n in neighbours if n.name != obj.name and n.top_height_m > hand_bottom_z_m]
+    center = np.asarray(obj.position_m[:2], dtype=np.float64)
+
+    def gap(yaw: float) -> float:
+        return min((hand_gap_m(center, yaw, tool, n) for n in tall), default=math.inf)
+
+    if gap(current_yaw_rad) >= ROUND_GRASP_CLEARANCE_M:
+        return current_yaw_rad
+    candidates = [
+        half_turn_near(current_yaw_rad + math.pi * i / ROUND_GRASP_YAWS, current_yaw_rad)
+        for i in range(ROUND_GRASP_YAWS)
+    ]
+    return max(candidates, key=lambda y: (round(gap(y), 4), -abs(y - current_yaw_rad)))

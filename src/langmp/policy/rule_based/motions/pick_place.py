@@ -24,6 +24,7 @@ from langmp.policy.rule_based.grasp import (
     fixture_yaw,
     grasp_dyaw,
     rim_grasp,
+    round_grasp_yaw,
     seam_pinch,
 )
 from langmp.policy.rule_based.motions.context import (
@@ -60,7 +61,6 @@ def grasp(ctx: MotionContext) -> BuiltPath:
     if rim is not None:
         return _grasp_rim(ctx, obj, builder, rim)
     fitted = grasp_dyaw(obj, ctx.robot.tool, float(start[YAW]))
-    dyaw = ctx.keep_yaw(obj) if fitted is None else fitted
     grasp_z = max(float(obj.top_height_m) - 0.03, float(obj.position_m[2]), ctx.min_z + 0.001)
     if seam_pinch(obj, ctx.robot.tool):
         grasp_z = float(obj.top_height_m) - SEAM_BELOW_TOP_M
@@ -68,6 +68,20 @@ def grasp(ctx: MotionContext) -> BuiltPath:
         ctx.min_z,
         grasp_z - RETRY_DEEPER_M * ctx.correction.generic_rounds + ctx.dz_m,
     )
+    if (
+        fitted is None
+    ):  # round: any yaw grasps it, so the one that keeps the hand off its neighbours
+        yaw = round_grasp_yaw(
+            obj, ctx.scene.objects, ctx.robot.tool, float(start[YAW]),
+            grasp_z + ctx.robot.tool.palm_above_tcp_m,
+        )  # fmt: skip
+        dyaw = (
+            ctx.keep_yaw(obj)
+            if yaw == float(start[YAW])
+            else float(wrap_half_turn(yaw - object_yaw(obj)))
+        )
+    else:
+        dyaw = fitted
     goal = anchor_goal(obj, grasp_z - float(obj.position_m[2]), dyaw, float(start[YAW]))
     travel_above(builder, ctx, xy_m(obj), float(goal[YAW]), float(obj.top_height_m))
     builder.move_to(goal, speed_m_s=APPROACH_SPEED_M_S).mark(
