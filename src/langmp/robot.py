@@ -457,17 +457,17 @@ class Robot(Protocol[SnapshotT]):
 @runtime_checkable
 class CapturingRobot(Protocol):
     """A robot whose look can be split: ``capture_observation`` copies what its cameras see now,
-    quickly, on the control thread, and returns the call that renders that copy into an
-    ``Observation`` on a thread of its own. LMP-Adapt's real-time looks use it, so the control
-    loop never waits for a render; a robot without it is looked at inline."""
+    quickly, on the control thread, as a call that can be pickled; made in another process, it
+    renders that copy into an ``Observation`` there. LMP-Adapt's real-time looks use it, so the
+    control loop never waits for a render or for perception (both hold Python's global lock,
+    which a thread would share); a robot without it is looked at inline."""
 
     def capture_observation(
         self, cameras: tuple[str, ...] | None = None
     ) -> Callable[[], Observation]:
-        """The state the cameras see now, and the call that renders ``cameras`` (all by
-        default) from it, once, on any thread, while the arm moves on.
+        """The state ``cameras`` (all by default) see now, as a picklable call that renders it.
 
         Raises:
-            InvalidInputError: the last capture has not been rendered yet; a camera is unknown.
+            UnknownNameError: a camera is not on this robot.
         """
         ...

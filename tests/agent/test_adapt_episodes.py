@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from langmp.agent.adapt.executor import AdaptiveMotion
+from langmp.agent.adapt.looks import ProcessLooks, take_look
 from langmp.agent.adapt.records import MotionAdaptation
 from langmp.agent.adapt.settings import AdaptSettings
 from langmp.agent.config import AgentConfig
@@ -35,7 +36,11 @@ pytestmark = pytest.mark.slow
 
 
 def _adaptive(
-    robot: SimRobot, plan: MotionPlan, settings: AdaptSettings, call: Any = None
+    robot: SimRobot,
+    plan: MotionPlan,
+    settings: AdaptSettings,
+    call: Any = None,
+    looks: ProcessLooks | None = None,
 ) -> AdaptiveMotion:
     config = AgentConfig()
     seen = observe_scene(robot, config, config.perception)
@@ -51,6 +56,7 @@ def _adaptive(
         settle_tolerance=config.settle_tolerance, settings=settings, look=look,
         regenerate=None if call is None else (lambda scene, phase: call),
         record=lambda event, **fields: None, motion=MotionAdaptation("test", 0.0),
+        process_looks=None if looks is None else (looks, lambda look: (look.scene, look.time_s)),
     )  # fmt: skip
 
 
@@ -167,3 +173,47 @@ def test_the_reactive_lift_clears_an_appearing_obstacle_whatever_the_model_laten
     adapt = json.loads((tmp_path / "run" / "summary.json").read_text())["adapt"]
     assert adapt["reaction_latency_s"] is not None and adapt["reaction_latency_s"] <= 0.1
     assert outcome.summary.success is True, outcome.summary.check
+
+
+def test_real_time_looks_come_from_their_own_process_as_the_same_looks() -> None:
+    scene = get_task("banana-on-plate-obstacle-appears").scene(0)
+    plan = _plan("plate", 3.0)
+    config = AgentConfig()
+    with SimRobot(scene) as robot:
+        looks = ProcessLooks(robot, config, config.perception)
+        try:
+            inline = take_look(robot.capture_observation(("front",)), config, None)
+            first = looks.start(None, 0.0)
+            assert first.wait(120.0)
+            there = first.result()  # the same look, rendered and perceived there
+            assert there.scene.names == inline.scene.names and there.time_s == inline.time_s
+            for a, b in zip(there.scene.objects, inline.scene.objects, strict=True):
+                np.testing.assert_array_equal(a.position_m, b.position_m)
+                np.testing.assert_array_equal(a.extent_m, b.extent_m)
+            np.testing.assert_array_equal(there.image, inline.image)
+            settings = AdaptSettings(model_latency_s=None, regenerate=False, wall_s_per_sim_s=2.0)
+            motion = _adaptive(robot, plan, settings, looks=looks)
+            run = execute_checked(
+                robot, motion.current, robot.end_effector_state().planning_pose, motion.on_step
+            )
+            assert run.result is not None and run.result.completed
+            motion.finish(len(run.result.measured_poses))
+        finally:
+            looks.close()
+    assert motion.process_looks is not None  # never fell back to inline looks
+    assert motion.motion.looks >= 5  # their timing is bench/adapt_latency.py's business
+
+
+def test_a_decomposer_free_sequence_is_re_generated_while_it_runs(tmp_path: Path) -> None:
+    task = get_task("banana-on-plate-obstacle-appears")
+    spec = PolicySpec.parse(decomposer_free=True)
+    loop = adapt_loop(spec, MethodOptions(model_latency=1.0))
+    outcome, _ = run_task_episode(
+        task, spec, 0, tmp_path / "run", video_fps=None, command=[], plots=False, loop=loop
+    )
+    events = [json.loads(line) for line in (tmp_path / "run" / "transcript.jsonl").open()]
+    swaps = [e for e in events if e["event"] == "adapt.swap"]
+    assert {e["subtask"] for e in swaps} >= {"GRASP(banana)", "PLACE(banana) TO (plate)"}
+    assert any(e["changed"] for e in swaps)  # the newest look changed the carry
+    assert not [e for e in events if e["event"] == "adapt.reply"]  # every reply was usable
+    assert outcome.summary.success is True

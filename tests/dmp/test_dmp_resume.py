@@ -67,13 +67,9 @@ def test_from_any_phase_it_is_the_closed_loop_stepper_with_the_new_goal() -> Non
     assert abs(rest.positions[-1, 0] - moved[0]) < 0.01  # it converges to the moved goal
 
 
-def test_a_new_shape_keeps_the_gripper_row_and_bad_state_is_refused() -> None:
+def test_bad_state_is_refused() -> None:
     parameters, start = _parameters(2)
     running = RunningDMP.from_parameters(parameters, start)
-    other = np.ones((5, 11)) * 0.1
-    swapped = running.with_shape(other)
-    np.testing.assert_array_equal(swapped.weights[:GRIPPER], other[:GRIPPER])
-    np.testing.assert_array_equal(swapped.weights[GRIPPER], parameters.weights[GRIPPER])
     with pytest.raises(InvalidInputError, match="tt >= 0"):
         resume_rollout(running, -0.1, start, np.zeros(5), 0.01)
     with pytest.raises(InvalidInputError, match="5 values"):

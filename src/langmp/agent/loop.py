@@ -22,7 +22,7 @@ frames from during it and its path traced over the scene, which the judge sees.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -481,8 +481,7 @@ class LMPAgent:
             outcome: AttemptOutcome | None = None
             outcomes: list[AttemptOutcome] = []
             executions: list[str] = []
-            for index in range(len(plans)):
-                plan = self._sequence_plan(plans, index)
+            for index, plan in enumerate(self._sequence_plans(plans)):
                 start = (
                     before.scene.end_effector.planning_pose if index == 0 else self._start_pose()
                 )
@@ -521,10 +520,8 @@ class LMPAgent:
             self._exhaust(record, retry)
             return
 
-    def _sequence_plan(self, plans: tuple[MotionPlan, ...], index: int) -> MotionPlan:
-        """The ``index``-th DMP of a D/F sequence as it is to run (LMP-Adapt re-generates the
-        later ones while earlier ones run)."""
-        return plans[index]
+    def _sequence_plans(self, plans: tuple[MotionPlan, ...]) -> Iterator[MotionPlan]:
+        return iter(plans)  # LMP-Adapt's gives each DMP as re-generated when it starts
 
     # --- the steps both modes share -----------------------------------------------------------
 

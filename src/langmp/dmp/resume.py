@@ -30,8 +30,9 @@ class RunningDMP:
     """What a running motion follows: weights (5, n_basis), the goal (x_m, y_m, z_m, yaw_rad),
     T in seconds, and the gripper's start closure (its step weights are saturated from it).
 
-    Only the goal and the Gaussian DoFs' weights change while it runs; the gripper's steps are
-    fixed by its start, so a swap of shape never re-opens or re-closes the hand.
+    A moving target changes the goal; a re-generated plan may change everything, and its
+    gripper steps are saturated from the closure the motion started with, as the first plan's
+    were, so the hand opens or closes only where a plan's own steps say.
     """
 
     weights: FloatArray = field(repr=False)
@@ -50,12 +51,6 @@ class RunningDMP:
         return RunningDMP(
             self.weights, np.asarray(goal, float), self.duration_s, self.gripper_start
         )
-
-    def with_shape(self, weights: ArrayLike) -> RunningDMP:
-        """New Gaussian weights (x, y, z, yaw); the gripper row stays."""
-        new = np.array(self.weights, dtype=np.float64)
-        new[:GRIPPER] = np.asarray(weights, dtype=np.float64)[:GRIPPER]
-        return RunningDMP(new, self.goal, self.duration_s, self.gripper_start)
 
     @property
     def parameters(self) -> DMPParameters:

@@ -13,8 +13,6 @@ stopping dead at speed (``SimRobot._stop``), and the result's ``abort`` says why
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import mujoco
@@ -59,6 +57,7 @@ from langmp.sim.assets.panda import (
     TCP_SITE,
 )
 from langmp.sim.camera import CameraRenderer
+from langmp.sim.capture import CapturedState
 from langmp.sim.controller import (
     CartesianController,
     ControllerState,
@@ -139,12 +138,6 @@ class SimRobot(WorldGroundTruth):
         )
         self._listeners = Listeners(self._dt)
         self._arm_contacts = ArmContactClasses.of(model)
-        self._captured = mujoco.MjData(model)
-        """The state of the last ``capture_observation``, which its render reads."""
-        self._capture_renderer: CameraRenderer | None = None
-        self._capture_thread: ThreadPoolExecutor | None = None
-        """The one thread that renders captures, started by the first."""
-        self._capture_pending = False
         self._closed = False
         self._go_home()
 
@@ -176,47 +169,17 @@ class SimRobot(WorldGroundTruth):
             time_s=self.world.time_s,
         )
 
-    def capture_observation(
-        self, cameras: tuple[str, ...] | None = None
-    ) -> Callable[[], Observation]:
-        """``langmp.robot.CapturingRobot``: a copy of the MuJoCo state now (``mj_copyData``, tens
-        of microseconds) and the call that renders ``cameras`` (all of them by default) from
-        it. The call may come from any thread: the render runs on the robot's own capture
-        thread, whose renderers (and GL contexts, which belong to one thread) live and are
-        freed there."""
-        if self._capture_pending:
-            raise InvalidInputError("the last captured observation has not been rendered yet")
+    def capture_observation(self, cameras: tuple[str, ...] | None = None) -> CapturedState:
+        """``langmp.robot.CapturingRobot``: the state ``cameras`` (all by default) see now, as
+        picklable data (``langmp.sim.capture``); calling it renders them, in this process or,
+        off the control loop, in another one."""
         names = self.camera_names if cameras is None else cameras
         for name in names:
-            self._renderer.camera(name)  # an unknown name fails here, not on the other thread
-        mujoco.mj_copyData(self._captured, self.world.model, self.world.data)
-        end_effector = self.end_effector_state()
-        joints = self.controller.arm_qpos(self.world.data)
-        time_s = self.world.time_s
-        self._capture_pending = True
-        if self._capture_thread is None:
-            self._capture_thread = ThreadPoolExecutor(1, thread_name_prefix="langmp-capture")
-
-        def frames() -> dict[str, RGBDFrame]:
-            if self._capture_renderer is None:
-                world = self.world
-                self._capture_renderer = CameraRenderer(
-                    world.model, world.config.cameras, world.geom_object_ids,
-                    self._renderer.labels,
-                )  # fmt: skip
-            renderer = self._capture_renderer
-            return {n: renderer.render(self._captured, n) for n in names}
-
-        thread = self._capture_thread
-
-        def render() -> Observation:
-            try:
-                rendered = thread.submit(frames).result()
-            finally:
-                self._capture_pending = False
-            return Observation(rendered, end_effector, joints, time_s)
-
-        return render
+            self._renderer.camera(name)  # an unknown name fails here, not in the other process
+        return CapturedState.of(
+            self.world, names, self.end_effector_state(),
+            self.controller.arm_qpos(self.world.data),
+        )  # fmt: skip
 
     def execute(
         self,
@@ -350,11 +313,6 @@ class SimRobot(WorldGroundTruth):
         """Release the cameras' GL contexts (idempotent); the robot cannot render afterwards."""
         if not self._closed:
             self._renderer.close()
-            if self._capture_thread is not None:
-                renderer = self._capture_renderer
-                if renderer is not None:  # on its own thread, where its GL contexts are current
-                    self._capture_thread.submit(renderer.close).result()
-                self._capture_thread.shutdown()
             self._closed = True
 
     def __enter__(self) -> SimRobot:

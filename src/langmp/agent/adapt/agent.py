@@ -2,16 +2,19 @@
 Adaptation").
 
 ``AdaptiveLMPAgent`` is ``LMPAgent`` with one step changed: each motion runs through an
-``AdaptiveMotion`` (``langmp.agent.adapt.executor``), which follows the subtask's target and,
-with re-generation on, asks the same generator again with the newest look while the arm moves.
-The re-generation request is the subtask's own request with the new scene, image and a line on
-the motion so far; its start stays the subtask's start, since the weights shape the whole
-motion and the new ones continue it from the current phase.
+``AdaptiveMotion`` (``langmp.agent.adapt.executor``), which follows the subtask's target, lifts
+the motion over an obstacle the plan did not know and, with re-generation on, asks the same
+generator again with the newest look while the arm moves. The re-generation request is the
+subtask's own request (in D/F, the task's) with the new scene, image and a line on the motion
+so far; its start stays the subtask's start, since a plan shapes the whole motion: the executor
+resumes the new one where it comes nearest the arm. In real time, on a robot that can capture
+its looks, they are rendered and perceived in a process of their own
+(``langmp.agent.adapt.looks``), started with the agent and ended with its run.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import replace
 from typing import Any
 
@@ -19,11 +22,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from langmp.agent.adapt.executor import AdaptiveMotion
+from langmp.agent.adapt.looks import Look, LooksUnavailableError, ProcessLooks
 from langmp.agent.adapt.records import AdaptSummary, MotionAdaptation
 from langmp.agent.adapt.settings import AdaptSettings, LatencyMode
 from langmp.agent.execution import CheckedExecution, execute_checked
-from langmp.agent.loop import LMPAgent, observe_scene
-from langmp.agent.perceived import Perceived, perceive_observation
+from langmp.agent.loop import History, LMPAgent, RunResult, observe_scene
 from langmp.errors import PlanningError
 from langmp.perception import describe_scene
 from langmp.perception.scene import SceneState
@@ -141,15 +144,37 @@ class AdaptiveLMPAgent(LMPAgent):
             settings.tracking_rate_hz,
         )
         self._latest_image: NDArray[np.uint8] = np.zeros((1, 1, 3), dtype=np.uint8)
+        self._look_process = self._start_looks()
         self._replanned: dict[int, tuple[MotionPlan, ...]] = {}
         """D/F: each re-generated sequence by its running DMP's plan, until a motion ends."""
         if self.folder is not None:
             self.folder.summary.adapt = self.adapt
 
-    def _sequence_plan(self, plans: tuple[MotionPlan, ...], index: int) -> MotionPlan:
+    def _start_looks(self) -> ProcessLooks | None:
+        """Real time on a robot that can capture: the look process, started now so it is warm
+        by the first motion (else, or if it cannot start, looks are taken inline)."""
+        if self.settings.mode is not LatencyMode.REAL_TIME or not isinstance(
+            self.robot, CapturingRobot
+        ):
+            return None
+        try:
+            return ProcessLooks(self.robot, self.config, self.perception)
+        except LooksUnavailableError as error:
+            self._record("adapt.look", error=str(error), then="looks taken inline")
+            return None
+
+    def run(self, task: str, history: History | None = None) -> RunResult:
+        try:
+            return super().run(task, history)
+        finally:
+            if self._look_process is not None:
+                self._look_process.close()
+
+    def _sequence_plans(self, plans: tuple[MotionPlan, ...]) -> Iterator[MotionPlan]:
         """D/F: a DMP not started yet runs as the last applied re-generation gave it."""
-        latest = self._remembering.plans
-        return latest[index] if len(latest) == len(plans) else plans[index]
+        for index in range(len(plans)):
+            latest = self._remembering.plans
+            yield latest[index] if len(latest) == len(plans) else plans[index]
 
     def _record(self, event: str, **fields: Any) -> None:
         if self.folder is not None:
@@ -163,30 +188,19 @@ class AdaptiveLMPAgent(LMPAgent):
         motion = MotionAdaptation(anchored.plan.label or "motion", started_s=0.0)
         self.adapt.motions.append(motion)
 
-        def seen(perceived: Perceived) -> tuple[SceneState, float]:
-            self._latest_image = perceived.image
-            frame = perceived.observation.frames[self.config.camera]
-            scene, gone = without_vanished(perceived.scene, frame)
-            if gone:
-                self._record("adapt.vanished", objects=list(gone),
-                             sim_s=round(perceived.observation.time_s, 4))  # fmt: skip
-            self._scene = scene  # the newest look, which the next one merges into
-            return scene, perceived.observation.time_s
+        def took(look: Look) -> tuple[SceneState, float]:
+            self._latest_image = look.image
+            if look.gone:
+                self._record("adapt.vanished", objects=list(look.gone),
+                             sim_s=round(look.time_s, 4))  # fmt: skip
+            self._scene = look.scene  # the newest look, which the next one merges into
+            return look.scene, look.time_s
 
         def look(last: SceneState | None) -> tuple[SceneState, float]:
-            return seen(observe_scene(self.robot, self.config, self.perception, last))
-
-        captured_look = None
-        robot = self.robot
-        if self.settings.mode is LatencyMode.REAL_TIME and isinstance(robot, CapturingRobot):
-
-            def capture(last: SceneState | None) -> Callable[[], tuple[SceneState, float]]:
-                render = robot.capture_observation((self.config.camera,))
-                return lambda: seen(
-                    perceive_observation(render(), self.config, self.perception, last)
-                )
-
-            captured_look = capture
+            perceived = observe_scene(self.robot, self.config, self.perception, last)
+            frame = perceived.observation.frames[self.config.camera]
+            scene, gone = without_vanished(perceived.scene, frame)
+            return took(Look(scene, gone, perceived.image, perceived.observation.time_s))
 
         remembering = self._remembering
         regenerate = None
@@ -243,7 +257,7 @@ class AdaptiveLMPAgent(LMPAgent):
             motion=motion,
             involved=_involved(template),
             announce=lambda line: self._say(f"  [{line}]"),
-            captured_look=captured_look,
+            process_looks=None if self._look_process is None else (self._look_process, took),
         )
         listening = self.judge is not None
         if listening:

@@ -1,4 +1,5 @@
-"""One adaptive motion: the robot's step callback that moves the goal and swaps the weights.
+"""One adaptive motion: the robot's step callback that follows the target, lifts the motion over
+an obstacle on the way and installs re-generated plans.
 
 At each look (``AdaptSettings.tracking_rate_hz`` of the robot's clock) perception finds the
 target again and the constant-velocity filter (``langmp.perception.tracker``) moves the goal;
@@ -21,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from langmp.agent.adapt.looks import Look, LooksUnavailableError, ProcessLooks
 from langmp.agent.adapt.metrics import per_dof_changes
 from langmp.agent.adapt.reactive import (
     Carried,
@@ -45,14 +47,17 @@ from langmp.safety import check_trajectory
 from langmp.sim.reference import sample_at
 from langmp.trajectory import CartesianTrajectory, without_settled_tail
 
-Look = Callable[[SceneState | None], tuple[SceneState, float]]
-"""One look: the scene merged with the last one, and the robot's clock (s) when it was taken."""
-CapturedLook = Callable[[SceneState | None], Callable[[], tuple[SceneState, float]]]
-"""One look in two halves: called on the control thread, it captures what the cameras see (a
-copy of the state); the call it returns renders and perceives it, on the look thread."""
+InlineLook = Callable[[SceneState | None], tuple[SceneState, float]]
+"""One look taken on the control thread: the scene merged with the last one, and the robot's
+clock (s) when it was taken."""
+Took = Callable[[Look], tuple[SceneState, float]]
+"""What a look from the look process becomes on the control thread: the scene it leaves and
+the robot's clock (s) when it was captured."""
 Regenerate = Callable[[SceneState, float], Callable[[], MotionPlan]]
 """From a look and the motion's phase, the request to send (it runs on a worker thread)."""
 Record = Callable[..., None]
+MAX_LEAD_S = 1.5
+"""The furthest ahead a moving target is predicted (its filter's velocity, held)."""
 RESUME_WINDOW = 0.25
 """How far (in phase) past the running phase a new plan is searched for the arm's place."""
 RESUME_BACK = 0.15
@@ -91,13 +96,13 @@ class AdaptiveMotion:
         rollout_rate_hz: float,
         settle_tolerance: tuple[float, ...] | None,
         settings: AdaptSettings,
-        look: Look,
+        look: InlineLook,
         regenerate: Regenerate | None,
         record: Record,
         motion: MotionAdaptation,
         involved: tuple[str, ...] = (),
         announce: Announce | None = None,
-        captured_look: CapturedLook | None = None,
+        process_looks: tuple[ProcessLooks, Took] | None = None,
     ) -> None:
         self.robot = robot
         self.plan: MotionPlan = anchored.plan
@@ -108,10 +113,10 @@ class AdaptiveMotion:
         self.tolerance = None if settle_tolerance is None else np.asarray(settle_tolerance)
         self.settings = settings
         self.look = look
-        self.captured_look = captured_look
-        """Real time on a robot that can capture: looks rendered and perceived off the control
-        thread."""
-        self._look_pending: Pending[tuple[SceneState, float]] | None = None
+        self.process_looks = process_looks
+        """Real time on a robot that can capture: looks rendered and perceived in a process of
+        their own (``langmp.agent.adapt.looks``)."""
+        self._look_pending: Pending[Look] | None = None
         self._look_due = False
         self.regenerate = regenerate
         self.record = record
@@ -152,6 +157,9 @@ class AdaptiveMotion:
         self._asked_s: float | None = None
         """The request time of a reply just installed (the reactive layer may hand over)."""
         self._request_s = 0.0
+        self._sensing_s = 0.0
+        """Control-thread time in perception this tick: an inline look, or a capture sent and a
+        perceived look received (what the look leads to, tracking and reacting, is not)."""
 
     # --- the step callback ----------------------------------------------------------------
 
@@ -171,15 +179,17 @@ class AdaptiveMotion:
         self._request_s = 0.0
         if self.pacer is None and self.settings.mode is LatencyMode.REAL_TIME:
             self.pacer = WallPacer(now, self.dt_s, self.settings.wall_s_per_sim_s)
-        started = time.monotonic()
-        if self.captured_look is not None:
+
+        self._sensing_s = 0.0
+        if self.process_looks is not None:
             changed |= self._look_captured(k, now)
         elif k % self.look_every == 0:
+            started = time.monotonic()
             scene, clock_s = self.look(self.last_scene)
+            self._sensing_s = time.monotonic() - started
             changed |= self._take_look(k, now, scene, clock_s, now)
-        sensing_s = time.monotonic() - started
         if self.pacer is not None:
-            self.pacer.tick(now, sensing_s)
+            self.pacer.tick(now, self._sensing_s)
         started = time.monotonic()
         if self.pending is not None and self.pending.released(now):
             changed |= self._apply_reply(k, now)
@@ -191,28 +201,37 @@ class AdaptiveMotion:
         return self._replace(k)
 
     def _look_captured(self, k: int, now: float) -> bool:
-        """Take a look that has been perceived, and capture the next one when it is due (at
-        once, if the last one overran its period)."""
-        assert self.captured_look is not None
+        """Take a look the look process has perceived, and capture the next one when it is due
+        (at once, if the last one overran its period). Without the process, looks go inline."""
+        assert self.process_looks is not None
+        looks, took = self.process_looks
         changed = False
         pending = self._look_pending
         if pending is not None and pending.arrived:
             self._look_pending = None
+            started = time.monotonic()
             try:
-                scene, clock_s = pending.result()
-            except LangmpError as error:
-                self.record("adapt.look", subtask=self.motion.subtask, tick=k, error=str(error))
-            else:
-                changed = self._take_look(k, now, scene, clock_s, pending.sent_s)
+                scene, clock_s = took(pending.result())
+            except LooksUnavailableError as error:
+                return self._looks_inline(k, str(error))
+            self._sensing_s += time.monotonic() - started
+            changed = self._take_look(k, now, scene, clock_s, pending.sent_s)
         self._look_due |= k % self.look_every == 0
         if self._look_due and self._look_pending is None:
+            started = time.monotonic()
             try:
-                job = self.captured_look(self.last_scene)
-            except LangmpError:
-                return changed  # the last motion's look still renders: the next tick, then
-            self._look_pending = submit(job, now, None)
+                self._look_pending = looks.start(self.last_scene, now)
+            except LooksUnavailableError as error:
+                return self._looks_inline(k, str(error)) or changed
+            self._sensing_s += time.monotonic() - started
             self._look_due = False
         return changed
+
+    def _looks_inline(self, k: int, why: str) -> bool:
+        self.process_looks = None
+        self.record("adapt.look", subtask=self.motion.subtask, tick=k, error=why,
+                    then="looks taken inline")  # fmt: skip
+        return False
 
     def _take_look(
         self, k: int, now: float, scene: SceneState, clock_s: float, seen_s: float
@@ -226,7 +245,7 @@ class AdaptiveMotion:
         changed = False
         if self.tracker is not None:
             tracks = self.tracker.update(scene, seen_s)
-            goal = self._goal_from(tracks)
+            goal = self._goal_from_plan(self.plan, tracks, self._lead_s(k, now - seen_s))
             if float(np.linalg.norm(goal[:3] - self.running.goal[:3])) > (
                 self.settings.goal_deadband_m
             ):
@@ -315,15 +334,26 @@ class AdaptiveMotion:
             phase=round(phase, 4),
         )  # fmt: skip
 
-    def _goal_from(self, tracks: dict[str, Any]) -> FloatArray:
-        """The plan's goal anchored at the filtered positions (yaw as first seen)."""
-        return self._goal_from_plan(self.plan, tracks)
+    def _lead_s(self, k: int, age_s: float = 0.0) -> float:
+        """How far ahead a moving target is predicted: to the end of the motion's shape
+        (phase 1, where a release or a contact happens), from a look ``age_s`` old, at most
+        ``MAX_LEAD_S``."""
+        remaining = max(0.0, 1.0 - self._phase(k)) * self.running.duration_s
+        return float(min(remaining + age_s, MAX_LEAD_S))
 
-    def _goal_from_plan(self, plan: MotionPlan, tracks: dict[str, Any]) -> FloatArray:
+    def _goal_from_plan(
+        self, plan: MotionPlan, tracks: dict[str, Any], lead_s: float
+    ) -> FloatArray:
+        """``plan``'s goal anchored where the filter predicts its targets ``lead_s`` on (in the
+        plane; yaw as first seen)."""
+
+        def ahead(track: Any) -> FloatArray:
+            position = np.array(track.position_m, dtype=np.float64)
+            position[:2] += lead_s * np.asarray(track.velocity_m_s[:2])
+            return position
+
         objects = tuple(
-            replace(o, position_m=np.asarray(tracks[o.name].position_m, dtype=np.float64))
-            if o.name in tracks
-            else o
+            replace(o, position_m=ahead(tracks[o.name])) if o.name in tracks else o
             for o in self.scene.objects
         )
         moved = replace(self.scene, objects=objects)
@@ -350,7 +380,7 @@ class AdaptiveMotion:
             return False
         before = self.running
         try:
-            goal = self._goal_of(plan)
+            goal = self._goal_of(plan, k)
         except LangmpError as error:
             self.record(
                 "adapt.reply", subtask=self.motion.subtask, tick=k, sim_s=self._clock(now),
@@ -404,10 +434,10 @@ class AdaptiveMotion:
         nearest = np.flatnonzero(distance <= distance.min() + RESUME_TIE_M)[-1]
         return float(phases[window][nearest])
 
-    def _goal_of(self, plan: MotionPlan) -> FloatArray:
+    def _goal_of(self, plan: MotionPlan, k: int) -> FloatArray:
         """``plan``'s goal, anchored where the tracked target is now (else as planned)."""
         if self.tracker is not None:
-            return self._goal_from_plan(plan, self.tracker.tracks)
+            return self._goal_from_plan(plan, self.tracker.tracks, self._lead_s(k))
         return anchor_plan(plan, self.scene, float(self.start_pose[YAW])).goal
 
     def _clock(self, motion_s: float) -> float:

@@ -36,6 +36,10 @@ class Pending(Generic[T]):
     def arrived(self) -> bool:
         return self._done.is_set()
 
+    def wait(self, timeout_s: float) -> bool:
+        """Block until the reply arrives (never on the control loop); False on timeout."""
+        return self._done.wait(timeout_s)
+
     def released(self, now_s: float) -> bool:
         if not self._done.is_set():
             return False
