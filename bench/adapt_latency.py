@@ -102,6 +102,7 @@ def _motion(
 
 
 SWEEP_LATENCIES_S = (0.3, 1.0, 3.0)
+WORDS = {"appears": "appears", "removed": "is removed"}
 
 
 def _plan(goal_object: str, duration_s: float = 3.0) -> MotionPlan:
@@ -230,7 +231,7 @@ def sweep(trials: int, out: Path, selection: str, workers: int) -> bool:
                 mean = float(np.mean(reacted)) if reacted else float("nan")
                 worst = max(reacted, default=float("nan"))
                 line += (
-                    f"; reaction to an obstacle that {change}: {len(reacted)} of {len(of)} "
+                    f"; reaction to an obstacle that {WORDS[change]}: {len(reacted)} of {len(of)} "
                     f"episodes, mean {mean:.3f} s, worst {worst:.3f} s"
                     + (" (floor 0.1)" if change == "appears" else " (the re-generation's)")
                 )

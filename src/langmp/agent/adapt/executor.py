@@ -60,8 +60,6 @@ MAX_LEAD_S = 1.5
 """The furthest ahead a moving target is predicted (its filter's velocity, held)."""
 RESUME_WINDOW = 0.25
 """How far (in phase) past the running phase a new plan is searched for the arm's place."""
-RESUME_BACK = 0.15
-"""How far before it: a detour's longer plan reaches the same place at a lower phase."""
 RESUME_TIE_M = 0.002
 Announce = Callable[[str], None]
 """One line for the console about an adaptation event."""
@@ -414,13 +412,13 @@ class AdaptiveMotion:
     def _phase_on_new_plan(self, k: int) -> float:
         """Where the arm is on the new plan: the phase at which the plan's own motion (from the
         subtask's start) comes nearest the reference now (the latest such phase within
-        ``RESUME_TIE_M``, so a plan that rests at its end does not start its rest again), searched
-        from ``RESUME_BACK`` before the running phase to ``RESUME_WINDOW`` past the later of it and
-        the elapsed time over the new T. A reply is a whole motion, which may take longer (a
-        detour) or shorter than the running one."""
+        ``RESUME_TIE_M``, so a plan that rests at its end does not start its rest again). It is
+        searched from the earlier of the running phase and the time elapsed over the new T
+        (a detour's longer plan reaches the same place at a lower phase; the elapsed time only
+        grows, so a motion never runs back for ever) to ``RESUME_WINDOW`` past the later."""
         running, old = self.running, self._phase(k)
         by_time = self._t(k) / running.duration_s
-        lo = max(0.0, old - RESUME_BACK)
+        lo = max(0.0, min(old, by_time))
         hi = min(1.0, max(old, by_time) + RESUME_WINDOW)
         whole = cartesian_rollout(
             running.parameters, self.start_pose, self.dmp, dt_s=1.0 / self.rate_hz

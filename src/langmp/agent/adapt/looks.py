@@ -70,8 +70,13 @@ class ProcessLooks:
             raise LooksUnavailableError(
                 f"the detector cannot be sent to a look process ({error}); looks stay inline"
             ) from None
-        self._pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"))
-        self._pool.submit(take_look, self._capture(), self.config, None)  # warm it up
+        try:
+            self._pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"))
+            self._pool.submit(take_look, self._capture(), self.config, None)  # warm it up
+        except (OSError, RuntimeError, AssertionError) as error:  # no process can start here
+            raise LooksUnavailableError(
+                f"no look process could start ({error}); looks stay inline"
+            ) from None
 
     def _capture(self) -> Callable[[], Observation]:
         return self.robot.capture_observation((self.config.camera,))
