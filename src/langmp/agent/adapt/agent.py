@@ -256,6 +256,9 @@ class AdaptiveLMPAgent(LMPAgent):
             record=self._record,
             motion=motion,
             involved=_involved(template),
+            predicted=()
+            if template is None or template.subtask.target is None
+            else (template.subtask.target,),
             announce=lambda line: self._say(f"  [{line}]"),
             process_looks=None if self._look_process is None else (self._look_process, took),
         )

@@ -99,6 +99,7 @@ class AdaptiveMotion:
         record: Record,
         motion: MotionAdaptation,
         involved: tuple[str, ...] = (),
+        predicted: tuple[str, ...] = (),
         announce: Announce | None = None,
         process_looks: tuple[ProcessLooks, Took] | None = None,
     ) -> None:
@@ -132,6 +133,9 @@ class AdaptiveMotion:
         self.piece_duration_s = self.running.duration_s
         """The T ``current`` was rolled out with."""
         self.involved = (*involved, *self.plan.goal_anchor.objects)
+        self.predicted = predicted
+        """Targets whose motion is predicted to the end of the shape (the subtask's ``TO``
+        target: what the hand carries something to; never what the hand itself pushes)."""
         self.reactive = ReactiveLift(Carried.of(scene, robot.description.tool))
         self._left_to_model: set[str] = set()
         """Obstacles at the goal, recorded once as left to the re-generation."""
@@ -342,16 +346,18 @@ class AdaptiveMotion:
     def _goal_from_plan(
         self, plan: MotionPlan, tracks: dict[str, Any], lead_s: float
     ) -> FloatArray:
-        """``plan``'s goal anchored where the filter predicts its targets ``lead_s`` on (in the
-        plane; yaw as first seen)."""
+        """``plan``'s goal anchored at its targets as filtered, those of ``predicted`` where the
+        filter predicts them ``lead_s`` on (in the plane; yaw as first seen)."""
 
-        def ahead(track: Any) -> FloatArray:
+        def where(name: str) -> FloatArray:
+            track = tracks[name]
             position = np.array(track.position_m, dtype=np.float64)
-            position[:2] += lead_s * np.asarray(track.velocity_m_s[:2])
+            if name in self.predicted:
+                position[:2] += lead_s * np.asarray(track.velocity_m_s[:2])
             return position
 
         objects = tuple(
-            replace(o, position_m=ahead(tracks[o.name])) if o.name in tracks else o
+            replace(o, position_m=where(o.name)) if o.name in tracks else o
             for o in self.scene.objects
         )
         moved = replace(self.scene, objects=objects)
