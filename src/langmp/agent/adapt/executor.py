@@ -37,7 +37,7 @@ from langmp.arrays import FloatArray
 from langmp.constants import GRIPPER, YAW
 from langmp.dmp import CartesianDMP, cartesian_rollout
 from langmp.dmp.resume import RunningDMP, resume_rollout
-from langmp.errors import LangmpError
+from langmp.errors import LangmpError, PlanningError
 from langmp.perception.scene import SceneState
 from langmp.perception.tracker import FilterConfig, TargetTracker
 from langmp.policy.anchored import AnchoredPlan, anchor_plan
@@ -368,22 +368,12 @@ class AdaptiveMotion:
         assert pending is not None
         try:
             plan = pending.result()
-        except LangmpError as error:
-            self.record(
-                "adapt.reply", subtask=self.motion.subtask, tick=k, sim_s=self._clock(now),
-                error=str(error),
-            )  # fmt: skip
-            return False
-        weights = np.asarray(plan.weights, dtype=np.float64)
-        if weights.shape != self.running.weights.shape:
-            self.record(
-                "adapt.reply", subtask=self.motion.subtask, tick=k, sim_s=self._clock(now),
-                error=f"weights of shape {weights.shape}, the running DMP's are "
-                f"{self.running.weights.shape}",
-            )  # fmt: skip
-            return False
-        before = self.running
-        try:
+            weights = np.asarray(plan.weights, dtype=np.float64)
+            if weights.shape != self.running.weights.shape:
+                raise PlanningError(
+                    f"weights of shape {weights.shape}, the running DMP's are "
+                    f"{self.running.weights.shape}"
+                )
             goal = self._goal_of(plan, k)
         except LangmpError as error:
             self.record(
@@ -391,6 +381,7 @@ class AdaptiveMotion:
                 error=str(error),
             )  # fmt: skip
             return False
+        before = self.running
         self.plan = plan
         self.running = RunningDMP(weights, goal, plan.duration_s, before.gripper_start)
         what = _what_changed(before, self.running)
