@@ -9,6 +9,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from enum import StrEnum
 
+import numpy as np
+
 from langmp.arrays import FloatArray
 from langmp.errors import UnknownObjectError
 from langmp.robot import EndEffectorState
@@ -95,6 +97,11 @@ class SceneObject:
     def bottom_m(self) -> float:
         """The height of the bottom of the object's box."""
         return float(self.position_m[2] - 0.5 * self.extent_m[2])
+
+    @property
+    def footprint_radius_m(self) -> float:
+        """The radius of the disk around the object's box in the plane (clearance checks)."""
+        return float(np.hypot(self.extent_m[0], self.extent_m[1]) / 2)
 
 
 @dataclass(frozen=True)

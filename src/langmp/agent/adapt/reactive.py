@@ -89,7 +89,7 @@ def planar_gap_m(poses: FloatArray, carried: Carried, obstacle: SceneObject) -> 
     """Gap (N,) m in the plane between what the arm carries at each pose (N, >=4: x, y, z,
     yaw) and ``obstacle``'s footprint (a disk around its box); < 0 where they overlap."""
     center = np.asarray(obstacle.position_m[:2], dtype=np.float64)
-    radius = float(np.hypot(obstacle.extent_m[0], obstacle.extent_m[1]) / 2)
+    radius = obstacle.footprint_radius_m
     yaw = poses[:, YAW]
     gaps = np.full(len(poses), np.inf)
     for rect in carried.footprints:

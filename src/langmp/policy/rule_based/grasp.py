@@ -159,7 +159,7 @@ def hand_gap_m(
         if max(across, along) > 0
         else max(across, along)
     )
-    radius = float(np.hypot(neighbour.extent_m[0], neighbour.extent_m[1]) / 2)
+    radius = neighbour.footprint_radius_m
     return outside - radius
 
 

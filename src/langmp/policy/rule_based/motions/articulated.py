@@ -21,7 +21,6 @@ from langmp.policy.rule_based.motions.context import (
     BuiltPath,
     MotionContext,
     away_from_base,
-    footprint_radius_m,
     xy_m,
 )
 from langmp.policy.rule_based.motions.push import PALM_LEAD_M, PUSH_SPEED_M_S, push_yaw
@@ -80,7 +79,7 @@ def open_close(ctx: MotionContext, *, open_: bool) -> BuiltPath:
         builder.move_by(dz=0.08, speed_m_s=APPROACH_SPEED_M_S)
     else:  # push it away from the robot from its near side
         builder.gripper(1.0, settle_s=0.4)
-        radius = footprint_radius_m(obj)
+        radius = obj.footprint_radius_m
         begin = xy_m(obj) - radial * (radius + 0.04)
         contact = max(ctx.min_z + 0.005, float(obj.position_m[2]))
         travel_above(builder, ctx, begin, yaw, float(obj.top_height_m))

@@ -81,10 +81,6 @@ def arm_state(scene: SceneState) -> ArmState:
     return ArmState(pose, held.name, max(0.0, float(pose[Z]) - bottom))
 
 
-def footprint_radius_m(obj: SceneObject) -> float:
-    return float(np.hypot(obj.extent_m[0], obj.extent_m[1]) / 2)
-
-
 def bottom_m(obj: SceneObject) -> float:
     return float(obj.position_m[2] - obj.extent_m[2] / 2)
 
@@ -121,7 +117,7 @@ class MotionContext:
 
     @property
     def held_radius_m(self) -> float:
-        return 0.0 if self.arm.held is None else footprint_radius_m(self.scene.get(self.arm.held))
+        return 0.0 if self.arm.held is None else self.scene.get(self.arm.held).footprint_radius_m
 
     def obj(self, name: str | None) -> SceneObject:
         if name is None:
@@ -134,7 +130,7 @@ class MotionContext:
 
     def obstacles(self, skip: tuple[str, ...] = ()) -> list[Obstacle]:
         return [
-            Obstacle(xy_m(o), footprint_radius_m(o), float(o.top_height_m), o.name)
+            Obstacle(xy_m(o), o.footprint_radius_m, float(o.top_height_m), o.name)
             for o in self.scene.objects
             if o.name != self.arm.held and o.name not in skip
         ]

@@ -33,7 +33,6 @@ from langmp.policy.rule_based.motions.context import (
     RETRY_HIGHER_M,
     BuiltPath,
     MotionContext,
-    footprint_radius_m,
     xy_m,
 )
 from langmp.policy.rule_based.motions.travel import path_end_yaw, travel_above
@@ -227,7 +226,7 @@ def _beside_xy(
         spots.append(xy_m(target) + way * reach)
     for spot in spots:
         if _hand_clear(ctx, spot) and all(
-            float(np.linalg.norm(spot - o.center_xy)) >= o.radius_m + footprint_radius_m(held)
+            float(np.linalg.norm(spot - o.center_xy)) >= o.radius_m + held.footprint_radius_m
             for o in others
         ):
             return spot
